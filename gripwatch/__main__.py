@@ -1,0 +1,5 @@
+import sys
+
+from gripwatch.cli import main
+
+sys.exit(main())

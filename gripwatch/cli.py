@@ -1,0 +1,67 @@
+"""The ``gripwatch`` command: ``main(argv=None) -> int``, called in-process by tests.
+
+Each subcommand lives in its own module under ``gripwatch.commands`` with two functions,
+``add_arguments(parser)`` and ``run(args) -> int``; heavy imports stay inside ``run`` so
+``gripwatch --help`` is quick.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from gripwatch import __version__
+from gripwatch.errors import GripwatchError
+
+__all__ = ["main", "build_parser"]
+
+# subcommand -> (module under gripwatch.commands, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "plan": ("plan", "plan grips for parts (GeoJSON slices or mesh files)"),
+    "watch": ("watch", "watch a CAD export folder and re-plan every saved part"),
+    "demo": ("demo", "run the watcher on a scripted sequence of bundled part saves"),
+    "replay": ("replay", "re-log archived plans from MCAP files into rerun"),
+    "history": ("history", "print each part's grip history from MCAP files"),
+    "check": ("check", "exit non-zero when a part has no grip within the thresholds"),
+    "bench": ("bench", "measure planner, loading, logging and watcher speed"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="gripwatch",
+        description="Parallel-jaw grip feedback for part designers.",
+    )
+    parser.add_argument("--version", action="version", version=f"gripwatch {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module_name, help_text) in COMMANDS.items():
+        module = importlib.import_module(f"gripwatch.commands.{module_name}")
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run one gripwatch command; returns the exit status.
+
+    Known errors print one line, ``gripwatch: <file>: <problem>``, and return 2.
+    """
+    parser = build_parser()
+    args = parser.parse_args(list(argv) if argv is not None else None)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args._run(args))
+    except GripwatchError as exc:
+        print(f"gripwatch: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

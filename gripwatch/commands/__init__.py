@@ -1,0 +1,1 @@
+"""Subcommands of the gripwatch CLI, one module each."""

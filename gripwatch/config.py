@@ -1,0 +1,238 @@
+"""Settings: the packaged defaults, a user's TOML file, then command-line flags.
+
+Resolution order for every setting: flag, then environment (``GRIPWATCH_CONFIG`` names a
+config file), then the config file, then the packaged ``default.toml``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from gripwatch.errors import ConfigError, InvalidParameterError
+from planner.params import PlanParams
+
+__all__ = [
+    "Config",
+    "PartSettings",
+    "RerunSettings",
+    "ArchiveSettings",
+    "WatchSettings",
+    "CheckSettings",
+    "load_config",
+    "default_toml_text",
+]
+
+_DEFAULT_NAME = "<packaged default.toml>"
+
+
+@dataclass(frozen=True, slots=True)
+class PartSettings:
+    up_axis: str = "z"
+    units: str = "mm"
+    density: float = 0.0
+    simplify_tolerance: float = 0.0
+    max_file_mb: float = 200.0
+    com_override: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
+class RerunSettings:
+    top_n: int = 5
+    rrd: str = ""
+    spawn: bool = False
+    serve: str = ""
+    connect: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class ArchiveSettings:
+    recordings: str = "recordings"
+    rotate_mb: float = 256.0
+    chunk_kb: int = 64
+    compression: str = "zstd"
+
+
+@dataclass(frozen=True, slots=True)
+class WatchSettings:
+    extensions: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    polling: bool = False
+    poll_interval_s: float = 1.0
+    debounce_s: float = 0.2
+    stable_s: float = 0.3
+    read_retries: int = 3
+    workers: int = 2
+    part_timeout_s: float = 60.0
+    scan_at_start: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class CheckSettings:
+    max_mu_required: float = 1.0
+    max_delta: float = math.inf
+    min_grips: int = 1
+
+
+@dataclass(frozen=True, slots=True)
+class Config:
+    """Every setting, resolved. ``source`` names the user file (or the default)."""
+
+    planner: PlanParams
+    part: PartSettings
+    rerun: RerunSettings
+    archive: ArchiveSettings
+    watch: WatchSettings
+    check: CheckSettings
+    source: str = _DEFAULT_NAME
+
+    def with_planner(self, **changes: Any) -> Config:
+        """A copy with planner parameters changed (flags); validated like the file."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        if not changes:
+            return self
+        try:
+            return replace(self, planner=replace(self.planner, **changes))
+        except InvalidParameterError as exc:
+            raise ConfigError("command line", exc.name, exc.requirement) from exc
+
+    def to_json(self) -> dict[str, Any]:
+        """All settings as JSON-ready data (for the archive's session record)."""
+        out: dict[str, Any] = {"source": self.source}
+        for name in ("planner", "part", "rerun", "archive", "watch", "check"):
+            section = getattr(self, name)
+            values = section.to_json() if name == "planner" else {
+                f.name: getattr(section, f.name) for f in fields(section)
+            }
+            out[name] = {
+                k: (list(v) if isinstance(v, tuple) else v) for k, v in values.items()
+            }
+            for k, v in out[name].items():
+                if isinstance(v, float) and not math.isfinite(v):
+                    out[name][k] = str(v)
+        return out
+
+
+def default_toml_text() -> str:
+    """The packaged defaults, as text (equal to ``configs/default.toml``)."""
+    return resources.files("gripwatch").joinpath("default.toml").read_text(encoding="utf-8")
+
+
+_SECTIONS: dict[str, type] = {
+    "planner": PlanParams,
+    "part": PartSettings,
+    "rerun": RerunSettings,
+    "archive": ArchiveSettings,
+    "watch": WatchSettings,
+    "check": CheckSettings,
+}
+
+
+def _coerce(file: str, key: str, default: Any, value: Any) -> Any:
+    """Check one value against the type of its default; say what arrived if it is wrong."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ConfigError(file, key, f"expected true or false, got {value!r}")
+        return value
+    if isinstance(default, int) and not isinstance(default, bool):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(file, key, f"expected a whole number, got {value!r}")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(file, key, f"expected a number, got {value!r}")
+        if math.isnan(float(value)):
+            raise ConfigError(file, key, "NaN is not allowed")
+        return float(value)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ConfigError(file, key, f"expected a string, got {value!r}")
+        return value
+    if isinstance(default, tuple | list):
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise ConfigError(file, key, f"expected a list of strings, got {value!r}")
+        return tuple(value)
+    return value
+
+
+def _com_overrides(file: str, table: Any) -> dict[str, tuple[float, float, float]]:
+    if not isinstance(table, dict):
+        raise ConfigError(file, "part.com_override", "expected a table of name = [x, y, z]")
+    out: dict[str, tuple[float, float, float]] = {}
+    for name, xyz in table.items():
+        key = f"part.com_override.{name}"
+        ok = isinstance(xyz, list) and len(xyz) == 3 and all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in xyz
+        )
+        if not ok:
+            raise ConfigError(file, key, f"expected [x, y, z] of finite numbers, got {xyz!r}")
+        out[name] = (float(xyz[0]), float(xyz[1]), float(xyz[2]))
+    return out
+
+
+def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[str, Any]) -> Any:
+    cls = _SECTIONS[name]
+    known = {f.name for f in fields(cls)}
+    values: dict[str, Any] = {}
+    for key, value in {**defaults, **user}.items():
+        where = file if key in user else _DEFAULT_NAME
+        if key not in known:
+            raise ConfigError(where, f"{name}.{key}", "unknown setting")
+        if name == "part" and key == "com_override":
+            values[key] = _com_overrides(where, value)
+            continue
+        values[key] = _coerce(where, f"{name}.{key}", defaults.get(key, value), value)
+    try:
+        return cls(**values)
+    except InvalidParameterError as exc:
+        raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        with path.open("rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError as exc:
+        raise ConfigError(path, "", "file not found") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(path, "", f"not valid TOML: {exc}") from exc
+    except OSError as exc:
+        raise ConfigError(path, "", f"cannot read: {exc.strerror}") from exc
+
+
+def load_config(path: str | Path | None = None) -> Config:
+    """Resolve settings from the packaged defaults and an optional user file.
+
+    Parameters
+    ----------
+    path : a TOML file; when None, ``$GRIPWATCH_CONFIG`` if set, else defaults only.
+
+    Raises
+    ------
+    ConfigError
+        naming the file, the key and the problem.
+    """
+    if path is None and os.environ.get("GRIPWATCH_CONFIG"):
+        path = os.environ["GRIPWATCH_CONFIG"]
+    defaults = tomllib.loads(default_toml_text())
+    user: dict[str, Any] = {}
+    file = _DEFAULT_NAME
+    if path is not None:
+        file = str(path)
+        user = _read_toml(Path(path))
+        for section in user:
+            if section not in _SECTIONS:
+                raise ConfigError(file, section, "unknown section")
+            if not isinstance(user[section], dict):
+                raise ConfigError(file, section, "expected a table")
+    built = {
+        name: _build_section(file, name, defaults.get(name, {}), user.get(name, {}))
+        for name in _SECTIONS
+    }
+    return Config(**built, source=file)

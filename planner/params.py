@@ -1,0 +1,86 @@
+"""Planner parameters (SPEC section 2) in one frozen, validated object."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+from planner.errors import InvalidParameterError
+
+__all__ = ["PlanParams", "RankBy", "Mode"]
+
+RankBy = Literal["friction", "torque"]
+Mode = Literal["squeeze", "expand", "both"]
+
+
+def _finite(name: str, value: float, *, allow_inf: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InvalidParameterError(name, value, "must be a number")
+    v = float(value)
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise InvalidParameterError(name, value, "must be a finite number")
+    return v
+
+
+@dataclass(frozen=True, slots=True)
+class PlanParams:
+    """Every parameter of one plan.
+
+    Parameters
+    ----------
+    mu : friction coefficient, >= 0; the friction half-angle is ``alpha = atan(mu)``.
+    epsilon : stay-out radius around every corner, >= 0, in the part's length units.
+    max_opening : jaw stroke: the largest allowed ``|q - p|`` (may be ``inf``).
+    min_opening : the smallest allowed ``|q - p|``, ``0 <= min_opening <= max_opening``.
+    corner_angle_deg : convex vertices turning at least this much are corners, in [0, 180).
+    rank_by : ``"friction"`` or ``"torque"``.
+    mode : ``"squeeze"``, ``"expand"`` or ``"both"``.
+    collinear_tol : adjacent edges turning less than this (radians) are merged.
+
+    Raises
+    ------
+    InvalidParameterError
+        For any value outside its domain; nothing is clamped.
+    """
+
+    mu: float = 0.5
+    epsilon: float = 0.5
+    max_opening: float = 150.0
+    min_opening: float = 0.0
+    corner_angle_deg: float = 20.0
+    rank_by: RankBy = "friction"
+    mode: Mode = "squeeze"
+    collinear_tol: float = 1e-9
+
+    def __post_init__(self) -> None:
+        for name in ("mu", "epsilon", "min_opening", "corner_angle_deg", "collinear_tol"):
+            v = _finite(name, getattr(self, name))
+            if v < 0:
+                raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
+        max_opening = _finite("max_opening", self.max_opening, allow_inf=True)
+        if max_opening <= 0:
+            raise InvalidParameterError("max_opening", self.max_opening, "must be > 0")
+        if self.min_opening > max_opening:
+            raise InvalidParameterError(
+                "min_opening", self.min_opening, f"must not exceed max_opening = {max_opening}"
+            )
+        if self.corner_angle_deg >= 180:
+            raise InvalidParameterError("corner_angle_deg",
+                self.corner_angle_deg, "must be below 180"
+            )
+        if self.rank_by not in ("friction", "torque"):
+            raise InvalidParameterError("rank_by", self.rank_by, 'must be "friction" or "torque"')
+        if self.mode not in ("squeeze", "expand", "both"):
+            raise InvalidParameterError(
+                "mode", self.mode, 'must be "squeeze", "expand" or "both"'
+            )
+
+    @property
+    def alpha_rad(self) -> float:
+        """Friction half-angle ``atan(mu)`` in radians."""
+        return math.atan(self.mu)
+
+    def to_json(self) -> dict[str, Any]:
+        """The parameters as a JSON-ready dict (SPEC section 7 ``params``)."""
+        return asdict(self)
