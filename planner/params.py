@@ -66,15 +66,13 @@ class PlanParams:
                 "min_opening", self.min_opening, f"must not exceed max_opening = {max_opening}"
             )
         if self.corner_angle_deg >= 180:
-            raise InvalidParameterError("corner_angle_deg",
-                self.corner_angle_deg, "must be below 180"
+            raise InvalidParameterError(
+                "corner_angle_deg", self.corner_angle_deg, "must be below 180"
             )
         if self.rank_by not in ("friction", "torque"):
             raise InvalidParameterError("rank_by", self.rank_by, 'must be "friction" or "torque"')
         if self.mode not in ("squeeze", "expand", "both"):
-            raise InvalidParameterError(
-                "mode", self.mode, 'must be "squeeze", "expand" or "both"'
-            )
+            raise InvalidParameterError("mode", self.mode, 'must be "squeeze", "expand" or "both"')
 
     @property
     def alpha_rad(self) -> float:

@@ -1,0 +1,143 @@
+"""Accessibility cones (the paper's section 3.3.1) around a perturbed optimum.
+
+A cone is an apex and a range of axis directions such that every axis through the apex
+with a direction in the range is a valid grip of the pair. The apex is a point the
+perturbed optimum's axis passes through and that binds it: a vertex the jaw must clear,
+or a contact piece's end. The range is the whole run of valid directions through the apex
+that contains the optimum: along the pencil of lines through the apex, validity changes
+only at lines through a second point, at an opening bound or at a friction cone's edge,
+so testing those directions and the midpoints between them finds the run exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.directions import opening_directions, point_pair_directions, relevant_vertices
+from planner.geometry import FloatArray
+from planner.grip_geometry import point_on_piece
+from planner.lines import evaluate_directions
+from planner.pair_solver import AxisChoice, PairProblem
+
+__all__ = ["Cone", "accessibility_cones"]
+
+# Reported ranges are pulled in by this much so that rounding never puts an end outside.
+_MARGIN_RAD = 1e-9
+
+
+@dataclass(frozen=True, slots=True)
+class Cone:
+    """Apex ``(2,)`` and the range of axis directions ``d`` (radians, ccw from +x)."""
+
+    apex: FloatArray
+    theta_min_rad: float
+    theta_max_rad: float
+
+
+def _offset(point: FloatArray, com: FloatArray, psi: FloatArray) -> FloatArray:
+    rel = point - com
+    return np.asarray(-np.sin(psi) * rel[0] + np.cos(psi) * rel[1])
+
+
+def _run(
+    prob: PairProblem,
+    choice: AxisChoice,
+    apex: FloatArray,
+    others: FloatArray,
+    arc: tuple[float, float],
+) -> tuple[float, float] | None:
+    lo, hi = arc
+    events = [np.array([lo, hi, choice.psi_rad])]
+    pair_dirs = point_pair_directions(np.concatenate([apex[None, :], others]))
+    # keep only lines through the apex: the first len(others) of each orientation
+    n = len(others)
+    half = len(pair_dirs) // 2
+    events.append(pair_dirs[:n])
+    events.append(pair_dirs[half : half + n])
+    for w in (prob.max_width, prob.min_width):
+        events.append(
+            opening_directions(apex[None, :], choice.a, choice.b, sign=prob.sign, width=w)
+        )
+    ev = np.concatenate(events)
+    # unwrap into the arc
+    ev = lo + (ev - lo) % (2.0 * math.pi)
+    ev = np.unique(ev[(ev >= lo) & (ev <= hi)])
+    ev = np.unique(np.concatenate([ev, [choice.psi_rad]]))
+    mids = 0.5 * (ev[1:] + ev[:-1])
+    test = np.empty(len(ev) + len(mids))
+    test[0::2] = ev
+    test[1::2] = mids
+    q = _offset(apex, prob.com, test)[:, None]
+    res = evaluate_directions(
+        test,
+        choice.a,
+        choice.b,
+        sign=prob.sign,
+        min_width=prob.min_width,
+        max_width=prob.max_width,
+        com=prob.com,
+        tol=prob.tol,
+        blockers=prob.blockers,
+        queries=q,
+    )
+    ok = res.query_free[:, 0]
+    at = int(np.argmin(np.abs(test - choice.psi_rad)))
+    if not ok[at]:
+        return None
+    i = at
+    while i > 0 and ok[i - 1]:
+        i -= 1
+    j = at
+    while j < len(test) - 1 and ok[j + 1]:
+        j += 1
+    a_lo, a_hi = float(test[i]), float(test[j])
+    if a_hi - a_lo > 2 * _MARGIN_RAD:
+        a_lo, a_hi = a_lo + _MARGIN_RAD, a_hi - _MARGIN_RAD
+    return a_lo, a_hi
+
+
+def accessibility_cones(
+    prob: PairProblem, choice: AxisChoice, arcs_psi: tuple[tuple[float, float], ...]
+) -> list[Cone]:
+    """The cones through the points binding a perturbed optimum ``choice``."""
+    arc = next(
+        ((lo, hi) for lo, hi in arcs_psi if lo - 1e-12 <= choice.psi_rad <= hi + 1e-12), None
+    )
+    if arc is None:
+        return []
+    a, b = choice.a, choice.b
+    mask = relevant_vertices(prob.blockers.vertex, a, b, list(arcs_psi))
+    ends = [a.start, a.end, b.start, b.end]
+    points = np.concatenate([prob.blockers.vertex[mask], np.stack(ends)])
+    c_pts = _offset_many(points, prob.com, choice.psi_rad)
+    binding = np.flatnonzero(np.abs(c_pts - choice.c) <= 10.0 * prob.tol)
+    apexes: list[FloatArray] = [points[i] for i in binding]
+    if not apexes:
+        apexes = [_contact_point(choice, prob.com)]
+    cones: list[Cone] = []
+    seen: set[tuple[float, float]] = set()
+    for apex in apexes:
+        key = (round(float(apex[0]), 12), round(float(apex[1]), 12))
+        if key in seen:
+            continue
+        seen.add(key)
+        others = points[np.hypot(*(points - apex).T) > prob.tol]
+        run = _run(prob, choice, apex, others, arc)
+        if run is None:
+            continue
+        shift = 0.0 if prob.sign > 0 else math.pi  # cones give the axis d = (q - p) / |q - p|
+        lo = (run[0] + shift + math.pi) % (2.0 * math.pi) - math.pi
+        cones.append(Cone(np.asarray(apex, dtype=np.float64), lo, lo + (run[1] - run[0])))
+    return cones
+
+
+def _offset_many(points: FloatArray, com: FloatArray, psi: float) -> FloatArray:
+    rel = points - com
+    return np.asarray(-math.sin(psi) * rel[:, 0] + math.cos(psi) * rel[:, 1])
+
+
+def _contact_point(choice: AxisChoice, com: FloatArray) -> FloatArray:
+    return point_on_piece(choice.a, choice.psi_rad, choice.c, com)

@@ -1,0 +1,271 @@
+"""Exact feasibility of grip axes for one contact pair at given axis directions.
+
+For a direction ``psi`` of the force at p, every candidate axis is a line with that
+direction, identified by its signed offset ``c`` from the com (``c = (X - com) . n`` with
+``n`` the left normal). For fixed ``psi`` the valid offsets form a closed set that is
+computed exactly: the offsets where the line meets both contact pieces, minus the
+opening bounds, minus the offsets where an edge crosses the part of the line the jaws
+travel through (an open interval per edge, since edges never cross each other), minus
+the offsets where the line passes through a vertex into the material.
+
+The jaw path: in squeeze mode the open rays before p and beyond q; in expand mode the
+open segment between them. Touching the boundary there is allowed; ``tol`` (a length)
+is the slack for touching.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.geometry import TWO_PI, FloatArray
+
+__all__ = ["ContactPiece", "Blockers", "Evaluation", "evaluate_directions"]
+
+BoolArray = np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class ContactPiece:
+    """An allowed contact region: a sub-segment of an edge, or a reflex vertex.
+
+    ``line_start``/``line_end`` are the whole edge (for a stable slope); for a vertex all
+    four points coincide. ``feature`` is the feature index, ``edge`` the edge index (-1
+    for a vertex) and ``vertices`` the vertex indices the contact owns (ignored as
+    blockers).
+    """
+
+    feature: int
+    start: FloatArray
+    end: FloatArray
+    line_start: FloatArray
+    line_end: FloatArray
+    edge: int
+    vertices: tuple[int, ...]
+
+    @property
+    def is_point(self) -> bool:
+        return self.edge < 0
+
+
+@dataclass(frozen=True, slots=True)
+class Blockers:
+    """Everything that can block a jaw: all edges and all vertices with their wedges."""
+
+    edge_start: FloatArray  # (E, 2)
+    edge_end: FloatArray  # (E, 2)
+    vertex: FloatArray  # (V, 2)
+    wedge_start_rad: FloatArray  # (V,)
+    wedge_width_rad: FloatArray  # (V,)
+
+
+@dataclass(frozen=True, slots=True)
+class Evaluation:
+    """Per direction: is any offset valid, the valid offset nearest the com, extra queries."""
+
+    ok: BoolArray  # (K,)
+    c_best: FloatArray  # (K,), NaN where not ok
+    query_free: BoolArray  # (K, Q)
+
+
+def _project(points: FloatArray, com: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Axial ``t`` and offset ``c`` of points ``(M, 2)`` for directions ``u`` ``(K, 2)``."""
+    rel = points - com
+    t = u @ rel.T
+    c = u[:, 1:2] * (-rel[:, 0]) + u[:, 0:1] * rel[:, 1]
+    return t, c
+
+
+def _contact_line(
+    piece: ContactPiece, com: FloatArray, u: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Offset range ``[lo, hi]`` of the piece and ``t(c) = t0 + slope * c`` per direction."""
+    t, c = _project(np.stack([piece.start, piece.end, piece.line_start, piece.line_end]), com, u)
+    lo = np.minimum(c[:, 0], c[:, 1])
+    hi = np.maximum(c[:, 0], c[:, 1])
+    if piece.is_point:
+        return lo, hi, t[:, 0], np.zeros(len(u))
+    # within the friction cone the axis is never parallel to the edge: dc is bounded away
+    dc = c[:, 3] - c[:, 2]
+    slope = (t[:, 3] - t[:, 2]) / dc
+    return lo, hi, t[:, 2] - c[:, 2] * slope, slope
+
+
+def evaluate_directions(
+    psi_rad: FloatArray,
+    a: ContactPiece,
+    b: ContactPiece,
+    *,
+    sign: int,
+    min_width: float,
+    max_width: float,
+    com: FloatArray,
+    tol: float,
+    blockers: Blockers | None,
+    queries: FloatArray | None = None,
+    ang_tol: float = 1e-9,
+) -> Evaluation:
+    """Valid offsets of axes with force direction ``psi_rad`` ``(K,)`` on the pair (a, b).
+
+    ``sign`` is +1 for squeeze (q = p + w * f) and -1 for expand (q = p - w * f).
+    ``blockers`` None ignores accessibility (the unconstrained problem).
+    ``queries`` ``(K, Q)`` are extra offsets whose validity is returned.
+    """
+    psi = np.asarray(psi_rad, dtype=np.float64)
+    k = len(psi)
+    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    a_lo, a_hi, a_t0, a_slope = _contact_line(a, com, u)
+    b_lo, b_hi, b_t0, b_slope = _contact_line(b, com, u)
+    lo = np.maximum(a_lo, b_lo)
+    hi = np.minimum(a_hi, b_hi)
+    # opening: w(c) = sign * (t_q(c) - t_p(c)) = w0 + w1 * c
+    w0 = sign * (b_t0 - a_t0)
+    w1 = sign * (b_slope - a_slope)
+    w_lo = max(min_width, tol)
+    slack = 1e-12 * max(1.0, abs(max_width) if np.isfinite(max_width) else 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c1 = (w_lo - slack - w0) / w1
+        c2 = (max_width + slack - w0) / w1
+    steep = np.abs(w1) > 1e-15
+    flat_ok = (w0 >= w_lo - slack) & (w0 <= max_width + slack)
+    lo = np.where(steep, np.maximum(lo, np.minimum(c1, c2)), np.where(flat_ok, lo, np.inf))
+    hi = np.where(steep, np.minimum(hi, np.maximum(c1, c2)), np.where(flat_ok, hi, -np.inf))
+    # an isolated valid offset can come out reversed by rounding: collapse it
+    near = (hi < lo) & (hi >= lo - tol)
+    with np.errstate(invalid="ignore"):
+        mid = 0.5 * (lo + hi)
+    lo = np.where(near, mid, lo)
+    hi = np.where(near, mid, hi)
+    ok_d = hi >= lo
+
+    if queries is None:
+        queries = np.zeros((k, 0))
+    if blockers is None:
+        c_best = np.where(ok_d, np.clip(0.0, lo, hi), np.nan)
+        q_free = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
+        return Evaluation(ok_d, c_best, q_free)
+
+    blo, bhi = _blocked_intervals(
+        u,
+        psi,
+        a,
+        b,
+        a_t0,
+        a_slope,
+        b_t0,
+        b_slope,
+        lo,
+        hi,
+        ok_d,
+        sign=sign,
+        com=com,
+        tol=tol,
+        blockers=blockers,
+        ang_tol=ang_tol,
+    )
+    cand = np.concatenate(
+        [lo[:, None], hi[:, None], np.clip(0.0, lo, hi)[:, None], blo, bhi, queries], axis=1
+    )
+    free = _free(cand, blo, bhi) & ok_d[:, None]
+    free &= (cand >= lo[:, None]) & (cand <= hi[:, None])
+    n_q = queries.shape[1]
+    main = free[:, : cand.shape[1] - n_q]
+    dist = np.where(main, np.abs(cand[:, : main.shape[1]]), np.inf)
+    best = np.argmin(dist, axis=1)
+    ok = np.isfinite(dist[np.arange(k), best])
+    c_best = np.where(ok, cand[np.arange(k), best], np.nan)
+    return Evaluation(ok, c_best, free[:, main.shape[1] :])
+
+
+def _blocked_intervals(
+    u: FloatArray,
+    psi: FloatArray,
+    a: ContactPiece,
+    b: ContactPiece,
+    a_t0: FloatArray,
+    a_slope: FloatArray,
+    b_t0: FloatArray,
+    b_slope: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+    ok_d: BoolArray,
+    *,
+    sign: int,
+    com: FloatArray,
+    tol: float,
+    blockers: Blockers,
+    ang_tol: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Open offset intervals ``(K, M)`` where the jaw path enters the material."""
+    n_e = len(blockers.edge_start)
+    keep_e = np.ones(n_e, dtype=bool)
+    for e in (a.edge, b.edge):
+        if e >= 0:
+            keep_e[e] = False
+    es, ee = blockers.edge_start[keep_e], blockers.edge_end[keep_e]
+    t0, c0 = _project(es, com, u)
+    t1, c1 = _project(ee, com, u)
+    e_lo = np.minimum(c0, c1)
+    e_hi = np.maximum(c0, c1)
+    o_lo = np.maximum(e_lo, lo[:, None])
+    o_hi = np.minimum(e_hi, hi[:, None])
+    active = (o_hi - o_lo > 2.0 * tol) & ok_d[:, None]
+    cm = 0.5 * (o_lo + o_hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_e = t0 + (cm - c0) * (t1 - t0) / (c1 - c0)
+    t_p = a_t0[:, None] + a_slope[:, None] * cm
+    t_q = b_t0[:, None] + b_slope[:, None] * cm
+    if sign > 0:
+        blocking = (t_e < t_p) | (t_e > t_q)
+    else:
+        blocking = (t_e > t_q) & (t_e < t_p)
+    edge_block = active & blocking
+    # exact open intervals: a line through an edge's end only touches it there; where the
+    # boundary passes through a vertex transversally, the vertex rule below closes the gap
+    blo_e = np.where(edge_block, e_lo, np.inf)
+    bhi_e = np.where(edge_block, e_hi, np.inf)
+
+    n_v = len(blockers.vertex)
+    keep_v = np.ones(n_v, dtype=bool)
+    keep_v[list(a.vertices) + list(b.vertices)] = False
+    vt, vc = _project(blockers.vertex[keep_v], com, u)
+    inside = (vc >= lo[:, None] - 2.0 * tol) & (vc <= hi[:, None] + 2.0 * tol) & ok_d[:, None]
+    tp_v = a_t0[:, None] + a_slope[:, None] * vc
+    tq_v = b_t0[:, None] + b_slope[:, None] * vc
+    if sign > 0:
+        on_path = (vt < tp_v - tol) | (vt > tq_v + tol)
+    else:
+        on_path = (vt > tq_v + tol) & (vt < tp_v - tol)
+    ws = blockers.wedge_start_rad[keep_v]
+    ww = blockers.wedge_width_rad[keep_v]
+    rel_f = (psi[:, None] - ws) % TWO_PI
+    rel_b = (psi[:, None] + np.pi - ws) % TWO_PI
+    into_f = (rel_f > ang_tol) & (rel_f < ww - ang_tol)
+    into = into_f | ((rel_b > ang_tol) & (rel_b < ww - ang_tol))
+    v_block = inside & on_path & into
+    blo_v = np.where(v_block, vc - 2.0 * tol, np.inf)
+    bhi_v = np.where(v_block, vc + 2.0 * tol, np.inf)
+    return np.concatenate([blo_e, blo_v], axis=1), np.concatenate([bhi_e, bhi_v], axis=1)
+
+
+def _free(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
+    """``free[k, i]``: ``x[k, i]`` lies in none of the open intervals ``(blo[k], bhi[k])``."""
+    k, m = blo.shape
+    if m == 0:
+        return np.ones(x.shape, dtype=bool)
+    order = np.argsort(blo, axis=1)
+    lo_s = np.take_along_axis(blo, order, axis=1)
+    hi_s = np.take_along_axis(bhi, order, axis=1)
+    prefmax = np.maximum.accumulate(np.where(np.isfinite(lo_s), hi_s, -np.inf), axis=1)
+    finite = np.concatenate([lo_s[np.isfinite(lo_s)], x[np.isfinite(x)].ravel(), [0.0]])
+    span = 4.0 * float(np.max(np.abs(finite))) + 1.0
+    offset = (np.arange(k, dtype=np.float64) * 4.0 * span)[:, None]
+    keys = np.where(np.isfinite(lo_s), lo_s, 2.0 * span) + offset
+    flat = keys.ravel()
+    xq = np.where(np.isfinite(x), x, 3.0 * span) + offset
+    idx = np.searchsorted(flat, xq.ravel(), side="left").reshape(x.shape)
+    idx = idx - (np.arange(k) * m)[:, None]
+    has = idx > 0
+    cover = np.take_along_axis(prefmax, np.clip(idx - 1, 0, m - 1), axis=1)
+    return np.asarray(~(has & (cover > x)))

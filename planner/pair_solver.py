@@ -1,0 +1,243 @@
+"""The best grips of one feature pair: least phi and least delta, exact (SPEC section 5).
+
+For each pair of contact pieces the candidate directions of ``planner.directions`` are
+evaluated exactly with ``planner.lines``; the optimum over a finite candidate set that
+contains the true optimum is the true optimum. The unconstrained problem (accessibility
+ignored) is solved first with few candidates; only when its optimum is blocked is the
+accessible optimum searched, with the vertices that can bound it added as points.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.directions import (
+    in_arcs,
+    opening_delta_directions,
+    opening_directions,
+    point_pair_directions,
+    relevant_vertices,
+    width_bounds_matter,
+)
+from planner.friction import PairAngles, friction_arcs
+from planner.geometry import FloatArray, wrap_pi
+from planner.lines import Blockers, ContactPiece, evaluate_directions
+
+__all__ = ["AxisChoice", "PairProblem", "PairSolution", "solve_pair"]
+
+_BATCH = 2048
+
+
+@dataclass(frozen=True, slots=True)
+class AxisChoice:
+    """One grip axis: force direction ``psi_rad`` at p and offset ``c`` from the com."""
+
+    psi_rad: float
+    c: float
+    phi_rad: float
+    a: ContactPiece
+    b: ContactPiece
+
+    @property
+    def delta(self) -> float:
+        return abs(self.c)
+
+
+@dataclass(frozen=True, slots=True)
+class PairProblem:
+    """Everything fixed for one feature pair in one mode."""
+
+    pieces_a: tuple[ContactPiece, ...]
+    pieces_b: tuple[ContactPiece, ...]
+    angles: PairAngles
+    sign: int  # +1 squeeze, -1 expand
+    min_width: float
+    max_width: float
+    com: FloatArray
+    tol: float
+    blockers: Blockers
+
+
+@dataclass(frozen=True, slots=True)
+class PairSolution:
+    best_phi: AxisChoice | None
+    best_delta: AxisChoice | None
+    phi_perturbed: bool
+    delta_perturbed: bool
+    reason: str | None
+    arcs_psi: tuple[tuple[float, float], ...]
+
+
+def _arcs_psi(angles: PairAngles) -> list[tuple[float, float]]:
+    return [(angles.nu_a + lo, angles.nu_a + hi) for lo, hi in friction_arcs(angles)]
+
+
+def _candidates(
+    prob: PairProblem,
+    a: ContactPiece,
+    b: ContactPiece,
+    arcs: list[tuple[float, float]],
+    extra_points: FloatArray | None,
+    with_width: bool,
+) -> FloatArray:
+    pts = [a.start, b.start, prob.com]
+    if not a.is_point:
+        pts.append(a.end)
+    if not b.is_point:
+        pts.append(b.end)
+    points = np.stack(pts)
+    if extra_points is not None and len(extra_points):
+        points = np.concatenate([points, extra_points])
+    psi = [np.array([lo for lo, _ in arcs] + [hi for _, hi in arcs])]
+    psi.append(np.array([prob.angles.nu_a + prob.angles.gamma]))
+    psi.append(point_pair_directions(points))
+    if with_width and width_bounds_matter(a, b, prob.min_width, prob.max_width):
+        for w in (prob.max_width, prob.min_width):
+            psi.append(opening_directions(points, a, b, sign=prob.sign, width=w))
+            psi.append(opening_delta_directions(arcs, a, b, prob.com, sign=prob.sign, width=w))
+    all_psi = np.concatenate(psi)
+    theta = wrap_pi(all_psi - prob.angles.nu_a)
+    keep = in_arcs(theta, [(lo - prob.angles.nu_a, hi - prob.angles.nu_a) for lo, hi in arcs])
+    # clamp the slack-admitted directions onto the arcs so friction holds exactly
+    theta = theta[keep]
+    for lo, hi in arcs:
+        lo_t, hi_t = lo - prob.angles.nu_a, hi - prob.angles.nu_a
+        near = (theta >= lo_t - 1e-12) & (theta <= hi_t + 1e-12)
+        theta = np.where(near, np.clip(theta, lo_t, hi_t), theta)
+    return np.unique(theta) + prob.angles.nu_a
+
+
+def _best(
+    prob: PairProblem,
+    a: ContactPiece,
+    b: ContactPiece,
+    psi: FloatArray,
+    *,
+    accessible: bool,
+    with_width: bool,
+) -> tuple[AxisChoice | None, AxisChoice | None]:
+    """Least-phi and least-delta axes among the candidate directions (None if none valid)."""
+    best_phi: AxisChoice | None = None
+    best_delta: AxisChoice | None = None
+    gamma = prob.angles.gamma
+    for start in range(0, len(psi), _BATCH):
+        chunk = psi[start : start + _BATCH]
+        ev = evaluate_directions(
+            chunk,
+            a,
+            b,
+            sign=prob.sign,
+            min_width=prob.min_width if with_width else 0.0,
+            max_width=prob.max_width if with_width else math.inf,
+            com=prob.com,
+            tol=prob.tol,
+            blockers=prob.blockers if accessible else None,
+        )
+        if not ev.ok.any():
+            continue
+        idx = np.flatnonzero(ev.ok)
+        phi = np.abs(wrap_pi(chunk[idx] - prob.angles.nu_a) - gamma)
+        delta = np.abs(ev.c_best[idx])
+        # lexicographic with slack: ties in the first key are broken by the second
+        i_phi = idx[np.lexsort((delta, np.round(phi / 1e-12)))[0]]
+        i_del = idx[np.lexsort((phi, np.round(delta / max(prob.tol, 1e-300))))[0]]
+        for i, which in ((i_phi, "phi"), (i_del, "delta")):
+            choice = AxisChoice(
+                float(chunk[i]),
+                float(ev.c_best[i]),
+                float(abs(wrap_pi(chunk[i] - prob.angles.nu_a) - gamma)),
+                a,
+                b,
+            )
+            if which == "phi":
+                best_phi = _better_phi(best_phi, choice, prob.tol)
+            else:
+                best_delta = _better_delta(best_delta, choice, prob.tol)
+    return best_phi, best_delta
+
+
+def _better_phi(old: AxisChoice | None, new: AxisChoice, tol: float) -> AxisChoice:
+    if old is None:
+        return new
+    if new.phi_rad < old.phi_rad - 1e-12:
+        return new
+    if abs(new.phi_rad - old.phi_rad) <= 1e-12 and new.delta < old.delta:
+        return new
+    return old
+
+
+def _better_delta(old: AxisChoice | None, new: AxisChoice, tol: float) -> AxisChoice:
+    if old is None:
+        return new
+    if new.delta < old.delta - tol:
+        return new
+    if abs(new.delta - old.delta) <= tol and new.phi_rad < old.phi_rad:
+        return new
+    return old
+
+
+def _accessible(prob: PairProblem, choice: AxisChoice) -> bool:
+    ev = evaluate_directions(
+        np.array([choice.psi_rad]),
+        choice.a,
+        choice.b,
+        sign=prob.sign,
+        min_width=prob.min_width,
+        max_width=prob.max_width,
+        com=prob.com,
+        tol=prob.tol,
+        blockers=prob.blockers,
+        queries=np.array([[choice.c]]),
+    )
+    return bool(ev.query_free[0, 0])
+
+
+def _search(
+    prob: PairProblem, arcs: list[tuple[float, float]], *, accessible: bool, with_width: bool
+) -> tuple[AxisChoice | None, AxisChoice | None]:
+    best_phi: AxisChoice | None = None
+    best_delta: AxisChoice | None = None
+    for a in prob.pieces_a:
+        for b in prob.pieces_b:
+            extra = None
+            if accessible:
+                mask = relevant_vertices(prob.blockers.vertex, a, b, arcs)
+                extra = prob.blockers.vertex[mask]
+            psi = _candidates(prob, a, b, arcs, extra, with_width)
+            bp, bd = _best(prob, a, b, psi, accessible=accessible, with_width=with_width)
+            if bp is not None:
+                best_phi = _better_phi(best_phi, bp, prob.tol)
+            if bd is not None:
+                best_delta = _better_delta(best_delta, bd, prob.tol)
+    return best_phi, best_delta
+
+
+def solve_pair(prob: PairProblem) -> PairSolution:
+    """Best-phi and best-delta grips of the pair, with perturbation flags and a reason."""
+    arcs = _arcs_psi(prob.angles)
+    arcs_t = tuple(arcs)
+    if not prob.pieces_a or not prob.pieces_b:
+        return PairSolution(None, None, False, False, "epsilon", arcs_t)
+    free_phi, free_delta = _search(prob, arcs, accessible=False, with_width=True)
+    if free_phi is None or free_delta is None:
+        any_phi, _ = _search(prob, arcs, accessible=False, with_width=False)
+        reason = "opening" if any_phi is not None else "friction"
+        return PairSolution(None, None, False, False, reason, arcs_t)
+    phi_ok = _accessible(prob, free_phi)
+    delta_ok = _accessible(prob, free_delta)
+    if phi_ok and delta_ok:
+        return PairSolution(free_phi, free_delta, False, False, None, arcs_t)
+    acc_phi, acc_delta = _search(prob, arcs, accessible=True, with_width=True)
+    if acc_phi is None or acc_delta is None:
+        return PairSolution(None, None, False, False, "accessibility", arcs_t)
+    return PairSolution(
+        free_phi if phi_ok else acc_phi,
+        free_delta if delta_ok else acc_delta,
+        not phi_ok,
+        not delta_ok,
+        None,
+        arcs_t,
+    )

@@ -1,0 +1,264 @@
+"""``plan``: every feature pair's best grips on a slice, ranked (the paper, end to end)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import MultiPolygon, Polygon
+
+from planner.cones import accessibility_cones
+from planner.errors import InvalidParameterError
+from planner.friction import friction_measures, friction_ok, pair_angles
+from planner.geometry import FloatArray, wrap_pi
+from planner.grip_geometry import point_on_piece
+from planner.lines import Blockers, ContactPiece
+from planner.pair_solver import AxisChoice, PairProblem, solve_pair
+from planner.params import PlanParams
+from planner.ranking import rank_grips
+from planner.result import ConeResult, Grip, PairResult, PlanResult
+from planner.slice_model import SliceModel, build_slice_model
+from planner.stayout import contact_pieces
+from planner.units import STANDARD_GRAVITY, metres_per_unit
+
+__all__ = ["plan"]
+
+# Length slack for "touching", relative to the slice's bounding-box diagonal.
+REL_TOL = 1e-9
+
+
+@dataclass(frozen=True, slots=True)
+class _Context:
+    model: SliceModel
+    params: PlanParams
+    alpha: float
+    pieces: list[tuple[ContactPiece, ...]]
+    blockers: Blockers
+    tol: float
+    torque_per_delta: float | None
+
+
+def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiece, ...]]:
+    next_edge = np.empty_like(model.prev_edge)
+    next_edge[model.prev_edge] = np.arange(len(model.prev_edge))
+    out: list[tuple[ContactPiece, ...]] = []
+    for f, spans in enumerate(contact_pieces(model, epsilon)):
+        e = int(model.feat_edge[f])
+        if e >= 0:
+            owned = (e, int(next_edge[e]))
+            line = (model.edge_start[e], model.edge_end[e])
+        else:
+            v = int(model.feat_vertex[f])
+            owned = (v,)
+            line = (model.edge_start[v], model.edge_start[v])
+        out.append(tuple(ContactPiece(f, s, t, line[0], line[1], e, owned) for s, t in spans))
+    return out
+
+
+def _grip(
+    ctx: _Context,
+    choice: AxisChoice,
+    names: tuple[str, str],
+    mode: str,
+    objective: str,
+    perturbed: bool,
+    angles: object,
+) -> Grip:
+    from planner.friction import PairAngles
+
+    assert isinstance(angles, PairAngles)  # narrowing for the type checker only
+    com = ctx.model.com
+    p = point_on_piece(choice.a, choice.psi_rad, choice.c, com)
+    q = point_on_piece(choice.b, choice.psi_rad, choice.c, com)
+    d = q - p
+    width = float(math.hypot(d[0], d[1]))
+    delta = abs(float(d[0] * (com[1] - p[1]) - d[1] * (com[0] - p[0]))) / width
+    theta_force = float(wrap_pi(choice.psi_rad - angles.nu_a))
+    m = friction_measures(theta_force, angles)
+    return Grip(
+        features=names,
+        mode=mode,
+        p=p,
+        q=q,
+        theta_rad=float(math.atan2(d[1], d[0])),
+        objective=objective,
+        perturbed=perturbed,
+        phi_rad=m.phi_rad,
+        friction_use=m.friction_use,
+        mu_required=m.mu_required,
+        delta=delta,
+        torque_nm=None if ctx.torque_per_delta is None else ctx.torque_per_delta * delta,
+        width=width,
+    )
+
+
+def _same_axis(g: Grip, h: Grip, tol: float) -> bool:
+    return bool(np.hypot(*(g.p - h.p)) <= tol and np.hypot(*(g.q - h.q)) <= tol)
+
+
+def _solve(ctx: _Context, fa: int, fb: int, mode: str) -> PairResult:
+    m = ctx.model
+    alpha_a = ctx.alpha + float(m.feat_half_fan_rad[fa])
+    alpha_b = ctx.alpha + float(m.feat_half_fan_rad[fb])
+    angles = pair_angles(
+        float(m.feat_normal_rad[fa]),
+        float(m.feat_normal_rad[fb]),
+        alpha_a,
+        alpha_b,
+        float(m.feat_half_fan_rad[fa]),
+        float(m.feat_half_fan_rad[fb]),
+    )
+    prob = PairProblem(
+        pieces_a=ctx.pieces[fa],
+        pieces_b=ctx.pieces[fb],
+        angles=angles,
+        sign=1 if mode == "squeeze" else -1,
+        min_width=ctx.params.min_opening,
+        max_width=ctx.params.max_opening,
+        com=m.com,
+        tol=ctx.tol,
+        blockers=ctx.blockers,
+    )
+    sol = solve_pair(prob)
+    names = (m.feat_ids[fa], m.feat_ids[fb])
+    grips: list[Grip] = []
+    cones: list[ConeResult] = []
+    if sol.best_phi is not None and sol.best_delta is not None:
+        g_phi = _grip(ctx, sol.best_phi, names, mode, "friction", sol.phi_perturbed, angles)
+        g_del = _grip(ctx, sol.best_delta, names, mode, "torque", sol.delta_perturbed, angles)
+        if _same_axis(g_phi, g_del, 10 * ctx.tol):
+            from dataclasses import replace
+
+            grips = [
+                replace(g_phi, objective="both", perturbed=sol.phi_perturbed or sol.delta_perturbed)
+            ]
+        else:
+            grips = [g_phi, g_del]
+        for choice, flag in (
+            (sol.best_phi, sol.phi_perturbed),
+            (sol.best_delta, sol.delta_perturbed),
+        ):
+            if not flag:
+                continue
+            for cone in accessibility_cones(prob, choice, sol.arcs_psi):
+                res = ConeResult(cone.apex, cone.theta_min_rad, cone.theta_max_rad)
+                if not any(_same_cone(res, c) for c in cones):
+                    cones.append(res)
+    return PairResult(
+        names, mode, angles.beta, angles.gamma, tuple(grips), sol.reason, tuple(cones)
+    )
+
+
+def _same_cone(a: ConeResult, b: ConeResult) -> bool:
+    return bool(
+        np.allclose(a.apex, b.apex, rtol=0, atol=1e-12)
+        and abs(a.theta_min_rad - b.theta_min_rad) < 1e-12
+        and abs(a.theta_max_rad - b.theta_max_rad) < 1e-12
+    )
+
+
+def plan(
+    slice_: Polygon | MultiPolygon | Iterable[Polygon],
+    /,
+    *,
+    params: PlanParams | None = None,
+    com: tuple[float, float] | FloatArray | None = None,
+    mass_kg: float | None = None,
+    units: str = "mm",
+) -> PlanResult:
+    """Plan every parallel-jaw grip of a slice.
+
+    Parameters
+    ----------
+    slice_ : shapely Polygon, MultiPolygon or iterable of Polygons, in plane coordinates.
+    params : planner parameters (defaults: ``PlanParams()``).
+    com : the projected center of mass ``(x, y)``; None uses the area centroid.
+    mass_kg : the part's mass; with it every grip carries ``torque = m * g * delta`` (N·m).
+    units : the length unit of the coordinates (for the torque), e.g. "mm".
+
+    Returns
+    -------
+    PlanResult
+        per pair passing the friction test its best grips (0 to 2) or the reason it has
+        none, and the ranked, de-duplicated list of grips.
+
+    Raises
+    ------
+    InvalidGeometryError, InvalidParameterError
+    """
+    params = params if params is not None else PlanParams()
+    torque_per_delta = None
+    if mass_kg is not None:
+        if not (isinstance(mass_kg, int | float) and math.isfinite(mass_kg) and mass_kg >= 0):
+            raise InvalidParameterError("mass_kg", mass_kg, "must be a finite number >= 0")
+        torque_per_delta = float(mass_kg) * STANDARD_GRAVITY * metres_per_unit(units)
+    model = build_slice_model(
+        slice_,
+        com=com,
+        corner_angle_rad=math.radians(params.corner_angle_deg),
+        collinear_tol=params.collinear_tol,
+    )
+    ctx = _Context(
+        model=model,
+        params=params,
+        alpha=params.alpha_rad,
+        pieces=_contact_pieces(model, params.epsilon),
+        blockers=Blockers(
+            model.edge_start,
+            model.edge_end,
+            model.edge_start,
+            model.wedge_start_rad,
+            model.wedge_width_rad,
+        ),
+        tol=max(REL_TOL * model.diag, 1e-12),
+        torque_per_delta=torque_per_delta,
+    )
+    n_f = model.n_features
+    ia, ib = np.triu_indices(n_f, k=1)
+    half = ctx.alpha + model.feat_half_fan_rad
+    beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
+    ok = friction_ok(beta, half[ia], half[ib])
+    modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
+    pairs: list[PairResult] = []
+    for mode in modes:
+        for fa, fb in zip(ia[ok], ib[ok], strict=True):
+            pairs.append(_solve(ctx, int(fa), int(fb), mode))
+    all_grips = [g for p in pairs for g in p.grips]
+    ranked = rank_grips(all_grips, rank_by=params.rank_by, epsilon=params.epsilon)
+    rank_of = {id_key(g): g.rank for g in ranked}
+    pairs = [
+        PairResult(
+            p.features,
+            p.mode,
+            p.beta_rad,
+            p.gamma_rad,
+            tuple(g.with_rank(rank_of.get(id_key(g))) for g in p.grips),
+            p.reason,
+            p.cones,
+        )
+        for p in pairs
+    ]
+    return PlanResult(
+        params=params,
+        model=model,
+        units=units,
+        mass_kg=mass_kg,
+        pairs_total=len(ia) * len(modes),
+        pairs=tuple(pairs),
+        grips=tuple(ranked),
+        alpha_rad=ctx.alpha,
+    )
+
+
+def id_key(g: Grip) -> tuple[object, ...]:
+    return (
+        g.features,
+        g.mode,
+        g.objective,
+        float(g.p[0]),
+        float(g.p[1]),
+        float(g.q[0]),
+        float(g.q[1]),
+    )

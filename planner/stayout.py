@@ -1,0 +1,86 @@
+"""The epsilon stay-out rule: where on each feature a contact may lie (SPEC section 3).
+
+Every contact must be at least ``epsilon`` (Euclidean) from every corner of the slice,
+not only from its own edge's ends. An edge therefore keeps zero or more closed pieces;
+a reflex vertex is allowed or not.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.geometry import FloatArray
+from planner.slice_model import SliceModel
+
+__all__ = ["contact_pieces"]
+
+_CHUNK = 256
+
+
+def _removed_intervals(
+    start: FloatArray, direction: FloatArray, corners: FloatArray, epsilon: float
+) -> tuple[FloatArray, FloatArray]:
+    """Parameter intervals ``(lo, hi)`` of each edge inside each corner's disk, ``(E, C)``.
+
+    Non-intersecting disks give ``lo > hi``.
+    """
+    rel = start[:, None, :] - corners[None, :, :]  # (E, C, 2)
+    a = np.einsum("ij,ij->i", direction, direction)[:, None]
+    b = 2.0 * np.einsum("ecj,ej->ec", rel, direction)
+    c = np.einsum("ecj,ecj->ec", rel, rel) - epsilon * epsilon
+    disc = b * b - 4.0 * a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    lo = np.where(disc > 0, (-b - root) / (2.0 * a), 1.0)
+    hi = np.where(disc > 0, (-b + root) / (2.0 * a), 0.0)
+    return lo, hi
+
+
+def contact_pieces(model: SliceModel, epsilon: float) -> list[list[tuple[FloatArray, FloatArray]]]:
+    """Allowed contact pieces per feature: ``pieces[f] = [(start (2,), end (2,)), ...]``.
+
+    A reflex vertex's piece, when allowed, has ``start == end``. Distances exactly
+    ``epsilon`` from a corner are allowed (the rule says "at least").
+    """
+    n_f = model.n_features
+    pieces: list[list[tuple[FloatArray, FloatArray]]] = [[] for _ in range(n_f)]
+    corners = model.corners
+    edge_idx = np.flatnonzero(model.feat_edge >= 0)
+    for lo_i in range(0, len(edge_idx), _CHUNK):
+        chunk = edge_idx[lo_i : lo_i + _CHUNK]
+        start = model.feat_start[chunk]
+        direction = model.feat_end[chunk] - start
+        if epsilon > 0 and len(corners):
+            lo, hi = _removed_intervals(start, direction, corners, epsilon)
+        else:
+            lo = np.ones((len(chunk), 0))
+            hi = np.zeros((len(chunk), 0))
+        for row, f in enumerate(chunk):
+            cut = (hi[row] > 0.0) & (lo[row] < 1.0) & (hi[row] > lo[row])
+            spans = sorted(zip(lo[row][cut], hi[row][cut], strict=True))
+            at = 0.0
+            kept: list[tuple[float, float]] = []
+            for s_lo, s_hi in spans:
+                if s_lo > at:
+                    kept.append((at, min(s_lo, 1.0)))
+                at = max(at, s_hi)
+                if at >= 1.0:
+                    break
+            if at <= 1.0:
+                kept.append((at, 1.0))
+            for k_lo, k_hi in kept:
+                if k_hi >= k_lo:
+                    pieces[f].append(
+                        (start[row] + k_lo * direction[row], start[row] + k_hi * direction[row])
+                    )
+    vert_idx = np.flatnonzero(model.feat_vertex >= 0)
+    if len(vert_idx):
+        points = model.feat_start[vert_idx]
+        if epsilon > 0 and len(corners):
+            d2 = ((points[:, None, :] - corners[None, :, :]) ** 2).sum(axis=2)
+            ok = (d2 >= epsilon * epsilon).all(axis=1)
+        else:
+            ok = np.ones(len(vert_idx), dtype=bool)
+        for f, allowed in zip(vert_idx, ok, strict=True):
+            if allowed:
+                pieces[f].append((model.feat_start[f], model.feat_start[f]))
+    return pieces
