@@ -63,13 +63,20 @@ class RevisionChange:
             if x is None:
                 return None
             return {
-                "grippable": x.grippable, "grips": x.grips, "mu_required": x.mu_required,
-                "delta": x.delta, "friction_use": x.friction_use,
+                "grippable": x.grippable,
+                "grips": x.grips,
+                "mu_required": x.mu_required,
+                "delta": x.delta,
+                "friction_use": x.friction_use,
             }
 
         return {
-            "first": self.first, "before": b(self.before), "after": b(self.after),
-            "gained": self.gained, "lost": self.lost, "summary": self.summary(),
+            "first": self.first,
+            "before": b(self.before),
+            "after": b(self.after),
+            "gained": self.gained,
+            "lost": self.lost,
+            "summary": self.summary(),
         }
 
 

@@ -96,22 +96,28 @@ class Config:
         changes = {k: v for k, v in changes.items() if v is not None}
         if not changes:
             return self
+        known = {f.name for f in fields(PlanParams)}
+        for name in changes:
+            if name not in known:
+                raise ConfigError(
+                    "arguments", name, f"unknown planner parameter; known: {sorted(known)}"
+                )
         try:
             return replace(self, planner=replace(self.planner, **changes))
         except InvalidParameterError as exc:
-            raise ConfigError("command line", exc.name, exc.requirement) from exc
+            raise ConfigError("arguments", exc.name, f"{exc.value!r}: {exc.requirement}") from exc
 
     def to_json(self) -> dict[str, Any]:
         """All settings as JSON-ready data (for the archive's session record)."""
         out: dict[str, Any] = {"source": self.source}
         for name in ("planner", "part", "rerun", "archive", "watch", "check"):
             section = getattr(self, name)
-            values = section.to_json() if name == "planner" else {
-                f.name: getattr(section, f.name) for f in fields(section)
-            }
-            out[name] = {
-                k: (list(v) if isinstance(v, tuple) else v) for k, v in values.items()
-            }
+            values = (
+                section.to_json()
+                if name == "planner"
+                else {f.name: getattr(section, f.name) for f in fields(section)}
+            )
+            out[name] = {k: (list(v) if isinstance(v, tuple) else v) for k, v in values.items()}
             for k, v in out[name].items():
                 if isinstance(v, float) and not math.isfinite(v):
                     out[name][k] = str(v)
@@ -166,9 +172,13 @@ def _com_overrides(file: str, table: Any) -> dict[str, tuple[float, float, float
     out: dict[str, tuple[float, float, float]] = {}
     for name, xyz in table.items():
         key = f"part.com_override.{name}"
-        ok = isinstance(xyz, list) and len(xyz) == 3 and all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in xyz
+        ok = (
+            isinstance(xyz, list)
+            and len(xyz) == 3
+            and all(
+                isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                for v in xyz
+            )
         )
         if not ok:
             raise ConfigError(file, key, f"expected [x, y, z] of finite numbers, got {xyz!r}")

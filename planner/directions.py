@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from planner.geometry import TWO_PI, FloatArray, wrap_pi
-from planner.lines import ContactPiece
+from planner.lines import BoolArray, ContactPiece
 
 __all__ = [
     "in_arcs",
@@ -234,7 +234,7 @@ def relevant_vertices(
     mask = np.zeros(len(vertices), dtype=bool)
     slack = 1e-9
 
-    def member(x: FloatArray, s: FloatArray, w: FloatArray) -> FloatArray:
+    def member(x: FloatArray, s: FloatArray, w: FloatArray) -> BoolArray:
         return np.asarray(((x - s) % math.pi <= w + slack) | ((x - s) % math.pi >= math.pi - slack))
 
     for lo, hi in arcs_psi:

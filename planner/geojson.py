@@ -67,7 +67,7 @@ def slice_from_geojson(
         raise InvalidGeometryError(f"expected a GeoJSON object, got {type(feature).__name__}")
     kind = feature.get("type")
     props: dict[str, Any] = {}
-    geometry = feature
+    geometry: Any = feature
     if kind == "FeatureCollection":
         feats = feature.get("features")
         if not isinstance(feats, list) or len(feats) != 1:

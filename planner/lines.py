@@ -18,12 +18,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from planner.geometry import TWO_PI, FloatArray
 
 __all__ = ["ContactPiece", "Blockers", "Evaluation", "evaluate_directions"]
 
-BoolArray = np.ndarray
+BoolArray = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True, slots=True)

@@ -80,5 +80,11 @@ class PlanParams:
         return math.atan(self.mu)
 
     def to_json(self) -> dict[str, Any]:
-        """The parameters as a JSON-ready dict (SPEC section 7 ``params``)."""
-        return asdict(self)
+        """The parameters as a JSON-ready dict (SPEC section 7 ``params``).
+
+        An unlimited ``max_opening`` (``inf``) is written as null: JSON has no infinity.
+        """
+        out = asdict(self)
+        if math.isinf(self.max_opening):
+            out["max_opening"] = None
+        return out

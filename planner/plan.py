@@ -46,6 +46,7 @@ def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiec
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
         e = int(model.feat_edge[f])
+        owned: tuple[int, ...]
         if e >= 0:
             owned = (e, int(next_edge[e]))
             line = (model.edge_start[e], model.edge_end[e])

@@ -6,6 +6,7 @@ import math
 from collections import defaultdict
 from collections.abc import Sequence
 
+from planner.geometry import FloatArray
 from planner.result import Grip
 
 __all__ = ["rank_grips", "rank_key"]
@@ -35,7 +36,7 @@ def rank_grips(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[G
     def key(x: float, y: float) -> tuple[int, int]:
         return (math.floor(x / cell), math.floor(y / cell))
 
-    def close(u: Sequence[float], v: Sequence[float]) -> bool:
+    def close(u: FloatArray, v: FloatArray) -> bool:
         return math.hypot(u[0] - v[0], u[1] - v[1]) <= radius
 
     for g in ordered:

@@ -1,0 +1,166 @@
+"""From a part file to its plan result: read, slice (meshes) or parse (GeoJSON), plan.
+
+The one path every command and the watcher use, so a part plans the same way everywhere.
+Everything here is picklable and pure CPU, to run in worker processes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from shapely.geometry import MultiPolygon
+
+import planner
+from gripwatch.config import Config, load_config
+from gripwatch.errors import GripwatchError, PartError
+
+__all__ = [
+    "PlanOutput",
+    "plan_bytes",
+    "plan_part",
+    "plan_file",
+    "read_part_bytes",
+    "GEOJSON_SUFFIXES",
+]
+
+GEOJSON_SUFFIXES = (".geojson", ".json")
+
+
+@dataclass(frozen=True, slots=True)
+class PlanOutput:
+    """A plan result (docs/result-format.md) and, for meshes, the mesh in part coordinates."""
+
+    result: dict[str, Any]
+    mesh: tuple[np.ndarray, np.ndarray] | None
+
+
+def read_part_bytes(path: Path, config: Config) -> bytes:
+    """Read a part file, refusing missing, empty or oversized files with a clear error."""
+    if not path.exists():
+        raise PartError(path, "no such file", stage="read")
+    if not path.is_file():
+        raise PartError(path, "not a regular file", stage="read")
+    size = path.stat().st_size
+    limit = config.part.max_file_mb * 1e6
+    if size > limit:
+        raise PartError(
+            path,
+            f"file is {size / 1e6:.1f} MB, over max_file_mb = {config.part.max_file_mb}",
+            stage="read",
+        )
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise PartError(path, f"cannot read: {exc.strerror}", stage="read") from exc
+    if not data:
+        raise PartError(path, "the file is empty", stage="read")
+    return data
+
+
+def _part_info(path: Path, data: bytes, fmt: str, **extra: Any) -> dict[str, Any]:
+    return {
+        "name": path.stem,
+        "path": str(path.resolve()),
+        "format": fmt,
+        "sha256": hashlib.sha256(data).hexdigest(),
+        "bytes": len(data),
+        **extra,
+    }
+
+
+def _plan_geojson(path: Path, data: bytes, config: Config) -> PlanOutput:
+    try:
+        doc = json.loads(data.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise PartError(path, f"not valid JSON: {exc}", stage="read") from exc
+    try:
+        polygons, com, units = planner.slice_from_geojson(doc)
+        result = planner.plan(
+            polygons, params=config.planner, com=com, units=units or config.part.units
+        ).to_json()
+    except GripwatchError as exc:
+        raise PartError(path, str(exc), stage="plan") from exc
+    result["part"] = _part_info(
+        path,
+        data,
+        "geojson",
+        up_axis=None,
+        com3=None,
+        com_source="given" if com is not None else "area_centroid",
+    )
+    return PlanOutput(result, None)
+
+
+def _plane_to_part(matrix: np.ndarray, xy: list[float]) -> list[float]:
+    v = matrix @ np.array([xy[0], xy[1], 0.0, 1.0])
+    return [float(v[0]), float(v[1]), float(v[2])]
+
+
+def _plan_mesh(path: Path, data: bytes, config: Config) -> PlanOutput:
+    from gripwatch.parts import slice_part
+
+    part = slice_part(path, config.part, data=data)
+    try:
+        res = planner.plan(
+            MultiPolygon(list(part.polygons)),
+            params=config.planner,
+            com=part.com2,
+            mass_kg=part.mass_kg,
+            units=part.units,
+        )
+    except GripwatchError as exc:
+        raise PartError(path, f"the slice cannot be planned: {exc}", stage="plan") from exc
+    result = res.to_json()
+    m = np.asarray(part.part_from_plane, dtype=np.float64)
+    result["slice"]["part_from_plane"] = [[float(v) for v in row] for row in m]
+    result["params"]["simplify_tolerance"] = part.simplify_tolerance
+    for grip in [*result["grips"], *(g for p in result["pairs"] for g in p["grips"])]:
+        grip["p3"] = _plane_to_part(m, grip["p"])
+        grip["q3"] = _plane_to_part(m, grip["q"])
+    result["warnings"] = [*part.warnings, *result["warnings"]]
+    result["part"] = _part_info(
+        path,
+        data,
+        part.format,
+        up_axis=part.up_axis,
+        com3=[float(v) for v in part.com3],
+        com_source=part.com_source,
+    )
+    return PlanOutput(result, (np.asarray(part.vertices), np.asarray(part.faces)))
+
+
+def plan_bytes(path: Path, data: bytes, config: Config) -> PlanOutput:
+    """Plan the given content of ``path`` (it is not read again).
+
+    Raises
+    ------
+    PartError
+        naming the file, with ``stage`` one of read, load, com, slice, plan.
+    """
+    path = Path(path)
+    if path.suffix.lower() in GEOJSON_SUFFIXES:
+        return _plan_geojson(path, data, config)
+    return _plan_mesh(path, data, config)
+
+
+def plan_part(path: Path, config: Config) -> PlanOutput:
+    """Read and plan one part file."""
+    path = Path(path)
+    return plan_bytes(path, read_part_bytes(path, config), config)
+
+
+def plan_file(path: str | Path, **params: Any) -> dict[str, Any]:
+    """Plan one part file and return its result JSON.
+
+    Keyword arguments: planner parameters as in SPEC section 2 (``mu``, ``epsilon``,
+    ``max_opening``, ``min_opening``, ``corner_angle_deg``, ``rank_by``, ``mode``) and
+    ``config``, a TOML file for the other settings.
+    """
+    config = load_config(params.pop("config", None))
+    config = config.with_planner(**params)
+    return plan_part(Path(path), config).result

@@ -1,0 +1,71 @@
+"""Readable text for people: the ranked table of one plan, and one-line errors."""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["format_plan", "format_error"]
+
+
+def _xy(v: list[float] | None) -> str:
+    if v is None:
+        return "-"
+    return "(" + ", ".join(f"{c:.4g}" for c in v) + ")"
+
+
+def _tidy(v: float, scale: float) -> float:
+    """Rounding noise far below the part's size prints as 0."""
+    return 0.0 if abs(v) < 1e-12 * max(scale, 1.0) else v
+
+
+def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
+    """The plan as a header line, warnings and a ranked table of its grips."""
+    part = result.get("part", {})
+    name = part.get("path") or part.get("name") or "slice"
+    counts = result["counts"]
+    units = result["units"]
+    lines = [
+        f"{name}: {counts['grips']} grip{'s' if counts['grips'] != 1 else ''} "
+        f"({counts['pairs_total']} feature pairs, {counts['pairs_friction_ok']} pass the "
+        f"friction test); com {_xy(result['slice']['com'])} {units}"
+        + ("" if result["slice"]["com_in_material"] else " (outside the material)")
+    ]
+    for w in result.get("warnings", []):
+        lines.append(f"  warning: {w}")
+    grips = result["grips"] if top_n is None else result["grips"][:top_n]
+    if not grips:
+        reasons: dict[str, int] = {}
+        for p in result["pairs"]:
+            if p["reason"]:
+                reasons[p["reason"]] = reasons.get(p["reason"], 0) + 1
+        why = (
+            ", ".join(f"{n} by {r}" for r, n in sorted(reasons.items()))
+            or "no pair passes the friction test"
+        )
+        lines.append(f"  not grippable: pairs ruled out {why}")
+        return "\n".join(lines)
+    torque = any(g["torque"] is not None for g in grips)
+    head = (
+        f"  {'rank':>4}  {'features':<13} {'mode':<7} {'p':<22} {'q':<22} {'width':>9} "
+        f"{'phi°':>6} {'f_use':>6} {'mu_req':>7} {'delta':>9}"
+        + (f" {'torque N·m':>10}" if torque else "")
+        + "  objective"
+    )
+    lines.append(head)
+    for g in grips:
+        flag = g["objective"] + (", perturbed" if g["perturbed"] else "")
+        row = (
+            f"  {g['rank']:>4}  {'/'.join(g['features']):<13} {g['mode']:<7} {_xy(g['p']):<22} "
+            f"{_xy(g['q']):<22} {g['width']:>9.4g} {g['phi_deg']:>6.2f} {g['friction_use']:>6.3f} "
+            f"{g['mu_required']:>7.3f} {_tidy(g['delta'], g['width']):>9.4g}"
+            + (f" {g['torque']:>10.4g}" if torque else "")
+            + f"  {flag}"
+        )
+        lines.append(row)
+    if top_n is not None and len(result["grips"]) > top_n:
+        lines.append(f"  ... {len(result['grips']) - top_n} more (--all or --json for every grip)")
+    return "\n".join(lines)
+
+
+def format_error(path: str, stage: str, message: str) -> str:
+    return f"{path}: {message}" if stage == "" else f"{path}: {stage}: {message}"
