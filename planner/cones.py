@@ -82,6 +82,7 @@ def _run(
         tol=prob.tol,
         blockers=prob.blockers,
         queries=q,
+        queries_only=True,
     )
     ok = res.query_free[:, 0]
     at = int(np.argmin(np.abs(test - choice.psi_rad)))

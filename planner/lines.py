@@ -22,7 +22,14 @@ import numpy.typing as npt
 
 from planner.geometry import TWO_PI, FloatArray
 
-__all__ = ["ContactPiece", "Blockers", "Evaluation", "evaluate_directions"]
+__all__ = [
+    "ContactPiece",
+    "ContactRows",
+    "Blockers",
+    "Evaluation",
+    "evaluate_directions",
+    "evaluate_rows",
+]
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -51,8 +58,53 @@ class ContactPiece:
 
 
 @dataclass(frozen=True, slots=True)
+class ContactRows:
+    """Contact pieces laid out by row, for evaluating many (pair, direction) rows at once.
+
+    ``vertices`` is ``(R, 2)`` with -1 padding; the other fields as in ContactPiece.
+    """
+
+    start: FloatArray  # (R, 2)
+    end: FloatArray
+    line_start: FloatArray
+    line_end: FloatArray
+    is_point: BoolArray  # (R,)
+    edge: npt.NDArray[np.int64]  # (R,)
+    vertices: npt.NDArray[np.int64]  # (R, 2)
+
+    @staticmethod
+    def stack(pieces: list[ContactPiece]) -> ContactRows:
+        verts = np.full((len(pieces), 2), -1, dtype=np.int64)
+        for i, pc in enumerate(pieces):
+            verts[i, : len(pc.vertices)] = pc.vertices
+        return ContactRows(
+            start=np.array([pc.start for pc in pieces], dtype=np.float64).reshape(-1, 2),
+            end=np.array([pc.end for pc in pieces], dtype=np.float64).reshape(-1, 2),
+            line_start=np.array([pc.line_start for pc in pieces], dtype=np.float64).reshape(-1, 2),
+            line_end=np.array([pc.line_end for pc in pieces], dtype=np.float64).reshape(-1, 2),
+            is_point=np.array([pc.is_point for pc in pieces], dtype=bool),
+            edge=np.array([pc.edge for pc in pieces], dtype=np.int64),
+            vertices=verts,
+        )
+
+    def take(self, idx: npt.NDArray[np.int64]) -> ContactRows:
+        return ContactRows(
+            self.start[idx],
+            self.end[idx],
+            self.line_start[idx],
+            self.line_end[idx],
+            self.is_point[idx],
+            self.edge[idx],
+            self.vertices[idx],
+        )
+
+
+@dataclass(frozen=True, slots=True)
 class Blockers:
-    """Everything that can block a jaw: all edges and all vertices with their wedges."""
+    """Everything that can block a jaw: all edges and all vertices with their wedges.
+
+    Vertex ``i`` is the start of edge ``i``.
+    """
 
     edge_start: FloatArray  # (E, 2)
     edge_end: FloatArray  # (E, 2)
@@ -63,15 +115,25 @@ class Blockers:
 
 @dataclass(frozen=True, slots=True)
 class Evaluation:
-    """Per direction: is any offset valid, the valid offset nearest the com, extra queries."""
+    """Per row: is any offset valid, the valid offset nearest the com, extra queries."""
 
-    ok: BoolArray  # (K,)
-    c_best: FloatArray  # (K,), NaN where not ok
-    query_free: BoolArray  # (K, Q)
+    ok: BoolArray  # (R,)
+    c_best: FloatArray  # (R,), NaN where not ok
+    query_free: BoolArray  # (R, Q)
+
+
+def _project_rows(
+    points: FloatArray, com: FloatArray, u: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Axial ``t`` and offset ``c`` of one point per row ``(R, 2)`` for directions ``(R, 2)``."""
+    rel = points - com
+    t = np.einsum("ij,ij->i", rel, u)
+    c = u[:, 0] * rel[:, 1] - u[:, 1] * rel[:, 0]
+    return t, c
 
 
 def _project(points: FloatArray, com: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Axial ``t`` and offset ``c`` of points ``(M, 2)`` for directions ``u`` ``(K, 2)``."""
+    """Axial ``t`` and offset ``c`` of points ``(M, 2)`` for directions ``u`` ``(R, 2)``."""
     rel = points - com
     t = u @ rel.T
     c = u[:, 1:2] * (-rel[:, 0]) + u[:, 0:1] * rel[:, 1]
@@ -79,18 +141,20 @@ def _project(points: FloatArray, com: FloatArray, u: FloatArray) -> tuple[FloatA
 
 
 def _contact_line(
-    piece: ContactPiece, com: FloatArray, u: FloatArray
+    rows: ContactRows, com: FloatArray, u: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Offset range ``[lo, hi]`` of the piece and ``t(c) = t0 + slope * c`` per direction."""
-    t, c = _project(np.stack([piece.start, piece.end, piece.line_start, piece.line_end]), com, u)
-    lo = np.minimum(c[:, 0], c[:, 1])
-    hi = np.maximum(c[:, 0], c[:, 1])
-    if piece.is_point:
-        return lo, hi, t[:, 0], np.zeros(len(u))
+    """Offset range ``[lo, hi]`` of each row's piece and ``t(c) = t0 + slope * c``."""
+    _, c_s = _project_rows(rows.start, com, u)
+    _, c_e = _project_rows(rows.end, com, u)
+    t_ls, c_ls = _project_rows(rows.line_start, com, u)
+    t_le, c_le = _project_rows(rows.line_end, com, u)
+    lo = np.minimum(c_s, c_e)
+    hi = np.maximum(c_s, c_e)
     # within the friction cone the axis is never parallel to the edge: dc is bounded away
-    dc = c[:, 3] - c[:, 2]
-    slope = (t[:, 3] - t[:, 2]) / dc
-    return lo, hi, t[:, 2] - c[:, 2] * slope, slope
+    dc = np.where(rows.is_point, 1.0, c_le - c_ls)
+    slope = np.where(rows.is_point, 0.0, (t_le - t_ls) / dc)
+    t0 = np.where(rows.is_point, t_ls, t_ls - c_ls * slope)
+    return lo, hi, t0, slope
 
 
 def evaluate_directions(
@@ -106,12 +170,50 @@ def evaluate_directions(
     blockers: Blockers | None,
     queries: FloatArray | None = None,
     ang_tol: float = 1e-9,
+    queries_only: bool = False,
 ) -> Evaluation:
-    """Valid offsets of axes with force direction ``psi_rad`` ``(K,)`` on the pair (a, b).
+    """Valid offsets of axes with force direction ``psi_rad`` ``(K,)`` on one pair (a, b).
 
     ``sign`` is +1 for squeeze (q = p + w * f) and -1 for expand (q = p - w * f).
+    """
+    k = len(psi_rad)
+    idx = np.zeros(k, dtype=np.int64)
+    return evaluate_rows(
+        np.asarray(psi_rad, dtype=np.float64),
+        ContactRows.stack([a]).take(idx),
+        ContactRows.stack([b]).take(idx),
+        sign=np.full(k, sign, dtype=np.int64),
+        min_width=min_width,
+        max_width=max_width,
+        com=com,
+        tol=tol,
+        blockers=blockers,
+        queries=queries,
+        ang_tol=ang_tol,
+        queries_only=queries_only,
+    )
+
+
+def evaluate_rows(
+    psi_rad: FloatArray,
+    a: ContactRows,
+    b: ContactRows,
+    *,
+    sign: npt.NDArray[np.int64],
+    min_width: float,
+    max_width: float,
+    com: FloatArray,
+    tol: float,
+    blockers: Blockers | None,
+    queries: FloatArray | None = None,
+    ang_tol: float = 1e-9,
+    queries_only: bool = False,
+) -> Evaluation:
+    """Valid offsets for each row: force direction ``psi_rad[r]`` on pair ``(a[r], b[r])``.
+
     ``blockers`` None ignores accessibility (the unconstrained problem).
-    ``queries`` ``(K, Q)`` are extra offsets whose validity is returned.
+    ``queries`` ``(R, Q)`` are extra offsets whose validity is returned; with
+    ``queries_only`` nothing else is computed (``ok`` and ``c_best`` are then not set).
     """
     psi = np.asarray(psi_rad, dtype=np.float64)
     k = len(psi)
@@ -130,15 +232,16 @@ def evaluate_directions(
         c2 = (max_width + slack - w0) / w1
     steep = np.abs(w1) > 1e-15
     flat_ok = (w0 >= w_lo - slack) & (w0 <= max_width + slack)
-    lo = np.where(steep, np.maximum(lo, np.minimum(c1, c2)), np.where(flat_ok, lo, np.inf))
-    hi = np.where(steep, np.minimum(hi, np.maximum(c1, c2)), np.where(flat_ok, hi, -np.inf))
+    with np.errstate(invalid="ignore"):
+        lo = np.where(steep, np.maximum(lo, np.minimum(c1, c2)), np.where(flat_ok, lo, np.inf))
+        hi = np.where(steep, np.minimum(hi, np.maximum(c1, c2)), np.where(flat_ok, hi, -np.inf))
     # an isolated valid offset can come out reversed by rounding: collapse it
     near = (hi < lo) & (hi >= lo - tol)
     with np.errstate(invalid="ignore"):
         mid = 0.5 * (lo + hi)
     lo = np.where(near, mid, lo)
     hi = np.where(near, mid, hi)
-    ok_d = hi >= lo
+    ok_d = (hi >= lo) & np.isfinite(psi)
 
     if queries is None:
         queries = np.zeros((k, 0))
@@ -165,25 +268,33 @@ def evaluate_directions(
         blockers=blockers,
         ang_tol=ang_tol,
     )
-    cand = np.concatenate(
-        [lo[:, None], hi[:, None], np.clip(0.0, lo, hi)[:, None], blo, bhi, queries], axis=1
-    )
+    if queries_only:
+        inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
+        hit = np.zeros(queries.shape, dtype=bool)
+        for col in range(queries.shape[1]):
+            x = queries[:, col : col + 1]
+            hit[:, col] = ((blo < x) & (x < bhi)).any(axis=1)
+        nan = np.full(k, np.nan)
+        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~hit)
+    zero = np.clip(0.0, lo, hi)
+    cand = np.concatenate([lo[:, None], hi[:, None], zero[:, None], blo, bhi, queries], axis=1)
     free = _free(cand, blo, bhi) & ok_d[:, None]
     free &= (cand >= lo[:, None]) & (cand <= hi[:, None])
     n_q = queries.shape[1]
-    main = free[:, : cand.shape[1] - n_q]
-    dist = np.where(main, np.abs(cand[:, : main.shape[1]]), np.inf)
+    n_main = cand.shape[1] - n_q
+    dist = np.where(free[:, :n_main], np.abs(cand[:, :n_main]), np.inf)
     best = np.argmin(dist, axis=1)
-    ok = np.isfinite(dist[np.arange(k), best])
-    c_best = np.where(ok, cand[np.arange(k), best], np.nan)
-    return Evaluation(ok, c_best, free[:, main.shape[1] :])
+    rows = np.arange(k)
+    ok = np.isfinite(dist[rows, best])
+    c_best = np.where(ok, cand[rows, best], np.nan)
+    return Evaluation(ok, c_best, free[:, n_main:])
 
 
 def _blocked_intervals(
     u: FloatArray,
     psi: FloatArray,
-    a: ContactPiece,
-    b: ContactPiece,
+    a: ContactRows,
+    b: ContactRows,
     a_t0: FloatArray,
     a_slope: FloatArray,
     b_t0: FloatArray,
@@ -192,35 +303,31 @@ def _blocked_intervals(
     hi: FloatArray,
     ok_d: BoolArray,
     *,
-    sign: int,
+    sign: npt.NDArray[np.int64],
     com: FloatArray,
     tol: float,
     blockers: Blockers,
     ang_tol: float,
 ) -> tuple[FloatArray, FloatArray]:
-    """Open offset intervals ``(K, M)`` where the jaw path enters the material."""
+    """Open offset intervals ``(R, M)`` where the jaw path enters the material."""
     n_e = len(blockers.edge_start)
-    keep_e = np.ones(n_e, dtype=bool)
-    for e in (a.edge, b.edge):
-        if e >= 0:
-            keep_e[e] = False
-    es, ee = blockers.edge_start[keep_e], blockers.edge_end[keep_e]
-    t0, c0 = _project(es, com, u)
-    t1, c1 = _project(ee, com, u)
+    e_idx = np.arange(n_e)
+    keep_e = (e_idx[None, :] != a.edge[:, None]) & (e_idx[None, :] != b.edge[:, None])
+    t0, c0 = _project(blockers.edge_start, com, u)
+    t1, c1 = _project(blockers.edge_end, com, u)
     e_lo = np.minimum(c0, c1)
     e_hi = np.maximum(c0, c1)
     o_lo = np.maximum(e_lo, lo[:, None])
     o_hi = np.minimum(e_hi, hi[:, None])
-    active = (o_hi - o_lo > 2.0 * tol) & ok_d[:, None]
+    active = (o_hi - o_lo > 2.0 * tol) & ok_d[:, None] & keep_e
     cm = 0.5 * (o_lo + o_hi)
     with np.errstate(divide="ignore", invalid="ignore"):
         t_e = t0 + (cm - c0) * (t1 - t0) / (c1 - c0)
     t_p = a_t0[:, None] + a_slope[:, None] * cm
     t_q = b_t0[:, None] + b_slope[:, None] * cm
-    if sign > 0:
-        blocking = (t_e < t_p) | (t_e > t_q)
-    else:
-        blocking = (t_e > t_q) & (t_e < t_p)
+    squeeze = (sign > 0)[:, None]
+    with np.errstate(invalid="ignore"):
+        blocking = np.where(squeeze, (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
     edge_block = active & blocking
     # exact open intervals: a line through an edge's end only touches it there; where the
     # boundary passes through a vertex transversally, the vertex rule below closes the gap
@@ -228,18 +335,21 @@ def _blocked_intervals(
     bhi_e = np.where(edge_block, e_hi, np.inf)
 
     n_v = len(blockers.vertex)
-    keep_v = np.ones(n_v, dtype=bool)
-    keep_v[list(a.vertices) + list(b.vertices)] = False
-    vt, vc = _project(blockers.vertex[keep_v], com, u)
-    inside = (vc >= lo[:, None] - 2.0 * tol) & (vc <= hi[:, None] + 2.0 * tol) & ok_d[:, None]
+    v_idx = np.arange(n_v)
+    keep_v = np.ones((len(psi), n_v), dtype=bool)
+    for col in range(a.vertices.shape[1]):
+        keep_v &= v_idx[None, :] != a.vertices[:, col : col + 1]
+        keep_v &= v_idx[None, :] != b.vertices[:, col : col + 1]
+    vt, vc = _project(blockers.vertex, com, u)
+    inside = (vc >= lo[:, None] - 2.0 * tol) & (vc <= hi[:, None] + 2.0 * tol)
+    inside &= ok_d[:, None] & keep_v
     tp_v = a_t0[:, None] + a_slope[:, None] * vc
     tq_v = b_t0[:, None] + b_slope[:, None] * vc
-    if sign > 0:
-        on_path = (vt < tp_v - tol) | (vt > tq_v + tol)
-    else:
-        on_path = (vt > tq_v + tol) & (vt < tp_v - tol)
-    ws = blockers.wedge_start_rad[keep_v]
-    ww = blockers.wedge_width_rad[keep_v]
+    on_path = np.where(
+        squeeze, (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
+    )
+    ws = blockers.wedge_start_rad
+    ww = blockers.wedge_width_rad
     rel_f = (psi[:, None] - ws) % TWO_PI
     rel_b = (psi[:, None] + np.pi - ws) % TWO_PI
     into_f = (rel_f > ang_tol) & (rel_f < ww - ang_tol)

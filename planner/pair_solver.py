@@ -191,6 +191,7 @@ def _accessible(prob: PairProblem, choice: AxisChoice) -> bool:
         tol=prob.tol,
         blockers=prob.blockers,
         queries=np.array([[choice.c]]),
+        queries_only=True,
     )
     return bool(ev.query_free[0, 0])
 

@@ -9,13 +9,14 @@ from dataclasses import dataclass
 import numpy as np
 from shapely.geometry import MultiPolygon, Polygon
 
+from planner.batch import Job, solve_batch
 from planner.cones import accessibility_cones
 from planner.errors import InvalidParameterError
-from planner.friction import friction_measures, friction_ok, pair_angles
+from planner.friction import PairAngles, friction_measures, friction_ok, pair_angles
 from planner.geometry import FloatArray, wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.lines import Blockers, ContactPiece
-from planner.pair_solver import AxisChoice, PairProblem, solve_pair
+from planner.pair_solver import AxisChoice, PairProblem, PairSolution, solve_pair
 from planner.params import PlanParams
 from planner.ranking import rank_grips
 from planner.result import ConeResult, Grip, PairResult, PlanResult
@@ -65,11 +66,8 @@ def _grip(
     mode: str,
     objective: str,
     perturbed: bool,
-    angles: object,
+    angles: PairAngles,
 ) -> Grip:
-    from planner.friction import PairAngles
-
-    assert isinstance(angles, PairAngles)  # narrowing for the type checker only
     com = ctx.model.com
     p = point_on_piece(choice.a, choice.psi_rad, choice.c, com)
     q = point_on_piece(choice.b, choice.psi_rad, choice.c, com)
@@ -99,11 +97,11 @@ def _same_axis(g: Grip, h: Grip, tol: float) -> bool:
     return bool(np.hypot(*(g.p - h.p)) <= tol and np.hypot(*(g.q - h.q)) <= tol)
 
 
-def _solve(ctx: _Context, fa: int, fb: int, mode: str) -> PairResult:
+def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
     m = ctx.model
     alpha_a = ctx.alpha + float(m.feat_half_fan_rad[fa])
     alpha_b = ctx.alpha + float(m.feat_half_fan_rad[fb])
-    angles = pair_angles(
+    return pair_angles(
         float(m.feat_normal_rad[fa]),
         float(m.feat_normal_rad[fb]),
         alpha_a,
@@ -111,6 +109,13 @@ def _solve(ctx: _Context, fa: int, fb: int, mode: str) -> PairResult:
         float(m.feat_half_fan_rad[fa]),
         float(m.feat_half_fan_rad[fb]),
     )
+
+
+def _solve(
+    ctx: _Context, fa: int, fb: int, mode: str, known: PairSolution | None = None
+) -> PairResult:
+    m = ctx.model
+    angles = _angles(ctx, fa, fb)
     prob = PairProblem(
         pieces_a=ctx.pieces[fa],
         pieces_b=ctx.pieces[fb],
@@ -122,7 +127,7 @@ def _solve(ctx: _Context, fa: int, fb: int, mode: str) -> PairResult:
         tol=ctx.tol,
         blockers=ctx.blockers,
     )
-    sol = solve_pair(prob)
+    sol = known if known is not None else solve_pair(prob)
     names = (m.feat_ids[fa], m.feat_ids[fb])
     grips: list[Grip] = []
     cones: list[ConeResult] = []
@@ -222,10 +227,35 @@ def plan(
     beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
     ok = friction_ok(beta, half[ia], half[ib])
     modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
-    pairs: list[PairResult] = []
-    for mode in modes:
-        for fa, fb in zip(ia[ok], ib[ok], strict=True):
-            pairs.append(_solve(ctx, int(fa), int(fb), mode))
+    keys = [
+        (int(fa), int(fb), mode) for mode in modes for fa, fb in zip(ia[ok], ib[ok], strict=True)
+    ]
+    jobs = []
+    for fa, fb, mode in keys:
+        ang = _angles(ctx, fa, fb)
+        jobs.append(
+            Job(
+                ctx.pieces[fa],
+                ctx.pieces[fb],
+                1 if mode == "squeeze" else -1,
+                ang.nu_a,
+                ang.alpha_a,
+                ang.alpha_b,
+                ang.beta,
+                ang.gamma,
+            )
+        )
+    known = solve_batch(
+        jobs,
+        min_width=params.min_opening,
+        max_width=params.max_opening,
+        com=model.com,
+        tol=ctx.tol,
+        blockers=ctx.blockers,
+    )
+    pairs = [
+        _solve(ctx, fa, fb, mode, sol) for (fa, fb, mode), sol in zip(keys, known, strict=True)
+    ]
     all_grips = [g for p in pairs for g in p.grips]
     ranked = rank_grips(all_grips, rank_by=params.rank_by, epsilon=params.epsilon)
     rank_of = {id_key(g): g.rank for g in ranked}

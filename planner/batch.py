@@ -1,0 +1,227 @@
+"""The common case for many pairs at once: unconstrained optima and their accessibility.
+
+For every (feature pair, mode) job whose opening bounds cannot bind, the unconstrained
+optimum's candidate directions are few and fixed (the friction cones' edges, the balanced
+axis, and the lines through two of the pieces' ends and the com), so all jobs are
+evaluated together as rows of one array. When both optima of a job turn out accessible
+they are the job's answer; every other job goes to ``planner.pair_solver.solve_pair``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from planner.geometry import FloatArray, wrap_pi
+from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
+from planner.pair_solver import AxisChoice, PairSolution
+
+__all__ = ["Job", "solve_batch"]
+
+IntArray = npt.NDArray[np.int64]
+
+# rows x (edges + vertices) per accessibility chunk: bounds memory to ~100 MB
+_CELLS_PER_CHUNK = 2_000_000
+
+
+@dataclass(frozen=True, slots=True)
+class Job:
+    """One feature pair in one mode, with its pair angles (radians)."""
+
+    pieces_a: tuple[ContactPiece, ...]
+    pieces_b: tuple[ContactPiece, ...]
+    sign: int
+    nu_a: float
+    alpha_a: float
+    alpha_b: float
+    beta: float
+    gamma: float
+
+
+def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
+    """Friction arcs in theta, ``(J, 3)`` lo/hi and validity (see friction.friction_arcs)."""
+    aa = np.array([j.alpha_a for j in jobs])
+    ab = np.array([j.alpha_b for j in jobs])
+    beta = np.array([j.beta for j in jobs])
+    shifts = np.array([-2.0 * math.pi, 0.0, 2.0 * math.pi])
+    lo = np.maximum(-aa[:, None], beta[:, None] - ab[:, None] + shifts)
+    hi = np.minimum(aa[:, None], beta[:, None] + ab[:, None] + shifts)
+    valid = hi >= lo - 1e-12
+    hi = np.maximum(hi, lo)
+    return lo, hi, valid
+
+
+def _width_free(a: ContactPiece, b: ContactPiece, min_width: float, max_width: float) -> bool:
+    from planner.directions import width_bounds_matter
+
+    return not width_bounds_matter(a, b, min_width, max_width)
+
+
+def solve_batch(
+    jobs: list[Job],
+    *,
+    min_width: float,
+    max_width: float,
+    com: FloatArray,
+    tol: float,
+    blockers: Blockers,
+) -> list[PairSolution | None]:
+    """Solutions for the jobs settled by the common case; None for the others."""
+    out: list[PairSolution | None] = [None] * len(jobs)
+    if not jobs:
+        return out
+    arc_lo, arc_hi, arc_ok = _arcs(jobs)
+    # piece pairs of the jobs whose opening bounds cannot bind
+    pp_job: list[int] = []
+    pp_a: list[ContactPiece] = []
+    pp_b: list[ContactPiece] = []
+    for j, job in enumerate(jobs):
+        if not job.pieces_a or not job.pieces_b:
+            out[j] = PairSolution(None, None, False, False, "epsilon", ())
+            continue
+        pairs = [(a, b) for a in job.pieces_a for b in job.pieces_b]
+        if not all(_width_free(a, b, min_width, max_width) for a, b in pairs):
+            continue
+        for a, b in pairs:
+            pp_job.append(j)
+            pp_a.append(a)
+            pp_b.append(b)
+    if not pp_job:
+        return out
+    job_idx = np.asarray(pp_job, dtype=np.int64)
+    rows_a = ContactRows.stack(pp_a)
+    rows_b = ContactRows.stack(pp_b)
+    nu = np.array([j.nu_a for j in jobs])[job_idx]
+    gamma = np.array([j.gamma for j in jobs])[job_idx]
+    sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
+
+    psi = _candidate_psi(
+        rows_a, rows_b, com, nu, gamma, arc_lo[job_idx], arc_hi[job_idx], arc_ok[job_idx]
+    )
+    n_pp, k = psi.shape
+    flat_pp = np.repeat(np.arange(n_pp), k)
+    ev = evaluate_rows(
+        psi.ravel(),
+        rows_a.take(flat_pp),
+        rows_b.take(flat_pp),
+        sign=sign[flat_pp],
+        min_width=min_width,
+        max_width=max_width,
+        com=com,
+        tol=tol,
+        blockers=None,
+    )
+    theta = wrap_pi(psi.ravel() - nu[flat_pp])
+    phi = np.abs(theta - gamma[flat_pp])
+    delta = np.abs(ev.c_best)
+    ok = ev.ok
+    row_job = job_idx[flat_pp]
+    best_phi = _first_per_job(row_job, ok, (delta, np.round(phi / 1e-12)))
+    best_delta = _first_per_job(row_job, ok, (phi, np.round(delta / max(tol, 1e-300))))
+
+    settled = [j for j in best_phi if j in best_delta]
+    for j in set(pp_job) - set(settled):
+        if out[j] is None:
+            # no unconstrained grip with non-binding opening bounds: friction rules it out
+            out[j] = PairSolution(None, None, False, False, "friction", _arc_tuple(jobs[j]))
+    if not settled:
+        return out
+    # accessibility of both optima of every settled job, in chunks
+    check_rows = np.array([best_phi[j] for j in settled] + [best_delta[j] for j in settled])
+    pp_of_row = flat_pp[check_rows]
+    free = np.zeros(len(check_rows), dtype=bool)
+    width = len(blockers.edge_start) + len(blockers.vertex)
+    step = max(1, _CELLS_PER_CHUNK // max(width, 1))
+    for s in range(0, len(check_rows), step):
+        r = check_rows[s : s + step]
+        pr = pp_of_row[s : s + step]
+        e2 = evaluate_rows(
+            psi.ravel()[r],
+            rows_a.take(pr),
+            rows_b.take(pr),
+            sign=sign[pr],
+            min_width=min_width,
+            max_width=max_width,
+            com=com,
+            tol=tol,
+            blockers=blockers,
+            queries=ev.c_best[r][:, None],
+            queries_only=True,
+        )
+        free[s : s + step] = e2.query_free[:, 0]
+    n = len(settled)
+    for i, j in enumerate(settled):
+        if not (free[i] and free[n + i]):
+            continue  # a blocked optimum: the full search decides
+        choices = []
+        for r in (best_phi[j], best_delta[j]):
+            pp = flat_pp[r]
+            choices.append(
+                AxisChoice(
+                    float(psi.ravel()[r]), float(ev.c_best[r]), float(phi[r]), pp_a[pp], pp_b[pp]
+                )
+            )
+        out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+    return out
+
+
+def _arc_tuple(job: Job) -> tuple[tuple[float, float], ...]:
+    from planner.friction import PairAngles, friction_arcs
+
+    angles = PairAngles(job.nu_a, job.alpha_a, job.alpha_b, job.beta, job.gamma, 0.0, 0.0)
+    return tuple((job.nu_a + lo, job.nu_a + hi) for lo, hi in friction_arcs(angles))
+
+
+def _first_per_job(
+    row_job: IntArray, ok: npt.NDArray[np.bool_], keys: tuple[FloatArray, FloatArray]
+) -> dict[int, int]:
+    """Row index of the lexicographically least valid row of each job (keys: minor, major)."""
+    rows = np.flatnonzero(ok)
+    if not len(rows):
+        return {}
+    order = np.lexsort((keys[0][rows], keys[1][rows], row_job[rows]))
+    sorted_rows = rows[order]
+    jobs_sorted = row_job[sorted_rows]
+    first = np.concatenate([[True], jobs_sorted[1:] != jobs_sorted[:-1]])
+    return {int(jb): int(r) for jb, r in zip(jobs_sorted[first], sorted_rows[first], strict=True)}
+
+
+def _candidate_psi(
+    a: ContactRows,
+    b: ContactRows,
+    com: FloatArray,
+    nu: FloatArray,
+    gamma: FloatArray,
+    arc_lo: FloatArray,
+    arc_hi: FloatArray,
+    arc_ok: npt.NDArray[np.bool_],
+) -> FloatArray:
+    """``(P, 27)`` candidate force directions per piece pair; NaN outside the cones."""
+    n = len(nu)
+    pts = np.stack([a.start, a.end, b.start, b.end, np.broadcast_to(com, (n, 2))], axis=1)
+    i, j = np.triu_indices(5, k=1)
+    d = pts[:, j] - pts[:, i]
+    ang = np.arctan2(d[..., 1], d[..., 0])
+    ang = np.where(np.hypot(d[..., 0], d[..., 1]) > 0, ang, np.nan)
+    theta = np.concatenate(
+        [
+            np.where(arc_ok, arc_lo, np.nan),
+            np.where(arc_ok, arc_hi, np.nan),
+            gamma[:, None],
+            wrap_pi(ang - nu[:, None]),
+            wrap_pi(ang + math.pi - nu[:, None]),
+        ],
+        axis=1,
+    )
+    inside = np.zeros(theta.shape, dtype=bool)
+    clamped = theta.copy()
+    for c in range(arc_lo.shape[1]):
+        lo = arc_lo[:, c : c + 1]
+        hi = arc_hi[:, c : c + 1]
+        within = arc_ok[:, c : c + 1] & (theta >= lo - 1e-12) & (theta <= hi + 1e-12)
+        clamped = np.where(within, np.clip(theta, lo, hi), clamped)
+        inside |= within
+    return np.where(inside, clamped + nu[:, None], np.nan)
