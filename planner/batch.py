@@ -157,11 +157,11 @@ def solve_batch(
         if not (free[i] and free[n + i]):
             continue  # a blocked optimum: the full search decides
         choices = []
-        for r in (best_phi[j], best_delta[j]):
-            pp = flat_pp[r]
+        for row in (best_phi[j], best_delta[j]):
+            pp = flat_pp[row]
             choices.append(
                 AxisChoice(
-                    float(psi.ravel()[r]), float(ev.c_best[r]), float(phi[r]), pp_a[pp], pp_b[pp]
+                    float(psi.ravel()[row]), float(ev.c_best[row]), float(phi[row]), pp_a[pp], pp_b[pp]
                 )
             )
         out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
