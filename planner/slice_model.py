@@ -130,11 +130,14 @@ def _check_polygons(polys: list[Polygon]) -> None:
                 raise InvalidGeometryError(
                     f"a ring needs at least 3 distinct vertices, got {len(distinct)}", rwhere
                 )
-        if poly.area <= 0.0:
-            raise InvalidGeometryError("zero-area polygon", where)
         if not poly.is_valid:
+            # a collinear ring is invalid too; say "zero area" for it, not a crossing
+            if shapely.make_valid(poly).area <= 0.0:
+                raise InvalidGeometryError("zero-area polygon", where)
             reason = shapely.is_valid_reason(poly)
             raise InvalidGeometryError(f"invalid polygon: {reason}", where)
+        if poly.area <= 0.0:
+            raise InvalidGeometryError("zero-area polygon", where)
     if len(polys) > 1:
         union_area = shapely.union_all(polys).area
         if not math.isclose(union_area, sum(p.area for p in polys), rel_tol=1e-9):

@@ -1,0 +1,129 @@
+"""``gripwatch plan`` on GeoJSON slices: JSON, flags, several parts, one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import gripwatch
+from gripwatch.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLE = REPO / "examples" / "bracket.geojson"
+
+
+def _write(path: Path, geometry: dict, **props: object) -> Path:
+    path.write_text(json.dumps({"type": "Feature", "properties": props, "geometry": geometry}))
+    return path
+
+
+def rect(tmp_path: Path, name: str = "rect.geojson", **props: object) -> Path:
+    ring = [[0, 0], [40, 0], [40, 20], [0, 20], [0, 0]]
+    return _write(tmp_path / name, {"type": "Polygon", "coordinates": [ring]}, **props)
+
+
+def test_plan_json_rectangle_hand_computed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # A 40 x 20 rectangle, com at its centre: the two grips across the opposite sides
+    # through the com, phi = 0 and delta = 0, widths 20 and 40 (SPEC section 6).
+    assert main(["plan", str(rect(tmp_path)), "--json", "--mu", "0.3", "--epsilon", "1"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["counts"] == {"pairs_total": 6, "pairs_friction_ok": 2, "grips": 2}
+    widths = sorted(g["width"] for g in doc["grips"])
+    assert widths == pytest.approx([20.0, 40.0], abs=1e-12)
+    for g in doc["grips"]:
+        assert g["phi_deg"] == pytest.approx(0.0, abs=1e-12)
+        assert g["delta"] == pytest.approx(0.0, abs=1e-9)
+        assert g["objective"] == "both" and not g["perturbed"]
+        mid = [(g["p"][i] + g["q"][i]) / 2 for i in range(2)]
+        assert mid == pytest.approx([20.0, 10.0], abs=1e-9)
+    assert doc["params"]["mu"] == 0.3 and doc["params"]["epsilon"] == 1.0
+    assert doc["part"]["format"] == "geojson" and doc["part"]["com_source"] == "area_centroid"
+
+
+def test_plan_file_api_equals_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = rect(tmp_path, com=[10, 5])
+    api = gripwatch.plan_file(str(path), mu=0.4, epsilon=0.5, rank_by="torque")
+    assert main(["plan", str(path), "--json", "--mu", "0.4", "--epsilon", "0.5",
+                 "--rank-by", "torque"]) == 0
+    assert json.loads(capsys.readouterr().out) == api
+    assert api["slice"]["com"] == [10.0, 5.0]
+    assert api["part"]["com_source"] == "given"
+
+
+def test_plan_table_and_several_parts(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    a = rect(tmp_path, "a.geojson")
+    assert main(["plan", str(a), str(EXAMPLE)]) == 0
+    out = capsys.readouterr().out
+    assert "a.geojson: 2 grips" in out
+    assert "bracket.geojson:" in out
+    assert main(["plan", str(a), str(EXAMPLE), "--json"]) == 0
+    docs = json.loads(capsys.readouterr().out)
+    assert [d["part"]["name"] for d in docs] == ["a", "bracket"]
+
+
+def test_config_file_and_flag_precedence(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[planner]\nmu = 0.1\nepsilon = 2.0\n")
+    assert main(["plan", str(rect(tmp_path)), "--json", "--config", str(cfg), "--mu", "0.2"]) == 0
+    params = json.loads(capsys.readouterr().out)["params"]
+    assert params["mu"] == 0.2 and params["epsilon"] == 2.0
+
+
+@pytest.mark.parametrize(
+    ("content", "match"),
+    [
+        ("{not json", "not valid JSON"),
+        (json.dumps({"type": "Feature", "properties": {},
+                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 1], [1, 0], [0, 1], [0, 0]]]}}),
+         "invalid polygon: Self-intersection"),
+        (json.dumps({"type": "Feature", "properties": {},
+                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [2, 0], [0, 0]]]}}),
+         "zero-area"),
+        (json.dumps({"type": "Feature", "properties": {},
+                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 0]]]}}),
+         "at least 3 distinct vertices"),
+        ('{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", '
+         '"coordinates": [[[0, 0], [1, 0], [NaN, 1], [0, 0]]]}}', "not finite"),
+        (json.dumps({"type": "Feature", "properties": {"com": ["x", 1]},
+                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]]}}),
+         "com must be two finite numbers"),
+        (json.dumps({"type": "Feature", "geometry": {"type": "Point", "coordinates": [0, 0]}}),
+         "Polygon or MultiPolygon"),
+    ],
+)
+def test_bad_input_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str, match: str
+) -> None:
+    path = tmp_path / "bad.geojson"
+    path.write_text(content)
+    assert main(["plan", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(path) in err and match in err
+    assert "Traceback" not in err
+    assert main(["plan", str(path), "--json"]) == 2
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["error"]["path"] == str(path) and match in doc["error"]["message"]
+
+
+@pytest.mark.parametrize(
+    ("flags", "match"),
+    [
+        (["--mu", "-0.1"], "mu"),
+        (["--epsilon", "-1"], "epsilon"),
+        (["--min-opening", "10", "--max-opening", "5"], "min_opening"),
+        (["--mu", "nan"], "mu"),
+    ],
+)
+def test_bad_parameters_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], match: str
+) -> None:
+    assert main(["plan", str(rect(tmp_path)), *flags]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gripwatch: ") and match in err and err.count("\n") == 1
+
+
+def test_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", str(tmp_path / "nope.geojson")]) == 2
+    assert "nope.geojson: no such file" in capsys.readouterr().err

@@ -1,0 +1,56 @@
+"""The packaged defaults equal the documented copy, and bad configs say file, key, problem."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from gripwatch.config import default_toml_text, load_config
+from gripwatch.errors import ConfigError
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_packaged_defaults_equal_documented_copy() -> None:
+    assert default_toml_text() == (REPO / "configs" / "default.toml").read_text(encoding="utf-8")
+
+
+def test_defaults_load_and_match_the_file() -> None:
+    cfg = load_config()
+    assert cfg.planner.mu == 0.5
+    assert cfg.planner.rank_by == "friction"
+    assert cfg.part.up_axis == "z"
+    assert ".stl" in cfg.watch.extensions
+
+
+def test_user_file_overrides_one_key(tmp_path: Path) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text("[planner]\nmu = 0.25\n")
+    cfg = load_config(f)
+    assert cfg.planner.mu == 0.25
+    assert cfg.planner.epsilon == load_config().planner.epsilon
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("[planner]\nmu = -1\n", r"c\.toml: planner\.mu: must be >= 0"),
+        ("[planner]\nmuu = 1\n", r"c\.toml: planner\.muu: unknown setting"),
+        ("[nope]\n", r"c\.toml: nope: unknown section"),
+        ("[planner]\nmu = 'high'\n", r"c\.toml: planner\.mu: expected a number"),
+        ("[planner]\nmin_opening = 9\nmax_opening = 5\n", r"planner\.min_opening: must not exceed"),
+        ("[planner\n", r"c\.toml: not valid TOML"),
+        ("[part.com_override]\n'a.stl' = [1, 2]\n", r"part\.com_override\.a\.stl: expected \[x, y, z\]"),
+    ],
+)
+def test_bad_config_names_file_key_and_problem(tmp_path: Path, text: str, match: str) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    with pytest.raises(ConfigError, match=match):
+        load_config(f)
+
+
+def test_missing_config_file(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="file not found"):
+        load_config(tmp_path / "missing.toml")
