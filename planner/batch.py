@@ -161,7 +161,11 @@ def solve_batch(
             pp = flat_pp[row]
             choices.append(
                 AxisChoice(
-                    float(psi.ravel()[row]), float(ev.c_best[row]), float(phi[row]), pp_a[pp], pp_b[pp]
+                    float(psi.ravel()[row]),
+                    float(ev.c_best[row]),
+                    float(phi[row]),
+                    pp_a[pp],
+                    pp_b[pp],
                 )
             )
         out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))

@@ -16,7 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.directions import opening_directions, point_pair_directions, relevant_vertices
+from planner.directions import (
+    opening_directions,
+    point_pair_directions,
+    relevant_vertices,
+    width_bounds_matter,
+)
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
 from planner.lines import evaluate_directions
@@ -57,7 +62,8 @@ def _run(
     half = len(pair_dirs) // 2
     events.append(pair_dirs[:n])
     events.append(pair_dirs[half : half + n])
-    for w in (prob.max_width, prob.min_width):
+    widths = (prob.max_width, prob.min_width)
+    for w in widths if width_bounds_matter(choice.a, choice.b, *widths[::-1]) else ():
         events.append(
             opening_directions(apex[None, :], choice.a, choice.b, sign=prob.sign, width=w)
         )
@@ -110,7 +116,7 @@ def accessibility_cones(
     if arc is None:
         return []
     a, b = choice.a, choice.b
-    mask = relevant_vertices(prob.blockers.vertex, a, b, list(arcs_psi))
+    mask = relevant_vertices(prob.blockers.vertex, a, b, list(arcs_psi), sign=prob.sign)
     ends = [a.start, a.end, b.start, b.end]
     points = np.concatenate([prob.blockers.vertex[mask], np.stack(ends)])
     c_pts = _offset_many(points, prob.com, choice.psi_rad)

@@ -209,44 +209,66 @@ def _segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatA
     )
 
 
-def _line_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Arc (mod pi) of line directions through each point meeting segment [s0, s1]."""
+def _ray_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Arc (mod 2 pi) of ray directions from each point that meet segment [s0, s1]."""
     g0 = np.arctan2(s0[1] - points[:, 1], s0[0] - points[:, 0])
     g1 = np.arctan2(s1[1] - points[:, 1], s1[0] - points[:, 0])
     span = wrap_pi(g1 - g0)
-    start = np.where(span >= 0, g0, g1) % math.pi
+    start = np.where(span >= 0, g0, g1) % TWO_PI
     return start, np.abs(span)
 
 
-def relevant_vertices(
-    vertices: FloatArray, a: ContactPiece, b: ContactPiece, arcs_psi: list[tuple[float, float]]
-) -> FloatArray:
-    """Mask of vertices some line of the pair's unconstrained grips can pass through.
+def _arcs_meet(arcs: list[tuple[FloatArray, FloatArray]]) -> BoolArray:
+    """Whether closed arcs on the circle (mod 2 pi), given per point, share a direction.
 
-    A vertex that no such line meets can never bound the set of valid grips. The test is
-    exact on the circle of line directions (mod pi): three closed arcs intersect iff the
-    start of one of them lies in the other two.
+    The intersection, when not empty, has a component starting at some arc's start, so
+    it suffices to test every start against all the other arcs.
     """
-    if len(vertices) == 0:
-        return np.zeros(0, dtype=bool)
-    sa, wa = _line_arc(vertices, a.start, a.end)
-    sb, wb = _line_arc(vertices, b.start, b.end)
-    mask = np.zeros(len(vertices), dtype=bool)
     slack = 1e-9
 
     def member(x: FloatArray, s: FloatArray, w: FloatArray) -> BoolArray:
-        return np.asarray(((x - s) % math.pi <= w + slack) | ((x - s) % math.pi >= math.pi - slack))
+        r = (x - s) % TWO_PI
+        return np.asarray((r <= w + slack) | (r >= TWO_PI - slack))
 
+    hit = np.zeros(len(arcs[0][0]), dtype=bool)
+    for i, (si, _) in enumerate(arcs):
+        ok = np.ones(len(si), dtype=bool)
+        for j, (sj, wj) in enumerate(arcs):
+            if i != j:
+                ok &= member(si, sj, wj)
+        hit |= ok
+    return hit
+
+
+def relevant_vertices(
+    vertices: FloatArray,
+    a: ContactPiece,
+    b: ContactPiece,
+    arcs_psi: list[tuple[float, float]],
+    *,
+    sign: int = 1,
+) -> BoolArray:
+    """Mask of vertices that can lie on the jaw path of some unconstrained grip.
+
+    Only such a vertex can bound the set of valid grips. In squeeze mode the vertex lies
+    beyond a contact, so one ray from it meets both pieces; in expand mode it lies between
+    them, so opposite rays do; either way the ray's line must be a friction direction.
+    Exact on the circle of directions.
+    """
+    n = len(vertices)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    sa, wa = _ray_arc(vertices, a.start, a.end)
+    sb, wb = _ray_arc(vertices, b.start, b.end)
+    if sign < 0:
+        sb = (sb + math.pi) % TWO_PI
+    mask = np.zeros(n, dtype=bool)
     for lo, hi in arcs_psi:
-        wf = hi - lo
-        if wf >= math.pi:
-            sf, wfa = np.zeros(len(vertices)), np.full(len(vertices), TWO_PI)
-        else:
-            sf, wfa = np.full(len(vertices), lo % math.pi), np.full(len(vertices), wf)
-        hit = (
-            (member(sa, sb, wb) & member(sa, sf, wfa))
-            | (member(sb, sa, wa) & member(sb, sf, wfa))
-            | (member(sf, sa, wa) & member(sf, sb, wb))
-        )
-        mask |= hit
+        width = hi - lo
+        for shift in (0.0, math.pi):
+            if width >= TWO_PI:
+                mask |= _arcs_meet([(sa, wa), (sb, wb)])
+                break
+            sf = np.full(n, (lo + shift) % TWO_PI)
+            mask |= _arcs_meet([(sa, wa), (sb, wb), (sf, np.full(n, width))])
     return mask

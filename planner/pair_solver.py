@@ -10,9 +10,11 @@ accessible optimum searched, with the vertices that can bound it added as points
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from planner.directions import (
     in_arcs,
@@ -110,7 +112,7 @@ def _candidates(
     return np.unique(theta) + prob.angles.nu_a
 
 
-def _best(
+def _evaluate(
     prob: PairProblem,
     a: ContactPiece,
     b: ContactPiece,
@@ -118,15 +120,14 @@ def _best(
     *,
     accessible: bool,
     with_width: bool,
-) -> tuple[AxisChoice | None, AxisChoice | None]:
-    """Least-phi and least-delta axes among the candidate directions (None if none valid)."""
-    best_phi: AxisChoice | None = None
-    best_delta: AxisChoice | None = None
-    gamma = prob.angles.gamma
+) -> tuple[FloatArray, FloatArray]:
+    """``(ok, c_best)`` per direction, in batches that bound memory."""
+    ok = np.zeros(len(psi), dtype=bool)
+    c_best = np.full(len(psi), np.nan)
     for start in range(0, len(psi), _BATCH):
-        chunk = psi[start : start + _BATCH]
+        chunk = slice(start, start + _BATCH)
         ev = evaluate_directions(
-            chunk,
+            psi[chunk],
             a,
             b,
             sign=prob.sign,
@@ -136,27 +137,84 @@ def _best(
             tol=prob.tol,
             blockers=prob.blockers if accessible else None,
         )
-        if not ev.ok.any():
-            continue
-        idx = np.flatnonzero(ev.ok)
-        phi = np.abs(wrap_pi(chunk[idx] - prob.angles.nu_a) - gamma)
-        delta = np.abs(ev.c_best[idx])
-        # lexicographic with slack: ties in the first key are broken by the second
-        i_phi = idx[np.lexsort((delta, np.round(phi / 1e-12)))[0]]
-        i_del = idx[np.lexsort((phi, np.round(delta / max(prob.tol, 1e-300))))[0]]
-        for i, which in ((i_phi, "phi"), (i_del, "delta")):
-            choice = AxisChoice(
-                float(chunk[i]),
-                float(ev.c_best[i]),
-                float(abs(wrap_pi(chunk[i] - prob.angles.nu_a) - gamma)),
-                a,
-                b,
-            )
-            if which == "phi":
-                best_phi = _better_phi(best_phi, choice, prob.tol)
-            else:
-                best_delta = _better_delta(best_delta, choice, prob.tol)
-    return best_phi, best_delta
+        ok[chunk] = ev.ok
+        c_best[chunk] = ev.c_best
+    return ok, c_best
+
+
+def _choose(
+    prob: PairProblem,
+    a: ContactPiece,
+    b: ContactPiece,
+    psi: FloatArray,
+    ok: FloatArray,
+    c_best: FloatArray,
+    phi: FloatArray,
+) -> tuple[AxisChoice | None, AxisChoice | None]:
+    idx = np.flatnonzero(ok)
+    if not len(idx):
+        return None, None
+    delta = np.abs(c_best[idx])
+    # lexicographic with slack: ties in the first key are broken by the second
+    i_phi = idx[np.lexsort((delta, np.round(phi[idx] / 1e-12)))[0]]
+    i_del = idx[np.lexsort((phi[idx], np.round(delta / max(prob.tol, 1e-300))))[0]]
+    return (
+        AxisChoice(float(psi[i_phi]), float(c_best[i_phi]), float(phi[i_phi]), a, b),
+        AxisChoice(float(psi[i_del]), float(c_best[i_del]), float(phi[i_del]), a, b),
+    )
+
+
+def _best(
+    prob: PairProblem,
+    a: ContactPiece,
+    b: ContactPiece,
+    psi: FloatArray,
+    *,
+    accessible: bool,
+    with_width: bool,
+) -> tuple[AxisChoice | None, AxisChoice | None]:
+    """Least-phi and least-delta axes among the candidate directions (None if none valid).
+
+    With accessibility the candidates are visited best-first: by phi for the friction
+    optimum, then by a lower bound on delta (the unconstrained offset nearest the com)
+    for the torque optimum; a candidate that cannot beat the best found is never
+    evaluated. Without accessibility all candidates are cheap and evaluated at once.
+    """
+    phi = np.abs(wrap_pi(psi - prob.angles.nu_a) - prob.angles.gamma)
+    ok0, c0 = _evaluate(prob, a, b, psi, accessible=False, with_width=with_width)
+    if not accessible:
+        return _choose(prob, a, b, psi, ok0, c0, phi)
+    ok = np.zeros(len(psi), dtype=bool)
+    c_best = np.full(len(psi), np.nan)
+    done = ~ok0  # unconstrained-invalid directions are invalid
+    lower = np.where(ok0, np.abs(c0), np.inf)
+
+    def visit(order: npt.NDArray[np.int64], bound: Callable[[int], bool]) -> None:
+        size = 16
+        pos = 0
+        while pos < len(order):
+            take = [i for i in order[pos : pos + size] if not done[i]]
+            pos += size
+            size = min(size * 4, _BATCH)
+            if take and not bound(take[0]):
+                return
+            if not take:
+                continue
+            sel = np.asarray(take)
+            o, c = _evaluate(prob, a, b, psi[sel], accessible=True, with_width=with_width)
+            ok[sel], c_best[sel], done[sel] = o, c, True
+
+    def phi_bound(i: int) -> bool:
+        bp, _ = _choose(prob, a, b, psi, ok, c_best, phi)
+        return bp is None or phi[i] <= bp.phi_rad + 1e-12
+
+    def delta_bound(i: int) -> bool:
+        _, bd = _choose(prob, a, b, psi, ok, c_best, phi)
+        return bd is None or lower[i] <= bd.delta + prob.tol
+
+    visit(np.argsort(phi, kind="stable"), phi_bound)
+    visit(np.argsort(lower, kind="stable"), delta_bound)
+    return _choose(prob, a, b, psi, ok, c_best, phi)
 
 
 def _better_phi(old: AxisChoice | None, new: AxisChoice, tol: float) -> AxisChoice:
@@ -205,7 +263,7 @@ def _search(
         for b in prob.pieces_b:
             extra = None
             if accessible:
-                mask = relevant_vertices(prob.blockers.vertex, a, b, arcs)
+                mask = relevant_vertices(prob.blockers.vertex, a, b, arcs, sign=prob.sign)
                 extra = prob.blockers.vertex[mask]
             psi = _candidates(prob, a, b, arcs, extra, with_width)
             bp, bd = _best(prob, a, b, psi, accessible=accessible, with_width=with_width)
