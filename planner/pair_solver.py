@@ -26,7 +26,7 @@ from planner.directions import (
 )
 from planner.friction import PairAngles, friction_arcs
 from planner.geometry import FloatArray, wrap_pi
-from planner.lines import Blockers, ContactPiece, evaluate_directions
+from planner.lines import Blockers, BoolArray, ContactPiece, evaluate_directions
 
 __all__ = ["AxisChoice", "PairProblem", "PairSolution", "solve_pair"]
 
@@ -120,7 +120,7 @@ def _evaluate(
     *,
     accessible: bool,
     with_width: bool,
-) -> tuple[FloatArray, FloatArray]:
+) -> tuple[BoolArray, FloatArray]:
     """``(ok, c_best)`` per direction, in batches that bound memory."""
     ok = np.zeros(len(psi), dtype=bool)
     c_best = np.full(len(psi), np.nan)
@@ -147,7 +147,7 @@ def _choose(
     a: ContactPiece,
     b: ContactPiece,
     psi: FloatArray,
-    ok: FloatArray,
+    ok: BoolArray,
     c_best: FloatArray,
     phi: FloatArray,
 ) -> tuple[AxisChoice | None, AxisChoice | None]:

@@ -24,7 +24,9 @@ def rect(tmp_path: Path, name: str = "rect.geojson", **props: object) -> Path:
     return _write(tmp_path / name, {"type": "Polygon", "coordinates": [ring]}, **props)
 
 
-def test_plan_json_rectangle_hand_computed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_plan_json_rectangle_hand_computed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     # A 40 x 20 rectangle, com at its centre: the two grips across the opposite sides
     # through the com, phi = 0 and delta = 0, widths 20 and 40 (SPEC section 6).
     assert main(["plan", str(rect(tmp_path)), "--json", "--mu", "0.3", "--epsilon", "1"]) == 0
@@ -45,8 +47,12 @@ def test_plan_json_rectangle_hand_computed(tmp_path: Path, capsys: pytest.Captur
 def test_plan_file_api_equals_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = rect(tmp_path, com=[10, 5])
     api = gripwatch.plan_file(str(path), mu=0.4, epsilon=0.5, rank_by="torque")
-    assert main(["plan", str(path), "--json", "--mu", "0.4", "--epsilon", "0.5",
-                 "--rank-by", "torque"]) == 0
+    assert (
+        main(
+            ["plan", str(path), "--json", "--mu", "0.4", "--epsilon", "0.5", "--rank-by", "torque"]
+        )
+        == 0
+    )
     assert json.loads(capsys.readouterr().out) == api
     assert api["slice"]["com"] == [10.0, 5.0]
     assert api["part"]["com_source"] == "given"
@@ -63,7 +69,9 @@ def test_plan_table_and_several_parts(tmp_path: Path, capsys: pytest.CaptureFixt
     assert [d["part"]["name"] for d in docs] == ["a", "bracket"]
 
 
-def test_config_file_and_flag_precedence(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_config_file_and_flag_precedence(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = tmp_path / "c.toml"
     cfg.write_text("[planner]\nmu = 0.1\nepsilon = 2.0\n")
     assert main(["plan", str(rect(tmp_path)), "--json", "--config", str(cfg), "--mu", "0.2"]) == 0
@@ -75,22 +83,64 @@ def test_config_file_and_flag_precedence(tmp_path: Path, capsys: pytest.CaptureF
     ("content", "match"),
     [
         ("{not json", "not valid JSON"),
-        (json.dumps({"type": "Feature", "properties": {},
-                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 1], [1, 0], [0, 1], [0, 0]]]}}),
-         "invalid polygon: Self-intersection"),
-        (json.dumps({"type": "Feature", "properties": {},
-                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [2, 0], [0, 0]]]}}),
-         "zero-area"),
-        (json.dumps({"type": "Feature", "properties": {},
-                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 0]]]}}),
-         "at least 3 distinct vertices"),
-        ('{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", '
-         '"coordinates": [[[0, 0], [1, 0], [NaN, 1], [0, 0]]]}}', "not finite"),
-        (json.dumps({"type": "Feature", "properties": {"com": ["x", 1]},
-                     "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]]}}),
-         "com must be two finite numbers"),
-        (json.dumps({"type": "Feature", "geometry": {"type": "Point", "coordinates": [0, 0]}}),
-         "Polygon or MultiPolygon"),
+        (
+            json.dumps(
+                {
+                    "type": "Feature",
+                    "properties": {},
+                    "geometry": {
+                        "type": "Polygon",
+                        "coordinates": [[[0, 0], [1, 1], [1, 0], [0, 1], [0, 0]]],
+                    },
+                }
+            ),
+            "invalid polygon: Self-intersection",
+        ),
+        (
+            json.dumps(
+                {
+                    "type": "Feature",
+                    "properties": {},
+                    "geometry": {
+                        "type": "Polygon",
+                        "coordinates": [[[0, 0], [1, 0], [2, 0], [0, 0]]],
+                    },
+                }
+            ),
+            "zero-area",
+        ),
+        (
+            json.dumps(
+                {
+                    "type": "Feature",
+                    "properties": {},
+                    "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 0]]]},
+                }
+            ),
+            "at least 3 distinct vertices",
+        ),
+        (
+            '{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", '
+            '"coordinates": [[[0, 0], [1, 0], [NaN, 1], [0, 0]]]}}',
+            "not finite",
+        ),
+        (
+            json.dumps(
+                {
+                    "type": "Feature",
+                    "properties": {"com": ["x", 1]},
+                    "geometry": {
+                        "type": "Polygon",
+                        "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]],
+                    },
+                }
+            ),
+            "com must be two finite numbers",
+        ),
+        (
+            json.dumps({"type": "Feature", "geometry": {"type": "Point", "coordinates": [0, 0]}}),
+            "Polygon or MultiPolygon",
+        ),
     ],
 )
 def test_bad_input_one_line_exit_2(

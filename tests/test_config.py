@@ -41,7 +41,10 @@ def test_user_file_overrides_one_key(tmp_path: Path) -> None:
         ("[planner]\nmu = 'high'\n", r"c\.toml: planner\.mu: expected a number"),
         ("[planner]\nmin_opening = 9\nmax_opening = 5\n", r"planner\.min_opening: must not exceed"),
         ("[planner\n", r"c\.toml: not valid TOML"),
-        ("[part.com_override]\n'a.stl' = [1, 2]\n", r"part\.com_override\.a\.stl: expected \[x, y, z\]"),
+        (
+            "[part.com_override]\n'a.stl' = [1, 2]\n",
+            r"part\.com_override\.a\.stl: expected \[x, y, z\]",
+        ),
     ],
 )
 def test_bad_config_names_file_key_and_problem(tmp_path: Path, text: str, match: str) -> None:
