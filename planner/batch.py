@@ -60,6 +60,10 @@ def _width_free(a: ContactPiece, b: ContactPiece, min_width: float, max_width: f
     return not width_bounds_matter(a, b, min_width, max_width)
 
 
+# jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
+_JOBS_PER_BATCH = 8192
+
+
 def solve_batch(
     jobs: list[Job],
     *,
@@ -70,6 +74,28 @@ def solve_batch(
     blockers: Blockers,
 ) -> list[PairSolution | None]:
     """Solutions for the jobs settled by the common case; None for the others."""
+    out: list[PairSolution | None] = []
+    for start in range(0, len(jobs), _JOBS_PER_BATCH):
+        out += _solve_some(
+            jobs[start : start + _JOBS_PER_BATCH],
+            min_width=min_width,
+            max_width=max_width,
+            com=com,
+            tol=tol,
+            blockers=blockers,
+        )
+    return out
+
+
+def _solve_some(
+    jobs: list[Job],
+    *,
+    min_width: float,
+    max_width: float,
+    com: FloatArray,
+    tol: float,
+    blockers: Blockers,
+) -> list[PairSolution | None]:
     out: list[PairSolution | None] = [None] * len(jobs)
     if not jobs:
         return out
