@@ -270,24 +270,12 @@ def evaluate_rows(
     )
     if queries_only:
         inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
-        hit = np.zeros(queries.shape, dtype=bool)
-        for col in range(queries.shape[1]):
-            x = queries[:, col : col + 1]
-            hit[:, col] = ((blo < x) & (x < bhi)).any(axis=1)
         nan = np.full(k, np.nan)
-        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~hit)
-    zero = np.clip(0.0, lo, hi)
-    cand = np.concatenate([lo[:, None], hi[:, None], zero[:, None], blo, bhi, queries], axis=1)
-    free = _free(cand, blo, bhi) & ok_d[:, None]
-    free &= (cand >= lo[:, None]) & (cand <= hi[:, None])
-    n_q = queries.shape[1]
-    n_main = cand.shape[1] - n_q
-    dist = np.where(free[:, :n_main], np.abs(cand[:, :n_main]), np.inf)
-    best = np.argmin(dist, axis=1)
-    rows = np.arange(k)
-    ok = np.isfinite(dist[rows, best])
-    c_best = np.where(ok, cand[rows, best], np.nan)
-    return Evaluation(ok, c_best, free[:, n_main:])
+        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~_covered(queries, blo, bhi))
+    inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
+    q_free = inside_d & ~_covered(queries, blo, bhi)
+    ok, c_best = _nearest_free(lo, hi, ok_d, blo, bhi)
+    return Evaluation(ok, c_best, q_free)
 
 
 def _blocked_intervals(
@@ -358,6 +346,46 @@ def _blocked_intervals(
     blo_v = np.where(v_block, vc - 2.0 * tol, np.inf)
     bhi_v = np.where(v_block, vc + 2.0 * tol, np.inf)
     return np.concatenate([blo_e, blo_v], axis=1), np.concatenate([bhi_e, bhi_v], axis=1)
+
+
+def _covered(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
+    """``covered[r, i]``: ``x[r, i]`` lies inside one of the open intervals of row r."""
+    out = np.zeros(x.shape, dtype=bool)
+    for col in range(x.shape[1]):
+        xc = x[:, col : col + 1]
+        out[:, col] = ((blo < xc) & (xc < bhi)).any(axis=1)
+    return out
+
+
+def _nearest_free(
+    lo: FloatArray, hi: FloatArray, ok_d: BoolArray, blo: FloatArray, bhi: FloatArray
+) -> tuple[BoolArray, FloatArray]:
+    """Per row, the point of ``[lo, hi]`` outside all open intervals that is nearest 0.
+
+    Sorting the intervals by start and taking running maxima of their ends gives the
+    covered union; the free set is the closed gaps between its pieces (a gap may be a
+    single point where two intervals touch), before the first and after the last.
+    """
+    r, m = blo.shape
+    big = np.inf
+    order = np.argsort(blo, axis=1)
+    lo_s = np.take_along_axis(blo, order, axis=1)
+    hi_s = np.take_along_axis(bhi, order, axis=1)
+    finite = np.isfinite(lo_s)
+    reach = np.maximum.accumulate(np.where(finite, hi_s, -big), axis=1)
+    # gap k (k = 0..m) runs from the reach of intervals < k to the start of interval k
+    g_start = np.concatenate([np.full((r, 1), -big), reach], axis=1)
+    g_end = np.concatenate([np.where(finite, lo_s, big), np.full((r, 1), big)], axis=1)
+    s = np.maximum(g_start, lo[:, None])
+    e = np.minimum(g_end, hi[:, None])
+    nonempty = (e >= s) & ok_d[:, None]
+    with np.errstate(invalid="ignore"):
+        pick = np.clip(0.0, s, e)
+    dist = np.where(nonempty, np.abs(pick), np.inf)
+    best = np.argmin(dist, axis=1)
+    rows = np.arange(r)
+    ok = np.isfinite(dist[rows, best])
+    return ok, np.where(ok, pick[rows, best], np.nan)
 
 
 def _free(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
