@@ -386,25 +386,3 @@ def _nearest_free(
     rows = np.arange(r)
     ok = np.isfinite(dist[rows, best])
     return ok, np.where(ok, pick[rows, best], np.nan)
-
-
-def _free(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
-    """``free[k, i]``: ``x[k, i]`` lies in none of the open intervals ``(blo[k], bhi[k])``."""
-    k, m = blo.shape
-    if m == 0:
-        return np.ones(x.shape, dtype=bool)
-    order = np.argsort(blo, axis=1)
-    lo_s = np.take_along_axis(blo, order, axis=1)
-    hi_s = np.take_along_axis(bhi, order, axis=1)
-    prefmax = np.maximum.accumulate(np.where(np.isfinite(lo_s), hi_s, -np.inf), axis=1)
-    finite = np.concatenate([lo_s[np.isfinite(lo_s)], x[np.isfinite(x)].ravel(), [0.0]])
-    span = 4.0 * float(np.max(np.abs(finite))) + 1.0
-    offset = (np.arange(k, dtype=np.float64) * 4.0 * span)[:, None]
-    keys = np.where(np.isfinite(lo_s), lo_s, 2.0 * span) + offset
-    flat = keys.ravel()
-    xq = np.where(np.isfinite(x), x, 3.0 * span) + offset
-    idx = np.searchsorted(flat, xq.ravel(), side="left").reshape(x.shape)
-    idx = idx - (np.arange(k) * m)[:, None]
-    has = idx > 0
-    cover = np.take_along_axis(prefmax, np.clip(idx - 1, 0, m - 1), axis=1)
-    return np.asarray(~(has & (cover > x)))
