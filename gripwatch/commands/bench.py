@@ -1,15 +1,46 @@
-"""``gripwatch bench``: not available in this build yet."""
+"""``gripwatch bench``: speed and memory of every stage, against the targets."""
 
 from __future__ import annotations
 
 import argparse
+import importlib
+import json
+from typing import Any
 
-__all__ = ["add_arguments", "run"]
+__all__ = ["add_arguments", "run", "SECTIONS"]
+
+SECTIONS = ("planner", "parts", "rerun", "watcher")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("rest", nargs="*")
+    parser.add_argument(
+        "--section",
+        choices=[*SECTIONS, "all"],
+        default="all",
+        help="which benchmark to run (default: all)",
+    )
+    parser.add_argument("--quick", action="store_true", help="fewer sizes and repeats")
+    parser.add_argument("--json", action="store_true", help="one JSON object per row")
+
+
+def _fmt(row: dict[str, Any]) -> str:
+    skip = {"section", "case"}
+    parts = []
+    for k, v in row.items():
+        if k in skip or v is None:
+            continue
+        parts.append(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}")
+    return f"{row['section']:<8} {row['case']:<28} " + "  ".join(parts)
 
 
 def run(args: argparse.Namespace) -> int:
-    raise SystemExit("gripwatch bench: this command is not part of this build yet")
+    sections = SECTIONS if args.section == "all" else (args.section,)
+    for name in sections:
+        try:
+            module = importlib.import_module(f"gripwatch.bench.{name}")
+        except ModuleNotFoundError:
+            print(f"{name:<8} (not available in this build)")
+            continue
+        for row in module.run(quick=args.quick):
+            print(json.dumps(row) if args.json else _fmt(row), flush=True)
+    return 0

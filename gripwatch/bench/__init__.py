@@ -1,0 +1,1 @@
+"""Benchmarks behind ``gripwatch bench``: one module per section, each ``run(quick=...)``."""
