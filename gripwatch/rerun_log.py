@@ -1,0 +1,287 @@
+"""Every plan and every failed revision goes to rerun through this module.
+
+``gripwatch plan``, the watcher and replay all hold one :class:`PlanLogger` per
+:class:`~gripwatch.sinks.Recording` and call :meth:`PlanLogger.log_plan` once per revision.
+The entity tree is drawn in docs/rerun.md. What scrubbing shows: every entity is logged
+again at every revision (empty when a revision has none of it), so the timeline at revision
+*k* shows revision *k* exactly; a failed revision logs only its error and summary, so the
+last good geometry stays on screen.
+
+Two timelines: ``revision`` (the part's sequence number) and ``saved_at`` (the file's save
+time), so live logging, replay and the MCAP history line up.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import rerun as rr
+
+from gripwatch.changes import bests
+from gripwatch.drawing import (
+    HOLE_RGB,
+    PlanDrawing,
+    ResultFormatError,
+    part_from_plane,
+    plan_drawing,
+)
+from gripwatch.entities import PartPaths, drawing_paths, sanitize_part_name
+from gripwatch.grip_table import grips_values, plan_values
+from gripwatch.sinks import Recording
+from gripwatch.summary import error_markdown, summary_markdown
+
+__all__ = ["PlanLogger", "mesh_arrays"]
+
+SLICE_COLOR = (225, 225, 225)   # light on the viewer's dark background
+HOLE_COLOR = HOLE_RGB
+COM_COLOR = (220, 30, 30)
+MESH_COLOR = (170, 175, 185, 110)   # translucent, so the slice inside stays visible
+_UP = {"x": rr.ViewCoordinates.RIGHT_HAND_X_UP, "y": rr.ViewCoordinates.RIGHT_HAND_Y_UP,
+       "z": rr.ViewCoordinates.RIGHT_HAND_Z_UP}
+# parent_from_plane for the 2D view: rerun's 2D views draw +y down, the plane frame has +y up.
+_FLIP_Y = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]
+_SERIES_COLORS = {"grips": (90, 90, 90), "best_friction_use": (44, 160, 44),
+                  "best_mu_required": (255, 127, 14), "best_delta": (31, 119, 180)}
+
+Mesh = tuple[npt.NDArray[Any], npt.NDArray[Any]]
+
+
+def mesh_arrays(mesh: Mesh) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32],
+                                     npt.NDArray[np.float32]]:
+    """Check a mesh and return (vertices f32 (n, 3), faces u32 (m, 3), vertex normals f32 (n, 3)).
+
+    Normals are area-weighted averages of the face normals (computed here: rerun shades a
+    mesh without normals flat and dark).
+
+    Raises
+    ------
+    ResultFormatError
+        when the shapes are wrong, a coordinate is not finite or a face index is out of range.
+    """
+    try:
+        vertices = np.asarray(mesh[0], dtype=np.float64)
+        faces = np.asarray(mesh[1])
+    except (TypeError, ValueError, IndexError) as exc:
+        raise ResultFormatError("mesh", "expected (vertices (n, 3), faces (m, 3))") from exc
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise ResultFormatError("mesh", f"vertices must be (n, 3), got {vertices.shape}")
+    if faces.ndim != 2 or faces.shape[1] != 3 or not np.issubdtype(faces.dtype, np.integer):
+        raise ResultFormatError("mesh", f"faces must be (m, 3) integers, got {faces.shape} "
+                                        f"{faces.dtype}")
+    if not np.all(np.isfinite(vertices)):
+        raise ResultFormatError("mesh", "vertices contain NaN or infinity")
+    if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
+        raise ResultFormatError("mesh", f"face indices must be in 0..{len(vertices) - 1}")
+    tri = vertices[faces]
+    face_n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])   # length = 2 * area
+    flat = faces.ravel()
+    normals = np.stack([np.bincount(flat, weights=np.repeat(face_n[:, k], 3),
+                                    minlength=len(vertices)) for k in range(3)], axis=1)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
+    return vertices.astype(np.float32), faces.astype(np.uint32), normals.astype(np.float32)
+
+
+def _int_arg(name: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise ResultFormatError(name, f"expected a whole number >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _pad3(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    return np.hstack([points, np.zeros((len(points), 1))])
+
+
+def _log_drawing(rec: rr.RecordingStream, base: str, d: PlanDrawing, *, three_d: bool) -> None:
+    """The slice, com, shown grips and cones below ``base``, in plane coordinates."""
+    paths = drawing_paths(base)
+    if three_d:
+        def lift(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+            return _pad3(pts.reshape(-1, 2))
+        strips, points, arrows = rr.LineStrips3D, rr.Points3D, rr.Arrows3D
+        order: dict[str, float] = {}
+    else:
+        def lift(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+            return pts.reshape(-1, 2)
+        strips, points, arrows = rr.LineStrips2D, rr.Points2D, rr.Arrows2D
+        order = {"slice": 10.0, "cones": 20.0, "grips": 30.0, "com": 40.0}
+
+    def draw_order(kind: str) -> dict[str, float]:
+        return {"draw_order": order[kind]} if order else {}
+
+    thin, thick = rr.Radius.ui_points(1.0), rr.Radius.ui_points(2.0)
+    rec.log(paths["outer"], strips([lift(r) for r in d.outers], colors=SLICE_COLOR, radii=thick,
+                                   **draw_order("slice")))
+    rec.log(paths["holes"], strips([lift(r) for r in d.holes], colors=HOLE_COLOR, radii=thick,
+                                   **draw_order("slice")))
+    rec.log(paths["com"], points(lift(d.com), colors=COM_COLOR, radii=rr.Radius.ui_points(5.0),
+                                 labels="com", **draw_order("com")))
+    g = d.shown
+    colors = np.array([s.color for s in g], dtype=np.uint8).reshape(-1, 3)
+    rec.log(paths["axes"], strips([lift(np.array([s.p, s.q])) for s in g], colors=colors,
+                                  radii=thick, **draw_order("grips")))
+    # Labels sit at the outer end of each grip's q jaw, off the slice and off the com.
+    rec.log(paths["labels"], points(lift(np.array([s.label_xy for s in g])), colors=colors,
+                                    radii=rr.Radius.ui_points(1.0), labels=[s.label for s in g],
+                                    show_labels=True, **draw_order("grips")))
+    rec.log(paths["contacts"], points(lift(np.array([[s.p, s.q] for s in g])),
+                                      colors=np.repeat(colors, 2, axis=0),
+                                      radii=rr.Radius.ui_points(4.0), **draw_order("grips")))
+    rec.log(paths["jaws"], arrows(origins=lift(np.array([s.jaw_origins for s in g])),
+                                  vectors=lift(np.array([s.jaw_vectors for s in g])),
+                                  colors=np.repeat(colors, 2, axis=0), radii=thick,
+                                  **draw_order("grips")))
+    rec.log(paths["friction"], strips([lift(c) for s in g for c in s.friction_cones],
+                                      colors=np.repeat(colors, 2, axis=0), radii=thin,
+                                      **draw_order("cones")))
+    access = [(lift(c), s.color) for s in g for c in s.access_cones]
+    rec.log(paths["access"], strips([a for a, _ in access],
+                                    colors=np.array([c for _, c in access],
+                                                    dtype=np.uint8).reshape(-1, 3),
+                                    radii=thin, **draw_order("cones")))
+
+
+class PlanLogger:
+    """Logs plan results of any number of parts into one :class:`Recording`.
+
+    Thread-safe: calls from several threads are serialized (rerun's time cursor is
+    per thread, so each call sets both timelines itself).
+
+    Part names are sanitized (:func:`gripwatch.entities.sanitize_part_name`); when two
+    different names sanitize alike in one recording, the later one gets ``_2``, ``_3``....
+    """
+
+    def __init__(self, recording: Recording, *, top_n: int = 5) -> None:
+        self.recording = recording
+        self.top_n = _int_arg("top_n", top_n, 0)
+        self._lock = threading.Lock()
+        self._roots: dict[str, str] = {}
+        self._last_good: dict[str, tuple[int, str]] = {}
+        self._mesh_logged: set[str] = set()
+
+    def paths(self, part_name: str) -> PartPaths:
+        """The entity paths of a part in this recording."""
+        with self._lock:
+            return PartPaths(root=f"/{self._root(part_name)}")
+
+    def _root(self, part_name: str) -> str:
+        if part_name not in self._roots:
+            base = sanitize_part_name(part_name)
+            taken = set(self._roots.values())
+            name, n = base, 1
+            while name in taken:
+                n += 1
+                name = f"{base}_{n}"
+            self._roots[part_name] = name
+        return self._roots[part_name]
+
+    def _begin(self, part: str, revision: int, saved_at_ns: int) -> PartPaths:
+        """Register the part (layout, static entities) and set both timelines."""
+        paths = PartPaths(root=f"/{part}")
+        rec = self.recording.rec
+        if part not in self.recording.parts:
+            self.recording.show_part(part)
+            rec.log(paths.plane, rr.Transform3D(mat3x3=_FLIP_Y), static=True)
+            for name, color in _SERIES_COLORS.items():
+                label = name.replace("best_", "best ")
+                rec.log(paths.metric(name), rr.SeriesLines(colors=color, names=label),
+                        rr.SeriesPoints(colors=color, names=label, marker_sizes=3.0), static=True)
+        rec.set_time("revision", sequence=revision)
+        rec.set_time("saved_at", timestamp=np.datetime64(saved_at_ns, "ns"))
+        return paths
+
+    def log_plan(
+        self,
+        result: dict[str, Any],
+        *,
+        revision: int,
+        saved_at_ns: int,
+        mesh: Mesh | None = None,
+        previous: dict[str, Any] | None = None,
+    ) -> None:
+        """Log one revision of a part; flushed to every sink before returning.
+
+        Parameters
+        ----------
+        result : the plan result (docs/result-format.md); only read, never changed.
+        revision : the part's revision number (>= 0), the ``revision`` timeline.
+        saved_at_ns : the file's save time, ns since the Unix epoch (``saved_at``).
+        mesh : (vertices (n, 3) float, faces (m, 3) int) in part coordinates, if known.
+        previous : the part's previous result, for "what changed" in the summary.
+
+        Raises
+        ------
+        ResultFormatError
+            when the result or the mesh does not follow the format (nothing is logged then).
+        """
+        revision = _int_arg("revision", revision, 0)
+        saved_at_ns = _int_arg("saved_at_ns", saved_at_ns, 0)
+        # Everything that can fail is computed before the first row is logged.
+        drawing = plan_drawing(result, top_n=self.top_n)
+        world_from_plane = part_from_plane(result)
+        arrays = mesh_arrays(mesh) if mesh is not None else None
+        summary = summary_markdown(result, revision=revision, saved_at_ns=saved_at_ns,
+                                   previous=previous, top_n=self.top_n)
+        grips = grips_values(result)
+        plan = plan_values(result)
+        best = bests(result)
+        part_info = result.get("part") or {}
+        up = _UP.get(str(part_info.get("up_axis", "z")), _UP["z"])
+        with self._lock:
+            part = self._root(str(part_info.get("name") or "part"))
+            paths = self._begin(part, revision, saved_at_ns)
+            rec = self.recording.rec
+            rec.log(paths.world, up, static=True)   # the eye reads it once, at the start
+            if arrays is not None:
+                vertices, faces, normals = arrays
+                rec.log(paths.mesh, rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces,
+                                              vertex_normals=normals, albedo_factor=MESH_COLOR))
+                self._mesh_logged.add(part)
+            elif part in self._mesh_logged:
+                rec.log(paths.mesh, rr.Clear(recursive=False))   # no stale mesh on screen
+            rec.log(paths.world_plane, rr.Transform3D(translation=world_from_plane[:3, 3],
+                                                      mat3x3=world_from_plane[:3, :3]))
+            _log_drawing(rec, paths.world_plane, drawing, three_d=True)
+            _log_drawing(rec, paths.plane, drawing, three_d=False)
+            rec.log(paths.grips, grips)
+            rec.log(paths.plan, plan)
+            rec.log(paths.summary, rr.TextDocument(summary, media_type=rr.MediaType.MARKDOWN))
+            rec.log(paths.metric("grips"), rr.Scalars(float(best.grips)))
+            for name in ("friction_use", "mu_required", "delta"):
+                value = getattr(best, name)
+                if value is not None:   # no grip, no best value: no point, not a fake zero
+                    rec.log(paths.metric(f"best_{name}"), rr.Scalars(float(value)))
+            self.recording.flush()
+            self._last_good[part] = (revision, summary)
+
+    def log_error(
+        self,
+        *,
+        part_name: str,
+        path: str,
+        stage: str,
+        message: str,
+        revision: int,
+        saved_at_ns: int,
+    ) -> None:
+        """Log a revision that failed: an error line and a summary saying so.
+
+        The geometry, grips and metrics of the last good revision stay as they are, so
+        the views keep showing it; the summary names that revision.
+        """
+        revision = _int_arg("revision", revision, 0)
+        saved_at_ns = _int_arg("saved_at_ns", saved_at_ns, 0)
+        with self._lock:
+            part = self._root(part_name)
+            paths = self._begin(part, revision, saved_at_ns)
+            rec = self.recording.rec
+            rec.log(paths.errors, rr.TextLog(f"revision {revision}: {path}: {stage}: {message}",
+                                             level=rr.TextLogLevel.ERROR))
+            text = error_markdown(part_name=part_name, path=path, stage=stage, message=message,
+                                  revision=revision, saved_at_ns=saved_at_ns,
+                                  last_good=self._last_good.get(part))
+            rec.log(paths.summary, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN))
+            self.recording.flush()

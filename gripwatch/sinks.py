@@ -1,0 +1,318 @@
+"""Where a rerun recording goes: a file, a spawned viewer, a served web viewer, a running viewer.
+
+One :class:`Recording` per ``plan`` call, per watcher session and per replay. Sinks are
+resolved flag, then the ``[rerun]`` config section, then the caller's default (the watcher
+passes a file under ``recordings/``). A sink that cannot start (no display for ``--spawn``,
+nobody listening at ``--connect``, a port in use for ``--serve``) becomes a one-line note in
+``Recording.notes`` and the others keep working; a value that cannot mean anything (a port
+of ``99999``, an unwritable folder) is a :class:`SinkError`.
+
+Network servers bind to 127.0.0.1 unless a host is given: a design under review should not
+be visible to the whole network by accident.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import threading
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from urllib.parse import urlsplit
+
+import rerun as rr
+
+from gripwatch.blueprint import default_blueprint
+from gripwatch.config import RerunSettings
+from gripwatch.errors import GripwatchError
+from gripwatch.webviewer import WebViewerServer, port_open
+
+__all__ = [
+    "SPAWN_PORT",
+    "Recording",
+    "SinkError",
+    "SinkOptions",
+    "add_sink_arguments",
+    "connect_url",
+    "display_available",
+    "parse_serve",
+]
+
+SPAWN_PORT = 9876          # rerun's own default: a viewer already running there is reused
+_FLUSH_TIMEOUT_S = 5.0     # s: a viewer that stopped answering must not stall the watcher
+_PROBE_TIMEOUT_S = 0.5     # s: is anything listening at --connect?
+_DEFAULT_HOST = "127.0.0.1"
+
+
+class SinkError(GripwatchError, ValueError):
+    """A sink setting that cannot be used: the option, its value and the problem."""
+
+    def __init__(self, option: str, value: object, problem: str) -> None:
+        self.option = option
+        self.value = value
+        self.problem = problem
+        super().__init__(f"{option} {value!r}: {problem}")
+
+
+def add_sink_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--rrd FILE``, ``--spawn``, ``--serve [HOST:]PORT`` and ``--connect URL``."""
+    group = parser.add_argument_group("rerun viewer")
+    group.add_argument("--rrd", metavar="FILE", default=None,
+                       help="save the rerun recording to FILE (open it later with `rerun FILE`)")
+    group.add_argument("--spawn", action=argparse.BooleanOptionalAction, default=None,
+                       help="start a native rerun viewer (needs a display)")
+    group.add_argument("--serve", metavar="[HOST:]PORT", default=None,
+                       help="host a web viewer at http://HOST:PORT (HOST defaults to 127.0.0.1)")
+    group.add_argument("--connect", metavar="URL", default=None,
+                       help="stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy "
+                            "or just a port")
+
+
+def parse_serve(text: str, *, option: str = "--serve") -> tuple[str, int]:
+    """``"9090"`` -> ``("127.0.0.1", 9090)``; ``"0.0.0.0:9090"``; ``"[::1]:9090"``.
+
+    Raises
+    ------
+    SinkError
+        when the text is not ``[HOST:]PORT`` with a port in 1..65535.
+    """
+    raw = text.strip()
+    host, sep, port_text = raw.rpartition(":")
+    if not sep:
+        host, port_text = _DEFAULT_HOST, raw
+    host = host.strip("[]") or _DEFAULT_HOST
+    if not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
+        raise SinkError(option, text, "expected [HOST:]PORT with a port in 1..65535")
+    return host, int(port_text)
+
+
+def connect_url(text: str, *, option: str = "--connect") -> str:
+    """A viewer URL from a URL, ``HOST:PORT`` or a port (as the rerun CLI accepts them).
+
+    Raises
+    ------
+    SinkError
+        when the URL's scheme is not rerun://, rerun+http:// or rerun+https://.
+    """
+    raw = text.strip()
+    if "://" not in raw:
+        host, port = parse_serve(raw, option=option)
+        return f"rerun+http://{_url_host(host)}:{port}/proxy"
+    parts = urlsplit(raw)
+    if parts.scheme not in ("rerun", "rerun+http", "rerun+https") or not parts.hostname:
+        raise SinkError(option, text, "expected rerun+http://HOST:PORT/proxy (or a port)")
+    return raw
+
+
+def _url_host(host: str) -> str:
+    return f"[{host}]" if ":" in host else host
+
+
+def display_available() -> bool:
+    """Whether a native viewer window can open: always on macOS/Windows, else $DISPLAY/Wayland."""
+    if sys.platform == "darwin" or sys.platform.startswith("win"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+@dataclass(frozen=True, slots=True)
+class SinkOptions:
+    """The sinks of one recording; empty strings and False mean "not this one"."""
+
+    rrd: str = ""
+    spawn: bool = False
+    serve: str = ""
+    connect: str = ""
+
+    @classmethod
+    def resolve(
+        cls,
+        args: argparse.Namespace | None,
+        settings: RerunSettings,
+        *,
+        default_rrd: Path | None = None,
+    ) -> SinkOptions:
+        """Each sink from its flag, else the ``[rerun]`` config, else ``default_rrd`` (file only).
+
+        Raises
+        ------
+        SinkError
+            when ``serve`` or ``connect`` cannot be parsed (checked here, before any logging).
+        """
+        def flag(name: str) -> object:
+            return getattr(args, name, None) if args is not None else None
+
+        rrd = flag("rrd")
+        spawn = flag("spawn")
+        serve = flag("serve")
+        connect = flag("connect")
+        options = cls(
+            rrd=str(rrd) if rrd is not None else (settings.rrd or (str(default_rrd)
+                                                                    if default_rrd else "")),
+            spawn=bool(spawn) if spawn is not None else settings.spawn,
+            serve=str(serve) if serve is not None else settings.serve,
+            connect=str(connect) if connect is not None else settings.connect,
+        )
+        if options.serve:
+            parse_serve(options.serve, option="--serve" if serve is not None else "rerun.serve")
+        if options.connect:
+            connect_url(options.connect,
+                        option="--connect" if connect is not None else "rerun.connect")
+        return options
+
+    @property
+    def any(self) -> bool:
+        return bool(self.rrd or self.spawn or self.serve or self.connect)
+
+
+class Recording:
+    """One rerun recording and its sinks; a context manager (``close`` on exit).
+
+    Attributes
+    ----------
+    rec : rr.RecordingStream
+        a non-global stream: log with ``recording.rec.log(...)``.
+    notes : list[str]
+        one-line messages for the user (where the viewer is, which sink was skipped).
+    viewer_url : str
+        the web viewer's address with ``--serve`` ("" otherwise).
+
+    Raises
+    ------
+    SinkError
+        when the ``--rrd`` folder cannot be created or written, or ``serve``/``connect``
+        cannot be parsed.
+    """
+
+    def __init__(
+        self,
+        options: SinkOptions,
+        *,
+        application_id: str = "gripwatch",
+        recording_name: str | None = None,
+    ) -> None:
+        self.options = options
+        self.notes: list[str] = []
+        self.viewer_url = ""
+        self._lock = threading.RLock()
+        self._closed = False
+        self._parts: list[str] = []
+        self._server: WebViewerServer | None = None
+        self._flush_failures: set[str] = set()
+        self.rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
+        if recording_name:
+            self.rec.send_recording_name(recording_name)
+        sinks = self._open_sinks(options)
+        if sinks:
+            self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
+        else:
+            # Nothing listens: drop data rather than buffer a whole session in memory.
+            self.rec.set_sinks()
+
+    def _open_sinks(self, options: SinkOptions) -> list[rr.FileSink | rr.GrpcSink]:
+        sinks: list[rr.FileSink | rr.GrpcSink] = []
+        if options.rrd:
+            sinks.append(_file_sink(Path(options.rrd)))
+        if options.connect:
+            url = connect_url(options.connect)
+            parts = urlsplit(url)
+            default_port = 80 if parts.scheme == "rerun+http" else 443
+            if port_open(parts.hostname or "", parts.port or default_port, _PROBE_TIMEOUT_S):
+                sinks.append(rr.GrpcSink(url))
+            else:
+                self.notes.append(f"--connect {url}: no viewer is listening there; not connected")
+        if options.spawn:
+            sink = self._spawn()
+            if sink is not None:
+                sinks.append(sink)
+        if options.serve:
+            host, port = parse_serve(options.serve)
+            self._server = WebViewerServer(host=host, web_port=port)
+            problem = self._server.start()
+            if problem:
+                self.notes.append(f"--serve {options.serve}: {problem}; not serving")
+                self._server = None
+            else:
+                self.viewer_url = self._server.viewer_url
+                sinks.append(rr.GrpcSink(self._server.grpc_url))
+                self.notes.append(f"web viewer at {self.viewer_url}")
+        return sinks
+
+    def _spawn(self) -> rr.GrpcSink | None:
+        if not display_available():
+            self.notes.append("no display ($DISPLAY and $WAYLAND_DISPLAY unset): --spawn ignored; "
+                              "use --serve PORT or --rrd FILE")
+            return None
+        try:
+            rr.spawn(port=SPAWN_PORT, connect=False, recording=self.rec)
+        except (RuntimeError, OSError) as exc:
+            self.notes.append(f"--spawn: the viewer did not start ({exc}); --spawn ignored")
+            return None
+        return rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy")
+
+    def show_part(self, part: str) -> None:
+        """Make sure the viewer layout has a tab for ``part`` (a sanitized entity name)."""
+        with self._lock:
+            if part in self._parts or self._closed:
+                return
+            self._parts.append(part)
+            self.rec.send_blueprint(default_blueprint(tuple(self._parts)),
+                                    make_active=True, make_default=True)
+
+    @property
+    def parts(self) -> tuple[str, ...]:
+        return tuple(self._parts)
+
+    def flush(self) -> None:
+        """Push everything logged so far to every sink (files: to the OS).
+
+        A viewer that stopped answering becomes one note (once per problem), not an error.
+        """
+        with self._lock:
+            if self._closed:
+                return
+            try:
+                self.rec.flush(timeout_sec=_FLUSH_TIMEOUT_S)
+            except RuntimeError as exc:
+                text = str(exc)
+                if text not in self._flush_failures:
+                    self._flush_failures.add(text)
+                    self.notes.append(f"rerun: {text}")
+
+    def close(self) -> None:
+        """Flush, disconnect every sink (a file gets its footer) and stop a served viewer."""
+        with self._lock:
+            if self._closed:
+                return
+            self.flush()
+            self._closed = True
+            self.rec.disconnect()
+            if self._server is not None:
+                self._server.stop()
+                self._server = None
+
+    def __enter__(self) -> Recording:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _file_sink(path: Path) -> rr.FileSink:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SinkError("--rrd", str(path), f"cannot create its folder: {exc.strerror}") from exc
+    if path.is_dir():
+        raise SinkError("--rrd", str(path), "is a folder, expected a file name")
+    if not os.access(path.parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise SinkError("--rrd", str(path), "is not writable")
+    return rr.FileSink(path)
