@@ -290,8 +290,11 @@ def plan_drawing(result: Mapping[str, Any], *, top_n: int = 5) -> PlanDrawing:
     bounds = _bounds(outers, com)
     diag = math.hypot(bounds[2] - bounds[0], bounds[3] - bounds[1])
     scale = diag if diag > 0 else 1.0
-    features = {f["id"]: f for f in result.get("features", [])}
     grips = list(result.get("grips", []))
+    needed = {fid for g in grips[:top_n] for fid in (g.get("features") or [])
+              if isinstance(fid, str)}
+    # Only the shown grips' features: a large slice has tens of thousands of them.
+    features = {f["id"]: f for f in result.get("features", []) if f.get("id") in needed}
     pairs = list(result.get("pairs", []))
     shown: list[GripDrawing] = []
     drawn: set[int] = set()

@@ -14,6 +14,7 @@ time), so live logging, replay and the MCAP history line up.
 from __future__ import annotations
 
 import threading
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -51,10 +52,10 @@ Mesh = tuple[npt.NDArray[Any], npt.NDArray[Any]]
 
 def mesh_arrays(mesh: Mesh) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32],
                                      npt.NDArray[np.float32]]:
-    """Check a mesh and return (vertices f32 (n, 3), faces u32 (m, 3), vertex normals f32 (n, 3)).
+    """Check a mesh; return vertices f32 (n, 3), faces u32 (m, 3), vertex normals f32 (n, 3).
 
-    Normals are area-weighted averages of the face normals (computed here: rerun shades a
-    mesh without normals flat and dark).
+    Normals are area-weighted averages of the face normals. They are computed here because
+    rerun draws a mesh without normals unshaded, a flat silhouette whose shape cannot be read.
 
     Raises
     ------
@@ -71,18 +72,34 @@ def mesh_arrays(mesh: Mesh) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uin
     if faces.ndim != 2 or faces.shape[1] != 3 or not np.issubdtype(faces.dtype, np.integer):
         raise ResultFormatError("mesh", f"faces must be (m, 3) integers, got {faces.shape} "
                                         f"{faces.dtype}")
-    if not np.all(np.isfinite(vertices)):
-        raise ResultFormatError("mesh", "vertices contain NaN or infinity")
+    v32 = vertices.astype(np.float32)   # what rerun stores; also catches f32 overflow below
+    if not np.all(np.isfinite(v32)):
+        raise ResultFormatError("mesh", "vertices contain NaN or infinity (or exceed float32)")
     if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
         raise ResultFormatError("mesh", f"face indices must be in 0..{len(vertices) - 1}")
-    tri = vertices[faces]
-    face_n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])   # length = 2 * area
-    flat = faces.ravel()
-    normals = np.stack([np.bincount(flat, weights=np.repeat(face_n[:, k], 3),
-                                    minlength=len(vertices)) for k in range(3)], axis=1)
+    return v32, faces.astype(np.uint32), _vertex_normals(v32, faces).astype(np.float32)
+
+
+def _vertex_normals(vertices: npt.NDArray[np.float32],
+                    faces: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
+    """Area-weighted vertex normals (n, 3), unit length; zero for unused vertices."""
+    v0 = vertices[faces[:, 0]]
+    e1 = vertices[faces[:, 1]] - v0
+    e2 = vertices[faces[:, 2]] - v0
+    # Cross product by components: numpy's cross is several times slower on (m, 3) arrays.
+    face_n = np.empty_like(e1)   # length = 2 * triangle area, so big faces weigh more
+    face_n[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+    face_n[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+    face_n[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    n = len(vertices)
+    normals = np.empty((n, 3))
+    for k in range(3):
+        normals[:, k] = sum(np.bincount(faces[:, c], weights=face_n[:, k], minlength=n)
+                            for c in range(3))
     length = np.linalg.norm(normals, axis=1, keepdims=True)
-    normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
-    return vertices.astype(np.float32), faces.astype(np.uint32), normals.astype(np.float32)
+    unit: npt.NDArray[np.float64] = np.divide(normals, length, out=np.zeros_like(normals),
+                                              where=length > 0)
+    return unit
 
 
 def _int_arg(name: str, value: object, minimum: int) -> int:
@@ -91,57 +108,84 @@ def _int_arg(name: str, value: object, minimum: int) -> int:
     return int(value)
 
 
+@dataclass(frozen=True, slots=True)
+class _Layer:
+    """One drawn entity below a drawing base, in plane coordinates (2D points)."""
+
+    key: str                          # name in drawing_paths()
+    kind: str                         # "strips", "points" or "arrows"
+    data: list[npt.NDArray[np.float64]]   # strips: one (k, 2) array each; points/arrows: one
+    colors: npt.NDArray[np.uint8]     # (n, 3), one per strip / point / arrow
+    radius_ui: float
+    order: float                      # 2D draw order: slice < cones < grips < com
+    labels: list[str] | None = None
+    vectors: npt.NDArray[np.float64] | None = None   # arrows only, (n, 2)
+
+
+def _rgb(colors: list[tuple[int, int, int]]) -> npt.NDArray[np.uint8]:
+    return np.array(colors, dtype=np.uint8).reshape(-1, 3)
+
+
+def _layers(d: PlanDrawing) -> list[_Layer]:
+    g = d.shown
+    per_grip = [s.color for s in g]
+    per_contact = [c for s in g for c in (s.color, s.color)]
+    access = [(c, s.color) for s in g for c in s.access_cones]
+    pts = np.array([[s.p, s.q] for s in g]).reshape(-1, 2)
+    return [
+        _Layer("outer", "strips", list(d.outers), _rgb([SLICE_COLOR] * len(d.outers)), 2.0, 10),
+        _Layer("holes", "strips", list(d.holes), _rgb([HOLE_COLOR] * len(d.holes)), 2.0, 10),
+        _Layer("friction", "strips", [c for s in g for c in s.friction_cones],
+               _rgb(per_contact), 1.0, 20),
+        _Layer("access", "strips", [c for c, _ in access], _rgb([c for _, c in access]), 1.0, 20),
+        _Layer("axes", "strips", [np.array([s.p, s.q]) for s in g], _rgb(per_grip), 2.0, 30),
+        _Layer("contacts", "points", [pts], _rgb(per_contact), 4.0, 30),
+        # Labels sit beyond a jaw, off the slice and off the com.
+        _Layer("labels", "points", [np.array([s.label_xy for s in g]).reshape(-1, 2)],
+               _rgb(per_grip), 1.0, 30, labels=[s.label for s in g]),
+        _Layer("jaws", "arrows", [np.array([s.jaw_origins for s in g]).reshape(-1, 2)],
+               _rgb(per_contact), 2.0, 30,
+               vectors=np.array([s.jaw_vectors for s in g]).reshape(-1, 2)),
+        _Layer("com", "points", [d.com.reshape(1, 2)], _rgb([COM_COLOR]), 5.0, 40,
+               labels=["com"]),
+    ]
+
+
 def _pad3(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return np.hstack([points, np.zeros((len(points), 1))])
 
 
-def _log_drawing(rec: rr.RecordingStream, base: str, d: PlanDrawing, *, three_d: bool) -> None:
-    """The slice, com, shown grips and cones below ``base``, in plane coordinates."""
-    paths = drawing_paths(base)
+def _archetype(layer: _Layer, *, three_d: bool) -> rr.AsComponents:
+    """The rerun archetype of a layer: 2D as is, or 3D at z = 0 of the slice plane."""
+    radii = rr.Radius.ui_points(layer.radius_ui)
+    show = True if layer.labels else None
+    if layer.kind == "strips":
+        if three_d:
+            return rr.LineStrips3D([_pad3(x) for x in layer.data], colors=layer.colors,
+                                   radii=radii)
+        return rr.LineStrips2D(layer.data, colors=layer.colors, radii=radii,
+                               draw_order=layer.order)
+    positions = layer.data[0]
+    if layer.kind == "points":
+        if three_d:
+            return rr.Points3D(_pad3(positions), colors=layer.colors, radii=radii,
+                               labels=layer.labels, show_labels=show)
+        return rr.Points2D(positions, colors=layer.colors, radii=radii, draw_order=layer.order,
+                           labels=layer.labels, show_labels=show)
+    vectors = layer.vectors if layer.vectors is not None else np.zeros_like(positions)
     if three_d:
-        def lift(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-            return _pad3(pts.reshape(-1, 2))
-        strips, points, arrows = rr.LineStrips3D, rr.Points3D, rr.Arrows3D
-        order: dict[str, float] = {}
-    else:
-        def lift(pts: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-            return pts.reshape(-1, 2)
-        strips, points, arrows = rr.LineStrips2D, rr.Points2D, rr.Arrows2D
-        order = {"slice": 10.0, "cones": 20.0, "grips": 30.0, "com": 40.0}
+        return rr.Arrows3D(origins=_pad3(positions), vectors=_pad3(vectors),
+                           colors=layer.colors, radii=radii)
+    return rr.Arrows2D(origins=positions, vectors=vectors, colors=layer.colors, radii=radii,
+                       draw_order=layer.order)
 
-    def draw_order(kind: str) -> dict[str, float]:
-        return {"draw_order": order[kind]} if order else {}
 
-    thin, thick = rr.Radius.ui_points(1.0), rr.Radius.ui_points(2.0)
-    rec.log(paths["outer"], strips([lift(r) for r in d.outers], colors=SLICE_COLOR, radii=thick,
-                                   **draw_order("slice")))
-    rec.log(paths["holes"], strips([lift(r) for r in d.holes], colors=HOLE_COLOR, radii=thick,
-                                   **draw_order("slice")))
-    rec.log(paths["com"], points(lift(d.com), colors=COM_COLOR, radii=rr.Radius.ui_points(5.0),
-                                 labels="com", **draw_order("com")))
-    g = d.shown
-    colors = np.array([s.color for s in g], dtype=np.uint8).reshape(-1, 3)
-    rec.log(paths["axes"], strips([lift(np.array([s.p, s.q])) for s in g], colors=colors,
-                                  radii=thick, **draw_order("grips")))
-    # Labels sit at the outer end of each grip's q jaw, off the slice and off the com.
-    rec.log(paths["labels"], points(lift(np.array([s.label_xy for s in g])), colors=colors,
-                                    radii=rr.Radius.ui_points(1.0), labels=[s.label for s in g],
-                                    show_labels=True, **draw_order("grips")))
-    rec.log(paths["contacts"], points(lift(np.array([[s.p, s.q] for s in g])),
-                                      colors=np.repeat(colors, 2, axis=0),
-                                      radii=rr.Radius.ui_points(4.0), **draw_order("grips")))
-    rec.log(paths["jaws"], arrows(origins=lift(np.array([s.jaw_origins for s in g])),
-                                  vectors=lift(np.array([s.jaw_vectors for s in g])),
-                                  colors=np.repeat(colors, 2, axis=0), radii=thick,
-                                  **draw_order("grips")))
-    rec.log(paths["friction"], strips([lift(c) for s in g for c in s.friction_cones],
-                                      colors=np.repeat(colors, 2, axis=0), radii=thin,
-                                      **draw_order("cones")))
-    access = [(lift(c), s.color) for s in g for c in s.access_cones]
-    rec.log(paths["access"], strips([a for a, _ in access],
-                                    colors=np.array([c for _, c in access],
-                                                    dtype=np.uint8).reshape(-1, 3),
-                                    radii=thin, **draw_order("cones")))
+def _log_drawing(rec: rr.RecordingStream, base: str, layers: list[_Layer], *,
+                 three_d: bool) -> None:
+    """Every layer below ``base`` (empty layers too: they clear the previous revision's)."""
+    paths = drawing_paths(base)
+    for layer in layers:
+        rec.log(paths[layer.key], _archetype(layer, three_d=three_d))
 
 
 class PlanLogger:
@@ -244,8 +288,9 @@ class PlanLogger:
                 rec.log(paths.mesh, rr.Clear(recursive=False))   # no stale mesh on screen
             rec.log(paths.world_plane, rr.Transform3D(translation=world_from_plane[:3, 3],
                                                       mat3x3=world_from_plane[:3, :3]))
-            _log_drawing(rec, paths.world_plane, drawing, three_d=True)
-            _log_drawing(rec, paths.plane, drawing, three_d=False)
+            layers = _layers(drawing)
+            _log_drawing(rec, paths.world_plane, layers, three_d=True)
+            _log_drawing(rec, paths.plane, layers, three_d=False)
             rec.log(paths.grips, grips)
             rec.log(paths.plan, plan)
             rec.log(paths.summary, rr.TextDocument(summary, media_type=rr.MediaType.MARKDOWN))

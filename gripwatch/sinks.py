@@ -264,7 +264,13 @@ class Recording:
 
     @property
     def parts(self) -> tuple[str, ...]:
+        """The parts (sanitized names) logged so far, in order of first appearance."""
         return tuple(self._parts)
+
+    @property
+    def web_viewer(self) -> WebViewerServer | None:
+        """The ``--serve`` web viewer while it runs (None without one or after close)."""
+        return self._server
 
     def flush(self) -> None:
         """Push everything logged so far to every sink (files: to the OS).

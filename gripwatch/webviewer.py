@@ -16,6 +16,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import IO
 from urllib.parse import quote
 
 __all__ = ["WebViewerServer", "free_port", "port_open", "rerun_executable"]
@@ -30,7 +31,7 @@ def rerun_executable() -> Path:
     override = os.environ.get("RERUN_CLI_PATH")
     if override:
         return Path(override)
-    import rerun_cli
+    import rerun_cli  # type: ignore[import-untyped]
 
     base = Path(rerun_cli.__file__).parent
     if sys.platform == "darwin":
@@ -71,7 +72,12 @@ class WebViewerServer:
         self.web_port = web_port
         self.grpc_port = 0
         self._proc: subprocess.Popen[bytes] | None = None
-        self._stderr: tempfile._TemporaryFileWrapper[bytes] | None = None
+        self._stderr: IO[bytes] | None = None
+
+    @property
+    def pid(self) -> int | None:
+        """The child's process id while it runs."""
+        return self._proc.pid if self._proc is not None else None
 
     @property
     def grpc_url(self) -> str:
