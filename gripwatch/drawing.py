@@ -264,6 +264,41 @@ def _bounds(outers: Sequence[Points2D], com: Points2D) -> tuple[float, float, fl
     return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
 
+def _grip_drawing(
+    grip: Mapping[str, Any],
+    what: str,
+    *,
+    features: Mapping[str, Mapping[str, Any]],
+    pairs: Sequence[Mapping[str, Any]],
+    drawn: set[int],
+    scale: float,
+    units: str,
+) -> GripDrawing:
+    """One shown grip; ``drawn`` collects the pairs whose accessibility cones are drawn."""
+    p = _vec(grip.get("p"), 2, f"{what}.p")
+    q = _vec(grip.get("q"), 2, f"{what}.q")
+    ids = list(grip.get("features", []))
+    if len(ids) != 2 or any(fid not in features for fid in ids):
+        raise ResultFormatError(f"{what}.features", f"expected two feature ids, got {ids!r}")
+    rank = grip.get("rank")
+    if isinstance(rank, bool) or not isinstance(rank, int) or rank < 1:
+        raise ResultFormatError(f"{what}.rank", f"expected a whole number >= 1, got {rank!r}")
+    origins, vectors = _jaws(p, q, str(grip.get("mode", "squeeze")), scale)
+    label_xy, label_dir = _label_at(rank, origins, vectors, scale)
+    cone_len = CONE_FRACTION * scale
+    perturbed = bool(grip.get("perturbed", False))
+    access_len = max(0.5 * float(np.linalg.norm(q - p)), ACCESS_FRACTION * scale)
+    return GripDrawing(
+        rank=rank, p=p, q=q, color=rank_color(rank),
+        label=grip_label(grip, units=units, what=what),
+        label_xy=label_xy, label_dir=label_dir, jaw_origins=origins, jaw_vectors=vectors,
+        friction_cones=(_friction_cone(features[ids[0]], p, cone_len),
+                        _friction_cone(features[ids[1]], q, cone_len)),
+        access_cones=_access_cones(grip, pairs, access_len, drawn) if perturbed else (),
+        perturbed=perturbed,
+    )
+
+
 def plan_drawing(result: Mapping[str, Any], *, top_n: int = 5) -> PlanDrawing:
     """Build the picture of one plan: slice rings, com and the top ``top_n`` grips.
 
@@ -299,29 +334,7 @@ def plan_drawing(result: Mapping[str, Any], *, top_n: int = 5) -> PlanDrawing:
     shown: list[GripDrawing] = []
     drawn: set[int] = set()
     for i, grip in enumerate(grips[:top_n]):
-        what = f"grips[{i}]"
-        p = _vec(grip.get("p"), 2, f"{what}.p")
-        q = _vec(grip.get("q"), 2, f"{what}.q")
-        ids = list(grip.get("features", []))
-        if len(ids) != 2 or any(fid not in features for fid in ids):
-            raise ResultFormatError(f"{what}.features", f"expected two feature ids, got {ids!r}")
-        rank = grip.get("rank")
-        if isinstance(rank, bool) or not isinstance(rank, int) or rank < 1:
-            raise ResultFormatError(f"{what}.rank", f"expected a whole number >= 1, got {rank!r}")
-        origins, vectors = _jaws(p, q, str(grip.get("mode", "squeeze")), scale)
-        cone_len = CONE_FRACTION * scale
-        perturbed = bool(grip.get("perturbed", False))
-        label_xy, label_dir = _label_at(rank, origins, vectors, scale)
-        access_len = max(0.5 * float(np.linalg.norm(q - p)), ACCESS_FRACTION * scale)
-        shown.append(GripDrawing(
-            rank=rank, p=p, q=q, color=rank_color(rank),
-            label=grip_label(grip, units=str(result.get("units", "")), what=what),
-            label_xy=label_xy, label_dir=label_dir,
-            jaw_origins=origins, jaw_vectors=vectors,
-            friction_cones=(_friction_cone(features[ids[0]], p, cone_len),
-                            _friction_cone(features[ids[1]], q, cone_len)),
-            access_cones=_access_cones(grip, pairs, access_len, drawn) if perturbed else (),
-            perturbed=perturbed,
-        ))
+        shown.append(_grip_drawing(grip, f"grips[{i}]", features=features, pairs=pairs,
+                                   drawn=drawn, scale=scale, units=str(result.get("units", ""))))
     return PlanDrawing(outers=tuple(outers), holes=tuple(holes), com=com, shown=tuple(shown),
                        grips_total=len(grips), scale=scale, bounds=bounds)

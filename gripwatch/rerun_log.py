@@ -224,6 +224,7 @@ class PlanLogger:
 
     def _begin(self, part: str, revision: int, saved_at_ns: int) -> PartPaths:
         """Register the part (layout, static entities) and set both timelines."""
+        self.recording.check_open()
         paths = PartPaths(root=f"/{part}")
         rec = self.recording.rec
         if part not in self.recording.parts:
@@ -260,6 +261,8 @@ class PlanLogger:
         ------
         ResultFormatError
             when the result or the mesh does not follow the format (nothing is logged then).
+        RecordingClosedError
+            when the recording was closed.
         """
         revision = _int_arg("revision", revision, 0)
         saved_at_ns = _int_arg("saved_at_ns", saved_at_ns, 0)

@@ -28,11 +28,12 @@ import rerun as rr
 from gripwatch.blueprint import default_blueprint
 from gripwatch.config import RerunSettings
 from gripwatch.errors import GripwatchError
-from gripwatch.webviewer import WebViewerServer, port_open
+from gripwatch.webviewer import WebViewerServer, port_open, rerun_executable
 
 __all__ = [
     "SPAWN_PORT",
     "Recording",
+    "RecordingClosedError",
     "SinkError",
     "SinkOptions",
     "add_sink_arguments",
@@ -165,7 +166,16 @@ class SinkOptions:
 
     @property
     def any(self) -> bool:
+        """Whether any sink is asked for (without one, a Recording logs into the void)."""
         return bool(self.rrd or self.spawn or self.serve or self.connect)
+
+
+class RecordingClosedError(GripwatchError):
+    """Logging into a recording after ``close()``: the data would go nowhere."""
+
+    def __init__(self, recording_id: str) -> None:
+        self.recording_id = recording_id
+        super().__init__(f"rerun recording {recording_id}: already closed, nothing was logged")
 
 
 class Recording:
@@ -205,35 +215,42 @@ class Recording:
         self.rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
         if recording_name:
             self.rec.send_recording_name(recording_name)
-        sinks = self._open_sinks(options)
-        if sinks:
-            self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
-        else:
-            # Nothing listens: drop data rather than buffer a whole session in memory.
-            self.rec.set_sinks()
+        # Every value is checked before a process is started or a file is opened.
+        connect = connect_url(options.connect) if options.connect else ""
+        serve = parse_serve(options.serve) if options.serve else None
+        file_sink = _file_sink(Path(options.rrd)) if options.rrd else None
+        try:
+            sinks = self._open_sinks(file_sink, connect, serve)
+            if sinks:
+                self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
+            else:
+                # Nothing listens: drop data rather than buffer a whole session in memory.
+                self.rec.set_sinks()
+        except BaseException:
+            self._stop_server()
+            raise
 
-    def _open_sinks(self, options: SinkOptions) -> list[rr.FileSink | rr.GrpcSink]:
-        sinks: list[rr.FileSink | rr.GrpcSink] = []
-        if options.rrd:
-            sinks.append(_file_sink(Path(options.rrd)))
-        if options.connect:
-            url = connect_url(options.connect)
+    def _open_sinks(self, file_sink: rr.FileSink | None, connect: str,
+                    serve: tuple[str, int] | None) -> list[rr.FileSink | rr.GrpcSink]:
+        sinks: list[rr.FileSink | rr.GrpcSink] = [file_sink] if file_sink is not None else []
+        if connect:
+            url = connect
             parts = urlsplit(url)
             default_port = 80 if parts.scheme == "rerun+http" else 443
             if port_open(parts.hostname or "", parts.port or default_port, _PROBE_TIMEOUT_S):
                 sinks.append(rr.GrpcSink(url))
             else:
                 self.notes.append(f"--connect {url}: no viewer is listening there; not connected")
-        if options.spawn:
+        if self.options.spawn:
             sink = self._spawn()
             if sink is not None:
                 sinks.append(sink)
-        if options.serve:
-            host, port = parse_serve(options.serve)
+        if serve is not None:
+            host, port = serve
             self._server = WebViewerServer(host=host, web_port=port)
             problem = self._server.start()
             if problem:
-                self.notes.append(f"--serve {options.serve}: {problem}; not serving")
+                self.notes.append(f"--serve {self.options.serve}: {problem}; not serving")
                 self._server = None
             else:
                 self.viewer_url = self._server.viewer_url
@@ -247,9 +264,13 @@ class Recording:
                               "use --serve PORT or --rrd FILE")
             return None
         try:
-            rr.spawn(port=SPAWN_PORT, connect=False, recording=self.rec)
+            # The bundled executable: `rerun` need not be on PATH when the venv is not active.
+            rr.spawn(port=SPAWN_PORT, connect=False, recording=self.rec,
+                     executable_path=str(rerun_executable()))
         except (RuntimeError, OSError) as exc:
-            self.notes.append(f"--spawn: the viewer did not start ({exc}); --spawn ignored")
+            text = str(exc).strip()
+            first_line = text.splitlines()[0] if text else type(exc).__name__
+            self.notes.append(f"--spawn: the viewer did not start ({first_line}); --spawn ignored")
             return None
         return rr.GrpcSink(f"rerun+http://127.0.0.1:{SPAWN_PORT}/proxy")
 
@@ -266,6 +287,15 @@ class Recording:
     def parts(self) -> tuple[str, ...]:
         """The parts (sanitized names) logged so far, in order of first appearance."""
         return tuple(self._parts)
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def check_open(self) -> None:
+        """Raise :class:`RecordingClosedError` after :meth:`close`."""
+        if self._closed:
+            raise RecordingClosedError(self.rec.get_recording_id())
 
     @property
     def web_viewer(self) -> WebViewerServer | None:
@@ -296,9 +326,12 @@ class Recording:
             self.flush()
             self._closed = True
             self.rec.disconnect()
-            if self._server is not None:
-                self._server.stop()
-                self._server = None
+            self._stop_server()
+
+    def _stop_server(self) -> None:
+        if self._server is not None:
+            self._server.stop()
+            self._server = None
 
     def __enter__(self) -> Recording:
         return self

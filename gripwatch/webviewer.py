@@ -15,6 +15,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import weakref
 from pathlib import Path
 from typing import IO
 from urllib.parse import quote
@@ -64,6 +65,11 @@ def _url_host(host: str) -> str:
     return f"[{host}]" if ":" in host else host
 
 
+def _terminate(proc: subprocess.Popen[bytes]) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+
+
 class WebViewerServer:
     """The ``rerun --serve-web`` child: web viewer on ``host:web_port``, gRPC proxy beside it."""
 
@@ -73,6 +79,7 @@ class WebViewerServer:
         self.grpc_port = 0
         self._proc: subprocess.Popen[bytes] | None = None
         self._stderr: IO[bytes] | None = None
+        self._finalizer: weakref.finalize[[subprocess.Popen[bytes]], WebViewerServer] | None = None
 
     @property
     def pid(self) -> int | None:
@@ -108,6 +115,8 @@ class WebViewerServer:
                                           stdout=subprocess.DEVNULL, stderr=self._stderr, env=env)
         except OSError as exc:
             return f"cannot run {exe}: {exc.strerror}"
+        # Should the owner never call stop(), the child still ends with this process.
+        self._finalizer = weakref.finalize(self, _terminate, self._proc)
         deadline = time.monotonic() + _START_TIMEOUT_S
         while time.monotonic() < deadline:
             if self._proc.poll() is not None:
@@ -139,6 +148,9 @@ class WebViewerServer:
                 self._proc.kill()
                 self._proc.wait()
         self._proc = None
+        if self._finalizer is not None:
+            self._finalizer.detach()
+            self._finalizer = None
         if self._stderr is not None:
             self._stderr.close()
             self._stderr = None

@@ -15,7 +15,7 @@ from rrd_readback import latest, load_result, read_recording, temporal
 
 from gripwatch.drawing import ResultFormatError
 from gripwatch.rerun_log import PlanLogger, mesh_arrays
-from gripwatch.sinks import Recording, SinkOptions
+from gripwatch.sinks import Recording, RecordingClosedError, SinkOptions
 
 T0 = 1_700_000_000_000_000_000  # ns
 
@@ -251,6 +251,8 @@ def test_bad_input_logs_nothing(tmp_path: Path) -> None:
             logger.log_plan(result, revision=-1, saved_at_ns=T0)
     rows = read_recording(path)
     assert not any(e.startswith("/box_40x20") for e in rows)
+    with pytest.raises(RecordingClosedError, match="already closed"):
+        logger.log_plan(result, revision=1, saved_at_ns=T0)
 
 
 def test_vertex_normals_point_outward_on_a_closed_mesh() -> None:
