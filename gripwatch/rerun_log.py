@@ -21,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 import rerun as rr
 
+from gripwatch.blueprint import METRICS
 from gripwatch.changes import bests
 from gripwatch.drawing import (
     HOLE_RGB,
@@ -231,7 +232,7 @@ class PlanLogger:
             self.recording.show_part(part)
             rec.log(paths.plane, rr.Transform3D(mat3x3=_FLIP_Y), static=True)
             for name, color in _SERIES_COLORS.items():
-                label = name.replace("best_", "best ")
+                label = METRICS[name][1]
                 rec.log(paths.metric(name), rr.SeriesLines(colors=color, names=label),
                         rr.SeriesPoints(colors=color, names=label, marker_sizes=3.0), static=True)
         rec.set_time("revision", sequence=revision)
