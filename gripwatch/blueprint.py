@@ -39,28 +39,35 @@ def part_layout(part: str | None) -> rrb.Container:
     """
     if part is None:
         return rrb.Vertical(
-            rrb.Horizontal(rrb.Spatial2DView(name="slice (plane)", origin="/"),
-                           rrb.Spatial3DView(name="part (3D)", origin="/")),
-            rrb.Horizontal(rrb.TextDocumentView(name="summary", origin="/"),
-                           rrb.TimeSeriesView(name="metrics", origin="/")),
-            row_shares=[3.0, 2.0], name="gripwatch",
+            rrb.Horizontal(
+                rrb.Spatial2DView(name="slice (plane)", origin="/"),
+                rrb.Spatial3DView(name="part (3D)", origin="/"),
+            ),
+            rrb.Horizontal(
+                rrb.TextDocumentView(name="summary", origin="/"),
+                rrb.TimeSeriesView(name="metrics", origin="/"),
+            ),
+            row_shares=[3.0, 2.0],
+            name="gripwatch",
         )
     paths = PartPaths(root=f"/{part}")
 
     def plot(title: str) -> rrb.TimeSeriesView:
         names = [n for n, (t, _) in METRICS.items() if t == title]
-        return rrb.TimeSeriesView(name=title, origin=paths.metrics,
-                                  contents=[f"+ $origin/{n}" for n in names])
+        return rrb.TimeSeriesView(
+            name=title, origin=paths.metrics, contents=[f"+ $origin/{n}" for n in names]
+        )
 
     top = rrb.Horizontal(
         # Origin at the part root: the y flip logged on /<part>/plane then applies.
-        rrb.Spatial2DView(name="slice (plane)", origin=paths.root,
-                          contents=f"+ {paths.plane}/**"),
+        rrb.Spatial2DView(name="slice (plane)", origin=paths.root, contents=f"+ {paths.plane}/**"),
         rrb.Spatial3DView(name="part (3D)", origin=paths.world),
     )
     bottom = rrb.Horizontal(
         rrb.TextDocumentView(name="summary", origin=paths.summary),
-        plot("grips"), plot("friction"), plot("com distance"),
+        plot("grips"),
+        plot("friction"),
+        plot("com distance"),
         column_shares=[2.0, 1.0, 1.0, 1.0],
     )
     return rrb.Vertical(top, bottom, row_shares=[3.0, 2.0], name=part)

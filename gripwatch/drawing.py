@@ -52,13 +52,13 @@ _ARC_STEPS = 16  # segments per cone arc: smooth at any zoom, cheap for five gri
 # Rank 1 first. Red (com, errors), grey (slice) and cyan (holes) are not grip colours.
 HOLE_RGB = (23, 190, 207)
 PALETTE: tuple[tuple[int, int, int], ...] = (
-    (44, 160, 44),    # green
-    (31, 119, 180),   # blue
-    (255, 127, 14),   # orange
+    (44, 160, 44),  # green
+    (31, 119, 180),  # blue
+    (255, 127, 14),  # orange
     (148, 103, 189),  # purple
-    (140, 86, 75),    # brown
+    (140, 86, 75),  # brown
     (227, 119, 194),  # pink
-    (188, 189, 34),   # olive
+    (188, 189, 34),  # olive
 )
 
 Points2D = npt.NDArray[np.float64]  # (n, 2) float, plane coordinates
@@ -86,16 +86,16 @@ class GripDrawing:
     """One shown grip: its contacts, jaws, friction cones and accessibility cones."""
 
     rank: int
-    p: Points2D                      # (2,) contact on feature a
-    q: Points2D                      # (2,) contact on feature b
+    p: Points2D  # (2,) contact on feature a
+    q: Points2D  # (2,) contact on feature b
     color: tuple[int, int, int]
     label: str
-    label_xy: Points2D               # (2,) where the label goes: beyond a jaw, off the slice
-    label_dir: Points2D              # (2,) unit vector pointing away from the part there
-    jaw_origins: Points2D            # (2, 2) arrow tails, jaw at p then jaw at q
-    jaw_vectors: Points2D            # (2, 2) arrow vectors, tips on the contacts
-    friction_cones: tuple[Points2D, Points2D]   # closed outlines at p and at q
-    access_cones: tuple[Points2D, ...]          # closed outlines (perturbed grips only)
+    label_xy: Points2D  # (2,) where the label goes: beyond a jaw, off the slice
+    label_dir: Points2D  # (2,) unit vector pointing away from the part there
+    jaw_origins: Points2D  # (2, 2) arrow tails, jaw at p then jaw at q
+    jaw_vectors: Points2D  # (2, 2) arrow vectors, tips on the contacts
+    friction_cones: tuple[Points2D, Points2D]  # closed outlines at p and at q
+    access_cones: tuple[Points2D, ...]  # closed outlines (perturbed grips only)
     perturbed: bool
 
 
@@ -103,13 +103,13 @@ class GripDrawing:
 class PlanDrawing:
     """Everything a picture of one plan shows, in plane coordinates."""
 
-    outers: tuple[Points2D, ...]     # closed rings (first point repeated), CCW
-    holes: tuple[Points2D, ...]      # closed rings, CW
-    com: Points2D                    # (2,)
-    shown: tuple[GripDrawing, ...]   # the top N grips, rank order
+    outers: tuple[Points2D, ...]  # closed rings (first point repeated), CCW
+    holes: tuple[Points2D, ...]  # closed rings, CW
+    com: Points2D  # (2,)
+    shown: tuple[GripDrawing, ...]  # the top N grips, rank order
     grips_total: int
-    scale: float                     # slice bounding-box diagonal (1.0 if degenerate)
-    bounds: tuple[float, float, float, float]   # min x, min y, max x, max y
+    scale: float  # slice bounding-box diagonal (1.0 if degenerate)
+    bounds: tuple[float, float, float, float]  # min x, min y, max x, max y
 
 
 def rank_color(rank: int) -> tuple[int, int, int]:
@@ -202,7 +202,9 @@ def _friction_cone(feature: Mapping[str, Any], apex: Points2D, length: float) ->
 
 
 def _access_cones(
-    grip: Mapping[str, Any], pairs: Sequence[Mapping[str, Any]], length: float,
+    grip: Mapping[str, Any],
+    pairs: Sequence[Mapping[str, Any]],
+    length: float,
     drawn: set[int],
 ) -> tuple[Points2D, ...]:
     """Double fans for the cones of the pair this grip came from (matched by its rank).
@@ -224,8 +226,11 @@ def _access_cones(
                 raise ResultFormatError(what, f"theta_min_deg {lo_deg} > theta_max_deg {hi_deg}")
             lo, hi = math.radians(lo_deg), math.radians(hi_deg)
             # An axis line runs both ways through the apex: draw the fan and its mirror.
-            out.append(np.vstack([_fan(apex, lo, hi, length), _fan(apex, lo + math.pi,
-                                                                   hi + math.pi, length)]))
+            out.append(
+                np.vstack(
+                    [_fan(apex, lo, hi, length), _fan(apex, lo + math.pi, hi + math.pi, length)]
+                )
+            )
     return tuple(out)
 
 
@@ -243,8 +248,9 @@ def _jaws(p: Points2D, q: Points2D, mode: str, scale: float) -> tuple[Points2D, 
     return tips - vectors, vectors
 
 
-def _label_at(rank: int, origins: Points2D, vectors: Points2D,
-              scale: float) -> tuple[Points2D, Points2D]:
+def _label_at(
+    rank: int, origins: Points2D, vectors: Points2D, scale: float
+) -> tuple[Points2D, Points2D]:
     """(position, outward unit vector) of a grip's label.
 
     Beyond the q jaw for odd ranks, the p jaw for even ones, staggered outward by rank:
@@ -289,11 +295,19 @@ def _grip_drawing(
     perturbed = bool(grip.get("perturbed", False))
     access_len = max(0.5 * float(np.linalg.norm(q - p)), ACCESS_FRACTION * scale)
     return GripDrawing(
-        rank=rank, p=p, q=q, color=rank_color(rank),
+        rank=rank,
+        p=p,
+        q=q,
+        color=rank_color(rank),
         label=grip_label(grip, units=units, what=what),
-        label_xy=label_xy, label_dir=label_dir, jaw_origins=origins, jaw_vectors=vectors,
-        friction_cones=(_friction_cone(features[ids[0]], p, cone_len),
-                        _friction_cone(features[ids[1]], q, cone_len)),
+        label_xy=label_xy,
+        label_dir=label_dir,
+        jaw_origins=origins,
+        jaw_vectors=vectors,
+        friction_cones=(
+            _friction_cone(features[ids[0]], p, cone_len),
+            _friction_cone(features[ids[1]], q, cone_len),
+        ),
         access_cones=_access_cones(grip, pairs, access_len, drawn) if perturbed else (),
         perturbed=perturbed,
     )
@@ -326,15 +340,32 @@ def plan_drawing(result: Mapping[str, Any], *, top_n: int = 5) -> PlanDrawing:
     diag = math.hypot(bounds[2] - bounds[0], bounds[3] - bounds[1])
     scale = diag if diag > 0 else 1.0
     grips = list(result.get("grips", []))
-    needed = {fid for g in grips[:top_n] for fid in (g.get("features") or [])
-              if isinstance(fid, str)}
+    needed = {
+        fid for g in grips[:top_n] for fid in (g.get("features") or []) if isinstance(fid, str)
+    }
     # Only the shown grips' features: a large slice has tens of thousands of them.
     features = {f["id"]: f for f in result.get("features", []) if f.get("id") in needed}
     pairs = list(result.get("pairs", []))
     shown: list[GripDrawing] = []
     drawn: set[int] = set()
     for i, grip in enumerate(grips[:top_n]):
-        shown.append(_grip_drawing(grip, f"grips[{i}]", features=features, pairs=pairs,
-                                   drawn=drawn, scale=scale, units=str(result.get("units", ""))))
-    return PlanDrawing(outers=tuple(outers), holes=tuple(holes), com=com, shown=tuple(shown),
-                       grips_total=len(grips), scale=scale, bounds=bounds)
+        shown.append(
+            _grip_drawing(
+                grip,
+                f"grips[{i}]",
+                features=features,
+                pairs=pairs,
+                drawn=drawn,
+                scale=scale,
+                units=str(result.get("units", "")),
+            )
+        )
+    return PlanDrawing(
+        outers=tuple(outers),
+        holes=tuple(holes),
+        com=com,
+        shown=tuple(shown),
+        grips_total=len(grips),
+        scale=scale,
+        bounds=bounds,
+    )

@@ -23,7 +23,7 @@ GRIP_COLUMNS: dict[str, pa.DataType] = {
     "rank": pa.int64(),
     "p": pa.list_(_F64, 2),
     "q": pa.list_(_F64, 2),
-    "p3": pa.list_(_F64, 3),        # null for 2D parts
+    "p3": pa.list_(_F64, 3),  # null for 2D parts
     "q3": pa.list_(_F64, 3),
     "features": pa.list_(pa.string(), 2),
     "mode": pa.string(),
@@ -34,7 +34,7 @@ GRIP_COLUMNS: dict[str, pa.DataType] = {
     "friction_use": _F64,
     "mu_required": _F64,
     "delta": _F64,
-    "torque": _F64,                 # null without a mass
+    "torque": _F64,  # null without a mass
     "width": _F64,
 }
 

@@ -37,22 +37,30 @@ from gripwatch.summary import error_markdown, summary_markdown
 
 __all__ = ["PlanLogger", "mesh_arrays"]
 
-SLICE_COLOR = (225, 225, 225)   # light on the viewer's dark background
+SLICE_COLOR = (225, 225, 225)  # light on the viewer's dark background
 HOLE_COLOR = HOLE_RGB
 COM_COLOR = (220, 30, 30)
-MESH_COLOR = (170, 175, 185, 110)   # translucent, so the slice inside stays visible
-_UP = {"x": rr.ViewCoordinates.RIGHT_HAND_X_UP, "y": rr.ViewCoordinates.RIGHT_HAND_Y_UP,
-       "z": rr.ViewCoordinates.RIGHT_HAND_Z_UP}
+MESH_COLOR = (170, 175, 185, 110)  # translucent, so the slice inside stays visible
+_UP = {
+    "x": rr.ViewCoordinates.RIGHT_HAND_X_UP,
+    "y": rr.ViewCoordinates.RIGHT_HAND_Y_UP,
+    "z": rr.ViewCoordinates.RIGHT_HAND_Z_UP,
+}
 # parent_from_plane for the 2D view: rerun's 2D views draw +y down, the plane frame has +y up.
 _FLIP_Y = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]
-_SERIES_COLORS = {"grips": (90, 90, 90), "best_friction_use": (44, 160, 44),
-                  "best_mu_required": (255, 127, 14), "best_delta": (31, 119, 180)}
+_SERIES_COLORS = {
+    "grips": (90, 90, 90),
+    "best_friction_use": (44, 160, 44),
+    "best_mu_required": (255, 127, 14),
+    "best_delta": (31, 119, 180),
+}
 
 Mesh = tuple[npt.NDArray[Any], npt.NDArray[Any]]
 
 
-def mesh_arrays(mesh: Mesh) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32],
-                                     npt.NDArray[np.float32]]:
+def mesh_arrays(
+    mesh: Mesh,
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32]]:
     """Check a mesh; return vertices f32 (n, 3), faces u32 (m, 3), vertex normals f32 (n, 3).
 
     Normals are area-weighted averages of the face normals. They are computed here because
@@ -71,9 +79,10 @@ def mesh_arrays(mesh: Mesh) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uin
     if vertices.ndim != 2 or vertices.shape[1] != 3:
         raise ResultFormatError("mesh", f"vertices must be (n, 3), got {vertices.shape}")
     if faces.ndim != 2 or faces.shape[1] != 3 or not np.issubdtype(faces.dtype, np.integer):
-        raise ResultFormatError("mesh", f"faces must be (m, 3) integers, got {faces.shape} "
-                                        f"{faces.dtype}")
-    v32 = vertices.astype(np.float32)   # what rerun stores; also catches f32 overflow below
+        raise ResultFormatError(
+            "mesh", f"faces must be (m, 3) integers, got {faces.shape} {faces.dtype}"
+        )
+    v32 = vertices.astype(np.float32)  # what rerun stores; also catches f32 overflow below
     if not np.all(np.isfinite(v32)):
         raise ResultFormatError("mesh", "vertices contain NaN or infinity (or exceed float32)")
     if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
@@ -81,25 +90,28 @@ def mesh_arrays(mesh: Mesh) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uin
     return v32, faces.astype(np.uint32), _vertex_normals(v32, faces).astype(np.float32)
 
 
-def _vertex_normals(vertices: npt.NDArray[np.float32],
-                    faces: npt.NDArray[Any]) -> npt.NDArray[np.float64]:
+def _vertex_normals(
+    vertices: npt.NDArray[np.float32], faces: npt.NDArray[Any]
+) -> npt.NDArray[np.float64]:
     """Area-weighted vertex normals (n, 3), unit length; zero for unused vertices."""
     v0 = vertices[faces[:, 0]]
     e1 = vertices[faces[:, 1]] - v0
     e2 = vertices[faces[:, 2]] - v0
     # Cross product by components: numpy's cross is several times slower on (m, 3) arrays.
-    face_n = np.empty_like(e1)   # length = 2 * triangle area, so big faces weigh more
+    face_n = np.empty_like(e1)  # length = 2 * triangle area, so big faces weigh more
     face_n[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
     face_n[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
     face_n[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     n = len(vertices)
     normals = np.empty((n, 3))
     for k in range(3):
-        normals[:, k] = sum(np.bincount(faces[:, c], weights=face_n[:, k], minlength=n)
-                            for c in range(3))
+        normals[:, k] = sum(
+            np.bincount(faces[:, c], weights=face_n[:, k], minlength=n) for c in range(3)
+        )
     length = np.linalg.norm(normals, axis=1, keepdims=True)
-    unit: npt.NDArray[np.float64] = np.divide(normals, length, out=np.zeros_like(normals),
-                                              where=length > 0)
+    unit: npt.NDArray[np.float64] = np.divide(
+        normals, length, out=np.zeros_like(normals), where=length > 0
+    )
     return unit
 
 
@@ -113,14 +125,14 @@ def _int_arg(name: str, value: object, minimum: int) -> int:
 class _Layer:
     """One drawn entity below a drawing base, in plane coordinates (2D points)."""
 
-    key: str                          # name in drawing_paths()
-    kind: str                         # "strips", "points" or "arrows"
-    data: list[npt.NDArray[np.float64]]   # strips: one (k, 2) array each; points/arrows: one
-    colors: npt.NDArray[np.uint8]     # (n, 3), one per strip / point / arrow
+    key: str  # name in drawing_paths()
+    kind: str  # "strips", "points" or "arrows"
+    data: list[npt.NDArray[np.float64]]  # strips: one (k, 2) array each; points/arrows: one
+    colors: npt.NDArray[np.uint8]  # (n, 3), one per strip / point / arrow
     radius_ui: float
-    order: float                      # 2D draw order: slice < cones < grips < com
+    order: float  # 2D draw order: slice < cones < grips < com
     labels: list[str] | None = None
-    vectors: npt.NDArray[np.float64] | None = None   # arrows only, (n, 2)
+    vectors: npt.NDArray[np.float64] | None = None  # arrows only, (n, 2)
 
 
 def _rgb(colors: list[tuple[int, int, int]]) -> npt.NDArray[np.uint8]:
@@ -136,19 +148,37 @@ def _layers(d: PlanDrawing) -> list[_Layer]:
     return [
         _Layer("outer", "strips", list(d.outers), _rgb([SLICE_COLOR] * len(d.outers)), 2.0, 10),
         _Layer("holes", "strips", list(d.holes), _rgb([HOLE_COLOR] * len(d.holes)), 2.0, 10),
-        _Layer("friction", "strips", [c for s in g for c in s.friction_cones],
-               _rgb(per_contact), 1.0, 20),
+        _Layer(
+            "friction",
+            "strips",
+            [c for s in g for c in s.friction_cones],
+            _rgb(per_contact),
+            1.0,
+            20,
+        ),
         _Layer("access", "strips", [c for c, _ in access], _rgb([c for _, c in access]), 1.0, 20),
         _Layer("axes", "strips", [np.array([s.p, s.q]) for s in g], _rgb(per_grip), 2.0, 30),
         _Layer("contacts", "points", [pts], _rgb(per_contact), 4.0, 30),
         # Labels sit beyond a jaw, off the slice and off the com.
-        _Layer("labels", "points", [np.array([s.label_xy for s in g]).reshape(-1, 2)],
-               _rgb(per_grip), 1.0, 30, labels=[s.label for s in g]),
-        _Layer("jaws", "arrows", [np.array([s.jaw_origins for s in g]).reshape(-1, 2)],
-               _rgb(per_contact), 2.0, 30,
-               vectors=np.array([s.jaw_vectors for s in g]).reshape(-1, 2)),
-        _Layer("com", "points", [d.com.reshape(1, 2)], _rgb([COM_COLOR]), 5.0, 40,
-               labels=["com"]),
+        _Layer(
+            "labels",
+            "points",
+            [np.array([s.label_xy for s in g]).reshape(-1, 2)],
+            _rgb(per_grip),
+            1.0,
+            30,
+            labels=[s.label for s in g],
+        ),
+        _Layer(
+            "jaws",
+            "arrows",
+            [np.array([s.jaw_origins for s in g]).reshape(-1, 2)],
+            _rgb(per_contact),
+            2.0,
+            30,
+            vectors=np.array([s.jaw_vectors for s in g]).reshape(-1, 2),
+        ),
+        _Layer("com", "points", [d.com.reshape(1, 2)], _rgb([COM_COLOR]), 5.0, 40, labels=["com"]),
     ]
 
 
@@ -162,27 +192,39 @@ def _archetype(layer: _Layer, *, three_d: bool) -> rr.AsComponents:
     show = True if layer.labels else None
     if layer.kind == "strips":
         if three_d:
-            return rr.LineStrips3D([_pad3(x) for x in layer.data], colors=layer.colors,
-                                   radii=radii)
-        return rr.LineStrips2D(layer.data, colors=layer.colors, radii=radii,
-                               draw_order=layer.order)
+            return rr.LineStrips3D([_pad3(x) for x in layer.data], colors=layer.colors, radii=radii)
+        return rr.LineStrips2D(layer.data, colors=layer.colors, radii=radii, draw_order=layer.order)
     positions = layer.data[0]
     if layer.kind == "points":
         if three_d:
-            return rr.Points3D(_pad3(positions), colors=layer.colors, radii=radii,
-                               labels=layer.labels, show_labels=show)
-        return rr.Points2D(positions, colors=layer.colors, radii=radii, draw_order=layer.order,
-                           labels=layer.labels, show_labels=show)
+            return rr.Points3D(
+                _pad3(positions),
+                colors=layer.colors,
+                radii=radii,
+                labels=layer.labels,
+                show_labels=show,
+            )
+        return rr.Points2D(
+            positions,
+            colors=layer.colors,
+            radii=radii,
+            draw_order=layer.order,
+            labels=layer.labels,
+            show_labels=show,
+        )
     vectors = layer.vectors if layer.vectors is not None else np.zeros_like(positions)
     if three_d:
-        return rr.Arrows3D(origins=_pad3(positions), vectors=_pad3(vectors),
-                           colors=layer.colors, radii=radii)
-    return rr.Arrows2D(origins=positions, vectors=vectors, colors=layer.colors, radii=radii,
-                       draw_order=layer.order)
+        return rr.Arrows3D(
+            origins=_pad3(positions), vectors=_pad3(vectors), colors=layer.colors, radii=radii
+        )
+    return rr.Arrows2D(
+        origins=positions, vectors=vectors, colors=layer.colors, radii=radii, draw_order=layer.order
+    )
 
 
-def _log_drawing(rec: rr.RecordingStream, base: str, layers: list[_Layer], *,
-                 three_d: bool) -> None:
+def _log_drawing(
+    rec: rr.RecordingStream, base: str, layers: list[_Layer], *, three_d: bool
+) -> None:
     """Every layer below ``base`` (empty layers too: they clear the previous revision's)."""
     paths = drawing_paths(base)
     for layer in layers:
@@ -233,8 +275,12 @@ class PlanLogger:
             rec.log(paths.plane, rr.Transform3D(mat3x3=_FLIP_Y), static=True)
             for name, color in _SERIES_COLORS.items():
                 label = METRICS[name][1]
-                rec.log(paths.metric(name), rr.SeriesLines(colors=color, names=label),
-                        rr.SeriesPoints(colors=color, names=label, marker_sizes=3.0), static=True)
+                rec.log(
+                    paths.metric(name),
+                    rr.SeriesLines(colors=color, names=label),
+                    rr.SeriesPoints(colors=color, names=label, marker_sizes=3.0),
+                    static=True,
+                )
         rec.set_time("revision", sequence=revision)
         rec.set_time("saved_at", timestamp=np.datetime64(saved_at_ns, "ns"))
         return paths
@@ -271,8 +317,9 @@ class PlanLogger:
         drawing = plan_drawing(result, top_n=self.top_n)
         world_from_plane = part_from_plane(result)
         arrays = mesh_arrays(mesh) if mesh is not None else None
-        summary = summary_markdown(result, revision=revision, saved_at_ns=saved_at_ns,
-                                   previous=previous, top_n=self.top_n)
+        summary = summary_markdown(
+            result, revision=revision, saved_at_ns=saved_at_ns, previous=previous, top_n=self.top_n
+        )
         grips = grips_values(result)
         plan = plan_values(result)
         best = bests(result)
@@ -282,16 +329,27 @@ class PlanLogger:
             part = self._root(str(part_info.get("name") or "part"))
             paths = self._begin(part, revision, saved_at_ns)
             rec = self.recording.rec
-            rec.log(paths.world, up, static=True)   # the eye reads it once, at the start
+            rec.log(paths.world, up, static=True)  # the eye reads it once, at the start
             if arrays is not None:
                 vertices, faces, normals = arrays
-                rec.log(paths.mesh, rr.Mesh3D(vertex_positions=vertices, triangle_indices=faces,
-                                              vertex_normals=normals, albedo_factor=MESH_COLOR))
+                rec.log(
+                    paths.mesh,
+                    rr.Mesh3D(
+                        vertex_positions=vertices,
+                        triangle_indices=faces,
+                        vertex_normals=normals,
+                        albedo_factor=MESH_COLOR,
+                    ),
+                )
                 self._mesh_logged.add(part)
             elif part in self._mesh_logged:
-                rec.log(paths.mesh, rr.Clear(recursive=False))   # no stale mesh on screen
-            rec.log(paths.world_plane, rr.Transform3D(translation=world_from_plane[:3, 3],
-                                                      mat3x3=world_from_plane[:3, :3]))
+                rec.log(paths.mesh, rr.Clear(recursive=False))  # no stale mesh on screen
+            rec.log(
+                paths.world_plane,
+                rr.Transform3D(
+                    translation=world_from_plane[:3, 3], mat3x3=world_from_plane[:3, :3]
+                ),
+            )
             layers = _layers(drawing)
             _log_drawing(rec, paths.world_plane, layers, three_d=True)
             _log_drawing(rec, paths.plane, layers, three_d=False)
@@ -301,7 +359,7 @@ class PlanLogger:
             rec.log(paths.metric("grips"), rr.Scalars(float(best.grips)))
             for name in ("friction_use", "mu_required", "delta"):
                 value = getattr(best, name)
-                if value is not None:   # no grip, no best value: no point, not a fake zero
+                if value is not None:  # no grip, no best value: no point, not a fake zero
                     rec.log(paths.metric(f"best_{name}"), rr.Scalars(float(value)))
             self.recording.flush()
             self._last_good[part] = (revision, summary)
@@ -327,10 +385,20 @@ class PlanLogger:
             part = self._root(part_name)
             paths = self._begin(part, revision, saved_at_ns)
             rec = self.recording.rec
-            rec.log(paths.errors, rr.TextLog(f"revision {revision}: {path}: {stage}: {message}",
-                                             level=rr.TextLogLevel.ERROR))
-            text = error_markdown(part_name=part_name, path=path, stage=stage, message=message,
-                                  revision=revision, saved_at_ns=saved_at_ns,
-                                  last_good=self._last_good.get(part))
+            rec.log(
+                paths.errors,
+                rr.TextLog(
+                    f"revision {revision}: {path}: {stage}: {message}", level=rr.TextLogLevel.ERROR
+                ),
+            )
+            text = error_markdown(
+                part_name=part_name,
+                path=path,
+                stage=stage,
+                message=message,
+                revision=revision,
+                saved_at_ns=saved_at_ns,
+                last_good=self._last_good.get(part),
+            )
             rec.log(paths.summary, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN))
             self.recording.flush()

@@ -42,9 +42,9 @@ __all__ = [
     "parse_serve",
 ]
 
-SPAWN_PORT = 9876          # rerun's own default: a viewer already running there is reused
-_FLUSH_TIMEOUT_S = 5.0     # s: a viewer that stopped answering must not stall the watcher
-_PROBE_TIMEOUT_S = 0.5     # s: is anything listening at --connect?
+SPAWN_PORT = 9876  # rerun's own default: a viewer already running there is reused
+_FLUSH_TIMEOUT_S = 5.0  # s: a viewer that stopped answering must not stall the watcher
+_PROBE_TIMEOUT_S = 0.5  # s: is anything listening at --connect?
 _DEFAULT_HOST = "127.0.0.1"
 
 
@@ -61,15 +61,30 @@ class SinkError(GripwatchError, ValueError):
 def add_sink_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--rrd FILE``, ``--spawn``, ``--serve [HOST:]PORT`` and ``--connect URL``."""
     group = parser.add_argument_group("rerun viewer")
-    group.add_argument("--rrd", metavar="FILE", default=None,
-                       help="save the rerun recording to FILE (open it later with `rerun FILE`)")
-    group.add_argument("--spawn", action=argparse.BooleanOptionalAction, default=None,
-                       help="start a native rerun viewer (needs a display)")
-    group.add_argument("--serve", metavar="[HOST:]PORT", default=None,
-                       help="host a web viewer at http://HOST:PORT (HOST defaults to 127.0.0.1)")
-    group.add_argument("--connect", metavar="URL", default=None,
-                       help="stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy "
-                            "or just a port")
+    group.add_argument(
+        "--rrd",
+        metavar="FILE",
+        default=None,
+        help="save the rerun recording to FILE (open it later with `rerun FILE`)",
+    )
+    group.add_argument(
+        "--spawn",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="start a native rerun viewer (needs a display)",
+    )
+    group.add_argument(
+        "--serve",
+        metavar="[HOST:]PORT",
+        default=None,
+        help="host a web viewer at http://HOST:PORT (HOST defaults to 127.0.0.1)",
+    )
+    group.add_argument(
+        "--connect",
+        metavar="URL",
+        default=None,
+        help="stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy or just a port",
+    )
 
 
 def parse_serve(text: str, *, option: str = "--serve") -> tuple[str, int]:
@@ -143,6 +158,7 @@ class SinkOptions:
         SinkError
             when ``serve`` or ``connect`` cannot be parsed (checked here, before any logging).
         """
+
         def flag(name: str) -> object:
             return getattr(args, name, None) if args is not None else None
 
@@ -151,8 +167,9 @@ class SinkOptions:
         serve = flag("serve")
         connect = flag("connect")
         options = cls(
-            rrd=str(rrd) if rrd is not None else (settings.rrd or (str(default_rrd)
-                                                                    if default_rrd else "")),
+            rrd=str(rrd)
+            if rrd is not None
+            else (settings.rrd or (str(default_rrd) if default_rrd else "")),
             spawn=bool(spawn) if spawn is not None else settings.spawn,
             serve=str(serve) if serve is not None else settings.serve,
             connect=str(connect) if connect is not None else settings.connect,
@@ -160,8 +177,9 @@ class SinkOptions:
         if options.serve:
             parse_serve(options.serve, option="--serve" if serve is not None else "rerun.serve")
         if options.connect:
-            connect_url(options.connect,
-                        option="--connect" if connect is not None else "rerun.connect")
+            connect_url(
+                options.connect, option="--connect" if connect is not None else "rerun.connect"
+            )
         return options
 
     @property
@@ -230,8 +248,9 @@ class Recording:
             self._stop_server()
             raise
 
-    def _open_sinks(self, file_sink: rr.FileSink | None, connect: str,
-                    serve: tuple[str, int] | None) -> list[rr.FileSink | rr.GrpcSink]:
+    def _open_sinks(
+        self, file_sink: rr.FileSink | None, connect: str, serve: tuple[str, int] | None
+    ) -> list[rr.FileSink | rr.GrpcSink]:
         sinks: list[rr.FileSink | rr.GrpcSink] = [file_sink] if file_sink is not None else []
         if connect:
             url = connect
@@ -260,13 +279,19 @@ class Recording:
 
     def _spawn(self) -> rr.GrpcSink | None:
         if not display_available():
-            self.notes.append("no display ($DISPLAY and $WAYLAND_DISPLAY unset): --spawn ignored; "
-                              "use --serve PORT or --rrd FILE")
+            self.notes.append(
+                "no display ($DISPLAY and $WAYLAND_DISPLAY unset): --spawn ignored; "
+                "use --serve PORT or --rrd FILE"
+            )
             return None
         try:
             # The bundled executable: `rerun` need not be on PATH when the venv is not active.
-            rr.spawn(port=SPAWN_PORT, connect=False, recording=self.rec,
-                     executable_path=str(rerun_executable()))
+            rr.spawn(
+                port=SPAWN_PORT,
+                connect=False,
+                recording=self.rec,
+                executable_path=str(rerun_executable()),
+            )
         except (RuntimeError, OSError) as exc:
             text = str(exc).strip()
             first_line = text.splitlines()[0] if text else type(exc).__name__
@@ -280,8 +305,9 @@ class Recording:
             if part in self._parts or self._closed:
                 return
             self._parts.append(part)
-            self.rec.send_blueprint(default_blueprint(tuple(self._parts)),
-                                    make_active=True, make_default=True)
+            self.rec.send_blueprint(
+                default_blueprint(tuple(self._parts)), make_active=True, make_default=True
+            )
 
     @property
     def parts(self) -> tuple[str, ...]:

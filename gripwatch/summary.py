@@ -17,7 +17,7 @@ from gripwatch.changes import compare
 
 __all__ = ["TABLE_ROWS", "error_markdown", "saved_at_text", "summary_markdown"]
 
-TABLE_ROWS = 25   # the ranked table stops here; every grip stays in /<part>/grips
+TABLE_ROWS = 25  # the ranked table stops here; every grip stays in /<part>/grips
 
 
 def saved_at_text(saved_at_ns: int) -> str:
@@ -44,18 +44,30 @@ def _table(result: Mapping[str, Any], units: str, top_n: int) -> list[str]:
     head = ["rank", "mu_required", "friction_use", f"delta{unit}", f"width{unit}"]
     head += ["torque (N·m)"] if torque else []
     head += ["objective", "perturbed", "shown"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---:|" * 5 + ("---:|" if torque else "")
-             + ":---|:---|:---|"]
+    lines = [
+        "| " + " | ".join(head) + " |",
+        "|" + "---:|" * 5 + ("---:|" if torque else "") + ":---|:---|:---|",
+    ]
     for g in grips[:TABLE_ROWS]:
-        row = [str(g.get("rank")), _num(g.get("mu_required")), _num(g.get("friction_use")),
-               _num(g.get("delta")), _num(g.get("width"))]
+        row = [
+            str(g.get("rank")),
+            _num(g.get("mu_required")),
+            _num(g.get("friction_use")),
+            _num(g.get("delta")),
+            _num(g.get("width")),
+        ]
         row += [_num(g.get("torque"))] if torque else []
-        row += [str(g.get("objective", "")), "yes" if g.get("perturbed") else "no",
-                "yes" if int(g.get("rank", 0)) <= top_n else ""]
+        row += [
+            str(g.get("objective", "")),
+            "yes" if g.get("perturbed") else "no",
+            "yes" if int(g.get("rank", 0)) <= top_n else "",
+        ]
         lines.append("| " + " | ".join(row) + " |")
     if len(grips) > TABLE_ROWS:
-        lines.append(f"\n… and {len(grips) - TABLE_ROWS} more grips (all are in the recording "
-                     "under `grips`).")
+        lines.append(
+            f"\n… and {len(grips) - TABLE_ROWS} more grips (all are in the recording "
+            "under `grips`)."
+        )
     return lines
 
 
@@ -66,19 +78,34 @@ def _facts(result: Mapping[str, Any]) -> list[str]:
     counts = result.get("counts") or {}
     facts: list[str] = []
     if part.get("path"):
-        facts.append(f"- file: `{part['path']}` ({part.get('format', '?')}, "
-                     f"up axis {part.get('up_axis', '?')})")
+        facts.append(
+            f"- file: `{part['path']}` ({part.get('format', '?')}, "
+            f"up axis {part.get('up_axis', '?')})"
+        )
     com_where = "in the material" if sl.get("com_in_material", True) else "outside the material"
     facts.append(f"- com: {com_where}; source: {part.get('com_source', 'given')}")
-    facts.append(f"- pairs: {counts.get('pairs_total', '?')} in total, "
-                 f"{counts.get('pairs_friction_ok', '?')} pass the friction test")
+    facts.append(
+        f"- pairs: {counts.get('pairs_total', '?')} in total, "
+        f"{counts.get('pairs_friction_ok', '?')} pass the friction test"
+    )
     reasons = Counter(p.get("reason") for p in result.get("pairs", []) if p.get("reason"))
     if reasons:
-        facts.append("- pairs without a grip: " + ", ".join(
-            f"{n} by {why}" for why, n in sorted(reasons.items())))
-    shown = ", ".join(f"{k} {_num(params[k], 6)}" for k in
-                      ("mu", "epsilon", "min_opening", "max_opening", "corner_angle_deg",
-                       "simplify_tolerance") if k in params)
+        facts.append(
+            "- pairs without a grip: "
+            + ", ".join(f"{n} by {why}" for why, n in sorted(reasons.items()))
+        )
+    shown = ", ".join(
+        f"{k} {_num(params[k], 6)}"
+        for k in (
+            "mu",
+            "epsilon",
+            "min_opening",
+            "max_opening",
+            "corner_angle_deg",
+            "simplify_tolerance",
+        )
+        if k in params
+    )
     modes = ", ".join(f"{k} {params[k]}" for k in ("rank_by", "mode") if k in params)
     facts.append(f"- parameters: {shown}; {modes}")
     return facts
@@ -100,8 +127,10 @@ def summary_markdown(
     lines = [f"# {name} · revision {revision}", "", f"saved {saved_at_text(saved_at_ns)}", ""]
     if grips:
         shown = min(top_n, len(grips))
-        lines.append(f"**Grippable**: {len(grips)} grip{'s' if len(grips) != 1 else ''} "
-                     f"({shown} shown in the views).")
+        lines.append(
+            f"**Grippable**: {len(grips)} grip{'s' if len(grips) != 1 else ''} "
+            f"({shown} shown in the views)."
+        )
     else:
         lines.append("**Not grippable**: no parallel-jaw grip satisfies the constraints.")
     lines += ["", f"**Since the previous revision**: {change.summary()}", ""]
@@ -124,13 +153,25 @@ def error_markdown(
     last_good: tuple[int, str] | None,
 ) -> str:
     """The summary of a revision that failed; ``last_good`` = (revision, its summary)."""
-    lines = [f"# {part_name} · revision {revision} failed", "",
-             f"saved {saved_at_text(saved_at_ns)}", "",
-             f"**Error** while `{stage}`: {message}", "", f"file: `{path}`", ""]
+    lines = [
+        f"# {part_name} · revision {revision} failed",
+        "",
+        f"saved {saved_at_text(saved_at_ns)}",
+        "",
+        f"**Error** while `{stage}`: {message}",
+        "",
+        f"file: `{path}`",
+        "",
+    ]
     if last_good is None:
         lines.append("No revision of this part has been planned yet.")
     else:
         good_revision, good_summary = last_good
-        lines += [f"The views still show revision {good_revision}, the last good one:", "",
-                  "---", "", good_summary]
+        lines += [
+            f"The views still show revision {good_revision}, the last good one:",
+            "",
+            "---",
+            "",
+            good_summary,
+        ]
     return "\n".join(lines) + "\n"

@@ -26,10 +26,10 @@ from gripwatch.errors import GripwatchError
 __all__ = ["SVG_NS", "SvgWriteError", "render_svg", "write_svg"]
 
 SVG_NS = "http://www.w3.org/2000/svg"
-_WIDTH_PX = 900         # rendered width; strokes and text are sized for it
-_MARGIN = 0.06          # of scale, around everything drawn
-_FONT = 0.028           # of scale
-_CHAR_WIDTH = 0.56      # of the font size: the usual width of a sans-serif character
+_WIDTH_PX = 900  # rendered width; strokes and text are sized for it
+_MARGIN = 0.06  # of scale, around everything drawn
+_FONT = 0.028  # of scale
+_CHAR_WIDTH = 0.56  # of the font size: the usual width of a sans-serif character
 
 
 class _Pen:
@@ -71,8 +71,9 @@ def _rgb(color: tuple[int, int, int]) -> str:
 
 
 def _el(parent: ET.Element, tag: str, **attrs: str) -> ET.Element:
-    return ET.SubElement(parent, f"{{{SVG_NS}}}{tag}",
-                         {k.rstrip("_").replace("_", "-"): v for k, v in attrs.items()})
+    return ET.SubElement(
+        parent, f"{{{SVG_NS}}}{tag}", {k.rstrip("_").replace("_", "-"): v for k, v in attrs.items()}
+    )
 
 
 def _path_d(rings: Iterable[np.ndarray]) -> str:
@@ -106,8 +107,7 @@ def _label_layout(g: GripDrawing, font: float) -> tuple[str, float, float, np.nd
 def _extent(d: PlanDrawing, font: float) -> tuple[float, float, float, float]:
     pts = [*d.outers, *d.holes, d.com[None, :]]
     for g in d.shown:
-        pts += [g.jaw_origins, _label_layout(g, font)[3], *g.friction_cones,
-                *g.access_cones]
+        pts += [g.jaw_origins, _label_layout(g, font)[3], *g.friction_cones, *g.access_cones]
     allp = np.vstack(pts)
     m = _MARGIN * d.scale
     lo, hi = allp.min(axis=0) - m, allp.max(axis=0) + m
@@ -116,32 +116,81 @@ def _extent(d: PlanDrawing, font: float) -> tuple[float, float, float, float]:
 
 def _grip(parent: ET.Element, g: GripDrawing, pen: _Pen) -> None:
     color = _rgb(g.color)
-    group = _el(parent, "g", class_="grip", id=f"grip-{g.rank}", data_rank=str(g.rank),
-                data_p=f"{_f(g.p[0])} {_f(g.p[1])}", data_q=f"{_f(g.q[0])} {_f(g.q[1])}",
-                data_perturbed="true" if g.perturbed else "false", stroke=color, fill=color,
-                stroke_linecap="round", stroke_linejoin="round")
+    group = _el(
+        parent,
+        "g",
+        class_="grip",
+        id=f"grip-{g.rank}",
+        data_rank=str(g.rank),
+        data_p=f"{_f(g.p[0])} {_f(g.p[1])}",
+        data_q=f"{_f(g.q[0])} {_f(g.q[1])}",
+        data_perturbed="true" if g.perturbed else "false",
+        stroke=color,
+        fill=color,
+        stroke_linecap="round",
+        stroke_linejoin="round",
+    )
     for cone in g.friction_cones:
-        _el(group, "path", class_="friction-cone", d=_path_d([cone]), fill_opacity="0.18",
-            stroke_width=pen.px(1.0))
+        _el(
+            group,
+            "path",
+            class_="friction-cone",
+            d=_path_d([cone]),
+            fill_opacity="0.18",
+            stroke_width=pen.px(1.0),
+        )
     for cone in g.access_cones:
-        _el(group, "path", class_="access-cone", d=_path_d([cone]), fill_opacity="0.10",
-            stroke_width=pen.px(1.0), stroke_dasharray=pen.dash(3, 2))
-    _el(group, "line", class_="axis", x1=_f(g.p[0]), y1=_f(g.p[1]), x2=_f(g.q[0]),
-        y2=_f(g.q[1]), stroke_width=pen.px(2.2))
+        _el(
+            group,
+            "path",
+            class_="access-cone",
+            d=_path_d([cone]),
+            fill_opacity="0.10",
+            stroke_width=pen.px(1.0),
+            stroke_dasharray=pen.dash(3, 2),
+        )
+    _el(
+        group,
+        "line",
+        class_="axis",
+        x1=_f(g.p[0]),
+        y1=_f(g.p[1]),
+        x2=_f(g.q[0]),
+        y2=_f(g.q[1]),
+        stroke_width=pen.px(2.2),
+    )
     for origin, vector in zip(g.jaw_origins, g.jaw_vectors, strict=True):
         tip = origin + vector
-        _el(group, "line", class_="jaw", x1=_f(origin[0]), y1=_f(origin[1]), x2=_f(tip[0]),
-            y2=_f(tip[1]), stroke_width=pen.px(4.0), marker_end=f"url(#jaw-{g.rank})")
+        _el(
+            group,
+            "line",
+            class_="jaw",
+            x1=_f(origin[0]),
+            y1=_f(origin[1]),
+            x2=_f(tip[0]),
+            y2=_f(tip[1]),
+            stroke_width=pen.px(4.0),
+            marker_end=f"url(#jaw-{g.rank})",
+        )
     for c in (g.p, g.q):
-        _el(group, "circle", class_="contact", cx=_f(c[0]), cy=_f(c[1]), r=pen.px(3.5),
-            stroke="none")
+        _el(
+            group,
+            "circle",
+            class_="contact",
+            cx=_f(c[0]),
+            cy=_f(c[1]),
+            r=pen.px(3.5),
+            stroke="none",
+        )
 
 
 def _header(result: Mapping[str, Any], d: PlanDrawing) -> str:
     name = str((result.get("part") or {}).get("name") or "part")
     if d.grips_total:
-        verdict = (f"grippable: {d.grips_total} grip{'s' if d.grips_total != 1 else ''}, "
-                   f"top {len(d.shown)} shown")
+        verdict = (
+            f"grippable: {d.grips_total} grip{'s' if d.grips_total != 1 else ''}, "
+            f"top {len(d.shown)} shown"
+        )
     else:
         verdict = "not grippable"
     mu = (result.get("params") or {}).get("mu")
@@ -149,12 +198,22 @@ def _header(result: Mapping[str, Any], d: PlanDrawing) -> str:
     return f"{name} — {verdict} ({result.get('units', '')}{extra})"
 
 
-def _label(parent: ET.Element, text: str, x: float, y: float, color: str, pen: _Pen,
-           **attrs: str) -> None:
+def _label(
+    parent: ET.Element, text: str, x: float, y: float, color: str, pen: _Pen, **attrs: str
+) -> None:
     """Text at plane (x, y), drawn unflipped, with a white halo so it reads over lines."""
-    _el(parent, "text", x=_f(x), y=_f(-y), fill=color, stroke="#ffffff",
-        stroke_width=pen.px(3.0), paint_order="stroke", stroke_linejoin="round",
-        **attrs).text = text
+    _el(
+        parent,
+        "text",
+        x=_f(x),
+        y=_f(-y),
+        fill=color,
+        stroke="#ffffff",
+        stroke_width=pen.px(3.0),
+        paint_order="stroke",
+        stroke_linejoin="round",
+        **attrs,
+    ).text = text
 
 
 def render_svg(result: dict[str, Any], *, top_n: int = 5) -> str:
@@ -169,49 +228,116 @@ def render_svg(result: dict[str, Any], *, top_n: int = 5) -> str:
     font = _FONT * d.scale
     header = _header(result, d)
     x0, y0, x1, y1 = _extent(d, font)
-    x1 = max(x1, x0 + _CHAR_WIDTH * font * (len(header) + 2))   # the header must fit
+    x1 = max(x1, x0 + _CHAR_WIDTH * font * (len(header) + 2))  # the header must fit
     header_h = 2.0 * font
     w, h = x1 - x0, (y1 - y0) + header_h
     pen = _Pen(w / _WIDTH_PX)
-    top = -y1 - header_h          # screen y of the header's top edge (y is flipped)
-    svg = ET.Element(f"{{{SVG_NS}}}svg", {
-        "width": str(_WIDTH_PX), "height": str(max(1, round(_WIDTH_PX * h / w))),
-        "viewBox": f"{_f(x0)} {_f(top)} {_f(w)} {_f(h)}",
-    })
+    top = -y1 - header_h  # screen y of the header's top edge (y is flipped)
+    svg = ET.Element(
+        f"{{{SVG_NS}}}svg",
+        {
+            "width": str(_WIDTH_PX),
+            "height": str(max(1, round(_WIDTH_PX * h / w))),
+            "viewBox": f"{_f(x0)} {_f(top)} {_f(w)} {_f(h)}",
+        },
+    )
     _el(svg, "title").text = header
     _el(svg, "rect", x=_f(x0), y=_f(top), width=_f(w), height=_f(h), fill="#ffffff")
     defs = _el(svg, "defs")
     for g in d.shown:
         size = pen.px(12.0)
-        marker = _el(defs, "marker", id=f"jaw-{g.rank}", viewBox="0 0 10 10", refX="8",
-                     refY="5", markerWidth=size, markerHeight=size, orient="auto",
-                     markerUnits="userSpaceOnUse")
+        marker = _el(
+            defs,
+            "marker",
+            id=f"jaw-{g.rank}",
+            viewBox="0 0 10 10",
+            refX="8",
+            refY="5",
+            markerWidth=size,
+            markerHeight=size,
+            orient="auto",
+            markerUnits="userSpaceOnUse",
+        )
         _el(marker, "path", d="M 0 0 L 10 5 L 0 10 z", fill=_rgb(g.color))
     plane = _el(svg, "g", id="plane", transform="scale(1,-1)")
     slice_g = _el(plane, "g", id="slice", fill="none", stroke_linejoin="round")
-    _el(slice_g, "path", class_="material", fill="#e9ecef", fill_rule="evenodd", stroke="none",
-        d=_path_d([*d.outers, *d.holes]))
+    _el(
+        slice_g,
+        "path",
+        class_="material",
+        fill="#e9ecef",
+        fill_rule="evenodd",
+        stroke="none",
+        d=_path_d([*d.outers, *d.holes]),
+    )
     for ring in d.outers:
-        _el(slice_g, "path", class_="ring outer", d=_path_d([ring]), stroke="#212529",
-            stroke_width=pen.px(1.6))
+        _el(
+            slice_g,
+            "path",
+            class_="ring outer",
+            d=_path_d([ring]),
+            stroke="#212529",
+            stroke_width=pen.px(1.6),
+        )
     for ring in d.holes:
-        _el(slice_g, "path", class_="ring hole", d=_path_d([ring]), stroke=_rgb(HOLE_RGB),
-            stroke_width=pen.px(1.6), stroke_dasharray=pen.dash(6, 3))
+        _el(
+            slice_g,
+            "path",
+            class_="ring hole",
+            d=_path_d([ring]),
+            stroke=_rgb(HOLE_RGB),
+            stroke_width=pen.px(1.6),
+            stroke_dasharray=pen.dash(6, 3),
+        )
     grips_g = _el(plane, "g", id="grips")
-    for g in reversed(d.shown):          # rank 1 drawn last, on top
+    for g in reversed(d.shown):  # rank 1 drawn last, on top
         _grip(grips_g, g, pen)
-    _el(plane, "circle", id="com", class_="com", cx=_f(d.com[0]), cy=_f(d.com[1]),
-        r=pen.px(5.0), fill="#d62728", stroke="#ffffff", stroke_width=pen.px(1.5))
-    labels = _el(svg, "g", id="labels", font_size=_f(font),
-                 font_family="Helvetica, Arial, sans-serif")
-    _el(labels, "text", class_="header", x=_f(x0 + 0.5 * font), y=_f(top + 1.4 * font),
-        font_weight="bold", fill="#212529").text = header
-    _label(labels, "com", float(d.com[0]) + 0.5 * font, float(d.com[1]) + 0.4 * font,
-           "#d62728", pen, class_="com-label")
+    _el(
+        plane,
+        "circle",
+        id="com",
+        class_="com",
+        cx=_f(d.com[0]),
+        cy=_f(d.com[1]),
+        r=pen.px(5.0),
+        fill="#d62728",
+        stroke="#ffffff",
+        stroke_width=pen.px(1.5),
+    )
+    labels = _el(
+        svg, "g", id="labels", font_size=_f(font), font_family="Helvetica, Arial, sans-serif"
+    )
+    _el(
+        labels,
+        "text",
+        class_="header",
+        x=_f(x0 + 0.5 * font),
+        y=_f(top + 1.4 * font),
+        font_weight="bold",
+        fill="#212529",
+    ).text = header
+    _label(
+        labels,
+        "com",
+        float(d.com[0]) + 0.5 * font,
+        float(d.com[1]) + 0.4 * font,
+        "#d62728",
+        pen,
+        class_="com-label",
+    )
     for g in d.shown:
         anchor, x, base, _ = _label_layout(g, font)
-        _label(labels, g.label, x, base, _rgb(g.color), pen, class_="grip-label",
-               data_rank=str(g.rank), text_anchor=anchor)
+        _label(
+            labels,
+            g.label,
+            x,
+            base,
+            _rgb(g.color),
+            pen,
+            class_="grip-label",
+            data_rank=str(g.rank),
+            text_anchor=anchor,
+        )
     ET.indent(svg)
     return ET.tostring(svg, encoding="unicode", xml_declaration=False) + "\n"
 

@@ -22,8 +22,8 @@ from urllib.parse import quote
 
 __all__ = ["WebViewerServer", "free_port", "port_open", "rerun_executable"]
 
-_START_TIMEOUT_S = 15.0   # s: the CLI is up in well under a second; a slow disk may take longer
-_STOP_TIMEOUT_S = 5.0     # s: after this the child is killed
+_START_TIMEOUT_S = 15.0  # s: the CLI is up in well under a second; a slow disk may take longer
+_STOP_TIMEOUT_S = 5.0  # s: after this the child is killed
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 
@@ -61,7 +61,7 @@ def free_port(host: str) -> int:
 
 def _url_host(host: str) -> str:
     if host in ("0.0.0.0", "::"):
-        return "localhost"   # listening everywhere; this machine reaches it as localhost
+        return "localhost"  # listening everywhere; this machine reaches it as localhost
     return f"[{host}]" if ":" in host else host
 
 
@@ -107,12 +107,25 @@ class WebViewerServer:
             return f"cannot bind {self.host}: {exc.strerror}"
         # Kept open for the child's lifetime (closed in stop()), so no `with` here.
         self._stderr = tempfile.TemporaryFile()  # noqa: SIM115
-        cmd = [str(exe), "--serve-web", "--bind", self.host, "--port", str(self.grpc_port),
-               "--web-viewer-port", str(self.web_port)]
+        cmd = [
+            str(exe),
+            "--serve-web",
+            "--bind",
+            self.host,
+            "--port",
+            str(self.grpc_port),
+            "--web-viewer-port",
+            str(self.web_port),
+        ]
         env = {**os.environ, "RERUN_APP_ONLY": "true"}
         try:
-            self._proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL,
-                                          stdout=subprocess.DEVNULL, stderr=self._stderr, env=env)
+            self._proc = subprocess.Popen(
+                cmd,
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL,
+                stderr=self._stderr,
+                env=env,
+            )
         except OSError as exc:
             return f"cannot run {exe}: {exc.strerror}"
         # Should the owner never call stop(), the child still ends with this process.
@@ -123,8 +136,9 @@ class WebViewerServer:
                 problem = f"rerun exited with status {self._proc.returncode}: {self._last_error()}"
                 self.stop()
                 return problem
-            if port_open(self.host, self.grpc_port, 0.2) and port_open(self.host, self.web_port,
-                                                                        0.2):
+            if port_open(self.host, self.grpc_port, 0.2) and port_open(
+                self.host, self.web_port, 0.2
+            ):
                 return ""
             time.sleep(0.05)
         self.stop()

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-
 import subprocess
 import sys
 from typing import Any
@@ -89,7 +88,8 @@ def run(*, quick: bool = False, budget_s: float = 600.0) -> list[dict[str, Any]]
                             "section": "planner",
                             "case": f"{kind}-{n}",
                             "vertices": n,
-                            "note": f"not run: predicted {predicted_s:.0f} s > budget {budget_s:.0f} s",
+                            "note": f"not run: predicted {predicted_s:.0f} s "
+                            f"> budget {budget_s:.0f} s",
                         }
                     )
                     continue

@@ -56,7 +56,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--json", action="store_true", help="print the result JSON (a list for several parts)"
     )
     parser.add_argument("--all", action="store_true", help="list every grip, not only the top ones")
+    parser.add_argument(
+        "--svg",
+        metavar="FILE",
+        help="write a picture of the slice, cones and top grips "
+        "(several parts: FILE's stem gets -<part> appended)",
+    )
     add_planner_arguments(parser)
+    from gripwatch.sinks import add_sink_arguments
+
+    add_sink_arguments(parser)
 
 
 def error_object(path: str, stage: str, message: str) -> dict[str, Any]:
@@ -73,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_config(args.config).with_planner(**planner_overrides(args))
     outputs: list[dict[str, Any]] = []
+    planned: list[tuple[dict[str, Any], Any]] = []
     failed = False
     for part in args.parts:
         path = Path(part)
@@ -93,10 +103,60 @@ def run(args: argparse.Namespace) -> int:
                 print(f"gripwatch: {path}: {exc}", file=sys.stderr)
             continue
         outputs.append(out.result)
+        planned.append((out.result, out.mesh))
         if not args.json:
             top = None if args.all else config.rerun.top_n * 2
             print(format_plan(out.result, top_n=top))
     if args.json:
         doc: Any = outputs[0] if len(outputs) == 1 else outputs
         print(json.dumps(doc, indent=1, allow_nan=False))
+    if args.svg:
+        _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
+    _log_to_rerun(args, config, planned)
     return 2 if failed else 0
+
+
+def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> None:
+    from gripwatch.svg import write_svg
+
+    base = Path(target)
+    for result in results:
+        path = base
+        if len(results) > 1:
+            path = base.with_name(f"{base.stem}-{result['part']['name']}{base.suffix or '.svg'}")
+        write_svg(result, path, top_n=top_n)
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def _log_to_rerun(
+    args: argparse.Namespace, config: Any, planned: list[tuple[dict[str, Any], Any]]
+) -> None:
+    """One recording per plan call: every part at revision 1, saved at its file's mtime."""
+    from gripwatch.rerun_log import PlanLogger
+    from gripwatch.sinks import Recording, SinkOptions
+
+    opts = SinkOptions.resolve(args, config.rerun)
+    if not opts.any or not planned:
+        return
+    with Recording(opts, application_id="gripwatch", recording_name="gripwatch plan") as rec:
+        for note in rec.notes:
+            print(f"gripwatch: {note}", file=sys.stderr)
+        logger = PlanLogger(rec, top_n=config.rerun.top_n)
+        for result, mesh in planned:
+            saved_at_ns = Path(result["part"]["path"]).stat().st_mtime_ns
+            logger.log_plan(result, revision=1, saved_at_ns=saved_at_ns, mesh=mesh)
+        if opts.rrd:
+            print(f"wrote {opts.rrd} (open it with: rerun {opts.rrd})", file=sys.stderr)
+        if rec.web_viewer is not None:
+            print(f"serving the viewer at {rec.viewer_url}; Ctrl-C to stop", file=sys.stderr)
+            _wait_for_interrupt()
+
+
+def _wait_for_interrupt() -> None:
+    import time
+
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        pass
