@@ -88,8 +88,8 @@ def run(*, quick: bool = False, budget_s: float = 600.0) -> list[dict[str, Any]]
                             "section": "planner",
                             "case": f"{kind}-{n}",
                             "vertices": n,
-                            "note": f"not run: predicted {predicted_s:.0f} s "
-                            f"> budget {budget_s:.0f} s",
+                            "note": f"not run: predicted {predicted_s:.0f} s"
+                            f" > budget {budget_s:.0f} s",
                         }
                     )
                     continue
