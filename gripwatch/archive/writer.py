@@ -1,0 +1,330 @@
+"""ArchiveWriter: one session's messages into new MCAP files, crash-safe and size-rotated.
+
+Crash semantics (see docs/archive.md): ``write_plan`` and ``write_error`` close the open
+chunk, hand it to the operating system and ``fsync`` it before they return, so a process
+killed with SIGKILL right after keeps them (a power cut too, as far as the disk honours
+fsync). Events are batched into the open chunk and a background thread hands any unwritten
+chunk to the operating system at most ``flush_interval_s`` after it was started, so an
+event survives SIGKILL once that time has passed. A reader recovers every complete chunk
+of a file whose writer died; only ``close`` writes the summary and index.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+import uuid
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any
+
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.writer import LIBRARY_IDENTIFIER, CompressionType
+from mcap.writer import Writer as McapWriter
+from mcap_protobuf.schema import register_schema as register_protobuf_schema
+
+from gripwatch.archive.errors import ArchiveError
+from gripwatch.archive.messages import (
+    encode,
+    error_message,
+    event_message,
+    library_versions,
+    plan_message,
+    session_message,
+)
+from gripwatch.archive.scene import scene_update
+from gripwatch.archive.schemas import (
+    JSON_TOPICS,
+    SCHEMA_VERSION,
+    TOPIC_ERRORS,
+    TOPIC_EVENTS,
+    TOPIC_PLANS,
+    TOPIC_SCENE,
+    TOPIC_SESSION,
+    schema_bytes,
+)
+
+__all__ = ["ArchiveWriter", "COMPRESSIONS", "PROFILE", "session_file_name"]
+
+PROFILE = ""  # no MCAP profile: the channels are self-describing (JSON Schema, protobuf)
+COMPRESSIONS: dict[str, CompressionType] = {
+    "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE,
+}
+_MB = 1_000_000
+
+
+def session_file_name(started_at_ns: int, pid: int, n: int = 1) -> str:
+    """``gripwatch-<UTC yyyymmddTHHMMSSZ>-<pid>[-<n>].mcap``; ``n`` > 1 adds the suffix."""
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime(started_at_ns / 1e9))
+    suffix = f"-{n}" if n > 1 else ""
+    return f"gripwatch-{stamp}-{pid}{suffix}.mcap"
+
+
+@dataclass(slots=True)
+class _OpenFile:
+    path: Path
+    stream: IO[bytes]
+    mcap: McapWriter
+    channels: dict[str, int]
+    sequence: int = 0
+
+
+class ArchiveWriter:
+    """Write one session's archive; a context manager. Safe to call from several threads.
+
+    Parameters
+    ----------
+    target : a folder (created if missing), where a new file per session is named
+        ``gripwatch-<UTC yyyymmddTHHMMSSZ>-<pid>[-<n>].mcap``; or a path ending ``.mcap``,
+        written exactly (an existing file is never overwritten). Rotated files add
+        ``-2``, ``-3``, ... to the first file's stem.
+    session : the session record; must hold ``command`` (str) and ``config`` (dict,
+        ``Config.to_json()``); more keys are kept. The writer adds ``session_id``,
+        ``file_index``, ``started_at_ns``, ``pid`` and library ``versions``.
+    rotate_mb : a file that has grown past this many MB (10^6 bytes) is finished and the
+        session goes on in a new one, which starts with the session message again.
+    chunk_kb : KiB: the open chunk is written once it passes this size.
+    compression : ``"zstd"``, ``"lz4"`` or ``"none"``.
+    flush_interval_s : s: the longest a written event waits in memory.
+
+    Raises
+    ------
+    ArchiveError
+        for a bad option, an existing ``.mcap`` target, a target that is a file but no
+        ``.mcap``, or a file that cannot be created.
+    """
+
+    def __init__(
+        self, target: str | Path, *, session: dict[str, Any], rotate_mb: float = 256.0,
+        chunk_kb: int = 64, compression: str = "zstd", flush_interval_s: float = 0.25,
+    ) -> None:
+        if compression not in COMPRESSIONS:
+            raise ArchiveError(target, f"compression must be one of {sorted(COMPRESSIONS)}, "
+                                       f"got {compression!r}")
+        if not (isinstance(rotate_mb, int | float) and rotate_mb > 0):
+            raise ArchiveError(target, f"rotate_mb must be > 0, got {rotate_mb!r}")
+        if isinstance(chunk_kb, bool) or not isinstance(chunk_kb, int) or chunk_kb < 1:
+            raise ArchiveError(target, f"chunk_kb must be a whole number >= 1, got {chunk_kb!r}")
+        if not (isinstance(flush_interval_s, int | float) and flush_interval_s > 0):
+            raise ArchiveError(target, f"flush_interval_s must be > 0, got {flush_interval_s!r}")
+        self._rotate_bytes = int(rotate_mb * _MB)
+        self._chunk_bytes = chunk_kb * 1024
+        self._compression = COMPRESSIONS[compression]
+        self._started_at_ns = time.time_ns()
+        self._pid = os.getpid()
+        self._session_id = uuid.uuid4().hex
+        # checked and encoded now, so a bad session fails here and not at a rotation
+        self._session = session_message(
+            session, session_id=self._session_id, file_index=1,
+            started_at_ns=self._started_at_ns, pid=self._pid, versions=library_versions(),
+        )
+        encode("ArchiveWriter(session=...)", self._session)
+        self._explicit = Path(target).suffix.lower() == ".mcap"
+        self._first = self._first_path(Path(target))
+        self.paths: list[Path] = []
+        self._next_n = 1
+        self._lock = threading.RLock()
+        self._last_log_ns = 0
+        self._dirty = False
+        self._closed = False
+        self._failure: BaseException | None = None
+        self._file = self._open(1)
+        self._stop = threading.Event()
+        self._flusher = threading.Thread(
+            target=self._flush_loop, args=(float(flush_interval_s),),
+            name=f"gripwatch-archive-flush-{self._first.name}", daemon=True,
+        )
+        self._flusher.start()
+
+    # ------------------------------------------------------------------ files
+
+    def _first_path(self, target: Path) -> Path:
+        if self._explicit:
+            if target.exists():
+                raise ArchiveError(target, "already exists; an archive is never overwritten "
+                                           "(choose a new file name or a folder)")
+            return target
+        if target.exists() and not target.is_dir():
+            raise ArchiveError(target, "is a file but not .mcap; give a folder or a .mcap path")
+        return target / session_file_name(self._started_at_ns, self._pid)
+
+    def _candidate(self, n: int) -> Path:
+        if n == 1:
+            return self._first
+        return self._first.with_name(f"{self._first.stem}-{n}{self._first.suffix}")
+
+    def _create(self) -> tuple[Path, IO[bytes]]:
+        try:
+            self._first.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ArchiveError(self._first.parent, f"cannot create folder: {exc.strerror}") from exc
+        while True:
+            path = self._candidate(self._next_n)
+            self._next_n += 1
+            try:
+                return path, open(path, "xb")  # noqa: SIM115 - closed by _finish()
+            except FileExistsError:
+                if self._explicit and path == self._first:
+                    raise ArchiveError(path, "already exists; an archive is never "
+                                             "overwritten") from None
+                # another session or process took this name: try the next, never share
+            except OSError as exc:
+                raise ArchiveError(path, f"cannot create: {exc.strerror}") from exc
+
+    def _open(self, file_index: int) -> _OpenFile:
+        path, stream = self._create()
+        mcap = McapWriter(stream, chunk_size=self._chunk_bytes, compression=self._compression)
+        library = f"gripwatch {self._session['versions']['gripwatch']} / {LIBRARY_IDENTIFIER}"
+        mcap.start(profile=PROFILE, library=library)
+        channels: dict[str, int] = {}
+        meta = {"schema_version": str(SCHEMA_VERSION)}
+        for topic, (name, _file) in JSON_TOPICS.items():
+            schema_id = mcap.register_schema(name, "jsonschema", schema_bytes(topic))
+            channels[topic] = mcap.register_channel(topic, "json", schema_id, dict(meta))
+        scene_schema = register_protobuf_schema(mcap, SceneUpdate)
+        channels[TOPIC_SCENE] = mcap.register_channel(TOPIC_SCENE, "protobuf", scene_schema)
+        self.paths.append(path)
+        opened = _OpenFile(path=path, stream=stream, mcap=mcap, channels=channels)
+        session = {**self._session, "file_index": file_index}
+        self._add(opened, TOPIC_SESSION, encode("session", session))
+        self._sync(opened, fsync=True)
+        return opened
+
+    def _finish(self, opened: _OpenFile) -> None:
+        opened.mcap.finish()
+        opened.stream.flush()
+        os.fsync(opened.stream.fileno())
+        opened.stream.close()
+
+    def _rotate(self) -> None:
+        self._finish(self._file)
+        self._file = self._open(len(self.paths) + 1)
+
+    # ------------------------------------------------------------------ writing
+
+    def _add(self, opened: _OpenFile, topic: str, data: bytes) -> None:
+        # log times never go backwards within a session, even if the wall clock does
+        now = max(time.time_ns(), self._last_log_ns)
+        self._last_log_ns = now
+        opened.sequence += 1
+        opened.mcap.add_message(opened.channels[topic], now, data, now, opened.sequence)
+        self._dirty = True
+
+    def _sync(self, opened: _OpenFile, *, fsync: bool) -> None:
+        opened.mcap.flush()  # closes the open chunk and flushes the Python buffer
+        if fsync:
+            os.fsync(opened.stream.fileno())
+        self._dirty = False
+
+    def _write(self, items: list[tuple[str, bytes]], *, durable: bool) -> None:
+        with self._lock:
+            if self._closed:
+                raise ArchiveError(self._file.path, "the archive writer is closed")
+            if self._failure is not None:
+                raise ArchiveError(self._file.path, f"writing failed earlier: {self._failure}")
+            try:
+                # rotate before writing, and only a file holding more than its session
+                # message, so no file is left without data
+                full = self._file.stream.tell() >= self._rotate_bytes
+                if full and self._file.sequence > 1:
+                    self._rotate()
+                for topic, data in items:
+                    self._add(self._file, topic, data)
+                if durable:
+                    self._sync(self._file, fsync=True)
+            except OSError as exc:
+                self._failure = exc
+                raise ArchiveError(self._file.path, f"cannot write: {exc.strerror}") from exc
+
+    def write_event(
+        self, *, path: str, content_hash: str | None, size: int | None, kind: str,
+        time_ns: int | None = None, dest_path: str | None = None,
+    ) -> None:
+        """Archive one file event (kind: created, modified, unchanged, deleted, moved).
+
+        ``time_ns`` defaults to now; ``dest_path`` is required for ``moved`` only. The
+        event reaches the file within ``flush_interval_s``, or with the next plan.
+        """
+        msg = event_message(
+            path=path, content_hash=content_hash, size=size, kind=kind,
+            time_ns=time.time_ns() if time_ns is None else time_ns, dest_path=dest_path,
+        )
+        self._write([(TOPIC_EVENTS, encode(f"write_event({path!r})", msg))], durable=False)
+
+    def write_plan(
+        self, result: Mapping[str, Any], *, path: str, name: str, content_hash: str,
+        revision: int, saved_at_ns: int,
+    ) -> None:
+        """Archive one plan result on /gripwatch/plans and its drawing on /gripwatch/scene.
+
+        Durable on return: both messages are in a closed chunk, written and fsync'ed.
+
+        Raises
+        ------
+        ArchiveError
+            for a bad argument, a result holding NaN or infinity, or a failed write.
+        """
+        msg = plan_message(
+            result, path=path, name=name, content_hash=content_hash, revision=revision,
+            saved_at_ns=saved_at_ns,
+        )
+        data = encode(f"write_plan({path!r})", msg)
+        scene = scene_update(
+            msg["result"], name=name, revision=revision, saved_at_ns=saved_at_ns,
+            content_hash=content_hash,
+        ).SerializeToString()
+        self._write([(TOPIC_PLANS, data), (TOPIC_SCENE, scene)], durable=True)
+
+    def write_error(
+        self, *, path: str, stage: str, message: str, name: str | None = None,
+        revision: int | None = None, saved_at_ns: int | None = None,
+    ) -> None:
+        """Archive a part that could not be planned; durable on return like a plan."""
+        msg = error_message(
+            path=path, stage=stage, message=message, name=name, revision=revision,
+            saved_at_ns=saved_at_ns,
+        )
+        self._write([(TOPIC_ERRORS, encode(f"write_error({path!r})", msg))], durable=True)
+
+    def _flush_loop(self, interval_s: float) -> None:
+        while not self._stop.wait(interval_s):
+            with self._lock:
+                if self._closed or not self._dirty or self._failure is not None:
+                    continue
+                try:
+                    self._sync(self._file, fsync=False)
+                except OSError as exc:  # reported by the next write call
+                    self._failure = exc
+
+    # ------------------------------------------------------------------ closing
+
+    def close(self) -> None:
+        """Finish the current file (summary, index, footer) and stop; safe to call twice."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            self._stop.set()
+            try:
+                self._finish(self._file)
+            except OSError as exc:
+                raise ArchiveError(self._file.path, f"cannot finish: {exc.strerror}") from exc
+        self._flusher.join()
+
+    def __enter__(self) -> ArchiveWriter:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    @property
+    def session_id(self) -> str:
+        """The random id shared by every file of this session."""
+        return self._session_id
+

@@ -1,0 +1,157 @@
+"""A part's grip history: one row per archived revision, with what changed since the last.
+
+Rows come from ``gripwatch.replay.iter_replay`` (so history and replay agree on order),
+and "what changed" from ``gripwatch.changes.compare``, as in the live terminal view and
+the rerun summary. A revision that failed to plan is a row too, with its error; the next
+good revision is compared with the last good one before it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from gripwatch.changes import RevisionChange, bests, compare
+from gripwatch.replay import ReplayItem, ReplayPlan
+
+__all__ = [
+    "HistoryRow",
+    "PartHistory",
+    "part_histories",
+    "format_history",
+    "history_json",
+    "format_time_utc",
+]
+
+HASH_CHARS = 12  # enough to tell revisions apart at a glance; --json has the full hash
+
+
+@dataclass(frozen=True, slots=True)
+class HistoryRow:
+    """One revision. For a plan, ``error`` is None; for an error, the plan fields are None."""
+
+    revision: int | None
+    saved_at_ns: int
+    path: str
+    content_hash: str | None
+    grippable: bool | None
+    grips: int | None
+    best_mu_required: float | None
+    best_delta: float | None
+    change: RevisionChange | None
+    error: tuple[str, str] | None  # (stage, message)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "revision": self.revision,
+            "saved_at_ns": self.saved_at_ns,
+            "saved_at": format_time_utc(self.saved_at_ns, iso=True),
+            "path": self.path,
+            "content_hash": self.content_hash,
+            "grippable": self.grippable,
+            "grips": self.grips,
+            "best_mu_required": self.best_mu_required,
+            "best_delta": self.best_delta,
+            "change": self.change.to_json() if self.change is not None else None,
+            "error": (None if self.error is None
+                      else {"stage": self.error[0], "message": self.error[1]}),
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class PartHistory:
+    """All revisions of one part, oldest first; ``units`` from its latest plan ("" if none)."""
+
+    name: str
+    paths: list[str]
+    units: str
+    rows: list[HistoryRow]
+
+
+def format_time_utc(time_ns: int, *, iso: bool = False) -> str:
+    """``2026-05-04 13:02:11Z`` (or ISO 8601 ``2026-05-04T13:02:11.123456789Z``)."""
+    seconds, nanos = divmod(time_ns, 1_000_000_000)
+    if iso:
+        return time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(seconds)) + f".{nanos:09d}Z"
+    return time.strftime("%Y-%m-%d %H:%M:%SZ", time.gmtime(seconds))
+
+
+def _row(item: ReplayItem) -> HistoryRow:
+    if isinstance(item, ReplayPlan):
+        b = bests(item.result)
+        return HistoryRow(
+            revision=item.revision, saved_at_ns=item.saved_at_ns, path=item.path,
+            content_hash=item.content_hash, grippable=b.grippable, grips=b.grips,
+            best_mu_required=b.mu_required, best_delta=b.delta,
+            change=compare(item.previous, item.result), error=None,
+        )
+    return HistoryRow(
+        revision=item.revision, saved_at_ns=item.saved_at_ns, path=item.path,
+        content_hash=None, grippable=None, grips=None, best_mu_required=None,
+        best_delta=None, change=None, error=(item.stage, item.message),
+    )
+
+
+def part_histories(items: Iterable[ReplayItem]) -> list[PartHistory]:
+    """Group replay items into one history per part, parts sorted by name."""
+    rows: dict[str, list[HistoryRow]] = {}
+    paths: dict[str, list[str]] = {}
+    units: dict[str, str] = {}
+    for item in items:
+        rows.setdefault(item.name, []).append(_row(item))
+        seen = paths.setdefault(item.name, [])
+        if item.path not in seen:
+            seen.append(item.path)
+        if isinstance(item, ReplayPlan):
+            units[item.name] = str(item.result.get("units", ""))
+    return [PartHistory(name=n, paths=paths[n], units=units.get(n, ""), rows=rows[n])
+            for n in sorted(rows)]
+
+
+def _num(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3g}"
+
+
+def _cells(row: HistoryRow) -> list[str]:
+    rev = "-" if row.revision is None else str(row.revision)
+    when = format_time_utc(row.saved_at_ns)
+    if row.error is not None:
+        return [rev, when, "", "", "", "", "", f"error at {row.error[0]}: {row.error[1]}"]
+    return [
+        rev, when, (row.content_hash or "")[:HASH_CHARS], "yes" if row.grippable else "no",
+        str(row.grips), _num(row.best_mu_required), _num(row.best_delta),
+        row.change.summary() if row.change is not None else "",
+    ]
+
+
+def format_history(histories: Iterable[PartHistory]) -> str:
+    """The text a reviewer reads: per part a header line and one table row per revision."""
+    blocks: list[str] = []
+    for h in histories:
+        units = f", lengths in {h.units}" if h.units else ""
+        head = ["rev", "saved (UTC)", "hash", "grippable", "grips", "best mu_req",
+                "best delta", "change"]
+        table = [head] + [_cells(r) for r in h.rows]
+        widths = [max(len(line[i]) for line in table) for i in range(len(head) - 1)]
+        right = {0, 4, 5, 6}  # numbers align right
+        lines = [f"{h.name}  ({', '.join(h.paths)}{units})"]
+        for line in table:
+            cells = [c.rjust(w) if i in right else c.ljust(w)
+                     for i, (c, w) in enumerate(zip(line, widths, strict=False))]
+            lines.append(("  " + "  ".join(cells) + "  " + line[-1]).rstrip())
+        blocks.append("\n".join(lines))
+    return "\n\n".join(blocks)
+
+
+def history_json(histories: Iterable[PartHistory], *, files: list[str],
+                 notes: list[str]) -> dict[str, Any]:
+    """``gripwatch history --json``: the same rows, full precision and full hashes."""
+    return {
+        "schema_version": "1",
+        "files": files,
+        "notes": notes,
+        "parts": [{"name": h.name, "paths": h.paths, "units": h.units,
+                   "rows": [r.to_json() for r in h.rows]} for h in histories],
+    }

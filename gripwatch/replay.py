@@ -1,0 +1,140 @@
+"""Replay: archived plans and errors, in the order they happened, without re-planning.
+
+``iter_replay`` is pure: it orders an Archive's plans and errors by save time (then
+revision, then archive time) and pairs every plan with the previous plan of the same part,
+so the live logger can say what changed exactly as it did when the part was saved.
+``log_replay`` feeds those items to a plan logger (``gripwatch.rerun_log.PlanLogger``).
+``gripwatch history`` reads the same iterator, so both agree on order and on "previous".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+from gripwatch.archive import Archive, ArchivedError, ArchivedPlan
+
+__all__ = [
+    "ReplayPlan",
+    "ReplayError",
+    "ReplayItem",
+    "ReplayCounts",
+    "PlanLoggerLike",
+    "part_name",
+    "iter_replay",
+    "log_replay",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayPlan:
+    """One archived plan, with the previous archived plan of the same part (or None)."""
+
+    name: str
+    path: str
+    content_hash: str
+    revision: int
+    saved_at_ns: int
+    result: dict[str, Any]
+    previous: dict[str, Any] | None
+    file: Path
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayError:
+    """One archived error. ``saved_at_ns`` falls back to the time it was archived."""
+
+    name: str
+    path: str
+    stage: str
+    message: str
+    revision: int | None
+    saved_at_ns: int
+    file: Path
+
+
+ReplayItem = ReplayPlan | ReplayError
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayCounts:
+    """What a replay logged."""
+
+    plans: int
+    errors: int
+    parts: int
+
+
+class PlanLoggerLike(Protocol):
+    """The two calls of ``gripwatch.rerun_log.PlanLogger`` that replay makes."""
+
+    def log_plan(self, result: dict[str, Any], *, revision: int, saved_at_ns: int,
+                 mesh: Any = None, previous: dict[str, Any] | None = None) -> Any: ...
+
+    def log_error(self, *, part_name: str, path: str, stage: str, message: str,
+                  revision: int | None, saved_at_ns: int | None) -> Any: ...
+
+
+def part_name(name: str | None, path: str) -> str:
+    """A part's name: as archived, else the file's stem (errors before the name was known)."""
+    return name if name is not None else Path(path).stem
+
+
+def _time_ns(item: ArchivedPlan | ArchivedError) -> int:
+    return item.saved_at_ns if item.saved_at_ns is not None else item.log_time_ns
+
+
+def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[ReplayItem]:
+    """The archive's plans and errors in the order they were saved.
+
+    Parameters
+    ----------
+    archive : from ``read_archive``.
+    part : only this part (by name; an error without a name matches its file's stem).
+
+    Yields
+    ------
+    ReplayPlan or ReplayError, ordered by (save time, revision, archive time); each plan
+    carries the result of the part's previous plan as ``previous`` (None for its first).
+    An error does not reset ``previous``: the next plan compares with the last good one.
+    """
+    items: list[ArchivedPlan | ArchivedError] = [*archive.plans, *archive.errors]
+    items.sort(key=lambda i: (_time_ns(i), i.revision if i.revision is not None else -1,
+                              i.log_time_ns))
+    previous: dict[str, dict[str, Any]] = {}
+    for item in items:
+        name = part_name(item.name, item.path)
+        if part is not None and name != part:
+            continue
+        if isinstance(item, ArchivedPlan):
+            yield ReplayPlan(
+                name=name, path=item.path, content_hash=item.content_hash,
+                revision=item.revision, saved_at_ns=item.saved_at_ns, result=item.result,
+                previous=previous.get(name), file=item.file,
+            )
+            previous[name] = item.result
+        else:
+            yield ReplayError(
+                name=name, path=item.path, stage=item.stage, message=item.message,
+                revision=item.revision, saved_at_ns=_time_ns(item), file=item.file,
+            )
+
+
+def log_replay(items: Iterable[ReplayItem], logger: PlanLoggerLike) -> ReplayCounts:
+    """Log replay items through the live plan logger, on their original timelines."""
+    plans = errors = 0
+    parts: set[str] = set()
+    for item in items:
+        parts.add(item.name)
+        if isinstance(item, ReplayPlan):
+            logger.log_plan(item.result, revision=item.revision, saved_at_ns=item.saved_at_ns,
+                            mesh=None, previous=item.previous)
+            plans += 1
+        else:
+            logger.log_error(part_name=item.name, path=item.path, stage=item.stage,
+                             message=item.message, revision=item.revision,
+                             saved_at_ns=item.saved_at_ns)
+            errors += 1
+    return ReplayCounts(plans=plans, errors=errors, parts=len(parts))

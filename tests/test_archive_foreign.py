@@ -1,0 +1,124 @@
+"""Bad and foreign files: a clear one-line note each, and the other files still read."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from archive_samples import HASH_A, T0_NS, session, trapezoid_result, u_result
+from mcap.writer import Writer
+
+from gripwatch.archive import ArchiveWriter, read_archive, schemas
+
+
+def _plan(revision: int, *, version: str = "1", result_version: str = "1") -> dict[str, Any]:
+    result = {**trapezoid_result(40.0, 20.0, 24.0), "schema_version": result_version}
+    return {"schema_version": version, "name": "trap", "path": "/p/trap.stl",
+            "content_hash": HASH_A, "revision": revision, "saved_at_ns": T0_NS + revision,
+            "result": result}
+
+
+def _mcap(path: Path, messages: list[tuple[str, str, bytes]]) -> Path:
+    """A finished MCAP file written with mcap's own writer: (topic, encoding, payload)."""
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start(profile="", library="another tool")
+        ids: dict[tuple[str, str], int] = {}
+        for t, (topic, encoding, data) in enumerate(messages):
+            if (topic, encoding) not in ids:
+                sid = w.register_schema("x", "jsonschema", b"{}")
+                ids[(topic, encoding)] = w.register_channel(topic, encoding, sid)
+            w.add_message(ids[(topic, encoding)], t, data, t)
+        w.finish()
+    return path
+
+
+def _js(msg: dict[str, Any]) -> bytes:
+    return json.dumps(msg).encode()
+
+
+def test_bad_files_give_notes_and_the_rest_is_read(tmp_path: Path) -> None:
+    with ArchiveWriter(tmp_path / "good.mcap", session=session()) as w:
+        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
+                     saved_at_ns=T0_NS)
+    text = tmp_path / "text.mcap"
+    text.write_text("these are not the bytes you are looking for\n")
+    empty = tmp_path / "empty.mcap"
+    empty.write_bytes(b"")
+    plans = schemas.TOPIC_PLANS
+    future = _mcap(tmp_path / "future.mcap", [
+        (plans, "json", _js(_plan(1))),
+        (plans, "json", _js(_plan(2, version="9"))),
+        (plans, "json", _js(_plan(3, version="7"))),
+        (plans, "json", _js(_plan(4, result_version="2"))),
+    ])
+    foreign = _mcap(tmp_path / "foreign.mcap", [
+        ("/camera/image", "json", b'{"w": 640}'),
+        (plans, "json", _js(_plan(5))),
+        ("/camera/image", "json", b'{"w": 640}'),
+        ("/tf", "cdr", b"\x00\x01"),
+    ])
+    broken = _mcap(tmp_path / "broken.mcap", [
+        (plans, "json", b"{not json"),
+        (plans, "json", _js({k: v for k, v in _plan(6).items() if k != "revision"})),
+        (plans, "json", _js({**_plan(7), "revision": "seven"})),
+        (plans, "json", _js(_plan(8))),
+        (schemas.TOPIC_EVENTS, "cbor", b"\xa0"),
+    ])
+    missing = tmp_path / "gone.mcap"
+    files = [text, empty, future, foreign, broken, missing, tmp_path / "good.mcap"]
+    archive = read_archive(files)
+
+    assert [(p.file.name, p.revision) for p in archive.plans] == [
+        ("future.mcap", 1), ("foreign.mcap", 5), ("broken.mcap", 8), ("good.mcap", 1)]
+    assert archive.plans[-1].result == u_result()
+    assert archive.notes == [
+        "text.mcap: not an MCAP file (no MCAP magic)",
+        "empty.mcap: not an MCAP file (empty)",
+        "future.mcap: /gripwatch/plans schema_version 9 is newer than this gripwatch reads "
+        "(1); 2 messages skipped",
+        "future.mcap: plan result schema_version 2 is newer than this gripwatch reads (1); "
+        "1 plan skipped",
+        "foreign.mcap: unknown channel /camera/image skipped (2 messages)",
+        "foreign.mcap: unknown channel /tf skipped (1 message)",
+        "broken.mcap: channel /gripwatch/events has message encoding 'cbor', not the "
+        "archive's; its messages were skipped",
+        "broken.mcap: 1 message on /gripwatch/plans skipped: not valid JSON",
+        "broken.mcap: 1 message on /gripwatch/plans skipped: missing key 'revision'",
+        "broken.mcap: 1 message on /gripwatch/plans skipped: 'revision' has the wrong type "
+        "(str)",
+        f"{missing}: cannot read: No such file or directory",
+    ]
+
+
+def test_a_folder_without_archives_says_so(tmp_path: Path) -> None:
+    archive = read_archive([tmp_path])
+    assert archive.notes == [f"{tmp_path}: no .mcap files in this folder"]
+    assert archive.files == [] and archive.plans == []
+
+
+def test_the_same_file_twice_is_read_once(tmp_path: Path) -> None:
+    with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:
+        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
+                     saved_at_ns=T0_NS)
+    archive = read_archive([tmp_path / "a.mcap", tmp_path, tmp_path / "." / "a.mcap"])
+    assert archive.files == [tmp_path / "a.mcap"]
+    assert len(archive.plans) == 1
+
+
+def test_part_filter_keeps_that_parts_plans_errors_and_events(tmp_path: Path) -> None:
+    with ArchiveWriter(tmp_path, session=session()) as w:
+        w.write_event(path="/p/u.stl", content_hash=HASH_A, size=1, kind="created")
+        w.write_event(path="/p/v.stl", content_hash=HASH_A, size=1, kind="created")
+        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
+                     saved_at_ns=T0_NS)
+        w.write_plan(u_result(), path="/p/v.stl", name="v", content_hash=HASH_A, revision=1,
+                     saved_at_ns=T0_NS)
+        w.write_error(path="/p/u.stl", stage="read", message="/p/u.stl: busy")  # no name
+        w.write_error(path="/p/v.stl", stage="read", message="/p/v.stl: busy", name="v")
+    archive = read_archive(w.paths, part="u")
+    assert [p.name for p in archive.plans] == ["u"]
+    assert [e.message for e in archive.errors] == ["/p/u.stl: busy"]
+    assert [e.path for e in archive.events] == ["/p/u.stl"]
+    assert len(archive.sessions) == 1

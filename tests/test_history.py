@@ -1,0 +1,128 @@
+"""gripwatch history: one row per revision with what changed, checked against hand values."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import pytest
+from archive_samples import (
+    HASH_A,
+    HASH_B,
+    T0_NS,
+    session,
+    trapezoid_revisions,
+    u_result,
+    write_revisions,
+)
+
+from gripwatch.archive import ArchiveWriter, read_archive
+from gripwatch.commands import history as history_command
+from gripwatch.history import part_histories
+from gripwatch.replay import iter_replay
+
+# bottom/top pair of the 160-wide trapezoid: the axis tilts by half of atan(4 / 160)
+MU_160 = math.tan(math.atan2(4.0, 160.0) / 2)
+
+
+def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    parser = argparse.ArgumentParser()
+    history_command.add_arguments(parser)
+    code = history_command.run(parser.parse_args(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _write(tmp_path: Path) -> Path:
+    with ArchiveWriter(tmp_path / "h.mcap", session=session()) as w:
+        write_revisions(w, trapezoid_revisions())
+        w.write_plan(u_result(), path="/p/bracket.stl", name="bracket", content_hash=HASH_B,
+                     revision=1, saved_at_ns=T0_NS)
+    return w.paths[0]
+
+
+def test_rows_and_changes_by_hand(tmp_path: Path) -> None:
+    (bracket, trap) = part_histories(iter_replay(read_archive([_write(tmp_path)])))
+    assert (bracket.name, trap.name) == ("bracket", "trap")
+    assert [r.revision for r in trap.rows] == [1, 2, 3, 4]
+    assert [r.grips for r in trap.rows] == [2, 1, None, 2]
+    assert [r.grippable for r in trap.rows] == [True, True, None, True]
+    assert [r.content_hash for r in trap.rows] == [HASH_A, HASH_B, None, HASH_A]
+    mus = [r.best_mu_required for r in trap.rows]
+    assert mus[0] == 0.0 and mus[2] is None and mus[3] == 0.0
+    assert mus[1] == pytest.approx(MU_160, rel=1e-12)
+    assert [r.best_delta for r in trap.rows] == [0.0, 0.0, None, 0.0]
+    changes = [r.change for r in trap.rows]
+    assert changes[0] is not None and changes[0].first
+    assert changes[2] is None and trap.rows[2].error == ("load", "/designs/export/trap.stl: "
+                                                         "no triangles in the file")
+    # 160 wide: right/left is past the 150 stroke (lost), bottom/top moved 60 mm (lost and
+    # gained); revision 4 is compared with revision 2, the last one that planned
+    assert [(c.gained, c.lost) for c in (changes[1], changes[3]) if c is not None] == [
+        (1, 2), (2, 1)]
+
+
+def test_text_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = _run([str(_write(tmp_path)), "--part", "trap"], capsys)
+    assert (code, err) == (0, "")
+    mu = f"{MU_160:.3g}"
+    assert mu == "0.0125"
+    assert out == (
+        "trap  (/designs/export/trap.stl, lengths in mm)\n"
+        "  rev  saved (UTC)           hash          grippable  grips  best mu_req  best delta"
+        "  change\n"
+        "    1  2026-05-03 03:09:37Z  3f2a9c1d0e4b  yes            2            0           0"
+        "  first revision\n"
+        "    2  2026-05-03 03:10:37Z  9a8b7c6d5e4f  yes            1       0.0125           0"
+        "  gained 1 grip; lost 2 grips; best mu_required 0 → 0.0125 (worse)\n"
+        "    3  2026-05-03 03:11:37Z                                                          "
+        " error at load: /designs/export/trap.stl: no triangles in the file\n"
+        "    4  2026-05-03 03:12:37Z  3f2a9c1d0e4b  yes            2            0           0"
+        "  gained 2 grips; lost 1 grip; best mu_required 0.0125 → 0 (better)\n"
+    )
+
+
+def test_json_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = _write(tmp_path)
+    code, out, _err = _run([str(path), "--json"], capsys)
+    assert code == 0
+    data = json.loads(out)
+    assert data["files"] == [str(path)] and data["notes"] == []
+    assert [p["name"] for p in data["parts"]] == ["bracket", "trap"]
+    trap = data["parts"][1]
+    assert trap["paths"] == ["/designs/export/trap.stl"] and trap["units"] == "mm"
+    rows = trap["rows"]
+    assert [r["content_hash"] for r in rows] == [HASH_A, HASH_B, None, HASH_A]  # full hashes
+    assert rows[1]["best_mu_required"] == pytest.approx(MU_160, rel=1e-12)
+    assert rows[1]["change"]["gained"] == 1 and rows[1]["change"]["lost"] == 2
+    assert rows[1]["saved_at_ns"] == T0_NS + 60_000_000_000
+    assert rows[1]["saved_at"] == "2026-05-03T03:10:37.000000000Z"
+    assert rows[2]["error"] == {"stage": "load",
+                                "message": "/designs/export/trap.stl: no triangles in the file"}
+    assert rows[2]["change"] is None and rows[2]["grips"] is None
+
+
+def test_unknown_part_and_notes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = _write(tmp_path)
+    junk = tmp_path / "junk.mcap"
+    junk.write_text("this is not an archive\n")
+    code, out, err = _run([str(path), str(junk), "--part", "gear"], capsys)
+    assert code == 1 and out == ""
+    assert err.splitlines() == [
+        "note: junk.mcap: not an MCAP file (no MCAP magic)",
+        f"gripwatch history: no archived revision of part 'gear' in {path}, {junk}",
+    ]
+
+
+def test_default_files_come_from_the_config(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    recordings = tmp_path / "rec"
+    _write(recordings)
+    config = tmp_path / "gripwatch.toml"
+    config.write_text(f'[archive]\nrecordings = "{recordings.as_posix()}"\n', encoding="utf-8")
+    code, out, _err = _run(["--config", str(config), "--part", "bracket"], capsys)
+    assert code == 0
+    assert out.splitlines()[0] == "bracket  (/p/bracket.stl, lengths in mm)"
+    assert len(out.splitlines()) == 3
