@@ -122,3 +122,23 @@ def test_part_filter_keeps_that_parts_plans_errors_and_events(tmp_path: Path) ->
     assert [e.message for e in archive.errors] == ["/p/u.stl: busy"]
     assert [e.path for e in archive.events] == ["/p/u.stl"]
     assert len(archive.sessions) == 1
+
+
+def test_a_corrupt_chunk_in_a_finished_file_is_reported_as_damage(tmp_path: Path) -> None:
+    with ArchiveWriter(tmp_path / "ok.mcap", session=session(), compression="none") as w:
+        for k in range(1, 4):
+            w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A,
+                         revision=k, saved_at_ns=T0_NS + k)
+    data = bytearray(w.paths[0].read_bytes())
+    # flip one byte inside the third plan's JSON (the text is stored as is, uncompressed)
+    third = data.find(b'"revision":3')
+    assert third > 0
+    data[third + 1] ^= 0x20
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    archive = read_archive([bad, w.paths[0]])
+    assert [(p.file.name, p.revision) for p in archive.plans] == [
+        ("bad.mcap", 1), ("bad.mcap", 2), ("ok.mcap", 1), ("ok.mcap", 2), ("ok.mcap", 3)]
+    (note,) = archive.notes
+    assert note.startswith("bad.mcap: damaged (crc validation failed in Chunk")
+    assert note.endswith("; 5 complete messages before the damage recovered")

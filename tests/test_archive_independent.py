@@ -43,7 +43,8 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
 def _channel_table(info_stdout: str) -> dict[str, tuple[int, str, str]]:
     """``rerun mcap info``'s channel rows: topic -> (messages, schema name, encoding)."""
     rows: dict[str, tuple[int, str, str]] = {}
-    pattern = re.compile(r"^\s*\d+\s+(/\S+)\s+(\d+)\s+.*?\s(\S+)\s+(jsonschema / json|protobuf)\s*$")
+    pattern = re.compile(
+        r"^\s*\d+\s+(/\S+)\s+(\d+)\s+.*?\s(\S+)\s+(jsonschema / json|protobuf)\s*$")
     for line in info_stdout.splitlines():
         m = pattern.match(line)
         if m:

@@ -202,7 +202,8 @@ def test_bad_calls_raise_clear_errors(tmp_path: Path) -> None:
         w.write_event(path="/p/a.stl", content_hash=None, size=None, kind="moved")
     bad = copy.deepcopy(u_result())
     bad["grips"][0]["delta"] = math.nan
-    with pytest.raises(ArchiveError, match=r"write_plan\('/p/u.stl'\): cannot archive a non-fin"):
+    with pytest.raises(ArchiveError, match=r"write_plan\('/p/u.stl'\): cannot archive NaN "
+                                           r"\(at /result/pairs/0/grips/0/delta\)"):
         w.write_plan(bad, path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
                      saved_at_ns=T0_NS)
     with pytest.raises(ArchiveError, match="revision must be a whole number >= 0, got -1"):

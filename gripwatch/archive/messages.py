@@ -7,6 +7,7 @@ reader turns the same dicts back into records. Field meanings are in docs/archiv
 from __future__ import annotations
 
 import json
+import math
 import platform
 from collections.abc import Mapping
 from importlib.metadata import PackageNotFoundError, version
@@ -165,20 +166,40 @@ def _plain(value: Any) -> Any:
     raise TypeError(f"{type(value).__name__} is not JSON serializable")
 
 
+def _without_infinity(where: str, value: Any, at: str = "") -> Any:
+    """Infinite floats as the strings "inf" / "-inf" (as Config.to_json writes them); NaN
+    is refused, naming where it is."""
+    if isinstance(value, float) and not math.isfinite(value):
+        if math.isnan(value):
+            raise ArchiveError(where, f"cannot archive NaN (at {at or 'the top'})")
+        return "inf" if value > 0 else "-inf"
+    if isinstance(value, Mapping):
+        return {k: _without_infinity(where, v, f"{at}/{k}") for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_without_infinity(where, v, f"{at}/{i}") for i, v in enumerate(value)]
+    tolist = getattr(value, "tolist", None)
+    if callable(tolist):
+        return _without_infinity(where, tolist(), at)
+    return value
+
+
 def encode(where: str, message: Mapping[str, Any]) -> bytes:
-    """Strict JSON (no NaN or infinity, which other readers reject) as UTF-8 bytes.
+    """Strict JSON as UTF-8 bytes: JSON has no NaN or infinity, which other readers reject.
+
+    An infinite number (an unlimited ``max_opening``) is written as the string ``"inf"``
+    (or ``"-inf"``); numpy values are written as plain numbers and lists.
 
     Raises
     ------
     ArchiveError
-        naming ``where`` when the message holds a non-finite number or a value JSON
+        naming ``where`` and the key path when the message holds a NaN, or a value JSON
         cannot represent.
     """
     try:
         text = json.dumps(message, allow_nan=False, default=_plain, separators=(",", ":"))
-    except ValueError as exc:
-        raise ArchiveError(where, f"cannot archive a non-finite number ({exc})") from exc
+    except ValueError:  # a non-finite float somewhere: the slow path finds and fixes it
+        clean = _without_infinity(where, message)
+        text = json.dumps(clean, allow_nan=False, default=_plain, separators=(",", ":"))
     except TypeError as exc:
         raise ArchiveError(where, f"cannot archive the message: {exc}") from exc
     return text.encode("utf-8")
-

@@ -194,7 +194,7 @@ class ArchiveWriter:
         return opened
 
     def _finish(self, opened: _OpenFile) -> None:
-        opened.mcap.finish()
+        opened.mcap.finish()  # type: ignore[no-untyped-call]
         opened.stream.flush()
         os.fsync(opened.stream.fileno())
         opened.stream.close()
@@ -214,7 +214,8 @@ class ArchiveWriter:
         self._dirty = True
 
     def _sync(self, opened: _OpenFile, *, fsync: bool) -> None:
-        opened.mcap.flush()  # closes the open chunk and flushes the Python buffer
+        # closes the open chunk and flushes the Python buffer to the operating system
+        opened.mcap.flush()  # type: ignore[no-untyped-call]
         if fsync:
             os.fsync(opened.stream.fileno())
         self._dirty = False
