@@ -209,6 +209,12 @@ def test_bad_calls_raise_clear_errors(tmp_path: Path) -> None:
     with pytest.raises(ArchiveError, match="revision must be a whole number >= 0, got -1"):
         w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=-1,
                      saved_at_ns=T0_NS)
+    no_p = json.loads(json.dumps(u_result()))
+    del no_p["grips"][0]["p"]
+    with pytest.raises(ArchiveError, match=r"does not follow docs/result-format.md \(cannot "
+                                           r"draw it: KeyError 'p'\)"):
+        w.write_plan(no_p, path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
+                     saved_at_ns=T0_NS)
     w.close()
     w.close()  # twice is fine
     with pytest.raises(ArchiveError, match="the archive writer is closed"):
@@ -229,3 +235,30 @@ def test_numpy_values_are_archived_as_plain_json(tmp_path: Path) -> None:
                      saved_at_ns=T0_NS)
     (plan,) = read_archive(w.paths).plans
     assert plan.result == json.loads(json.dumps(trapezoid_result(40.0, 20.0, 24.0)))
+
+
+def test_concurrent_writers_threads_lose_nothing(tmp_path: Path) -> None:
+    """Four threads share one writer (the watcher's workers do): every message arrives."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def work(worker: int) -> None:
+        for k in range(25):
+            w.write_event(path=f"/p/w{worker}.stl", content_hash=HASH_A, size=k,
+                          kind="modified")
+            w.write_plan(trapezoid_result(40.0 + k, 20.0, 24.0), path=f"/p/w{worker}.stl",
+                         name=f"w{worker}", content_hash=HASH_A, revision=k + 1,
+                         saved_at_ns=T0_NS + k)
+
+    with ArchiveWriter(tmp_path / "threads.mcap", session=session(), chunk_kb=1,
+                       rotate_mb=0.05) as w, ThreadPoolExecutor(4) as pool:
+        list(pool.map(work, range(4)))
+    archive = read_archive(w.paths)
+    assert archive.notes == []
+    for worker in range(4):
+        mine = [p for p in archive.plans if p.name == f"w{worker}"]
+        assert [p.revision for p in mine] == list(range(1, 26))  # each thread's own order
+        assert [p.result for p in mine] == [trapezoid_result(40.0 + k, 20.0, 24.0)
+                                            for k in range(25)]
+        assert [e.size for e in archive.events if e.path == f"/p/w{worker}.stl"] == list(
+            range(25))
+    assert len(w.paths) > 1  # rotation happened while the threads were writing

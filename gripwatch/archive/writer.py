@@ -56,11 +56,10 @@ COMPRESSIONS: dict[str, CompressionType] = {
 _MB = 1_000_000
 
 
-def session_file_name(started_at_ns: int, pid: int, n: int = 1) -> str:
-    """``gripwatch-<UTC yyyymmddTHHMMSSZ>-<pid>[-<n>].mcap``; ``n`` > 1 adds the suffix."""
-    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime(started_at_ns / 1e9))
-    suffix = f"-{n}" if n > 1 else ""
-    return f"gripwatch-{stamp}-{pid}{suffix}.mcap"
+def session_file_name(started_at_ns: int, pid: int) -> str:
+    """``gripwatch-<UTC yyyymmddTHHMMSSZ>-<pid>.mcap``; a taken name gets ``-2``, ``-3``..."""
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime(started_at_ns // 1_000_000_000))
+    return f"gripwatch-{stamp}-{pid}.mcap"
 
 
 @dataclass(slots=True)
@@ -70,6 +69,7 @@ class _OpenFile:
     mcap: McapWriter
     channels: dict[str, int]
     sequence: int = 0
+    finished: bool = False
 
 
 class ArchiveWriter:
@@ -194,6 +194,9 @@ class ArchiveWriter:
         return opened
 
     def _finish(self, opened: _OpenFile) -> None:
+        if opened.finished:
+            return
+        opened.finished = True
         opened.mcap.finish()  # type: ignore[no-untyped-call]
         opened.stream.flush()
         os.fsync(opened.stream.fileno())
@@ -239,6 +242,9 @@ class ArchiveWriter:
             except OSError as exc:
                 self._failure = exc
                 raise ArchiveError(self._file.path, f"cannot write: {exc.strerror}") from exc
+            except ArchiveError as exc:  # the next rotated file could not be created
+                self._failure = exc
+                raise
 
     def write_event(
         self, *, path: str, content_hash: str | None, size: int | None, kind: str,
@@ -266,17 +272,23 @@ class ArchiveWriter:
         Raises
         ------
         ArchiveError
-            for a bad argument, a result holding NaN or infinity, or a failed write.
+            for a bad argument, a result holding NaN or not in the result format, or a
+            failed write.
         """
         msg = plan_message(
             result, path=path, name=name, content_hash=content_hash, revision=revision,
             saved_at_ns=saved_at_ns,
         )
-        data = encode(f"write_plan({path!r})", msg)
-        scene = scene_update(
-            msg["result"], name=name, revision=revision, saved_at_ns=saved_at_ns,
-            content_hash=content_hash,
-        ).SerializeToString()
+        where = f"write_plan({path!r})"
+        data = encode(where, msg)
+        try:
+            scene = scene_update(
+                msg["result"], name=name, revision=revision, saved_at_ns=saved_at_ns,
+                content_hash=content_hash,
+            ).SerializeToString()
+        except (KeyError, IndexError, TypeError, ValueError) as exc:
+            raise ArchiveError(where, f"the result does not follow docs/result-format.md "
+                                      f"(cannot draw it: {type(exc).__name__} {exc})") from exc
         self._write([(TOPIC_PLANS, data), (TOPIC_SCENE, scene)], durable=True)
 
     def write_error(
