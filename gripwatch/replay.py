@@ -74,7 +74,7 @@ class PlanLoggerLike(Protocol):
                  mesh: Any = None, previous: dict[str, Any] | None = None) -> Any: ...
 
     def log_error(self, *, part_name: str, path: str, stage: str, message: str,
-                  revision: int | None, saved_at_ns: int | None) -> Any: ...
+                  revision: int, saved_at_ns: int) -> Any: ...
 
 
 def part_name(name: str | None, path: str) -> str:
@@ -123,18 +123,25 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
 
 
 def log_replay(items: Iterable[ReplayItem], logger: PlanLoggerLike) -> ReplayCounts:
-    """Log replay items through the live plan logger, on their original timelines."""
+    """Log replay items through the live plan logger, on their original timelines.
+
+    Plans are logged exactly as archived (the logger names the part from the result, as
+    it did live). An error archived without a revision (the file could not be read before
+    one was given) is logged at the part's latest revision so far, 0 before any.
+    """
     plans = errors = 0
-    parts: set[str] = set()
+    latest: dict[str, int] = {}
     for item in items:
-        parts.add(item.name)
         if isinstance(item, ReplayPlan):
             logger.log_plan(item.result, revision=item.revision, saved_at_ns=item.saved_at_ns,
                             mesh=None, previous=item.previous)
+            latest[item.name] = item.revision
             plans += 1
         else:
+            revision = item.revision if item.revision is not None else latest.get(item.name, 0)
             logger.log_error(part_name=item.name, path=item.path, stage=item.stage,
-                             message=item.message, revision=item.revision,
+                             message=item.message, revision=revision,
                              saved_at_ns=item.saved_at_ns)
+            latest[item.name] = revision
             errors += 1
-    return ReplayCounts(plans=plans, errors=errors, parts=len(parts))
+    return ReplayCounts(plans=plans, errors=errors, parts=len(latest))

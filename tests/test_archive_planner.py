@@ -46,9 +46,25 @@ def test_planner_results_validate_and_round_trip(tmp_path: Path) -> None:
         len(r["grips"]) for _n, r in sorted(results)]
 
 
-def test_unlimited_stroke_is_archived_as_the_string_inf(tmp_path: Path) -> None:
-    result = plan(box(0, 0, 40, 20), params=PlanParams(max_opening=math.inf)).to_json()
-    assert result["params"]["max_opening"] == math.inf
+def test_pipeline_result_of_a_geojson_part_validates_and_round_trips(tmp_path: Path) -> None:
+    from gripwatch.config import load_config
+    from gripwatch.pipeline import plan_part
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "bracket.geojson"
+    result = plan_part(example, load_config()).result
+    jsonschema.Draft202012Validator(result_schema()).validate(result)
+    with ArchiveWriter(tmp_path / "g.mcap", session=session()) as w:
+        w.write_plan(result, path=str(example), name=result["part"]["name"],
+                     content_hash=result["part"]["sha256"], revision=1, saved_at_ns=T0_NS)
+    (archived,) = read_archive(w.paths).plans
+    assert archived.result == result
+    assert archived.name == "bracket"
+
+
+def test_infinite_values_are_archived_as_the_string_inf(tmp_path: Path) -> None:
+    """JSON has no infinity; the archive writes "inf" as the config's JSON does."""
+    result = plan(box(0, 0, 40, 20), params=PlanParams()).to_json()
+    result["params"]["max_opening"] = math.inf  # as a result made before null was used
     with pytest.raises(ValueError, match="Out of range float"):  # why the writer steps in
         json.dumps(result, allow_nan=False)
     with ArchiveWriter(tmp_path / "inf.mcap", session=session()) as w:
@@ -59,3 +75,13 @@ def test_unlimited_stroke_is_archived_as_the_string_inf(tmp_path: Path) -> None:
     jsonschema.Draft202012Validator(result_schema()).validate(archived.result)
     archived.result["params"]["max_opening"] = math.inf
     assert archived.result == result
+
+
+def test_unlimited_stroke_from_the_planner_is_null(tmp_path: Path) -> None:
+    result = plan(box(0, 0, 40, 20), params=PlanParams(max_opening=math.inf)).to_json()
+    jsonschema.Draft202012Validator(result_schema()).validate(result)
+    with ArchiveWriter(tmp_path / "null.mcap", session=session()) as w:
+        w.write_plan(result, path="/p/r.geojson", name="r", content_hash=HASH_A, revision=1,
+                     saved_at_ns=T0_NS)
+    (archived,) = read_archive(w.paths).plans
+    assert archived.result == result and archived.result["params"]["max_opening"] is None

@@ -2,9 +2,19 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+from typing import Any
 
-from archive_samples import HASH_A, T0_NS, session, trapezoid_revisions, u_result
+import pytest
+from archive_samples import (
+    HASH_A,
+    T0_NS,
+    session,
+    trapezoid_revisions,
+    u_result,
+    write_revisions,
+)
 
 from gripwatch.archive import ArchiveWriter, read_archive
 from gripwatch.replay import ReplayError, ReplayPlan, iter_replay, part_name
@@ -58,3 +68,51 @@ def test_part_filter_and_names(tmp_path: Path) -> None:
     assert isinstance(only_v[0], ReplayPlan) and only_v[0].previous is None
     assert part_name(None, "/designs/export/Halter ü.step") == "Halter ü"
     assert part_name("bracket", "/designs/export/x.stl") == "bracket"
+
+
+def test_replay_command_relogs_the_archive_into_an_rrd(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    """End to end: archive -> ``gripwatch replay --rrd`` -> rerun's reader: the same grips,
+    value for value, on the original revision and saved_at timelines."""
+    from rerun.chunk import RrdReader
+
+    from gripwatch import grip_table
+    from gripwatch.commands import replay as replay_command
+
+    revisions = trapezoid_revisions()
+    for rev in revisions:  # the logger names a part from its result, as the pipeline does
+        if "result" in rev:
+            rev["result"]["part"] = {"name": "trap", "path": rev["path"]}
+    with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:
+        write_revisions(w, revisions[2:])  # written out of order: replay sorts by save time
+        write_revisions(w, revisions[:2])
+    parser = argparse.ArgumentParser()
+    replay_command.add_arguments(parser)
+    rrd = tmp_path / "replay.rrd"
+    assert replay_command.run(parser.parse_args([str(w.paths[0]), "--rrd", str(rrd)])) == 0
+    out, _err = capsys.readouterr()
+    assert out == "replayed 3 plans and 1 error of 1 part from 1 file\n"
+
+    grips: dict[int, dict[str, Any]] = {}
+    saved_at: dict[int, int] = {}
+    errors: dict[int, list[str]] = {}
+    for chunk in RrdReader(str(rrd)).stream():
+        if chunk.entity_path not in ("/trap/grips", "/trap/errors"):
+            continue
+        batch = chunk.to_record_batch()
+        revs = batch.column("revision").to_pylist()
+        saved = batch.column("saved_at").cast("int64").to_pylist()
+        for i, rev in enumerate(revs):
+            saved_at[rev] = saved[i]
+            if chunk.entity_path == "/trap/errors":
+                errors[rev] = batch.column("TextLog:text").to_pylist()[i]
+            else:
+                grips[rev] = {k: batch.column(k).to_pylist()[i] for k in grip_table.GRIP_COLUMNS}
+    plans = {r["revision"]: r for r in revisions if "result" in r}
+    assert sorted(grips) == sorted(plans) == [1, 2, 4]
+    for rev, archived in plans.items():
+        want = {k: [g.get(k) for g in archived["result"]["grips"]] for k in grip_table.GRIP_COLUMNS}
+        assert grips[rev] == want
+    assert saved_at == {r["revision"]: r["saved_at_ns"] for r in revisions}
+    message = revisions[2]["error"]["message"]
+    assert errors == {3: [f"revision 3: {revisions[2]['path']}: load: {message}"]}
