@@ -262,3 +262,35 @@ def test_concurrent_writers_threads_lose_nothing(tmp_path: Path) -> None:
         assert [e.size for e in archive.events if e.path == f"/p/w{worker}.stl"] == list(
             range(25))
     assert len(w.paths) > 1  # rotation happened while the threads were writing
+
+
+def test_from_config_uses_the_archive_settings(tmp_path: Path) -> None:
+    from gripwatch.config import load_config
+
+    toml = tmp_path / "g.toml"
+    toml.write_text('[archive]\nrotate_mb = 0.001\ncompression = "lz4"\n', encoding="utf-8")
+    config = load_config(toml)
+    with ArchiveWriter.from_config(tmp_path / "c.mcap", config, command="gripwatch plan x",
+                                   watched="/designs") as w:
+        for k in (1, 2):
+            w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A,
+                         revision=k, saved_at_ns=T0_NS)
+    assert len(w.paths) == 2  # rotated at 1 kB
+    with w.paths[0].open("rb") as f:
+        chunks = [c for c in make_reader(f).get_summary().chunk_indexes]
+    assert {c.compression for c in chunks} == {"lz4"}
+    (s, _s2) = read_archive(w.paths).sessions
+    assert s.command == "gripwatch plan x" and s.data["watched"] == "/designs"
+    assert s.config == config.to_json() and s.config["archive"]["compression"] == "lz4"
+
+
+def test_scene_of_a_plan_without_grips_has_the_outline_only() -> None:
+    from gripwatch.archive.scene import scene_update
+
+    result = trapezoid_result(40.0, 20.0, 24.0, max_opening=10.0)  # both past the stroke
+    assert result["grips"] == []
+    (entity,) = scene_update(result, name="wide", revision=3, saved_at_ns=T0_NS,
+                             content_hash=HASH_A).entities
+    assert len(entity.lines) == 1 and entity.lines[0].type == entity.lines[0].LINE_LOOP
+    assert {kv.key: kv.value for kv in entity.metadata}["grippable"] == "false"
+    assert entity.texts[0].text == "wide r3: 0 grips"

@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType
@@ -46,6 +46,9 @@ from gripwatch.archive.schemas import (
     TOPIC_SESSION,
     schema_bytes,
 )
+
+if TYPE_CHECKING:
+    from gripwatch.config import Config
 
 __all__ = ["ArchiveWriter", "COMPRESSIONS", "PROFILE", "session_file_name"]
 
@@ -138,6 +141,18 @@ class ArchiveWriter:
             name=f"gripwatch-archive-flush-{self._first.name}", daemon=True,
         )
         self._flusher.start()
+
+    @classmethod
+    def from_config(cls, target: str | Path, config: Config, *, command: str,
+                    **session: Any) -> ArchiveWriter:
+        """A writer with the ``[archive]`` settings of ``config`` and its session record.
+
+        ``session`` keys are added to the session message (``command`` and the whole
+        ``config`` are always there).
+        """
+        a = config.archive
+        return cls(target, session={**session, "command": command, "config": config.to_json()},
+                   rotate_mb=a.rotate_mb, chunk_kb=a.chunk_kb, compression=a.compression)
 
     # ------------------------------------------------------------------ files
 
