@@ -116,3 +116,16 @@ def test_replay_command_relogs_the_archive_into_an_rrd(tmp_path: Path,
     assert saved_at == {r["revision"]: r["saved_at_ns"] for r in revisions}
     message = revisions[2]["error"]["message"]
     assert errors == {3: [f"revision 3: {revisions[2]['path']}: load: {message}"]}
+
+
+def test_replay_without_any_sink_says_what_to_give(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    from gripwatch.commands import replay as replay_command
+
+    with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:
+        write_revisions(w, trapezoid_revisions()[:1])
+    parser = argparse.ArgumentParser()
+    replay_command.add_arguments(parser)
+    assert replay_command.run(parser.parse_args([str(w.paths[0])])) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.startswith("gripwatch replay: nowhere to replay to: give --rrd")

@@ -7,7 +7,9 @@ Plans are re-logged through the live logger on their original ``revision`` and
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
+import threading
 
 __all__ = ["add_arguments", "run"]
 
@@ -33,6 +35,11 @@ def run(args: argparse.Namespace) -> int:
     from gripwatch.sinks import Recording, SinkOptions
 
     config = load_config(args.config)
+    options = SinkOptions.resolve(args, config.rerun, default_rrd=None)
+    if not options.any:
+        print("gripwatch replay: nowhere to replay to: give --rrd FILE, --spawn, "
+              "--serve [HOST:]PORT or --connect URL (or set one in [rerun])", file=sys.stderr)
+        return 2
     files = list(args.files) or [config.archive.recordings]
     archive = read_archive(files, part=args.part)
     for note in archive.notes:
@@ -43,12 +50,24 @@ def run(args: argparse.Namespace) -> int:
         print(f"gripwatch replay: no archived plan or error of {what} in {', '.join(files)}",
               file=sys.stderr)
         return 1
-    options = SinkOptions.resolve(args, config.rerun, default_rrd=None)
     with Recording(options, application_id="gripwatch") as recording:
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
         counts = log_replay(items, logger)
-    print(f"replayed {counts.plans} plan{'s' if counts.plans != 1 else ''} and "
-          f"{counts.errors} error{'s' if counts.errors != 1 else ''} of {counts.parts} "
-          f"part{'s' if counts.parts != 1 else ''} from {len(archive.files)} "
-          f"file{'s' if len(archive.files) != 1 else ''}")
+        for note in recording.notes:
+            print(f"note: {note}", file=sys.stderr)
+        print(f"replayed {_n(counts.plans, 'plan')} and {_n(counts.errors, 'error')} of "
+              f"{_n(counts.parts, 'part')} from {_n(len(archive.files), 'file')}")
+        if options.serve:
+            _serve_until_interrupted(recording.viewer_url)
     return 0
+
+
+def _n(count: int, word: str) -> str:
+    return f"{count} {word}{'' if count == 1 else 's'}"
+
+
+def _serve_until_interrupted(url: str) -> None:
+    # the web viewer lives as long as the recording: keep it up until the user is done
+    print(f"serving the replay at {url}; press Ctrl-C to stop", file=sys.stderr, flush=True)
+    with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C is how a served replay ends
+        threading.Event().wait()
