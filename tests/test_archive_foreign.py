@@ -105,6 +105,8 @@ def test_the_same_file_twice_is_read_once(tmp_path: Path) -> None:
     archive = read_archive([tmp_path / "a.mcap", tmp_path, tmp_path / "." / "a.mcap"])
     assert archive.files == [tmp_path / "a.mcap"]
     assert len(archive.plans) == 1
+    bare = read_archive(str(tmp_path / "a.mcap"))  # one path, not a list of characters
+    assert bare.files == [tmp_path / "a.mcap"] and len(bare.plans) == 1
 
 
 def test_part_filter_keeps_that_parts_plans_errors_and_events(tmp_path: Path) -> None:

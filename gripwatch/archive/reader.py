@@ -227,7 +227,8 @@ def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Arc
 
     Parameters
     ----------
-    paths : MCAP files or folders holding them, read in the order given.
+    paths : MCAP files or folders holding them, read in the order given (a single path
+        is taken as one).
     part : keep only this part's plans, errors and file events (sessions are all kept).
 
     Returns
@@ -236,6 +237,8 @@ def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Arc
     file that was not closed, is not MCAP, holds messages from a newer gripwatch, has an
     unknown channel, and so on. A bad file never stops the others from being read.
     """
+    if isinstance(paths, str | Path):  # one path given bare, not a string of characters
+        paths = [paths]
     files, notes = expand_paths(paths)
     records: list[Any] = []
     for f in files:
