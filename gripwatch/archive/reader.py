@@ -147,24 +147,27 @@ def _scan(stream: IO[bytes], state: _FileState) -> tuple[bool, str | None]:
     """Read records in file order into ``state``; (footer reached, failure or None)."""
     channels: dict[int, Channel] = {}
     footer = False
-    try:
-        for record in StreamReader(stream, validate_crcs=True).records:
-            if isinstance(record, Channel):
-                channels[record.id] = record
-            elif isinstance(record, Message):
-                state.messages += 1
-                channel = channels.get(record.channel_id)
-                if channel is None:
-                    state.bad[(f"channel {record.channel_id}", "channel never defined")] += 1
-                else:
-                    _handle(state, channel, record)
-            elif isinstance(record, Footer):
-                footer = True  # the reader goes on to check the closing magic
-    except InvalidMagic:
-        return footer, "bad closing magic"
-    except _READ_ERRORS as exc:
-        return footer, str(exc) or type(exc).__name__
-    return footer, None
+    records = iter(StreamReader(stream, validate_crcs=True).records)
+    while True:
+        try:  # only mcap's reading is guarded: a bug of ours must not pass for a torn file
+            record = next(records)
+        except StopIteration:
+            return footer, None
+        except InvalidMagic:
+            return footer, "bad closing magic"
+        except _READ_ERRORS as exc:
+            return footer, str(exc) or type(exc).__name__
+        if isinstance(record, Channel):
+            channels[record.id] = record
+        elif isinstance(record, Message):
+            state.messages += 1
+            channel = channels.get(record.channel_id)
+            if channel is None:
+                state.bad[(f"channel {record.channel_id}", "channel never defined")] += 1
+            else:
+                _handle(state, channel, record)
+        elif isinstance(record, Footer):
+            footer = True  # the reader goes on to check the closing magic
 
 
 def _read_file(path: Path) -> tuple[list[Any], list[str]]:
