@@ -1,15 +1,73 @@
-"""``gripwatch replay``: not available in this build yet."""
+"""``gripwatch replay FILE.mcap... [--part NAME] [sink flags]``: archived plans into rerun.
+
+Plans are re-logged through the live logger on their original ``revision`` and
+``saved_at`` timelines, never re-planned: the recording shows what was planned then.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import sys
+import threading
 
 __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("rest", nargs="*")
+    from gripwatch.sinks import add_sink_arguments
+
+    parser.add_argument(
+        "files", nargs="*", metavar="FILE.mcap",
+        help="archive files or folders of them (default: the config's [archive] recordings)",
+    )
+    parser.add_argument("--part", metavar="NAME", help="only this part")
+    parser.add_argument("--config", metavar="FILE", help="gripwatch TOML config")
+    add_sink_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    raise SystemExit("gripwatch replay: this command is not part of this build yet")
+    """Replay; 0 when something was replayed, 1 when the files hold nothing to replay."""
+    from gripwatch.archive import read_archive
+    from gripwatch.config import load_config
+    from gripwatch.replay import iter_replay, log_replay
+    from gripwatch.rerun_log import PlanLogger
+    from gripwatch.sinks import Recording, SinkOptions
+
+    config = load_config(args.config)
+    options = SinkOptions.resolve(args, config.rerun, default_rrd=None)
+    if not options.any:
+        print("gripwatch replay: nowhere to replay to: give --rrd FILE, --spawn, "
+              "--serve [HOST:]PORT or --connect URL (or set one in [rerun])", file=sys.stderr)
+        return 2
+    files = list(args.files) or [config.archive.recordings]
+    archive = read_archive(files, part=args.part)
+    for note in archive.notes:
+        print(f"note: {note}", file=sys.stderr)
+    items = list(iter_replay(archive, part=args.part))
+    if not items:
+        what = f"part {args.part!r}" if args.part else "any part"
+        print(f"gripwatch replay: no archived plan or error of {what} in {', '.join(files)}",
+              file=sys.stderr)
+        return 1
+    with Recording(options, application_id="gripwatch") as recording:
+        logger = PlanLogger(recording, top_n=config.rerun.top_n)
+        counts = log_replay(items, logger)
+        for note in recording.notes:
+            print(f"note: {note}", file=sys.stderr)
+        print(f"replayed {_n(counts.plans, 'plan')} and {_n(counts.errors, 'error')} of "
+              f"{_n(counts.parts, 'part')} from {_n(len(archive.files), 'file')}")
+        if options.serve:
+            _serve_until_interrupted(recording.viewer_url)
+    return 0
+
+
+def _n(count: int, word: str) -> str:
+    return f"{count} {word}{'' if count == 1 else 's'}"
+
+
+def _serve_until_interrupted(url: str) -> None:
+    # the web viewer lives as long as the recording: keep it up until the user is done
+    print(f"serving the replay at {url}; press Ctrl-C to stop", file=sys.stderr, flush=True)
+    with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C is how a served replay ends
+        threading.Event().wait()
