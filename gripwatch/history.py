@@ -55,8 +55,9 @@ class HistoryRow:
             "best_mu_required": self.best_mu_required,
             "best_delta": self.best_delta,
             "change": self.change.to_json() if self.change is not None else None,
-            "error": (None if self.error is None
-                      else {"stage": self.error[0], "message": self.error[1]}),
+            "error": (
+                None if self.error is None else {"stage": self.error[0], "message": self.error[1]}
+            ),
         }
 
 
@@ -82,15 +83,28 @@ def _row(item: ReplayItem) -> HistoryRow:
     if isinstance(item, ReplayPlan):
         b = bests(item.result)
         return HistoryRow(
-            revision=item.revision, saved_at_ns=item.saved_at_ns, path=item.path,
-            content_hash=item.content_hash, grippable=b.grippable, grips=b.grips,
-            best_mu_required=b.mu_required, best_delta=b.delta,
-            change=compare(item.previous, item.result), error=None,
+            revision=item.revision,
+            saved_at_ns=item.saved_at_ns,
+            path=item.path,
+            content_hash=item.content_hash,
+            grippable=b.grippable,
+            grips=b.grips,
+            best_mu_required=b.mu_required,
+            best_delta=b.delta,
+            change=compare(item.previous, item.result),
+            error=None,
         )
     return HistoryRow(
-        revision=item.revision, saved_at_ns=item.saved_at_ns, path=item.path,
-        content_hash=None, grippable=None, grips=None, best_mu_required=None,
-        best_delta=None, change=None, error=(item.stage, item.message),
+        revision=item.revision,
+        saved_at_ns=item.saved_at_ns,
+        path=item.path,
+        content_hash=None,
+        grippable=None,
+        grips=None,
+        best_mu_required=None,
+        best_delta=None,
+        change=None,
+        error=(item.stage, item.message),
     )
 
 
@@ -106,8 +120,10 @@ def part_histories(items: Iterable[ReplayItem]) -> list[PartHistory]:
             seen.append(item.path)
         if isinstance(item, ReplayPlan):
             units[item.name] = str(item.result.get("units", ""))
-    return [PartHistory(name=n, paths=paths[n], units=units.get(n, ""), rows=rows[n])
-            for n in sorted(rows)]
+    return [
+        PartHistory(name=n, paths=paths[n], units=units.get(n, ""), rows=rows[n])
+        for n in sorted(rows)
+    ]
 
 
 def _num(value: float | None) -> str:
@@ -120,8 +136,13 @@ def _cells(row: HistoryRow) -> list[str]:
     if row.error is not None:
         return [rev, when, "", "", "", "", "", f"error at {row.error[0]}: {row.error[1]}"]
     return [
-        rev, when, (row.content_hash or "")[:HASH_CHARS], "yes" if row.grippable else "no",
-        str(row.grips), _num(row.best_mu_required), _num(row.best_delta),
+        rev,
+        when,
+        (row.content_hash or "")[:HASH_CHARS],
+        "yes" if row.grippable else "no",
+        str(row.grips),
+        _num(row.best_mu_required),
+        _num(row.best_delta),
         row.change.summary() if row.change is not None else "",
     ]
 
@@ -131,27 +152,45 @@ def format_history(histories: Iterable[PartHistory]) -> str:
     blocks: list[str] = []
     for h in histories:
         units = f", lengths in {h.units}" if h.units else ""
-        head = ["rev", "saved (UTC)", "hash", "grippable", "grips", "best mu_req",
-                "best delta", "change"]
+        head = [
+            "rev",
+            "saved (UTC)",
+            "hash",
+            "grippable",
+            "grips",
+            "best mu_req",
+            "best delta",
+            "change",
+        ]
         table = [head] + [_cells(r) for r in h.rows]
         widths = [max(len(line[i]) for line in table) for i in range(len(head) - 1)]
         right = {0, 4, 5, 6}  # numbers align right
         lines = [f"{h.name}  ({', '.join(h.paths)}{units})"]
         for line in table:
-            cells = [c.rjust(w) if i in right else c.ljust(w)
-                     for i, (c, w) in enumerate(zip(line, widths, strict=False))]
+            cells = [
+                c.rjust(w) if i in right else c.ljust(w)
+                for i, (c, w) in enumerate(zip(line, widths, strict=False))
+            ]
             lines.append(("  " + "  ".join(cells) + "  " + line[-1]).rstrip())
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
 
 
-def history_json(histories: Iterable[PartHistory], *, files: list[str],
-                 notes: list[str]) -> dict[str, Any]:
+def history_json(
+    histories: Iterable[PartHistory], *, files: list[str], notes: list[str]
+) -> dict[str, Any]:
     """``gripwatch history --json``: the same rows, full precision and full hashes."""
     return {
         "schema_version": "1",
         "files": files,
         "notes": notes,
-        "parts": [{"name": h.name, "paths": h.paths, "units": h.units,
-                   "rows": [r.to_json() for r in h.rows]} for h in histories],
+        "parts": [
+            {
+                "name": h.name,
+                "paths": h.paths,
+                "units": h.units,
+                "rows": [r.to_json() for r in h.rows],
+            }
+            for h in histories
+        ],
     }

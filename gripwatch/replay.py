@@ -70,11 +70,26 @@ class ReplayCounts:
 class PlanLoggerLike(Protocol):
     """The two calls of ``gripwatch.rerun_log.PlanLogger`` that replay makes."""
 
-    def log_plan(self, result: dict[str, Any], *, revision: int, saved_at_ns: int,
-                 mesh: Any = None, previous: dict[str, Any] | None = None) -> Any: ...
+    def log_plan(
+        self,
+        result: dict[str, Any],
+        *,
+        revision: int,
+        saved_at_ns: int,
+        mesh: Any = None,
+        previous: dict[str, Any] | None = None,
+    ) -> Any: ...
 
-    def log_error(self, *, part_name: str, path: str, stage: str, message: str,
-                  revision: int, saved_at_ns: int) -> Any: ...
+    def log_error(
+        self,
+        *,
+        part_name: str,
+        path: str,
+        stage: str,
+        message: str,
+        revision: int,
+        saved_at_ns: int,
+    ) -> Any: ...
 
 
 def part_name(name: str | None, path: str) -> str:
@@ -101,8 +116,9 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
     An error does not reset ``previous``: the next plan compares with the last good one.
     """
     items: list[ArchivedPlan | ArchivedError] = [*archive.plans, *archive.errors]
-    items.sort(key=lambda i: (_time_ns(i), i.revision if i.revision is not None else -1,
-                              i.log_time_ns))
+    items.sort(
+        key=lambda i: (_time_ns(i), i.revision if i.revision is not None else -1, i.log_time_ns)
+    )
     previous: dict[str, dict[str, Any]] = {}
     for item in items:
         name = part_name(item.name, item.path)
@@ -110,15 +126,25 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
             continue
         if isinstance(item, ArchivedPlan):
             yield ReplayPlan(
-                name=name, path=item.path, content_hash=item.content_hash,
-                revision=item.revision, saved_at_ns=item.saved_at_ns, result=item.result,
-                previous=previous.get(name), file=item.file,
+                name=name,
+                path=item.path,
+                content_hash=item.content_hash,
+                revision=item.revision,
+                saved_at_ns=item.saved_at_ns,
+                result=item.result,
+                previous=previous.get(name),
+                file=item.file,
             )
             previous[name] = item.result
         else:
             yield ReplayError(
-                name=name, path=item.path, stage=item.stage, message=item.message,
-                revision=item.revision, saved_at_ns=_time_ns(item), file=item.file,
+                name=name,
+                path=item.path,
+                stage=item.stage,
+                message=item.message,
+                revision=item.revision,
+                saved_at_ns=_time_ns(item),
+                file=item.file,
             )
 
 
@@ -133,15 +159,25 @@ def log_replay(items: Iterable[ReplayItem], logger: PlanLoggerLike) -> ReplayCou
     latest: dict[str, int] = {}
     for item in items:
         if isinstance(item, ReplayPlan):
-            logger.log_plan(item.result, revision=item.revision, saved_at_ns=item.saved_at_ns,
-                            mesh=None, previous=item.previous)
+            logger.log_plan(
+                item.result,
+                revision=item.revision,
+                saved_at_ns=item.saved_at_ns,
+                mesh=None,
+                previous=item.previous,
+            )
             latest[item.name] = item.revision
             plans += 1
         else:
             revision = item.revision if item.revision is not None else latest.get(item.name, 0)
-            logger.log_error(part_name=item.name, path=item.path, stage=item.stage,
-                             message=item.message, revision=revision,
-                             saved_at_ns=item.saved_at_ns)
+            logger.log_error(
+                part_name=item.name,
+                path=item.path,
+                stage=item.stage,
+                message=item.message,
+                revision=revision,
+                saved_at_ns=item.saved_at_ns,
+            )
             latest[item.name] = revision
             errors += 1
     return ReplayCounts(plans=plans, errors=errors, parts=len(latest))

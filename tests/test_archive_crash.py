@@ -54,8 +54,13 @@ time.sleep(120)
 
 def _child(script: str, folder: Path) -> subprocess.Popen[str]:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO), str(TESTS)])}
-    return subprocess.Popen([sys.executable, "-c", script, str(folder)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-c", script, str(folder)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def _line(stream: IO[str] | None) -> str:
@@ -94,8 +99,9 @@ def test_sigkill_mid_stream_keeps_every_plan_returned_a_second_before(tmp_path: 
     assert [e.size for e in archive.events][:returned] == list(range(1, returned + 1))
     (note,) = archive.notes
     complete = 1 + 3 * len(revisions) + (len(archive.events) - len(revisions))
-    assert note == f"{path.name}: not closed (writer killed?), {complete} complete messages " \
-                   f"recovered"
+    assert (
+        note == f"{path.name}: not closed (writer killed?), {complete} complete messages recovered"
+    )
 
     # replay and history work on the unfinished file
     items = list(iter_replay(archive))
@@ -108,7 +114,8 @@ def test_sigkill_mid_stream_keeps_every_plan_returned_a_second_before(tmp_path: 
 
 
 def test_history_command_says_the_file_was_not_closed(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     child = _child(PLAN_LOOP, tmp_path)
     try:
         path = Path(_line(child.stdout))
@@ -122,9 +129,11 @@ def test_history_command_says_the_file_was_not_closed(
     out, err = capsys.readouterr()
     assert f"note: {path.name}: not closed (writer killed?)" in err
     assert out.splitlines()[0] == "trap  (/p/trap.stl, lengths in mm)"
-    assert out.splitlines()[2].split()[:3] == ["1", time.strftime(
-        "%Y-%m-%d", time.gmtime(T0_NS // 10**9)), time.strftime(
-        "%H:%M:%SZ", time.gmtime(T0_NS // 10**9))]
+    assert out.splitlines()[2].split()[:3] == [
+        "1",
+        time.strftime("%Y-%m-%d", time.gmtime(T0_NS // 10**9)),
+        time.strftime("%H:%M:%SZ", time.gmtime(T0_NS // 10**9)),
+    ]
 
 
 def test_an_event_survives_sigkill_once_the_flush_interval_passed(tmp_path: Path) -> None:
@@ -137,8 +146,9 @@ def test_an_event_survives_sigkill_once_the_flush_interval_passed(tmp_path: Path
     archive = read_archive([path])
     assert [(e.kind, e.size, e.time_ns) for e in archive.events] == [("created", 7, 7)]
     assert len(archive.sessions) == 1
-    assert archive.notes == [f"{path.name}: not closed (writer killed?), 2 complete messages "
-                             f"recovered"]
+    assert archive.notes == [
+        f"{path.name}: not closed (writer killed?), 2 complete messages recovered"
+    ]
 
 
 def test_every_truncation_reads_as_a_prefix(tmp_path: Path) -> None:
@@ -146,8 +156,14 @@ def test_every_truncation_reads_as_a_prefix(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "full.mcap", session=session(), chunk_kb=1) as w:
         for k in range(1, 9):
             w.write_event(path="/p/u.stl", content_hash=HASH_A, size=k, kind="modified")
-            w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A,
-                         revision=k, saved_at_ns=T0_NS + k)
+            w.write_plan(
+                u_result(),
+                path="/p/u.stl",
+                name="u",
+                content_hash=HASH_A,
+                revision=k,
+                saved_at_ns=T0_NS + k,
+            )
     data = w.paths[0].read_bytes()
     cut = tmp_path / "cut.mcap"
     seen_counts: set[int] = set()

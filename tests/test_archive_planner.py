@@ -25,8 +25,7 @@ def _results() -> list[tuple[str, dict[str, Any]]]:
     return [
         ("rect", plan(box(0, 0, 40, 20), params=PlanParams(mu=0.3, epsilon=1.0)).to_json()),
         ("u", plan(U, params=PlanParams(mu=0.4, epsilon=0.5)).to_json()),
-        ("plate", plan(PLATE, params=PlanParams(mu=0.5, epsilon=0.5,
-                                                mode="both")).to_json()),
+        ("plate", plan(PLATE, params=PlanParams(mu=0.5, epsilon=0.5, mode="both")).to_json()),
     ]
 
 
@@ -36,14 +35,21 @@ def test_planner_results_validate_and_round_trip(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "p.mcap", session=session()) as w:
         for k, (name, result) in enumerate(results, start=1):
             validator.validate(result)
-            w.write_plan(result, path=f"/p/{name}.geojson", name=name, content_hash=HASH_A,
-                         revision=k, saved_at_ns=T0_NS + k)
+            w.write_plan(
+                result,
+                path=f"/p/{name}.geojson",
+                name=name,
+                content_hash=HASH_A,
+                revision=k,
+                saved_at_ns=T0_NS + k,
+            )
     archive = read_archive(w.paths)
     assert archive.notes == []
     assert [p.result for p in archive.plans] == [r for _n, r in results]
     assert [i.result for i in iter_replay(archive)] == [r for _n, r in results]
     assert [h.rows[0].grips for h in part_histories(iter_replay(archive))] == [
-        len(r["grips"]) for _n, r in sorted(results)]
+        len(r["grips"]) for _n, r in sorted(results)
+    ]
 
 
 def test_pipeline_result_of_a_geojson_part_validates_and_round_trips(tmp_path: Path) -> None:
@@ -54,8 +60,14 @@ def test_pipeline_result_of_a_geojson_part_validates_and_round_trips(tmp_path: P
     result = plan_part(example, load_config()).result
     jsonschema.Draft202012Validator(result_schema()).validate(result)
     with ArchiveWriter(tmp_path / "g.mcap", session=session()) as w:
-        w.write_plan(result, path=str(example), name=result["part"]["name"],
-                     content_hash=result["part"]["sha256"], revision=1, saved_at_ns=T0_NS)
+        w.write_plan(
+            result,
+            path=str(example),
+            name=result["part"]["name"],
+            content_hash=result["part"]["sha256"],
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
     (archived,) = read_archive(w.paths).plans
     assert archived.result == result
     assert archived.name == "bracket"
@@ -68,8 +80,14 @@ def test_infinite_values_are_archived_as_the_string_inf(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="Out of range float"):  # why the writer steps in
         json.dumps(result, allow_nan=False)
     with ArchiveWriter(tmp_path / "inf.mcap", session=session()) as w:
-        w.write_plan(result, path="/p/r.geojson", name="r", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)
+        w.write_plan(
+            result,
+            path="/p/r.geojson",
+            name="r",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
     (archived,) = read_archive(w.paths).plans
     assert archived.result["params"]["max_opening"] == "inf"
     jsonschema.Draft202012Validator(result_schema()).validate(archived.result)
@@ -81,7 +99,13 @@ def test_unlimited_stroke_from_the_planner_is_null(tmp_path: Path) -> None:
     result = plan(box(0, 0, 40, 20), params=PlanParams(max_opening=math.inf)).to_json()
     jsonschema.Draft202012Validator(result_schema()).validate(result)
     with ArchiveWriter(tmp_path / "null.mcap", session=session()) as w:
-        w.write_plan(result, path="/p/r.geojson", name="r", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)
+        w.write_plan(
+            result,
+            path="/p/r.geojson",
+            name="r",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
     (archived,) = read_archive(w.paths).plans
     assert archived.result == result and archived.result["params"]["max_opening"] is None

@@ -17,11 +17,18 @@ def test_rotation_makes_several_valid_files(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "run.mcap", session=session(), rotate_mb=ROTATE_MB) as w:
         for k in range(1, 41):
             w.write_event(path="/p/u.stl", content_hash=HASH_A, size=k, kind="modified")
-            w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A,
-                         revision=k, saved_at_ns=T0_NS + k)
+            w.write_plan(
+                u_result(),
+                path="/p/u.stl",
+                name="u",
+                content_hash=HASH_A,
+                revision=k,
+                saved_at_ns=T0_NS + k,
+            )
     assert len(w.paths) >= 3
     assert [p.name for p in w.paths] == ["run.mcap"] + [
-        f"run-{n}.mcap" for n in range(2, len(w.paths) + 1)]
+        f"run-{n}.mcap" for n in range(2, len(w.paths) + 1)
+    ]
 
     per_file: list[list[int]] = []
     for index, path in enumerate(w.paths, start=1):
@@ -34,8 +41,10 @@ def test_rotation_makes_several_valid_files(tmp_path: Path) -> None:
             first_msg = json.loads(first[2].data)
             assert first_msg["file_index"] == index
             assert first_msg["session_id"] == w.session_id
-            revisions = [json.loads(m.data)["revision"]
-                         for _s, _c, m in reader.iter_messages(topics=[TOPIC_PLANS])]
+            revisions = [
+                json.loads(m.data)["revision"]
+                for _s, _c, m in reader.iter_messages(topics=[TOPIC_PLANS])
+            ]
             per_file.append(revisions)
         archive = read_archive([path])
         assert archive.notes == []
@@ -59,8 +68,14 @@ def test_folder_sessions_rotate_under_their_own_name(tmp_path: Path) -> None:
     """A limit below one plan: every write after the first opens a new file (12 files)."""
     with ArchiveWriter(tmp_path, session=session(), rotate_mb=0.001) as w:
         for k in range(1, 13):
-            w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A,
-                         revision=k, saved_at_ns=T0_NS + k)
+            w.write_plan(
+                u_result(),
+                path="/p/u.stl",
+                name="u",
+                content_hash=HASH_A,
+                revision=k,
+                saved_at_ns=T0_NS + k,
+            )
     stem = w.paths[0].stem
     assert [p.name for p in w.paths[1:]] == [f"{stem}-{n}.mcap" for n in range(2, 13)]
     assert sorted(tmp_path.iterdir()) == sorted(w.paths)  # no file without a plan

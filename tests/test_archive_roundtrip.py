@@ -36,16 +36,42 @@ from gripwatch.archive import (
 from gripwatch.replay import ReplayError, ReplayPlan, iter_replay
 
 EVENTS = [
-    {"path": "/designs/export/trap.stl", "content_hash": HASH_A, "size": 684, "kind": "created",
-     "time_ns": T0_NS - 5},
-    {"path": "/designs/export/trap.stl", "content_hash": HASH_A, "size": 684,
-     "kind": "unchanged", "time_ns": T0_NS + 1},
-    {"path": "/designs/export/old.stl", "content_hash": None, "size": None, "kind": "deleted",
-     "time_ns": T0_NS + 2},
-    {"path": "/designs/export/a.stl", "content_hash": HASH_A, "size": 3, "kind": "moved",
-     "time_ns": T0_NS + 3, "dest_path": "/designs/export/b.stl"},
-    {"path": "/designs/export/trap.stl", "content_hash": HASH_A, "size": 700,
-     "kind": "modified", "time_ns": T0_NS + 4},
+    {
+        "path": "/designs/export/trap.stl",
+        "content_hash": HASH_A,
+        "size": 684,
+        "kind": "created",
+        "time_ns": T0_NS - 5,
+    },
+    {
+        "path": "/designs/export/trap.stl",
+        "content_hash": HASH_A,
+        "size": 684,
+        "kind": "unchanged",
+        "time_ns": T0_NS + 1,
+    },
+    {
+        "path": "/designs/export/old.stl",
+        "content_hash": None,
+        "size": None,
+        "kind": "deleted",
+        "time_ns": T0_NS + 2,
+    },
+    {
+        "path": "/designs/export/a.stl",
+        "content_hash": HASH_A,
+        "size": 3,
+        "kind": "moved",
+        "time_ns": T0_NS + 3,
+        "dest_path": "/designs/export/b.stl",
+    },
+    {
+        "path": "/designs/export/trap.stl",
+        "content_hash": HASH_A,
+        "size": 700,
+        "kind": "modified",
+        "time_ns": T0_NS + 4,
+    },
 ]
 
 
@@ -54,8 +80,14 @@ def _write_everything(target: Path) -> ArchiveWriter:
         for e in EVENTS:
             w.write_event(**e)
         write_revisions(w, trapezoid_revisions())
-        w.write_plan(u_result(), path="/designs/export/bracket_ü.stl", name="bracket_ü",
-                     content_hash=HASH_A, revision=1, saved_at_ns=T0_NS + 30)
+        w.write_plan(
+            u_result(),
+            path="/designs/export/bracket_ü.stl",
+            name="bracket_ü",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS + 30,
+        )
     return w
 
 
@@ -72,24 +104,53 @@ def test_round_trip_value_for_value(tmp_path: Path) -> None:
     assert s.config == session()["config"]
     assert s.data["user_note"] == "bench 3"
     assert s.data["pid"] == os.getpid()
-    assert {"gripwatch", "python", "numpy", "shapely", "trimesh", "rerun-sdk", "mcap",
-            "watchdog"} <= set(s.versions)
+    assert {
+        "gripwatch",
+        "python",
+        "numpy",
+        "shapely",
+        "trimesh",
+        "rerun-sdk",
+        "mcap",
+        "watchdog",
+    } <= set(s.versions)
     assert all(isinstance(v, str) for v in s.versions.values())
 
     got_events = [
-        {"path": e.path, "content_hash": e.content_hash, "size": e.size, "kind": e.kind,
-         "time_ns": e.time_ns, **({"dest_path": e.dest_path} if e.dest_path else {})}
+        {
+            "path": e.path,
+            "content_hash": e.content_hash,
+            "size": e.size,
+            "kind": e.kind,
+            "time_ns": e.time_ns,
+            **({"dest_path": e.dest_path} if e.dest_path else {}),
+        }
         for e in archive.events
     ]
     assert got_events == EVENTS
 
     revisions = trapezoid_revisions()
-    want_plans = [r for r in revisions if "result" in r] + [{
-        "result": u_result(), "path": "/designs/export/bracket_ü.stl", "name": "bracket_ü",
-        "content_hash": HASH_A, "revision": 1, "saved_at_ns": T0_NS + 30}]
-    got_plans = [{"result": p.result, "path": p.path, "name": p.name,
-                  "content_hash": p.content_hash, "revision": p.revision,
-                  "saved_at_ns": p.saved_at_ns} for p in archive.plans]
+    want_plans = [r for r in revisions if "result" in r] + [
+        {
+            "result": u_result(),
+            "path": "/designs/export/bracket_ü.stl",
+            "name": "bracket_ü",
+            "content_hash": HASH_A,
+            "revision": 1,
+            "saved_at_ns": T0_NS + 30,
+        }
+    ]
+    got_plans = [
+        {
+            "result": p.result,
+            "path": p.path,
+            "name": p.name,
+            "content_hash": p.content_hash,
+            "revision": p.revision,
+            "saved_at_ns": p.saved_at_ns,
+        }
+        for p in archive.plans
+    ]
     # == on dicts compares every float exactly: JSON keeps repr() precision
     assert got_plans == want_plans
     assert all(p.file == w.paths[0] for p in archive.plans)
@@ -98,8 +159,13 @@ def test_round_trip_value_for_value(tmp_path: Path) -> None:
 
     (err,) = archive.errors
     assert (err.path, err.stage, err.message, err.name, err.revision, err.saved_at_ns) == (
-        revisions[2]["path"], "load", revisions[2]["error"]["message"], "trap", 3,
-        revisions[2]["saved_at_ns"])
+        revisions[2]["path"],
+        "load",
+        revisions[2]["error"]["message"],
+        "trap",
+        3,
+        revisions[2]["saved_at_ns"],
+    )
 
 
 def test_replayed_items_equal_the_originals(tmp_path: Path) -> None:
@@ -107,7 +173,12 @@ def test_replayed_items_equal_the_originals(tmp_path: Path) -> None:
     items = list(iter_replay(read_archive(w.paths)))
     # ordered by save time: trap r1 (T0), bracket (T0+30 ns), trap r2, error r3, trap r4
     assert [(i.name, i.revision) for i in items] == [
-        ("trap", 1), ("bracket_ü", 1), ("trap", 2), ("trap", 3), ("trap", 4)]
+        ("trap", 1),
+        ("bracket_ü", 1),
+        ("trap", 2),
+        ("trap", 3),
+        ("trap", 4),
+    ]
     revisions = trapezoid_revisions()
     plans = [i for i in items if isinstance(i, ReplayPlan) and i.name == "trap"]
     assert [p.result for p in plans] == [revisions[k]["result"] for k in (0, 1, 3)]
@@ -121,14 +192,18 @@ def test_mcap_seeking_reader_reads_the_finished_file(tmp_path: Path) -> None:
     """A closed file has its summary: mcap's seeking reader and statistics agree."""
     w = _write_everything(tmp_path)
     with w.paths[0].open("rb") as f:
-        reader = make_reader(f, decoder_factories=[JsonDecoderFactory(),
-                                                   ProtobufDecoderFactory()])
+        reader = make_reader(f, decoder_factories=[JsonDecoderFactory(), ProtobufDecoderFactory()])
         summary = reader.get_summary()
         assert summary is not None
         topics = {c.id: c.topic for c in summary.channels.values()}
         counts = {topics[cid]: n for cid, n in summary.statistics.channel_message_counts.items()}
-        assert counts == {TOPIC_SESSION: 1, TOPIC_EVENTS: 5, TOPIC_PLANS: 4, TOPIC_ERRORS: 1,
-                          TOPIC_SCENE: 4}
+        assert counts == {
+            TOPIC_SESSION: 1,
+            TOPIC_EVENTS: 5,
+            TOPIC_PLANS: 4,
+            TOPIC_ERRORS: 1,
+            TOPIC_SCENE: 4,
+        }
         plans = [m for _s, c, _m, m in reader.iter_decoded_messages(topics=[TOPIC_PLANS])]
         scenes = [m for _s, _c, _m, m in reader.iter_decoded_messages(topics=[TOPIC_SCENE])]
     assert [p["result"] for p in plans] == [p.result for p in read_archive(w.paths).plans]
@@ -139,7 +214,11 @@ def test_mcap_seeking_reader_reads_the_finished_file(tmp_path: Path) -> None:
     assert entity.id == "bracket_ü" and entity.frame_id == "plane"
     assert entity.timestamp.ToNanoseconds() == T0_NS + 30
     assert {kv.key: kv.value for kv in entity.metadata} == {
-        "revision": "1", "content_hash": HASH_A, "grips": "2", "grippable": "true"}
+        "revision": "1",
+        "content_hash": HASH_A,
+        "grips": "2",
+        "grippable": "true",
+    }
     outline, others, best = entity.lines
     assert [[p.x, p.y] for p in outline.points] == u["slice"]["rings"][0]["points"]
     assert [[p.x, p.y] for p in best.points] == [u["grips"][0]["p"], u["grips"][0]["q"]]
@@ -151,12 +230,26 @@ def test_mcap_seeking_reader_reads_the_finished_file(tmp_path: Path) -> None:
 
 
 def test_folder_target_names_a_new_file_per_session(tmp_path: Path) -> None:
-    with ArchiveWriter(tmp_path, session=session()) as a, \
-            ArchiveWriter(tmp_path, session=session()) as b:
-        a.write_plan(trapezoid_result(40.0, 20.0, 24.0), path="/p/a.stl", name="a",
-                     content_hash=HASH_A, revision=1, saved_at_ns=T0_NS)
-        b.write_plan(trapezoid_result(50.0, 20.0, 24.0), path="/p/b.stl", name="b",
-                     content_hash=HASH_A, revision=1, saved_at_ns=T0_NS)
+    with (
+        ArchiveWriter(tmp_path, session=session()) as a,
+        ArchiveWriter(tmp_path, session=session()) as b,
+    ):
+        a.write_plan(
+            trapezoid_result(40.0, 20.0, 24.0),
+            path="/p/a.stl",
+            name="a",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
+        b.write_plan(
+            trapezoid_result(50.0, 20.0, 24.0),
+            path="/p/b.stl",
+            name="b",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
     (pa,), (pb,) = a.paths, b.paths
     pattern = rf"gripwatch-\d{{8}}T\d{{6}}Z-{os.getpid()}(-\d+)?\.mcap"
     assert re.fullmatch(pattern, pa.name) and re.fullmatch(pattern, pb.name)
@@ -176,8 +269,14 @@ def test_folder_target_names_a_new_file_per_session(tmp_path: Path) -> None:
 def test_explicit_path_is_written_exactly_and_never_overwritten(tmp_path: Path) -> None:
     target = tmp_path / "sub" / "run.mcap"
     with ArchiveWriter(target, session=session("gripwatch plan a.stl --mcap run.mcap")) as w:
-        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)
+        w.write_plan(
+            u_result(),
+            path="/p/u.stl",
+            name="u",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
     assert w.paths == [target]
     before = target.read_bytes()
     with pytest.raises(ArchiveError, match=r"run\.mcap: already exists"):
@@ -202,19 +301,33 @@ def test_bad_calls_raise_clear_errors(tmp_path: Path) -> None:
         w.write_event(path="/p/a.stl", content_hash=None, size=None, kind="moved")
     bad = copy.deepcopy(u_result())
     bad["grips"][0]["delta"] = math.nan
-    with pytest.raises(ArchiveError, match=r"write_plan\('/p/u.stl'\): cannot archive NaN "
-                                           r"\(at /result/pairs/0/grips/0/delta\)"):
-        w.write_plan(bad, path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)
+    with pytest.raises(
+        ArchiveError,
+        match=r"write_plan\('/p/u.stl'\): cannot archive NaN "
+        r"\(at /result/pairs/0/grips/0/delta\)",
+    ):
+        w.write_plan(
+            bad, path="/p/u.stl", name="u", content_hash=HASH_A, revision=1, saved_at_ns=T0_NS
+        )
     with pytest.raises(ArchiveError, match="revision must be a whole number >= 0, got -1"):
-        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=-1,
-                     saved_at_ns=T0_NS)
+        w.write_plan(
+            u_result(),
+            path="/p/u.stl",
+            name="u",
+            content_hash=HASH_A,
+            revision=-1,
+            saved_at_ns=T0_NS,
+        )
     no_p = json.loads(json.dumps(u_result()))
     del no_p["grips"][0]["p"]
-    with pytest.raises(ArchiveError, match=r"does not follow docs/result-format.md \(cannot "
-                                           r"draw it: KeyError 'p'\)"):
-        w.write_plan(no_p, path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)
+    with pytest.raises(
+        ArchiveError,
+        match=r"does not follow docs/result-format.md \(cannot "
+        r"draw it: KeyError 'p'\)",
+    ):
+        w.write_plan(
+            no_p, path="/p/u.stl", name="u", content_hash=HASH_A, revision=1, saved_at_ns=T0_NS
+        )
     w.close()
     w.close()  # twice is fine
     with pytest.raises(ArchiveError, match="the archive writer is closed"):
@@ -231,8 +344,9 @@ def test_numpy_values_are_archived_as_plain_json(tmp_path: Path) -> None:
     result["slice"]["com"] = np.array(result["slice"]["com"])
     result["counts"]["grips"] = np.int64(result["counts"]["grips"])
     with ArchiveWriter(tmp_path / "np.mcap", session=session()) as w:
-        w.write_plan(result, path="/p/t.stl", name="t", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)
+        w.write_plan(
+            result, path="/p/t.stl", name="t", content_hash=HASH_A, revision=1, saved_at_ns=T0_NS
+        )
     (plan,) = read_archive(w.paths).plans
     assert plan.result == json.loads(json.dumps(trapezoid_result(40.0, 20.0, 24.0)))
 
@@ -243,24 +357,32 @@ def test_concurrent_writers_threads_lose_nothing(tmp_path: Path) -> None:
 
     def work(worker: int) -> None:
         for k in range(25):
-            w.write_event(path=f"/p/w{worker}.stl", content_hash=HASH_A, size=k,
-                          kind="modified")
-            w.write_plan(trapezoid_result(40.0 + k, 20.0, 24.0), path=f"/p/w{worker}.stl",
-                         name=f"w{worker}", content_hash=HASH_A, revision=k + 1,
-                         saved_at_ns=T0_NS + k)
+            w.write_event(path=f"/p/w{worker}.stl", content_hash=HASH_A, size=k, kind="modified")
+            w.write_plan(
+                trapezoid_result(40.0 + k, 20.0, 24.0),
+                path=f"/p/w{worker}.stl",
+                name=f"w{worker}",
+                content_hash=HASH_A,
+                revision=k + 1,
+                saved_at_ns=T0_NS + k,
+            )
 
-    with ArchiveWriter(tmp_path / "threads.mcap", session=session(), chunk_kb=1,
-                       rotate_mb=0.05) as w, ThreadPoolExecutor(4) as pool:
+    with (
+        ArchiveWriter(
+            tmp_path / "threads.mcap", session=session(), chunk_kb=1, rotate_mb=0.05
+        ) as w,
+        ThreadPoolExecutor(4) as pool,
+    ):
         list(pool.map(work, range(4)))
     archive = read_archive(w.paths)
     assert archive.notes == []
     for worker in range(4):
         mine = [p for p in archive.plans if p.name == f"w{worker}"]
         assert [p.revision for p in mine] == list(range(1, 26))  # each thread's own order
-        assert [p.result for p in mine] == [trapezoid_result(40.0 + k, 20.0, 24.0)
-                                            for k in range(25)]
-        assert [e.size for e in archive.events if e.path == f"/p/w{worker}.stl"] == list(
-            range(25))
+        assert [p.result for p in mine] == [
+            trapezoid_result(40.0 + k, 20.0, 24.0) for k in range(25)
+        ]
+        assert [e.size for e in archive.events if e.path == f"/p/w{worker}.stl"] == list(range(25))
     assert len(w.paths) > 1  # rotation happened while the threads were writing
 
 
@@ -270,11 +392,18 @@ def test_from_config_uses_the_archive_settings(tmp_path: Path) -> None:
     toml = tmp_path / "g.toml"
     toml.write_text('[archive]\nrotate_mb = 0.001\ncompression = "lz4"\n', encoding="utf-8")
     config = load_config(toml)
-    with ArchiveWriter.from_config(tmp_path / "c.mcap", config, command="gripwatch plan x",
-                                   watched="/designs") as w:
+    with ArchiveWriter.from_config(
+        tmp_path / "c.mcap", config, command="gripwatch plan x", watched="/designs"
+    ) as w:
         for k in (1, 2):
-            w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A,
-                         revision=k, saved_at_ns=T0_NS)
+            w.write_plan(
+                u_result(),
+                path="/p/u.stl",
+                name="u",
+                content_hash=HASH_A,
+                revision=k,
+                saved_at_ns=T0_NS,
+            )
     assert len(w.paths) == 2  # rotated at 1 kB
     with w.paths[0].open("rb") as f:
         chunks = [c for c in make_reader(f).get_summary().chunk_indexes]
@@ -289,8 +418,9 @@ def test_scene_of_a_plan_without_grips_has_the_outline_only() -> None:
 
     result = trapezoid_result(40.0, 20.0, 24.0, max_opening=10.0)  # both past the stroke
     assert result["grips"] == []
-    (entity,) = scene_update(result, name="wide", revision=3, saved_at_ns=T0_NS,
-                             content_hash=HASH_A).entities
+    (entity,) = scene_update(
+        result, name="wide", revision=3, saved_at_ns=T0_NS, content_hash=HASH_A
+    ).entities
     assert len(entity.lines) == 1 and entity.lines[0].type == entity.lines[0].LINE_LOOP
     assert {kv.key: kv.value for kv in entity.metadata}["grippable"] == "false"
     assert entity.texts[0].text == "wide r3: 0 grips"

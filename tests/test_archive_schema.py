@@ -39,13 +39,25 @@ def _raw_messages(path: Path) -> tuple[dict[int, Schema], dict[int, Channel], li
 def _archive(tmp_path: Path) -> Path:
     with ArchiveWriter(tmp_path / "all.mcap", session=session()) as w:
         for kind in ("created", "modified", "unchanged", "deleted"):
-            w.write_event(path="/p/trap.stl", content_hash=None if kind == "deleted" else HASH_A,
-                          size=None if kind == "deleted" else 10, kind=kind, time_ns=T0_NS)
-        w.write_event(path="/p/a.stl", content_hash=HASH_A, size=1, kind="moved",
-                      dest_path="/p/b.stl")
+            w.write_event(
+                path="/p/trap.stl",
+                content_hash=None if kind == "deleted" else HASH_A,
+                size=None if kind == "deleted" else 10,
+                kind=kind,
+                time_ns=T0_NS,
+            )
+        w.write_event(
+            path="/p/a.stl", content_hash=HASH_A, size=1, kind="moved", dest_path="/p/b.stl"
+        )
         write_revisions(w, trapezoid_revisions())
-        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=2,
-                     saved_at_ns=T0_NS)
+        w.write_plan(
+            u_result(),
+            path="/p/u.stl",
+            name="u",
+            content_hash=HASH_A,
+            revision=2,
+            saved_at_ns=T0_NS,
+        )
         w.write_error(path="/p/v.stl", stage="read", message="/p/v.stl: permission denied")
     return w.paths[0]
 
@@ -71,8 +83,12 @@ def test_every_message_validates_against_the_schema_in_the_file(tmp_path: Path) 
             assert msg["schema_version"] == "1"
             topic = channels[m.channel_id].topic
             checked[topic] = checked.get(topic, 0) + 1
-    assert checked == {"/gripwatch/session": 1, "/gripwatch/events": 5, "/gripwatch/plans": 4,
-                       "/gripwatch/errors": 2}
+    assert checked == {
+        "/gripwatch/session": 1,
+        "/gripwatch/events": 5,
+        "/gripwatch/plans": 4,
+        "/gripwatch/errors": 2,
+    }
 
 
 def _errors(schema: dict[str, Any], instance: Any) -> list[str]:
@@ -82,8 +98,15 @@ def _errors(schema: dict[str, Any], instance: Any) -> list[str]:
 
 def test_the_schemas_reject_what_the_format_forbids() -> None:
     """The schemas can fail: each broken message below gives the error it should."""
-    plan = {"schema_version": "1", "name": "u", "path": "/p/u.stl", "content_hash": HASH_A,
-            "revision": 1, "saved_at_ns": T0_NS, "result": u_result()}
+    plan = {
+        "schema_version": "1",
+        "name": "u",
+        "path": "/p/u.stl",
+        "content_hash": HASH_A,
+        "revision": 1,
+        "saved_at_ns": T0_NS,
+        "result": u_result(),
+    }
     plans = json_schema(TOPIC_PLANS)
     assert _errors(plans, plan) == []
     missing = {k: v for k, v in plan.items() if k != "revision"}
@@ -99,10 +122,17 @@ def test_the_schemas_reject_what_the_format_forbids() -> None:
     broken = json.loads(json.dumps(plan))  # no shared grip dicts
     broken["result"]["pairs"][0]["grips"] *= 3  # at most two grips per pair
     assert len(_errors(plans, broken)) == 1
-    moved = {"schema_version": "1", "path": "/p/a.stl", "content_hash": None, "size": None,
-             "kind": "moved", "time_ns": 1}
+    moved = {
+        "schema_version": "1",
+        "path": "/p/a.stl",
+        "content_hash": None,
+        "size": None,
+        "kind": "moved",
+        "time_ns": 1,
+    }
     assert _errors(json_schema("/gripwatch/events"), moved) == [
-        "'dest_path' is a required property"]
+        "'dest_path' is a required property"
+    ]
     assert _errors(json_schema("/gripwatch/events"), {**moved, "dest_path": "/p/b.stl"}) == []
 
 

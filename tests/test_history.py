@@ -38,8 +38,14 @@ def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str,
 def _write(tmp_path: Path) -> Path:
     with ArchiveWriter(tmp_path / "h.mcap", session=session()) as w:
         write_revisions(w, trapezoid_revisions())
-        w.write_plan(u_result(), path="/p/bracket.stl", name="bracket", content_hash=HASH_B,
-                     revision=1, saved_at_ns=T0_NS)
+        w.write_plan(
+            u_result(),
+            path="/p/bracket.stl",
+            name="bracket",
+            content_hash=HASH_B,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
     return w.paths[0]
 
 
@@ -56,12 +62,16 @@ def test_rows_and_changes_by_hand(tmp_path: Path) -> None:
     assert [r.best_delta for r in trap.rows] == [0.0, 0.0, None, 0.0]
     changes = [r.change for r in trap.rows]
     assert changes[0] is not None and changes[0].first
-    assert changes[2] is None and trap.rows[2].error == ("load", "/designs/export/trap.stl: "
-                                                         "no triangles in the file")
+    assert changes[2] is None and trap.rows[2].error == (
+        "load",
+        "/designs/export/trap.stl: no triangles in the file",
+    )
     # 160 wide: right/left is past the 150 stroke (lost), bottom/top moved 60 mm (lost and
     # gained); revision 4 is compared with revision 2, the last one that planned
     assert [(c.gained, c.lost) for c in (changes[1], changes[3]) if c is not None] == [
-        (1, 2), (2, 1)]
+        (1, 2),
+        (2, 1),
+    ]
 
 
 def test_text_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -99,8 +109,10 @@ def test_json_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     assert rows[1]["change"]["gained"] == 1 and rows[1]["change"]["lost"] == 2
     assert rows[1]["saved_at_ns"] == T0_NS + 60_000_000_000
     assert rows[1]["saved_at"] == "2026-05-03T03:10:37.000000000Z"
-    assert rows[2]["error"] == {"stage": "load",
-                                "message": "/designs/export/trap.stl: no triangles in the file"}
+    assert rows[2]["error"] == {
+        "stage": "load",
+        "message": "/designs/export/trap.stl: no triangles in the file",
+    }
     assert rows[2]["change"] is None and rows[2]["grips"] is None
 
 
@@ -116,8 +128,9 @@ def test_unknown_part_and_notes(tmp_path: Path, capsys: pytest.CaptureFixture[st
     ]
 
 
-def test_default_files_come_from_the_config(tmp_path: Path,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_default_files_come_from_the_config(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     recordings = tmp_path / "rec"
     _write(recordings)
     config = tmp_path / "gripwatch.toml"

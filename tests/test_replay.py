@@ -35,7 +35,11 @@ def test_items_come_in_save_order_across_files_and_write_order(tmp_path: Path) -
         b.write_plan(r2["result"], content_hash=r2["content_hash"], **_ident(r2))
     items = list(iter_replay(read_archive([tmp_path / "a.mcap", tmp_path / "b.mcap"])))
     assert [(type(i).__name__, i.revision) for i in items] == [
-        ("ReplayPlan", 1), ("ReplayPlan", 2), ("ReplayError", 3), ("ReplayPlan", 4)]
+        ("ReplayPlan", 1),
+        ("ReplayPlan", 2),
+        ("ReplayError", 3),
+        ("ReplayPlan", 4),
+    ]
     plans = [i for i in items if isinstance(i, ReplayPlan)]
     assert [p.result for p in plans] == [r1["result"], r2["result"], r4["result"]]
     # the error at revision 3 does not reset the comparison: 4 is compared with 2
@@ -45,8 +49,14 @@ def test_items_come_in_save_order_across_files_and_write_order(tmp_path: Path) -
 
 def test_error_without_save_time_is_placed_at_its_archive_time(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "e.mcap", session=session()) as w:
-        w.write_plan(u_result(), path="/p/u.stl", name="u", content_hash=HASH_A, revision=1,
-                     saved_at_ns=T0_NS)  # saved long before it was archived
+        w.write_plan(
+            u_result(),
+            path="/p/u.stl",
+            name="u",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )  # saved long before it was archived
         w.write_error(path="/p/u.stl", stage="read", message="/p/u.stl: locked by CAD")
     archive = read_archive(w.paths)
     plan_item, error_item = iter_replay(archive)
@@ -59,8 +69,14 @@ def test_error_without_save_time_is_placed_at_its_archive_time(tmp_path: Path) -
 def test_part_filter_and_names(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "m.mcap", session=session()) as w:
         for k, name in enumerate(["u", "v", "u", "v"], start=1):
-            w.write_plan(u_result(), path=f"/p/{name}.stl", name=name, content_hash=HASH_A,
-                         revision=k, saved_at_ns=T0_NS + k)
+            w.write_plan(
+                u_result(),
+                path=f"/p/{name}.stl",
+                name=name,
+                content_hash=HASH_A,
+                revision=k,
+                saved_at_ns=T0_NS + k,
+            )
     archive = read_archive(w.paths)
     only_v = list(iter_replay(archive, part="v"))
     assert [(i.name, i.revision) for i in only_v] == [("v", 2), ("v", 4)]
@@ -70,8 +86,9 @@ def test_part_filter_and_names(tmp_path: Path) -> None:
     assert part_name("bracket", "/designs/export/x.stl") == "bracket"
 
 
-def test_replay_command_relogs_the_archive_into_an_rrd(tmp_path: Path,
-                                                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_replay_command_relogs_the_archive_into_an_rrd(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """End to end: archive -> ``gripwatch replay --rrd`` -> rerun's reader: the same grips,
     value for value, on the original revision and saved_at timelines."""
     from rerun.chunk import RrdReader
@@ -118,8 +135,9 @@ def test_replay_command_relogs_the_archive_into_an_rrd(tmp_path: Path,
     assert errors == {3: [f"revision 3: {revisions[2]['path']}: load: {message}"]}
 
 
-def test_replay_without_any_sink_says_what_to_give(tmp_path: Path,
-                                                  capsys: pytest.CaptureFixture[str]) -> None:
+def test_replay_without_any_sink_says_what_to_give(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     from gripwatch.commands import replay as replay_command
 
     with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:

@@ -49,13 +49,30 @@ def test_entity_tree_and_values_equal_the_plan(tmp_path: Path) -> None:
     result = load_result("rectangle")
     path = log(tmp_path, [dict(result=result, revision=3, saved_at_ns=T0, mesh=box_mesh())])
     rows = read_recording(path)
-    root = "/box_40x20"   # "box 40x20" sanitized
-    for sub in ("world/mesh", "world/plane", "world/plane/slice/outer", "world/plane/grips/axes",
-                "world/plane/cones/friction", "plane", "plane/slice/outer", "plane/slice/holes",
-                "plane/com", "plane/grips/axes", "plane/grips/jaws", "plane/grips/labels",
-                "plane/cones/friction", "plane/cones/access", "grips", "plan", "summary",
-                "metrics/grips", "metrics/best_friction_use", "metrics/best_delta",
-                "metrics/best_mu_required"):
+    root = "/box_40x20"  # "box 40x20" sanitized
+    for sub in (
+        "world/mesh",
+        "world/plane",
+        "world/plane/slice/outer",
+        "world/plane/grips/axes",
+        "world/plane/cones/friction",
+        "plane",
+        "plane/slice/outer",
+        "plane/slice/holes",
+        "plane/com",
+        "plane/grips/axes",
+        "plane/grips/jaws",
+        "plane/grips/labels",
+        "plane/cones/friction",
+        "plane/cones/access",
+        "grips",
+        "plan",
+        "summary",
+        "metrics/grips",
+        "metrics/best_friction_use",
+        "metrics/best_delta",
+        "metrics/best_mu_required",
+    ):
         assert f"{root}/{sub}" in rows, sub
     grips = result["grips"]
     # Every ranked grip, full precision, in the grips table.
@@ -119,7 +136,7 @@ def test_holes_and_islands_are_separate_and_2d_parts_sit_at_z0(tmp_path: Path) -
     assert plane["Transform3D:translation"] == [[0.0, 0.0, 0.0]]
     holes3 = np.asarray(rows[f"{root}/world/plane/slice/holes"][-1]["LineStrips3D:strips"])
     assert np.array_equal(holes3[..., 2], np.zeros(holes3.shape[:-1]))
-    assert f"{root}/world/mesh" not in rows      # no mesh for a 2D part
+    assert f"{root}/world/mesh" not in rows  # no mesh for a 2D part
     assert rows[f"{root}/grips"][-1]["p3"] == [None, None]
     # The 2D view's y flip, so +y is up on screen.
     flip = np.asarray(rows[f"{root}/plane"][0]["Transform3D:mat3x3"][0]).reshape(3, 3)
@@ -146,8 +163,9 @@ def test_cones_of_shown_grips(tmp_path: Path) -> None:
     features = {f["id"]: f for f in result["features"]}
     assert len(friction) == 2 * len(result["grips"])
     for k, grip in enumerate(result["grips"]):
-        for side, (contact, fid) in enumerate(zip((grip["p"], grip["q"]), grip["features"],
-                                                  strict=True)):
+        for side, (contact, fid) in enumerate(
+            zip((grip["p"], grip["q"]), grip["features"], strict=True)
+        ):
             cone = np.asarray(friction[2 * k + side], dtype=np.float64)
             assert np.allclose(cone[0], contact) and np.allclose(cone[-1], contact)
             rays = cone[1:-1] - np.asarray(contact)
@@ -177,19 +195,28 @@ def test_revisions_scrub_and_an_error_keeps_the_last_good_geometry(tmp_path: Pat
     empty = copy.deepcopy(first)
     empty["grips"], empty["grippable"] = [], False
     name = first["part"]["name"]
-    path = log(tmp_path, [
-        dict(result=first, revision=1, saved_at_ns=T0, mesh=box_mesh()),
-        dict(result=second, revision=2, saved_at_ns=T0 + 10, mesh=box_mesh(), previous=first),
-        dict(part_name=name, path=first["part"]["path"], stage="load", message="file truncated",
-             revision=3, saved_at_ns=T0 + 20),
-        dict(result=empty, revision=4, saved_at_ns=T0 + 30, previous=second),
-    ])
+    path = log(
+        tmp_path,
+        [
+            dict(result=first, revision=1, saved_at_ns=T0, mesh=box_mesh()),
+            dict(result=second, revision=2, saved_at_ns=T0 + 10, mesh=box_mesh(), previous=first),
+            dict(
+                part_name=name,
+                path=first["part"]["path"],
+                stage="load",
+                message="file truncated",
+                revision=3,
+                saved_at_ns=T0 + 20,
+            ),
+            dict(result=empty, revision=4, saved_at_ns=T0 + 30, previous=second),
+        ],
+    )
     rows = read_recording(path)
     axes = rows["/box_40x20/plane/grips/axes"]
-    assert [r["revision"] for r in axes] == [1, 2, 4]          # nothing logged at the error
+    assert [r["revision"] for r in axes] == [1, 2, 4]  # nothing logged at the error
     assert len(latest(axes, "LineStrips2D:strips", 2)) == 1
-    assert len(latest(axes, "LineStrips2D:strips", 3)) == 1     # still revision 2's grip
-    assert latest(axes, "LineStrips2D:strips", 4) == []         # no grip: none drawn
+    assert len(latest(axes, "LineStrips2D:strips", 3)) == 1  # still revision 2's grip
+    assert latest(axes, "LineStrips2D:strips", 4) == []  # no grip: none drawn
     errors = rows["/box_40x20/errors"]
     assert [(r["revision"], r["saved_at"]) for r in errors] == [(3, T0 + 20)]
     assert errors[0]["TextLog:level"] == ["ERROR"]
@@ -199,8 +226,11 @@ def test_revisions_scrub_and_an_error_keeps_the_last_good_geometry(tmp_path: Pat
     assert "lost 1 grip" in summary[2]
     assert "**Not grippable**" in summary[4]
     counts = temporal(rows["/box_40x20/metrics/grips"])
-    assert [(r["revision"], r["Scalars:scalars"]) for r in counts] == \
-        [(1, [2.0]), (2, [1.0]), (4, [0.0])]
+    assert [(r["revision"], r["Scalars:scalars"]) for r in counts] == [
+        (1, [2.0]),
+        (2, [1.0]),
+        (4, [0.0]),
+    ]
     # No best values for a revision without grips (no fake zero in the plot).
     assert [r["revision"] for r in temporal(rows["/box_40x20/metrics/best_delta"])] == [1, 2]
     # The mesh of revision 4 is unknown: cleared rather than left from revision 2.
@@ -213,11 +243,15 @@ def test_logging_never_changes_a_result(tmp_path: Path) -> None:
     results = [load_result(n) for n in ("rectangle", "plate_hole", "slotted_block")]
     before = [json.dumps(r, sort_keys=True) for r in results]
     snapshot = copy.deepcopy(results)
-    log(tmp_path, [dict(result=results[0], revision=1, saved_at_ns=T0, mesh=box_mesh()),
-                   dict(result=results[1], revision=1, saved_at_ns=T0),
-                   dict(result=results[2], revision=1, saved_at_ns=T0),
-                   dict(result=results[0], revision=2, saved_at_ns=T0 + 1,
-                        previous=results[0])])
+    log(
+        tmp_path,
+        [
+            dict(result=results[0], revision=1, saved_at_ns=T0, mesh=box_mesh()),
+            dict(result=results[1], revision=1, saved_at_ns=T0),
+            dict(result=results[2], revision=1, saved_at_ns=T0),
+            dict(result=results[0], revision=2, saved_at_ns=T0 + 1, previous=results[0]),
+        ],
+    )
     assert results == snapshot
     assert [json.dumps(r, sort_keys=True) for r in results] == before
 
@@ -225,9 +259,11 @@ def test_logging_never_changes_a_result(tmp_path: Path) -> None:
 def test_parts_get_their_own_roots(tmp_path: Path) -> None:
     a = load_result("plate_hole")
     b = copy.deepcopy(a)
-    b["part"]["name"] = "plate_with_hole"     # sanitizes like "plate with hole"
-    path = log(tmp_path, [dict(result=a, revision=1, saved_at_ns=T0),
-                          dict(result=b, revision=1, saved_at_ns=T0)])
+    b["part"]["name"] = "plate_with_hole"  # sanitizes like "plate with hole"
+    path = log(
+        tmp_path,
+        [dict(result=a, revision=1, saved_at_ns=T0), dict(result=b, revision=1, saved_at_ns=T0)],
+    )
     rows = read_recording(path)
     assert "/plate_with_hole/grips" in rows and "/plate_with_hole_2/grips" in rows
 
@@ -242,11 +278,13 @@ def test_bad_input_logs_nothing(tmp_path: Path) -> None:
         with pytest.raises(ResultFormatError, match=r"grips\[0\]\.features"):
             logger.log_plan(bad, revision=1, saved_at_ns=T0)
         with pytest.raises(ResultFormatError, match="faces must be"):
-            logger.log_plan(result, revision=1, saved_at_ns=T0,
-                            mesh=(box_mesh()[0], np.zeros((2, 3))))
+            logger.log_plan(
+                result, revision=1, saved_at_ns=T0, mesh=(box_mesh()[0], np.zeros((2, 3)))
+            )
         with pytest.raises(ResultFormatError, match="face indices"):
-            logger.log_plan(result, revision=1, saved_at_ns=T0,
-                            mesh=(box_mesh()[0], np.array([[0, 1, 8]])))
+            logger.log_plan(
+                result, revision=1, saved_at_ns=T0, mesh=(box_mesh()[0], np.array([[0, 1, 8]]))
+            )
         with pytest.raises(ResultFormatError, match="revision"):
             logger.log_plan(result, revision=-1, saved_at_ns=T0)
     rows = read_recording(path)

@@ -45,10 +45,12 @@ def test_flag_then_config_then_default() -> None:
     config = RerunSettings(rrd="from-config.rrd", spawn=True, serve="9090", connect="")
     default = Path("recordings/session.rrd")
     assert SinkOptions.resolve(parse(), config, default_rrd=default) == SinkOptions(
-        rrd="from-config.rrd", spawn=True, serve="9090", connect="")
-    assert SinkOptions.resolve(parse("--rrd", "flag.rrd", "--no-spawn", "--serve", "0.0.0.0:80",
-                                     "--connect", "9876"), config) == SinkOptions(
-        rrd="flag.rrd", spawn=False, serve="0.0.0.0:80", connect="9876")
+        rrd="from-config.rrd", spawn=True, serve="9090", connect=""
+    )
+    assert SinkOptions.resolve(
+        parse("--rrd", "flag.rrd", "--no-spawn", "--serve", "0.0.0.0:80", "--connect", "9876"),
+        config,
+    ) == SinkOptions(rrd="flag.rrd", spawn=False, serve="0.0.0.0:80", connect="9876")
     assert SinkOptions.resolve(None, RerunSettings(), default_rrd=default).rrd == str(default)
     assert SinkOptions.resolve(parse(), RerunSettings()) == SinkOptions()
 
@@ -88,8 +90,9 @@ def test_rrd_folder_is_created_and_a_bad_one_is_an_error(tmp_path: Path) -> None
         Recording(SinkOptions(rrd=str(tmp_path)))
 
 
-def test_no_display_skips_spawn_and_keeps_the_file(tmp_path: Path,
-                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+def test_no_display_skips_spawn_and_keeps_the_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     if sys.platform == "darwin" or sys.platform.startswith("win"):
         pytest.fail("this test needs a platform where the display comes from $DISPLAY")
     monkeypatch.delenv("DISPLAY", raising=False)
@@ -99,7 +102,7 @@ def test_no_display_skips_spawn_and_keeps_the_file(tmp_path: Path,
     with Recording(SinkOptions(rrd=str(path), spawn=True)) as recording:
         PlanLogger(recording).log_plan(load_result("rectangle"), revision=1, saved_at_ns=T0)
         notes = list(recording.notes)
-    assert time.monotonic() - started < 30   # no long wait for a viewer that cannot open
+    assert time.monotonic() - started < 30  # no long wait for a viewer that cannot open
     assert len(notes) == 1 and notes[0].startswith("no display") and "--spawn ignored" in notes[0]
     assert "/box_40x20/grips" in read_recording(path)
 
@@ -110,14 +113,19 @@ def test_connect_to_nobody_is_a_note(tmp_path: Path) -> None:
     with Recording(SinkOptions(rrd=str(path), connect=str(port))) as recording:
         PlanLogger(recording).log_plan(load_result("rectangle"), revision=1, saved_at_ns=T0)
         notes = list(recording.notes)
-    assert notes == [f"--connect rerun+http://127.0.0.1:{port}/proxy: no viewer is listening "
-                     "there; not connected"]
+    assert notes == [
+        f"--connect rerun+http://127.0.0.1:{port}/proxy: no viewer is listening "
+        "there; not connected"
+    ]
     assert "/box_40x20/grips" in read_recording(path)
 
 
 def _listening(pid: int) -> set[tuple[str, int]]:
-    return {(c.laddr.ip, c.laddr.port) for c in psutil.Process(pid).net_connections("tcp")
-            if c.status == psutil.CONN_LISTEN}
+    return {
+        (c.laddr.ip, c.laddr.port)
+        for c in psutil.Process(pid).net_connections("tcp")
+        if c.status == psutil.CONN_LISTEN
+    }
 
 
 def test_serve_hosts_a_web_viewer_on_localhost_only(tmp_path: Path) -> None:
@@ -132,7 +140,7 @@ def test_serve_hosts_a_web_viewer_on_localhost_only(tmp_path: Path) -> None:
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as page:
             assert page.status == 200 and b"rerun" in page.read().lower()
         PlanLogger(recording).log_plan(load_result("rectangle"), revision=1, saved_at_ns=T0)
-        assert len(recording.notes) == 1          # the flush reached the server: no note
+        assert len(recording.notes) == 1  # the flush reached the server: no note
         # A second client (rerun's CLI saving what the server holds) sees the plan.
         saved = tmp_path / "from-server.rrd"
         assert _saved_from(server.grpc_url, saved, "/box_40x20/grips")
@@ -141,8 +149,16 @@ def test_serve_hosts_a_web_viewer_on_localhost_only(tmp_path: Path) -> None:
 
 def _saved_from(url: str, path: Path, entity: str) -> bool:
     """Run ``rerun URL --save PATH`` until PATH holds ``entity`` (at most 30 s)."""
-    cmd = [str(rerun_executable()), url, "--save", str(path), "--bind", "127.0.0.1",
-           "--port", str(free_port("127.0.0.1"))]
+    cmd = [
+        str(rerun_executable()),
+        url,
+        "--save",
+        str(path),
+        "--bind",
+        "127.0.0.1",
+        "--port",
+        str(free_port("127.0.0.1")),
+    ]
     with subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) as proc:
         try:
             deadline = time.monotonic() + 30.0
@@ -152,11 +168,11 @@ def _saved_from(url: str, path: Path, entity: str) -> bool:
                     continue
                 try:
                     with warnings.catch_warnings():
-                        warnings.simplefilter("ignore", RerunWarning)   # no footer yet
+                        warnings.simplefilter("ignore", RerunWarning)  # no footer yet
                         if entity in {c.entity_path for c in RrdReader(path).stream()}:
                             return True
                 except (ValueError, RuntimeError, OSError):
-                    continue        # caught the file mid-write; read it again
+                    continue  # caught the file mid-write; read it again
             return False
         finally:
             proc.terminate()
@@ -186,21 +202,32 @@ def test_blueprint_is_in_the_file(tmp_path: Path) -> None:
         logger.log_plan(load_result("rectangle"), revision=1, saved_at_ns=T0)
         logger.log_plan(load_result("plate_hole"), revision=1, saved_at_ns=T0)
     stores = read_blueprints(path)
-    assert len(stores) == 3        # at the start, with the first part, with the second
+    assert len(stores) == 3  # at the start, with the first part, with the second
 
     def views(store: dict) -> set[tuple[str, str]]:
-        return {(r["ViewBlueprint:class_identifier"][0], r["ViewBlueprint:space_origin"][0])
-                for e, rows in store.items() if e.startswith("/view/") for r in rows
-                if "ViewBlueprint:class_identifier" in r}
+        return {
+            (r["ViewBlueprint:class_identifier"][0], r["ViewBlueprint:space_origin"][0])
+            for e, rows in store.items()
+            if e.startswith("/view/")
+            for r in rows
+            if "ViewBlueprint:class_identifier" in r
+        }
 
-    per_part = {("2D", "/box_40x20"), ("3D", "/box_40x20/world"),
-                ("TextDocument", "/box_40x20/summary"), ("TimeSeries", "/box_40x20/metrics")}
+    per_part = {
+        ("2D", "/box_40x20"),
+        ("3D", "/box_40x20/world"),
+        ("TextDocument", "/box_40x20/summary"),
+        ("TimeSeries", "/box_40x20/metrics"),
+    }
     both = per_part | {(k, o.replace("/box_40x20", "/plate_with_hole")) for k, o in per_part}
     found = [views(s) for s in stores]
     assert per_part in found and both in found
     for store in stores:
-        timelines = [r["TimePanelBlueprint:timeline"] for r in store["/time_panel"]
-                     if "TimePanelBlueprint:timeline" in r]
+        timelines = [
+            r["TimePanelBlueprint:timeline"]
+            for r in store["/time_panel"]
+            if "TimePanelBlueprint:timeline" in r
+        ]
         assert timelines == [["revision"]]
     tabs = [s for s in stores if views(s) == both][0]
     containers = [r for e, rows in tabs.items() if e.startswith("/container/") for r in rows]
@@ -223,13 +250,16 @@ WRITER = textwrap.dedent("""
 def test_a_killed_writer_keeps_every_flushed_revision(tmp_path: Path) -> None:
     path = tmp_path / "killed.rrd"
     env = {**os.environ, "PYTHONPATH": str(REPO)}
-    with subprocess.Popen([sys.executable, "-c", WRITER, str(path),
-                           str(REPO / "tests" / "data" / "rectangle.json")],
-                          stdout=subprocess.PIPE, env=env, text=True) as proc:
+    with subprocess.Popen(
+        [sys.executable, "-c", WRITER, str(path), str(REPO / "tests" / "data" / "rectangle.json")],
+        stdout=subprocess.PIPE,
+        env=env,
+        text=True,
+    ) as proc:
         try:
             assert proc.stdout is not None and proc.stdout.readline().strip() == "logged"
         finally:
-            proc.send_signal(signal.SIGKILL)   # no chance to flush again or write a footer
+            proc.send_signal(signal.SIGKILL)  # no chance to flush again or write a footer
             proc.wait()
     with pytest.warns(RerunWarning, match="no footer"):
         rows = read_recording(path)

@@ -50,16 +50,19 @@ def test_slice_rings_are_drawn_exactly(name: str) -> None:
     assert drawn_outer == [[tuple(p) for p in ring] for ring in outers]
     assert drawn_holes == [[tuple(p) for p in ring] for ring in holes]
     (material,) = by_class(root, "path", "material")
-    assert material.get("fill-rule") == "evenodd"     # holes are not filled
+    assert material.get("fill-rule") == "evenodd"  # holes are not filled
     assert len(path_points(material.get("d", ""))) == len(rings)
     com = root.find(".//s:circle[@id='com']", NS)
     assert com is not None
     assert (float(com.get("cx", "nan")), float(com.get("cy", "nan"))) == tuple(
-        result["slice"]["com"])
+        result["slice"]["com"]
+    )
 
 
-@pytest.mark.parametrize(("name", "top_n"), [("slotted_block", 5), ("slotted_block", 2),
-                                             ("rectangle", 5), ("plate_hole", 0)])
+@pytest.mark.parametrize(
+    ("name", "top_n"),
+    [("slotted_block", 5), ("slotted_block", 2), ("rectangle", 5), ("plate_hole", 0)],
+)
 def test_one_element_per_shown_grip_at_its_contacts(name: str, top_n: int) -> None:
     result = load_result(name)
     root = parse(result, top_n=top_n)
@@ -70,20 +73,23 @@ def test_one_element_per_shown_grip_at_its_contacts(name: str, top_n: int) -> No
         group = root.find(f".//s:g[@id='grip-{grip['rank']}']", NS)
         assert group is not None
         (axis,) = by_class(group, "line", "axis")
-        ends = [(float(axis.get(k + "1", "nan")), float(axis.get(k + "2", "nan")))
-                for k in ("x", "y")]
+        ends = [
+            (float(axis.get(k + "1", "nan")), float(axis.get(k + "2", "nan"))) for k in ("x", "y")
+        ]
         assert (ends[0][0], ends[1][0]) == tuple(grip["p"])
         assert (ends[0][1], ends[1][1]) == tuple(grip["q"])
-        contacts = {(float(c.get("cx", "nan")), float(c.get("cy", "nan")))
-                    for c in by_class(group, "circle", "contact")}
+        contacts = {
+            (float(c.get("cx", "nan")), float(c.get("cy", "nan")))
+            for c in by_class(group, "circle", "contact")
+        }
         assert contacts == {tuple(grip["p"]), tuple(grip["q"])}
         jaws = by_class(group, "line", "jaw")
         tips = {(float(j.get("x2", "nan")), float(j.get("y2", "nan"))) for j in jaws}
         assert len(jaws) == 2 and all(
-            any(math.dist(t, tuple(c)) < 1e-9 for t in tips) for c in (grip["p"], grip["q"]))
+            any(math.dist(t, tuple(c)) < 1e-9 for t in tips) for c in (grip["p"], grip["q"])
+        )
     labels = [t.text for t in by_class(root, "text", "grip-label")]
-    assert labels == [f"#{g['rank']} μ={g['mu_required']:.3g} δ={g['delta']:.3g} mm"
-                      for g in shown]
+    assert labels == [f"#{g['rank']} μ={g['mu_required']:.3g} δ={g['delta']:.3g} mm" for g in shown]
 
 
 def test_y_points_up() -> None:
@@ -116,8 +122,7 @@ def test_friction_and_accessibility_cones() -> None:
         assert group is not None
         cones = by_class(group, "path", "friction-cone")
         assert len(cones) == 2
-        for cone, contact, fid in zip(cones, (grip["p"], grip["q"]), grip["features"],
-                                      strict=True):
+        for cone, contact, fid in zip(cones, (grip["p"], grip["q"]), grip["features"], strict=True):
             pts = np.asarray(path_points(cone.get("d", ""))[0])
             assert tuple(pts[0]) == tuple(contact)
             rays = pts[1:] - contact
@@ -130,8 +135,9 @@ def test_friction_and_accessibility_cones() -> None:
     assert len(by_class(root, "path", "access-cone")) == 2
     group3 = root.find(".//s:g[@id='grip-3']", NS)
     assert group3 is not None and len(by_class(group3, "path", "access-cone")) == 2
-    apexes = {tuple(path_points(e.get("d", ""))[0][0]) for e in
-              by_class(root, "path", "access-cone")}
+    apexes = {
+        tuple(path_points(e.get("d", ""))[0][0]) for e in by_class(root, "path", "access-cone")
+    }
     assert apexes == {tuple(c["apex"]) for c in result["pairs"][2]["cones"]}
 
 

@@ -31,8 +31,14 @@ EVENT_KINDS = ("created", "modified", "unchanged", "deleted", "moved")
 
 # Distributions whose versions every session records: the ones that shape a result or a file.
 VERSIONED_DISTRIBUTIONS = (
-    "numpy", "shapely", "trimesh", "rerun-sdk", "mcap", "watchdog",
-    "mcap-protobuf-support", "foxglove-schemas-protobuf",
+    "numpy",
+    "shapely",
+    "trimesh",
+    "rerun-sdk",
+    "mcap",
+    "watchdog",
+    "mcap-protobuf-support",
+    "foxglove-schemas-protobuf",
 )
 
 
@@ -66,8 +72,13 @@ def _str(where: str, name: str, value: Any, *, optional: bool = False) -> str | 
 
 
 def session_message(
-    session: Mapping[str, Any], *, session_id: str, file_index: int, started_at_ns: int,
-    pid: int, versions: Mapping[str, str | None],
+    session: Mapping[str, Any],
+    *,
+    session_id: str,
+    file_index: int,
+    started_at_ns: int,
+    pid: int,
+    versions: Mapping[str, str | None],
 ) -> dict[str, Any]:
     """The ``/gripwatch/session`` message: the caller's keys plus identity and versions.
 
@@ -98,7 +109,12 @@ def session_message(
 
 
 def event_message(
-    *, path: str, content_hash: str | None, size: int | None, kind: str, time_ns: int,
+    *,
+    path: str,
+    content_hash: str | None,
+    size: int | None,
+    kind: str,
+    time_ns: int,
     dest_path: str | None = None,
 ) -> dict[str, Any]:
     """The ``/gripwatch/events`` message for one change in the watched folder."""
@@ -123,7 +139,12 @@ def event_message(
 
 
 def plan_message(
-    result: Mapping[str, Any], *, path: str, name: str, content_hash: str, revision: int,
+    result: Mapping[str, Any],
+    *,
+    path: str,
+    name: str,
+    content_hash: str,
+    revision: int,
     saved_at_ns: int,
 ) -> dict[str, Any]:
     """The ``/gripwatch/plans`` message: the plan result under ``result`` plus its identity."""
@@ -142,8 +163,13 @@ def plan_message(
 
 
 def error_message(
-    *, path: str, stage: str, message: str, name: str | None = None,
-    revision: int | None = None, saved_at_ns: int | None = None,
+    *,
+    path: str,
+    stage: str,
+    message: str,
+    name: str | None = None,
+    revision: int | None = None,
+    saved_at_ns: int | None = None,
 ) -> dict[str, Any]:
     """The ``/gripwatch/errors`` message for a part that could not be planned."""
     where = f"write_error({path!r})"

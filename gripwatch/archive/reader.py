@@ -65,17 +65,23 @@ class _FileState:
         name = self.file.name
         out: list[str] = []
         for topic, (version, count) in self.newer.items():
-            out.append(f"{name}: {topic} schema_version {version} is newer than this "
-                       f"gripwatch reads ({SCHEMA_VERSION}); {_n(count, 'message')} skipped")
+            out.append(
+                f"{name}: {topic} schema_version {version} is newer than this "
+                f"gripwatch reads ({SCHEMA_VERSION}); {_n(count, 'message')} skipped"
+            )
         if self.newer_result[1]:
             version, count = self.newer_result
-            out.append(f"{name}: plan result schema_version {version} is newer than this "
-                       f"gripwatch reads ({RESULT_SCHEMA_VERSION}); {_n(count, 'plan')} skipped")
+            out.append(
+                f"{name}: plan result schema_version {version} is newer than this "
+                f"gripwatch reads ({RESULT_SCHEMA_VERSION}); {_n(count, 'plan')} skipped"
+            )
         for topic, count in self.unknown.items():
             out.append(f"{name}: unknown channel {topic} skipped ({_n(count, 'message')})")
         for topic, enc in self.encoding.items():
-            out.append(f"{name}: channel {topic} has message encoding {enc!r}, not the "
-                       f"archive's; its messages were skipped")
+            out.append(
+                f"{name}: channel {topic} has message encoding {enc!r}, not the "
+                f"archive's; its messages were skipped"
+            )
         for (topic, reason), count in self.bad.items():
             out.append(f"{name}: {_n(count, 'message')} on {topic} skipped: {reason}")
         return out
@@ -179,8 +185,9 @@ def _read_file(path: Path) -> tuple[list[Any], list[str]]:
         with path.open("rb") as stream:
             head = stream.read(MAGIC_SIZE)
             if head != _MAGIC:
-                why = ("empty" if size == 0 else "too short" if size < MAGIC_SIZE
-                       else "no MCAP magic")
+                why = (
+                    "empty" if size == 0 else "too short" if size < MAGIC_SIZE else "no MCAP magic"
+                )
                 return [], [f"{name}: not an MCAP file ({why})"]
             stream.seek(0)
             footer, failure = _scan(stream, state)
@@ -257,5 +264,6 @@ def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Arc
         errors = [e for e in errors if _matches(part, e.name, e.path)]
         part_paths = {p.path for p in plans} | {e.path for e in errors}
         events = [e for e in events if e.path in part_paths or Path(e.path).stem == part]
-    return Archive(files=files, sessions=sessions, events=events, plans=plans, errors=errors,
-                   notes=notes)
+    return Archive(
+        files=files, sessions=sessions, events=events, plans=plans, errors=errors, notes=notes
+    )

@@ -101,8 +101,9 @@ class Archive:
     notes: list[str]
 
 
-def _get(msg: dict[str, Any], key: str, kinds: type | tuple[type, ...], *,
-         optional: bool = False) -> Any:
+def _get(
+    msg: dict[str, Any], key: str, kinds: type | tuple[type, ...], *, optional: bool = False
+) -> Any:
     if key not in msg:
         if optional:
             return None

@@ -52,7 +52,11 @@ def _diagonal(rings: list[dict[str, Any]]) -> float:
 
 
 def scene_update(
-    result: Mapping[str, Any], *, name: str, revision: int, saved_at_ns: int,
+    result: Mapping[str, Any],
+    *,
+    name: str,
+    revision: int,
+    saved_at_ns: int,
     content_hash: str,
 ) -> SceneUpdate:
     """Draw one plan result (docs/result-format.md) as a SceneUpdate with one entity.
@@ -76,8 +80,10 @@ def scene_update(
     entity.frame_id = SCENE_FRAME_ID
     entity.timestamp.FromNanoseconds(int(saved_at_ns))
     for key, value in (
-        ("revision", str(revision)), ("content_hash", content_hash),
-        ("grips", str(len(grips))), ("grippable", str(bool(grips)).lower()),
+        ("revision", str(revision)),
+        ("content_hash", content_hash),
+        ("grips", str(len(grips))),
+        ("grippable", str(bool(grips)).lower()),
     ):
         kv = entity.metadata.add()
         kv.key, kv.value = key, value

@@ -54,7 +54,9 @@ __all__ = ["ArchiveWriter", "COMPRESSIONS", "PROFILE", "session_file_name"]
 
 PROFILE = ""  # no MCAP profile: the channels are self-describing (JSON Schema, protobuf)
 COMPRESSIONS: dict[str, CompressionType] = {
-    "zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE,
+    "zstd": CompressionType.ZSTD,
+    "lz4": CompressionType.LZ4,
+    "none": CompressionType.NONE,
 }
 _MB = 1_000_000
 
@@ -101,12 +103,19 @@ class ArchiveWriter:
     """
 
     def __init__(
-        self, target: str | Path, *, session: dict[str, Any], rotate_mb: float = 256.0,
-        chunk_kb: int = 64, compression: str = "zstd", flush_interval_s: float = 0.25,
+        self,
+        target: str | Path,
+        *,
+        session: dict[str, Any],
+        rotate_mb: float = 256.0,
+        chunk_kb: int = 64,
+        compression: str = "zstd",
+        flush_interval_s: float = 0.25,
     ) -> None:
         if compression not in COMPRESSIONS:
-            raise ArchiveError(target, f"compression must be one of {sorted(COMPRESSIONS)}, "
-                                       f"got {compression!r}")
+            raise ArchiveError(
+                target, f"compression must be one of {sorted(COMPRESSIONS)}, got {compression!r}"
+            )
         if not (isinstance(rotate_mb, int | float) and rotate_mb > 0):
             raise ArchiveError(target, f"rotate_mb must be > 0, got {rotate_mb!r}")
         if isinstance(chunk_kb, bool) or not isinstance(chunk_kb, int) or chunk_kb < 1:
@@ -121,8 +130,12 @@ class ArchiveWriter:
         self._session_id = uuid.uuid4().hex
         # checked and encoded now, so a bad session fails here and not at a rotation
         self._session = session_message(
-            session, session_id=self._session_id, file_index=1,
-            started_at_ns=self._started_at_ns, pid=self._pid, versions=library_versions(),
+            session,
+            session_id=self._session_id,
+            file_index=1,
+            started_at_ns=self._started_at_ns,
+            pid=self._pid,
+            versions=library_versions(),
         )
         encode("ArchiveWriter(session=...)", self._session)
         self._explicit = Path(target).suffix.lower() == ".mcap"
@@ -137,30 +150,41 @@ class ArchiveWriter:
         self._file = self._open(1)
         self._stop = threading.Event()
         self._flusher = threading.Thread(
-            target=self._flush_loop, args=(float(flush_interval_s),),
-            name=f"gripwatch-archive-flush-{self._first.name}", daemon=True,
+            target=self._flush_loop,
+            args=(float(flush_interval_s),),
+            name=f"gripwatch-archive-flush-{self._first.name}",
+            daemon=True,
         )
         self._flusher.start()
 
     @classmethod
-    def from_config(cls, target: str | Path, config: Config, *, command: str,
-                    **session: Any) -> ArchiveWriter:
+    def from_config(
+        cls, target: str | Path, config: Config, *, command: str, **session: Any
+    ) -> ArchiveWriter:
         """A writer with the ``[archive]`` settings of ``config`` and its session record.
 
         ``session`` keys are added to the session message (``command`` and the whole
         ``config`` are always there).
         """
         a = config.archive
-        return cls(target, session={**session, "command": command, "config": config.to_json()},
-                   rotate_mb=a.rotate_mb, chunk_kb=a.chunk_kb, compression=a.compression)
+        return cls(
+            target,
+            session={**session, "command": command, "config": config.to_json()},
+            rotate_mb=a.rotate_mb,
+            chunk_kb=a.chunk_kb,
+            compression=a.compression,
+        )
 
     # ------------------------------------------------------------------ files
 
     def _first_path(self, target: Path) -> Path:
         if self._explicit:
             if target.exists():
-                raise ArchiveError(target, "already exists; an archive is never overwritten "
-                                           "(choose a new file name or a folder)")
+                raise ArchiveError(
+                    target,
+                    "already exists; an archive is never overwritten "
+                    "(choose a new file name or a folder)",
+                )
             return target
         if target.exists() and not target.is_dir():
             raise ArchiveError(target, "is a file but not .mcap; give a folder or a .mcap path")
@@ -183,8 +207,9 @@ class ArchiveWriter:
                 return path, open(path, "xb")  # noqa: SIM115 - closed by _finish()
             except FileExistsError:
                 if self._explicit and path == self._first:
-                    raise ArchiveError(path, "already exists; an archive is never "
-                                             "overwritten") from None
+                    raise ArchiveError(
+                        path, "already exists; an archive is never overwritten"
+                    ) from None
                 # another session or process took this name: try the next, never share
             except OSError as exc:
                 raise ArchiveError(path, f"cannot create: {exc.strerror}") from exc
@@ -262,8 +287,14 @@ class ArchiveWriter:
                 raise
 
     def write_event(
-        self, *, path: str, content_hash: str | None, size: int | None, kind: str,
-        time_ns: int | None = None, dest_path: str | None = None,
+        self,
+        *,
+        path: str,
+        content_hash: str | None,
+        size: int | None,
+        kind: str,
+        time_ns: int | None = None,
+        dest_path: str | None = None,
     ) -> None:
         """Archive one file event (kind: created, modified, unchanged, deleted, moved).
 
@@ -271,14 +302,24 @@ class ArchiveWriter:
         event reaches the file within ``flush_interval_s``, or with the next plan.
         """
         msg = event_message(
-            path=path, content_hash=content_hash, size=size, kind=kind,
-            time_ns=time.time_ns() if time_ns is None else time_ns, dest_path=dest_path,
+            path=path,
+            content_hash=content_hash,
+            size=size,
+            kind=kind,
+            time_ns=time.time_ns() if time_ns is None else time_ns,
+            dest_path=dest_path,
         )
         self._write([(TOPIC_EVENTS, encode(f"write_event({path!r})", msg))], durable=False)
 
     def write_plan(
-        self, result: Mapping[str, Any], *, path: str, name: str, content_hash: str,
-        revision: int, saved_at_ns: int,
+        self,
+        result: Mapping[str, Any],
+        *,
+        path: str,
+        name: str,
+        content_hash: str,
+        revision: int,
+        saved_at_ns: int,
     ) -> None:
         """Archive one plan result on /gripwatch/plans and its drawing on /gripwatch/scene.
 
@@ -291,28 +332,48 @@ class ArchiveWriter:
             failed write.
         """
         msg = plan_message(
-            result, path=path, name=name, content_hash=content_hash, revision=revision,
+            result,
+            path=path,
+            name=name,
+            content_hash=content_hash,
+            revision=revision,
             saved_at_ns=saved_at_ns,
         )
         where = f"write_plan({path!r})"
         data = encode(where, msg)
         try:
             scene = scene_update(
-                msg["result"], name=name, revision=revision, saved_at_ns=saved_at_ns,
+                msg["result"],
+                name=name,
+                revision=revision,
+                saved_at_ns=saved_at_ns,
                 content_hash=content_hash,
             ).SerializeToString()
         except (KeyError, IndexError, TypeError, ValueError) as exc:
-            raise ArchiveError(where, f"the result does not follow docs/result-format.md "
-                                      f"(cannot draw it: {type(exc).__name__} {exc})") from exc
+            raise ArchiveError(
+                where,
+                f"the result does not follow docs/result-format.md "
+                f"(cannot draw it: {type(exc).__name__} {exc})",
+            ) from exc
         self._write([(TOPIC_PLANS, data), (TOPIC_SCENE, scene)], durable=True)
 
     def write_error(
-        self, *, path: str, stage: str, message: str, name: str | None = None,
-        revision: int | None = None, saved_at_ns: int | None = None,
+        self,
+        *,
+        path: str,
+        stage: str,
+        message: str,
+        name: str | None = None,
+        revision: int | None = None,
+        saved_at_ns: int | None = None,
     ) -> None:
         """Archive a part that could not be planned; durable on return like a plan."""
         msg = error_message(
-            path=path, stage=stage, message=message, name=name, revision=revision,
+            path=path,
+            stage=stage,
+            message=message,
+            name=name,
+            revision=revision,
             saved_at_ns=saved_at_ns,
         )
         self._write([(TOPIC_ERRORS, encode(f"write_error({path!r})", msg))], durable=True)
@@ -346,7 +407,9 @@ class ArchiveWriter:
         return self
 
     def __exit__(
-        self, exc_type: type[BaseException] | None, exc: BaseException | None,
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
         tb: TracebackType | None,
     ) -> None:
         self.close()
@@ -355,4 +418,3 @@ class ArchiveWriter:
     def session_id(self) -> str:
         """The random id shared by every file of this session."""
         return self._session_id
-

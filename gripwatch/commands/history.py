@@ -11,7 +11,9 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "files", nargs="*", metavar="FILE.mcap",
+        "files",
+        nargs="*",
+        metavar="FILE.mcap",
         help="archive files or folders of them (default: the config's [archive] recordings)",
     )
     parser.add_argument("--part", metavar="NAME", help="only this part")
@@ -33,14 +35,15 @@ def run(args: argparse.Namespace) -> int:
     for note in archive.notes:
         print(f"note: {note}", file=sys.stderr)
     if args.json:
-        data = history_json(histories, files=[str(f) for f in archive.files],
-                            notes=archive.notes)
+        data = history_json(histories, files=[str(f) for f in archive.files], notes=archive.notes)
         print(json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False))
     elif histories:
         print(format_history(histories))
     if not histories:
         what = f"part {args.part!r}" if args.part else "any part"
-        print(f"gripwatch history: no archived revision of {what} in {', '.join(files)}",
-              file=sys.stderr)
+        print(
+            f"gripwatch history: no archived revision of {what} in {', '.join(files)}",
+            file=sys.stderr,
+        )
         return 1
     return 0

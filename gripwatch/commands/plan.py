@@ -57,6 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--all", action="store_true", help="list every grip, not only the top ones")
     parser.add_argument(
+        "--mcap", metavar="FILE", help="archive the plans (and errors) in a new MCAP file"
+    )
+    parser.add_argument(
         "--svg",
         metavar="FILE",
         help="write a picture of the slice, cones and top grips "
@@ -83,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
     config = load_config(args.config).with_planner(**planner_overrides(args))
     outputs: list[dict[str, Any]] = []
     planned: list[tuple[dict[str, Any], Any]] = []
+    errors: list[tuple[str, str, str]] = []
     failed = False
     for part in args.parts:
         path = Path(part)
@@ -91,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
         except (PartError, ConfigError) as exc:
             failed = True
             stage = getattr(exc, "stage", "config")
+            errors.append((str(path), stage, getattr(exc, "problem", str(exc))))
             if args.json:
                 outputs.append(error_object(str(path), stage, getattr(exc, "problem", str(exc))))
             else:
@@ -98,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
             continue
         except GripwatchError as exc:
             failed = True
+            errors.append((str(path), "plan", str(exc)))
             outputs.append(error_object(str(path), "plan", str(exc)))
             if not args.json:
                 print(f"gripwatch: {path}: {exc}", file=sys.stderr)
@@ -112,6 +118,8 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(doc, indent=1, allow_nan=False))
     if args.svg:
         _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
+    if args.mcap:
+        _archive(args.mcap, config, planned, errors)
     _log_to_rerun(args, config, planned)
     return 2 if failed else 0
 
@@ -126,6 +134,31 @@ def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> No
             path = base.with_name(f"{base.stem}-{result['part']['name']}{base.suffix or '.svg'}")
         write_svg(result, path, top_n=top_n)
         print(f"wrote {path}", file=sys.stderr)
+
+
+def _archive(
+    target: str,
+    config: Any,
+    planned: list[tuple[dict[str, Any], Any]],
+    errors: list[tuple[str, str, str]],
+) -> None:
+    """One MCAP file per plan call: every part at revision 1, saved at its file's mtime."""
+    from gripwatch.archive import ArchiveWriter
+
+    with ArchiveWriter.from_config(target, config, command="plan") as writer:
+        for result, _ in planned:
+            part = result["part"]
+            writer.write_plan(
+                result,
+                path=part["path"],
+                name=part["name"],
+                content_hash=part["sha256"],
+                revision=1,
+                saved_at_ns=Path(part["path"]).stat().st_mtime_ns,
+            )
+        for path, stage, message in errors:
+            writer.write_error(path=path, stage=stage, message=message, name=Path(path).stem)
+    print(f"wrote {target}", file=sys.stderr)
 
 
 def _log_to_rerun(

@@ -18,7 +18,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from gripwatch.sinks import add_sink_arguments
 
     parser.add_argument(
-        "files", nargs="*", metavar="FILE.mcap",
+        "files",
+        nargs="*",
+        metavar="FILE.mcap",
         help="archive files or folders of them (default: the config's [archive] recordings)",
     )
     parser.add_argument("--part", metavar="NAME", help="only this part")
@@ -37,8 +39,11 @@ def run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     options = SinkOptions.resolve(args, config.rerun, default_rrd=None)
     if not options.any:
-        print("gripwatch replay: nowhere to replay to: give --rrd FILE, --spawn, "
-              "--serve [HOST:]PORT or --connect URL (or set one in [rerun])", file=sys.stderr)
+        print(
+            "gripwatch replay: nowhere to replay to: give --rrd FILE, --spawn, "
+            "--serve [HOST:]PORT or --connect URL (or set one in [rerun])",
+            file=sys.stderr,
+        )
         return 2
     files = list(args.files) or [config.archive.recordings]
     archive = read_archive(files, part=args.part)
@@ -47,16 +52,20 @@ def run(args: argparse.Namespace) -> int:
     items = list(iter_replay(archive, part=args.part))
     if not items:
         what = f"part {args.part!r}" if args.part else "any part"
-        print(f"gripwatch replay: no archived plan or error of {what} in {', '.join(files)}",
-              file=sys.stderr)
+        print(
+            f"gripwatch replay: no archived plan or error of {what} in {', '.join(files)}",
+            file=sys.stderr,
+        )
         return 1
     with Recording(options, application_id="gripwatch") as recording:
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
         counts = log_replay(items, logger)
         for note in recording.notes:
             print(f"note: {note}", file=sys.stderr)
-        print(f"replayed {_n(counts.plans, 'plan')} and {_n(counts.errors, 'error')} of "
-              f"{_n(counts.parts, 'part')} from {_n(len(archive.files), 'file')}")
+        print(
+            f"replayed {_n(counts.plans, 'plan')} and {_n(counts.errors, 'error')} of "
+            f"{_n(counts.parts, 'part')} from {_n(len(archive.files), 'file')}"
+        )
         if options.serve:
             _serve_until_interrupted(recording.viewer_url)
     return 0

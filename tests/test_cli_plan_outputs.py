@@ -1,0 +1,53 @@
+"""``gripwatch plan`` writes the same plan to MCAP, SVG and rerun as it prints as JSON."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from rerun.chunk import RrdReader
+
+from gripwatch.archive import read_archive
+from gripwatch.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLE = REPO / "examples" / "bracket.geojson"
+
+
+def test_plan_outputs_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mcap, svg, rrd = tmp_path / "p.mcap", tmp_path / "p.svg", tmp_path / "p.rrd"
+    missing = tmp_path / "gone.stl"
+    code = main(
+        [
+            "plan",
+            str(EXAMPLE),
+            str(missing),
+            "--json",
+            "--mcap",
+            str(mcap),
+            "--svg",
+            str(svg),
+            "--rrd",
+            str(rrd),
+        ]
+    )
+    assert code == 2  # one part failed; the other is still archived and drawn
+    docs = json.loads(capsys.readouterr().out)
+    result = docs[0]
+    assert docs[1]["error"]["stage"] == "read"
+
+    archive = read_archive([mcap])
+    assert [p.result for p in archive.plans] == [result]
+    assert archive.plans[0].revision == 1 and archive.plans[0].name == "bracket"
+    assert [e.path for e in archive.errors] == [str(missing)]
+    assert not archive.notes  # closed, complete file
+
+    root = ET.parse(svg).getroot()
+    ns = {"s": "http://www.w3.org/2000/svg"}
+    shown = root.findall(".//s:g[@class='grip']", ns)
+    assert 0 < len(shown) <= 5
+
+    entities = {str(c.entity_path) for c in RrdReader(rrd).stream()}
+    assert any(e.startswith("/bracket") for e in entities)
