@@ -54,10 +54,16 @@ def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_
     return lo, hi, valid
 
 
-def _width_free(a: ContactPiece, b: ContactPiece, min_width: float, max_width: float) -> bool:
-    from planner.directions import width_bounds_matter
-
-    return not width_bounds_matter(a, b, min_width, max_width)
+def _width_active(
+    a: ContactRows, b: ContactRows, min_width: float, max_width: float
+) -> npt.NDArray[np.bool_]:
+    """Rows whose opening bounds can bind: some chord is longer than the stroke (the
+    farthest ends), or a minimum opening is set."""
+    ends_a = np.stack([a.start, a.end], axis=1)
+    ends_b = np.stack([b.start, b.end], axis=1)
+    d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
+    far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
+    return np.asarray((far > max_width) | (min_width > 0))
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
@@ -108,10 +114,7 @@ def _solve_some(
         if not job.pieces_a or not job.pieces_b:
             out[j] = PairSolution(None, None, False, False, "epsilon", ())
             continue
-        pairs = [(a, b) for a in job.pieces_a for b in job.pieces_b]
-        if not all(_width_free(a, b, min_width, max_width) for a, b in pairs):
-            continue
-        for a, b in pairs:
+        for a, b in ((a, b) for a in job.pieces_a for b in job.pieces_b):
             pp_job.append(j)
             pp_a.append(a)
             pp_b.append(b)
@@ -124,8 +127,20 @@ def _solve_some(
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
 
+    active = _width_active(rows_a, rows_b, min_width, max_width)
     psi = _candidate_psi(
-        rows_a, rows_b, com, nu, gamma, arc_lo[job_idx], arc_hi[job_idx], arc_ok[job_idx]
+        rows_a,
+        rows_b,
+        com,
+        nu,
+        gamma,
+        arc_lo[job_idx],
+        arc_hi[job_idx],
+        arc_ok[job_idx],
+        sign=sign,
+        active=active,
+        min_width=min_width,
+        max_width=max_width,
     )
     n_pp, k = psi.shape
     flat_pp = np.repeat(np.arange(n_pp), k)
@@ -149,10 +164,26 @@ def _solve_some(
     best_delta = _first_per_job(row_job, ok, (phi, np.round(delta / max(tol, 1e-300))))
 
     settled = [j for j in best_phi if j in best_delta]
-    for j in set(pp_job) - set(settled):
-        if out[j] is None:
-            # no unconstrained grip with non-binding opening bounds: friction rules it out
-            out[j] = PairSolution(None, None, False, False, "friction", _arc_tuple(jobs[j]))
+    unsettled = sorted(set(pp_job) - set(settled))
+    if unsettled:
+        # no unconstrained grip: "opening" if one exists without the opening bounds
+        # (lines through two pieces' ends or the cones' edges suffice to find one)
+        lost = np.isin(row_job, unsettled)
+        ev_free = evaluate_rows(
+            psi.ravel()[lost],
+            rows_a.take(flat_pp[lost]),
+            rows_b.take(flat_pp[lost]),
+            sign=sign[flat_pp[lost]],
+            min_width=0.0,
+            max_width=math.inf,
+            com=com,
+            tol=tol,
+            blockers=None,
+        )
+        opening = set(row_job[lost][ev_free.ok].tolist())
+        for j in unsettled:
+            reason = "opening" if j in opening else "friction"
+            out[j] = PairSolution(None, None, False, False, reason, _arc_tuple(jobs[j]))
     if not settled:
         return out
     # accessibility of both optima of every settled job, in chunks
@@ -228,8 +259,16 @@ def _candidate_psi(
     arc_lo: FloatArray,
     arc_hi: FloatArray,
     arc_ok: npt.NDArray[np.bool_],
+    *,
+    sign: IntArray,
+    active: npt.NDArray[np.bool_],
+    min_width: float,
+    max_width: float,
 ) -> FloatArray:
-    """``(P, 27)`` candidate force directions per piece pair; NaN outside the cones."""
+    """Candidate force directions per piece pair ``(P, K)``; NaN outside the cones.
+
+    Rows whose opening bounds can bind (``active``) also get the opening-bound events.
+    """
     n = len(nu)
     pts = np.stack([a.start, a.end, b.start, b.end, np.broadcast_to(com, (n, 2))], axis=1)
     i, j = np.triu_indices(5, k=1)
@@ -246,6 +285,36 @@ def _candidate_psi(
         ],
         axis=1,
     )
+    if active.any():
+        from planner.opening import chord_directions, chord_offset_minima
+
+        extra = []
+        sub = np.flatnonzero(active)
+        for w in (max_width, min_width):
+            if not (math.isfinite(w) and w > 0):
+                continue
+            ra, rb = a.take(sub), b.take(sub)
+            cols = np.concatenate(
+                [
+                    chord_directions(pts[sub], ra, rb, sign[sub], w),
+                    chord_offset_minima(
+                        arc_lo[sub] + nu[sub, None],
+                        arc_hi[sub] + nu[sub, None],
+                        arc_ok[sub],
+                        ra,
+                        rb,
+                        com,
+                        sign[sub],
+                        w,
+                    ),
+                ],
+                axis=1,
+            )
+            full = np.full((n, cols.shape[1]), np.nan)
+            full[sub] = wrap_pi(cols - nu[sub, None])
+            extra.append(full)
+        if extra:
+            theta = np.concatenate([theta, *extra], axis=1)
     inside = np.zeros(theta.shape, dtype=bool)
     clamped = theta.copy()
     for c in range(arc_lo.shape[1]):

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from planner.geometry import TWO_PI, FloatArray, wrap_pi
-from planner.lines import BoolArray, ContactPiece
+from planner.lines import BoolArray, ContactPiece, ContactRows
 
 __all__ = [
     "in_arcs",
@@ -66,74 +66,19 @@ def opening_directions(
     points: FloatArray, a: ContactPiece, b: ContactPiece, *, sign: int, width: float
 ) -> FloatArray:
     """Directions of lines through each point whose chord between the contacts' lines
-    has length ``width`` (solved as a quartic in ``exp(i psi)``, refined by Newton)."""
-    if not math.isfinite(width) or width <= 0:
+    has length ``width`` (see ``planner.opening.chord_directions``)."""
+    from planner.opening import chord_directions
+
+    if len(points) == 0:
         return np.zeros(0)
-    out: list[float] = []
-    if a.is_point and b.is_point:
-        return np.zeros(0)
-    if a.is_point or b.is_point:
-        # the line passes through the vertex: t_vertex = 0, t_other = beta / cos(psi - mu)
-        vertex, other = (a, b) if a.is_point else (b, a)
-        o0, m = _line_normal(other)
-        beta = float(np.dot(o0 - vertex.start, m))
-        # w = sign * (t_q - t_p); for the vertex at p: w = sign * t_other; at q: -sign * t_other
-        ratio = (sign if a.is_point else -sign) * beta / width
-        if abs(ratio) <= 1.0:
-            mu = math.atan2(m[1], m[0])
-            delta = math.acos(ratio)
-            out += [mu + delta, mu - delta]
-        return np.asarray(out)
-    a0, ma = _line_normal(a)
-    b0, mb = _line_normal(b)
-    mu_a, mu_b = math.atan2(ma[1], ma[0]), math.atan2(mb[1], mb[0])
-    ca, cb = np.exp(-1j * mu_a), np.exp(-1j * mu_b)
-    for p in points:
-        beta_a = float(np.dot(a0 - p, ma))
-        beta_b = float(np.dot(b0 - p, mb))
-        coeffs = [
-            -width * ca * cb,
-            2 * sign * (beta_b * ca - beta_a * cb),
-            -width * (ca * np.conj(cb) + np.conj(ca) * cb),
-            2 * sign * (beta_b * np.conj(ca) - beta_a * np.conj(cb)),
-            -width * np.conj(ca) * np.conj(cb),
-        ]
-        roots = np.roots(coeffs)
-        for z in roots[np.abs(np.abs(roots) - 1.0) < 1e-6]:
-            psi = float(np.angle(z))
-            for _ in range(4):  # Newton on the real equation
-                xa, xb = math.cos(psi - mu_a), math.cos(psi - mu_b)
-                sa, sb = math.sin(psi - mu_a), math.sin(psi - mu_b)
-                g = sign * (beta_b * xa - beta_a * xb) - width * xa * xb
-                dg = sign * (-beta_b * sa + beta_a * sb) + width * (sa * xb + xa * sb)
-                if dg == 0:
-                    break
-                psi -= g / dg
-            out.append(psi)
-    return np.asarray(out)
-
-
-def _chord_offset(
-    psi: FloatArray, a: ContactPiece, b: ContactPiece, com: FloatArray, sign: int, width: float
-) -> FloatArray:
-    """Offset from the com of the chord of length ``width`` at each direction (NaN if none)."""
-    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
-
-    def line(piece: ContactPiece) -> tuple[FloatArray, FloatArray]:
-        pts = np.stack([piece.line_start, piece.line_end]) - com
-        t = u @ pts.T
-        c = u[:, 0:1] * pts[:, 1] - u[:, 1:2] * pts[:, 0]
-        if piece.is_point:
-            return t[:, 0], np.zeros(len(psi))
-        slope = (t[:, 1] - t[:, 0]) / (c[:, 1] - c[:, 0])
-        return t[:, 0] - c[:, 0] * slope, slope
-
-    at0, asl = line(a)
-    bt0, bsl = line(b)
-    w0 = sign * (bt0 - at0)
-    w1 = sign * (bsl - asl)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(np.abs(w1) > 1e-15, (width - w0) / w1, np.nan)
+    res = chord_directions(
+        np.asarray(points, dtype=np.float64)[None, :, :],
+        ContactRows.stack([a]),
+        ContactRows.stack([b]),
+        np.array([sign], dtype=np.int64),
+        width,
+    )[0]
+    return np.asarray(res[np.isfinite(res)], dtype=np.float64)
 
 
 def opening_delta_directions(
@@ -147,33 +92,24 @@ def opening_delta_directions(
     samples: int = 64,
 ) -> FloatArray:
     """Directions of interior minima of ``|offset|`` along an opening-bound curve."""
-    if not math.isfinite(width) or width <= 0 or (a.is_point and b.is_point):
+    from planner.opening import chord_offset_minima
+
+    if not arcs_psi:
         return np.zeros(0)
-    out: list[float] = []
-    phi = (math.sqrt(5.0) - 1.0) / 2.0
-    for lo, hi in arcs_psi:
-        if hi - lo <= 0:
-            continue
-        grid = np.linspace(lo, hi, samples + 1)
-        vals = np.abs(_chord_offset(grid, a, b, com, sign, width))
-        for i in range(1, samples):
-            v0, v1, v2 = vals[i - 1], vals[i], vals[i + 1]
-            if not (np.isfinite(v0) and np.isfinite(v1) and np.isfinite(v2)):
-                continue
-            if v1 <= v0 and v1 <= v2:
-                x0, x3 = grid[i - 1], grid[i + 1]
-                for _ in range(60):
-                    x1 = x3 - phi * (x3 - x0)
-                    x2 = x0 + phi * (x3 - x0)
-                    f1, f2 = np.abs(_chord_offset(np.array([x1, x2]), a, b, com, sign, width))
-                    if f1 <= f2:
-                        x3 = x2
-                    else:
-                        x0 = x1
-                    if x3 - x0 < 1e-13:
-                        break
-                out.append(0.5 * (x0 + x3))
-    return np.asarray(out)
+    lo = np.array([[x for x, _ in arcs_psi]])
+    hi = np.array([[y for _, y in arcs_psi]])
+    res = chord_offset_minima(
+        lo,
+        hi,
+        np.ones_like(lo, dtype=bool),
+        ContactRows.stack([a]),
+        ContactRows.stack([b]),
+        com,
+        np.array([sign], dtype=np.int64),
+        width,
+        samples=samples,
+    )[0]
+    return np.asarray(res[np.isfinite(res)], dtype=np.float64)
 
 
 def width_bounds_matter(

@@ -29,7 +29,7 @@ def _removed_intervals(
     b = 2.0 * np.einsum("ecj,ej->ec", rel, direction)
     # a contact exactly epsilon from a corner is allowed: shrink the disk by a rounding
     # margin so that such a point is not lost to the quadratic's rounding
-    r = epsilon * (1.0 - 1e-12)
+    r = epsilon * (1.0 - 1e-15)
     c = np.einsum("ecj,ecj->ec", rel, rel) - r * r
     disc = b * b - 4.0 * a * c
     root = np.sqrt(np.maximum(disc, 0.0))
@@ -80,7 +80,7 @@ def contact_pieces(model: SliceModel, epsilon: float) -> list[list[tuple[FloatAr
         points = model.feat_start[vert_idx]
         if epsilon > 0 and len(corners):
             d2 = ((points[:, None, :] - corners[None, :, :]) ** 2).sum(axis=2)
-            ok = (d2 >= (epsilon * (1.0 - 1e-12)) ** 2).all(axis=1)
+            ok = (d2 >= (epsilon * (1.0 - 1e-15)) ** 2).all(axis=1)
         else:
             ok = np.ones(len(vert_idx), dtype=bool)
         for f, allowed in zip(vert_idx, ok, strict=True):
