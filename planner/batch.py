@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
-from planner.pair_solver import AxisChoice, PairSolution
+from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
 
 __all__ = ["Job", "solve_batch"]
 
@@ -78,9 +78,9 @@ def solve_batch(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-) -> list[PairSolution | None]:
+) -> list[PairSolution | Unconstrained | None]:
     """Solutions for the jobs settled by the common case; None for the others."""
-    out: list[PairSolution | None] = []
+    out: list[PairSolution | Unconstrained | None] = []
     for start in range(0, len(jobs), _JOBS_PER_BATCH):
         out += _solve_some(
             jobs[start : start + _JOBS_PER_BATCH],
@@ -101,8 +101,8 @@ def _solve_some(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-) -> list[PairSolution | None]:
-    out: list[PairSolution | None] = [None] * len(jobs)
+) -> list[PairSolution | Unconstrained | None]:
+    out: list[PairSolution | Unconstrained | None] = [None] * len(jobs)
     if not jobs:
         return out
     arc_lo, arc_hi, arc_ok = _arcs(jobs)
@@ -211,8 +211,6 @@ def _solve_some(
         free[s : s + step] = e2.query_free[:, 0]
     n = len(settled)
     for i, j in enumerate(settled):
-        if not (free[i] and free[n + i]):
-            continue  # a blocked optimum: the full search decides
         choices = []
         for row in (best_phi[j], best_delta[j]):
             pp = flat_pp[row]
@@ -225,7 +223,10 @@ def _solve_some(
                     pp_b[pp],
                 )
             )
-        out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+        if free[i] and free[n + i]:
+            out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+        else:  # a blocked optimum: the full search decides, starting from these
+            out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
 
 

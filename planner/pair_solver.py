@@ -28,7 +28,7 @@ from planner.friction import PairAngles, friction_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, evaluate_directions
 
-__all__ = ["AxisChoice", "PairProblem", "PairSolution", "solve_pair"]
+__all__ = ["AxisChoice", "PairProblem", "PairSolution", "Unconstrained", "solve_pair"]
 
 _BATCH = 2048
 
@@ -274,19 +274,37 @@ def _search(
     return best_phi, best_delta
 
 
-def solve_pair(prob: PairProblem) -> PairSolution:
-    """Best-phi and best-delta grips of the pair, with perturbation flags and a reason."""
+@dataclass(frozen=True, slots=True)
+class Unconstrained:
+    """The unconstrained optima of a pair and whether each is accessible, when known."""
+
+    best_phi: AxisChoice
+    best_delta: AxisChoice
+    phi_ok: bool
+    delta_ok: bool
+
+
+def solve_pair(prob: PairProblem, known: Unconstrained | None = None) -> PairSolution:
+    """Best-phi and best-delta grips of the pair, with perturbation flags and a reason.
+
+    ``known`` carries the unconstrained optima when they were already computed.
+    """
     arcs = _arcs_psi(prob.angles)
     arcs_t = tuple(arcs)
     if not prob.pieces_a or not prob.pieces_b:
         return PairSolution(None, None, False, False, "epsilon", arcs_t)
-    free_phi, free_delta = _search(prob, arcs, accessible=False, with_width=True)
-    if free_phi is None or free_delta is None:
-        any_phi, _ = _search(prob, arcs, accessible=False, with_width=False)
-        reason = "opening" if any_phi is not None else "friction"
-        return PairSolution(None, None, False, False, reason, arcs_t)
-    phi_ok = _accessible(prob, free_phi)
-    delta_ok = _accessible(prob, free_delta)
+    if known is not None:
+        free_phi, free_delta = known.best_phi, known.best_delta
+        phi_ok, delta_ok = known.phi_ok, known.delta_ok
+    else:
+        found_phi, found_delta = _search(prob, arcs, accessible=False, with_width=True)
+        if found_phi is None or found_delta is None:
+            any_phi, _ = _search(prob, arcs, accessible=False, with_width=False)
+            reason = "opening" if any_phi is not None else "friction"
+            return PairSolution(None, None, False, False, reason, arcs_t)
+        free_phi, free_delta = found_phi, found_delta
+        phi_ok = _accessible(prob, free_phi)
+        delta_ok = _accessible(prob, free_delta)
     if phi_ok and delta_ok:
         return PairSolution(free_phi, free_delta, False, False, None, arcs_t)
     acc_phi, acc_delta = _search(prob, arcs, accessible=True, with_width=True)

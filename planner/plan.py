@@ -16,7 +16,7 @@ from planner.friction import PairAngles, friction_measures, friction_ok, pair_an
 from planner.geometry import FloatArray, wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.lines import Blockers, ContactPiece
-from planner.pair_solver import AxisChoice, PairProblem, PairSolution, solve_pair
+from planner.pair_solver import AxisChoice, PairProblem, PairSolution, Unconstrained, solve_pair
 from planner.params import PlanParams
 from planner.ranking import rank_grips
 from planner.result import ConeResult, Grip, PairResult, PlanResult
@@ -112,7 +112,7 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
 
 
 def _solve(
-    ctx: _Context, fa: int, fb: int, mode: str, known: PairSolution | None = None
+    ctx: _Context, fa: int, fb: int, mode: str, known: PairSolution | Unconstrained | None = None
 ) -> PairResult:
     m = ctx.model
     angles = _angles(ctx, fa, fb)
@@ -127,7 +127,7 @@ def _solve(
         tol=ctx.tol,
         blockers=ctx.blockers,
     )
-    sol = known if known is not None else solve_pair(prob)
+    sol = known if isinstance(known, PairSolution) else solve_pair(prob, known)
     names = (m.feat_ids[fa], m.feat_ids[fb])
     grips: list[Grip] = []
     cones: list[ConeResult] = []
