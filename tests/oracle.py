@@ -40,7 +40,7 @@ __all__ = [
     "SliceModel", "build_model", "check_grip", "measures", "pair_angles", "search", "wrap",
 ]
 
-GRID = 48          # directions per friction interval
+GRID = 96          # directions per friction interval
 BISECT_STEPS = 44  # halvings of the phi gap
 ZOOM_ROUNDS = 3    # delta refinement rounds around the best direction
 

@@ -19,7 +19,8 @@ from shapely.geometry.base import BaseGeometry
 from shapely.prepared import PreparedGeometry, prep
 
 __all__ = [
-    "ANG_TOL", "REL_TOL", "Feature", "Measures", "OracleParams", "SliceModel", "build_model",
+    "ANG_TOL", "MIN_WIDTH_REL", "REL_TOL", "Feature", "Measures", "OracleParams", "SliceModel",
+    "build_model",
     "check_grip", "measures", "wrap",
 ]
 
@@ -29,6 +30,10 @@ REL_TOL = 1e-9
 """Length tolerance as a fraction of the slice's bounding-box diagonal."""
 ANG_TOL = 1e-9
 """Angle tolerance of the friction rules, radians."""
+MIN_WIDTH_REL = 1e-6
+"""Contacts closer than this (fraction of the diagonal, the scale SPEC section 5 compares
+delta on) are one point: d = (q - p) / |q - p| is then numerical noise, so such a "grip"
+has no axis at all (two jaws cannot close on a single point either)."""
 
 
 def wrap(angle_rad: float) -> float:
@@ -338,8 +343,9 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
 
     Returns
     -------
-    None, or one of ``"feature"`` (contacts not on distinct features), ``"friction"``,
-    ``"accessibility"``, ``"opening"``, ``"stay-out"``.
+    None, or one of ``"feature"`` (contacts not on distinct features), ``"degenerate"``
+    (p and q coincide, so there is no axis), ``"friction"``, ``"accessibility"``,
+    ``"opening"``, ``"stay-out"``.
     """
     prm = OracleParams.of(params)
     fa, fb = model.resolve(feature_a), model.resolve(feature_b)
@@ -348,10 +354,12 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
     else:
         p, q = np.asarray(grip[0], float), np.asarray(grip[1], float)
     width = float(np.linalg.norm(q - p))
-    if fa.index == fb.index or width <= model.tol:
+    if fa.index == fb.index:
         return "feature"
     if not (_on_feature(model, p, fa) and _on_feature(model, q, fb)):
         return "feature"
+    if width <= MIN_WIDTH_REL * model.diag:
+        return "degenerate"
     d = (q - p) / width
     force = d if mode == "squeeze" else -d
     alpha = prm.alpha_rad

@@ -1,0 +1,288 @@
+"""Compare a plan result (docs/result-format.md) with the independent oracle.
+
+:func:`disagreements` returns every way a result departs from the oracle's truth, as
+one-line strings, so a failing test lists all of them at once together with the input that
+reproduces them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from oracle import PairTruth, search
+from oracle_model import OracleParams, SliceModel, check_grip, measures, pair_angles
+from shapely.geometry import Point
+
+__all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_problems", "disagreements", "grip_problems",
+           "index_features", "pair_key"]
+
+PHI_TOL_RAD = 1e-6
+"""Optimality slack for phi (SPEC section 5)."""
+DELTA_TOL_REL = 1e-6
+"""Optimality slack for delta, as a fraction of the bounding-box diagonal (SPEC section 5)."""
+TIE_PHI_RAD = 1e-9
+TIE_DELTA_REL = 1e-9
+"""Lexicographic ties are only judged on a plateau at zero (phi = 0: every axis along the
+balanced direction; delta = 0: every axis through the com). Elsewhere an optimum is a
+single axis, or sits on a smooth curve where a delta within 1e-9 of the least can belong to
+an axis whose phi differs by much more, so a fuzzy tie would accuse a correct answer."""
+
+
+def _deg_close(a: float, b: float, tol: float = 1e-6) -> bool:
+    return abs(math.remainder(a - b, 360.0)) <= tol
+
+
+def index_features(model: SliceModel, doc: Mapping[str, Any]) -> tuple[dict[str, int],
+                                                                       list[str]]:
+    """Map each result feature id to the oracle feature with the same geometry."""
+    ids: dict[str, int] = {}
+    problems: list[str] = []
+    for f in doc["features"]:
+        try:
+            of = model.match_feature(f["kind"], f["start"], f["end"])
+        except LookupError as exc:
+            problems.append(f"feature {f['id']}: {exc}")
+            continue
+        ids[f["id"]] = of.index
+        if not _deg_close(f["normal_deg"], math.degrees(of.normal_rad), 1e-7):
+            problems.append(f"feature {f['id']}: normal_deg {f['normal_deg']} != "
+                            f"{math.degrees(of.normal_rad)}")
+    if sorted(ids.values()) != list(range(len(model.features))):
+        missing = set(range(len(model.features))) - set(ids.values())
+        problems.append("features differ: oracle features not in the result: "
+                        + "; ".join(f"{model.features[i].kind} {model.features[i].start}"
+                                    f"->{model.features[i].end}" for i in sorted(missing)))
+    return ids, problems
+
+
+def pair_key(ia: int, ib: int, mode: str) -> tuple[int, int, str]:
+    return (min(ia, ib), max(ia, ib), mode)
+
+
+def grip_problems(model: SliceModel, g: Mapping[str, Any], ia: int, ib: int, params: Any,
+                  mode: str, where: str) -> list[str]:
+    """Validity (SPEC 3) and recomputed measures (SPEC 4) of one reported grip."""
+    prm = OracleParams.of(params)
+    fa, fb = model.features[ia], model.features[ib]
+    rule = check_grip(model, g, fa, fb, prm, mode)
+    out = []
+    if rule is not None:
+        out.append(f"{where}: grip p={g['p']} q={g['q']} breaks {rule}")
+        return out
+    m = measures(model, g["p"], g["q"], fa, fb, alpha_rad=prm.alpha_rad, mode=mode)
+    want = {
+        "theta_deg": math.degrees(m.theta_rad), "phi_deg": math.degrees(m.phi_rad),
+        "friction_use": m.friction_use, "mu_required": m.mu_required, "delta": m.delta,
+        "width": m.width,
+    }
+    for key, value in want.items():
+        got = g.get(key)
+        if got is None:
+            out.append(f"{where}: {key} missing")
+            continue
+        if key == "theta_deg":
+            ok = _deg_close(got, value)
+        elif key in ("delta", "width"):
+            ok = abs(got - value) <= 1e-7 * model.diag
+        else:
+            ok = math.isclose(got, value, rel_tol=1e-6, abs_tol=1e-6)
+        if not ok:
+            out.append(f"{where}: {key} reported {got!r}, recomputed {value!r}")
+    return out
+
+
+def _line_meets(model: SliceModel, apex: np.ndarray, d: np.ndarray, ia: int) -> np.ndarray | None:
+    f = model.features[ia]
+    s, e = np.asarray(f.start), np.asarray(f.end)
+    n = np.array([-d[1], d[0]])
+    if f.kind == "reflex":
+        return s if abs(float(n @ (s - apex))) <= 1e-7 * model.diag else None
+    den = float(n @ (e - s))
+    if abs(den) < 1e-15:
+        return None
+    lam = float(n @ (apex - s)) / den
+    if not -1e-9 <= lam <= 1 + 1e-9:
+        return None
+    return s + min(max(lam, 0.0), 1.0) * (e - s)
+
+
+def cone_problems(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int, params: Any,
+                  mode: str, where: str, samples: int = 7) -> list[str]:
+    """Every sampled axis of an accessibility cone must give a valid grip on the pair."""
+    lo, hi = float(cone["theta_min_deg"]), float(cone["theta_max_deg"])
+    if not hi >= lo:
+        return [f"{where}: cone range [{lo}, {hi}] is empty"]
+    apex = np.asarray(cone["apex"], float)
+    for psi in np.linspace(lo, hi, samples):
+        d = np.array([math.cos(math.radians(psi)), math.sin(math.radians(psi))])
+        p = _line_meets(model, apex, d, ia)
+        q = _line_meets(model, apex, d, ib)
+        if p is None or q is None:
+            return [f"{where}: cone apex {list(apex)} axis at {psi} deg misses a feature"]
+        if float((q - p) @ d) <= 0:
+            return [f"{where}: cone apex {list(apex)} axis at {psi} deg gives q behind p"]
+        rule = check_grip(model, (p, q), model.features[ia], model.features[ib], params, mode)
+        if rule is not None:
+            return [f"{where}: cone apex {list(apex)} [{lo}, {hi}] deg: axis at {psi} deg "
+                    f"(p={list(p)}, q={list(q)}) breaks {rule}"]
+    return []
+
+
+def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
+                where: str) -> list[str]:
+    out = []
+    diag = model.diag
+    if truth.best_phi is not None and not grips:
+        return [f"{where}: no grip, but the oracle finds p={list(truth.best_phi.p)} "
+                f"q={list(truth.best_phi.q)} (phi {math.degrees(truth.best_phi.m.phi_rad)} deg)"]
+    if not grips or truth.best_phi is None or truth.best_delta is None:
+        return out
+    phis = [math.radians(g["phi_deg"]) for g in grips]
+    deltas = [g["delta"] for g in grips]
+    o_phi, o_delta = truth.best_phi.m, truth.best_delta.m
+    fric = [g for g in grips if g["objective"] in ("friction", "both")]
+    torq = [g for g in grips if g["objective"] in ("torque", "both")]
+    if len(fric) != 1 or len(torq) != 1:
+        out.append(f"{where}: objectives {[g['objective'] for g in grips]}")
+        return out
+    gp, gd = fric[0], torq[0]
+    if math.radians(gp["phi_deg"]) > o_phi.phi_rad + PHI_TOL_RAD:
+        out.append(f"{where}: best phi {gp['phi_deg']} deg > oracle "
+                   f"{math.degrees(o_phi.phi_rad)} deg at p={list(truth.best_phi.p)} "
+                   f"q={list(truth.best_phi.q)}")
+    elif (o_phi.phi_rad <= TIE_PHI_RAD and math.radians(gp["phi_deg"]) <= TIE_PHI_RAD
+          and gp["delta"] > o_phi.delta + DELTA_TOL_REL * diag):
+        out.append(f"{where}: best-phi grip ties phi but delta {gp['delta']} > oracle "
+                   f"{o_phi.delta} at p={list(truth.best_phi.p)} q={list(truth.best_phi.q)}")
+    if gd["delta"] > o_delta.delta + DELTA_TOL_REL * diag:
+        out.append(f"{where}: best delta {gd['delta']} > oracle {o_delta.delta} at "
+                   f"p={list(truth.best_delta.p)} q={list(truth.best_delta.q)}")
+    elif (o_delta.delta <= TIE_DELTA_REL * diag and gd["delta"] <= TIE_DELTA_REL * diag
+          and math.radians(gd["phi_deg"]) > o_delta.phi_rad + PHI_TOL_RAD):
+        out.append(f"{where}: best-delta grip ties delta but phi {gd['phi_deg']} deg > oracle "
+                   f"{math.degrees(o_delta.phi_rad)} deg at p={list(truth.best_delta.p)} "
+                   f"q={list(truth.best_delta.q)}")
+    if min(phis) > o_phi.phi_rad + PHI_TOL_RAD or min(deltas) > o_delta.delta + 1e-6 * diag:
+        out.append(f"{where}: pair optimum worse than the oracle's")
+    # Ignoring accessibility can only help; if that helps, the reported grip is perturbed.
+    if truth.free_phi is not None and not gp["perturbed"]:
+        f_phi, f_delta = truth.free_phi
+        g_phi = math.radians(gp["phi_deg"])
+        if f_phi < g_phi - PHI_TOL_RAD or (f_phi <= TIE_PHI_RAD and g_phi <= TIE_PHI_RAD
+                                           and f_delta < gp["delta"] - DELTA_TOL_REL * diag):
+            out.append(f"{where}: best-phi grip not flagged perturbed, but an inaccessible "
+                       f"grip has phi {math.degrees(f_phi)} deg, delta {f_delta}")
+    if truth.free_delta is not None and not gd["perturbed"]:
+        f_delta, f_phi = truth.free_delta
+        if f_delta < gd["delta"] - DELTA_TOL_REL * diag or (
+                f_delta <= TIE_DELTA_REL * diag and gd["delta"] <= TIE_DELTA_REL * diag
+                and f_phi < math.radians(gd["phi_deg"]) - PHI_TOL_RAD):
+            out.append(f"{where}: best-delta grip not flagged perturbed, but an inaccessible "
+                       f"grip has delta {f_delta}, phi {math.degrees(f_phi)} deg")
+    return out
+
+
+def _ranking(doc: Mapping[str, Any], params: Any) -> list[str]:
+    out = []
+    grips = doc["grips"]
+    if [g["rank"] for g in grips] != list(range(1, len(grips) + 1)):
+        out.append(f"ranks {[g['rank'] for g in grips]} are not 1..n")
+    key = "friction_use" if params.rank_by == "friction" else "delta"
+    values = [g[key] for g in grips]
+    if any(b < a - 1e-12 * max(1.0, abs(a)) for a, b in zip(values, values[1:], strict=False)):
+        out.append(f"ranked list not sorted by {key}: {values}")
+    if doc["counts"]["grips"] != len(grips) or doc["grippable"] != bool(grips):
+        out.append("counts.grips / grippable disagree with the ranked list")
+    eps = params.epsilon
+
+    def near(g: Mapping[str, Any], h: Mapping[str, Any], margin: float) -> bool:
+        gp, gq, hp, hq = (np.asarray(x, float) for x in (g["p"], g["q"], h["p"], h["q"]))
+        same = max(np.linalg.norm(gp - hp), np.linalg.norm(gq - hq))
+        swap = max(np.linalg.norm(gp - hq), np.linalg.norm(gq - hp))
+        return bool(min(same, swap) <= eps + margin)
+
+    for i, g in enumerate(grips):
+        for h in grips[:i]:
+            if eps > 0 and near(g, h, -1e-9 * max(1.0, eps)):
+                out.append(f"rank {g['rank']} is within epsilon of rank {h['rank']}")
+    def key(g: Mapping[str, Any]) -> tuple[Any, ...]:
+        return (tuple(g["features"]), tuple(g["p"]), tuple(g["q"]), g["mode"])
+
+    ranked = {key(g): g["rank"] for g in grips}
+    for pr in doc["pairs"]:
+        for g in pr["grips"]:
+            r = ranked.get(key(g))
+            if g["rank"] != r:
+                out.append(f"pair grip p={g['p']} q={g['q']} rank {g['rank']} but ranked {r}")
+            if g["rank"] is None and not any(near(g, h, 1e-9 * max(1.0, eps)) for h in grips):
+                out.append(f"pair grip p={g['p']} q={g['q']} dropped but not near a ranked one")
+    return out
+
+
+def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
+                  truths: dict[str, dict[tuple[int, int], PairTruth]] | None = None
+                  ) -> list[str]:
+    """Every disagreement between a plan result and the oracle (empty: they agree)."""
+    modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
+    if truths is None:
+        truths = {m: search(model, params, m) for m in modes}
+    ids, out = index_features(model, doc)
+    if out:
+        return out
+    n = len(model.features)
+    com = np.asarray(doc["slice"]["com"], float)
+    if np.linalg.norm(com - model.com) > 1e-9 * model.diag:
+        out.append(f"com {list(com)} != oracle {list(model.com)}")
+    if model.geometry.boundary.distance(Point(model.com)) > 1e-6 * model.diag:
+        inside = bool(model.geometry.contains(Point(model.com)))
+        if doc["slice"]["com_in_material"] != inside:
+            out.append(f"com_in_material {doc['slice']['com_in_material']} != {inside}")
+    corners = np.asarray(doc["corners"], float).reshape(-1, 2)
+    if len(corners) != len(model.corners) or any(
+            np.min(np.linalg.norm(model.corners - c, axis=1)) > 1e-9 * model.diag
+            for c in corners):
+        out.append(f"corners {corners.tolist()} != oracle {model.corners.tolist()}")
+    if len(modes) == 1:
+        want_ok = len(truths[modes[0]])
+        counts = doc["counts"]
+        if counts["pairs_total"] != n * (n - 1) // 2 or counts["pairs_friction_ok"] != want_ok:
+            out.append(f"counts {counts} != pairs_total {n * (n - 1) // 2}, "
+                       f"pairs_friction_ok {want_ok}")
+    seen = set()
+    for pr in doc["pairs"]:
+        mode = pr.get("mode", params.mode)
+        ia, ib = ids[pr["features"][0]], ids[pr["features"][1]]
+        key = pair_key(ia, ib, mode)
+        fa, fb = model.features[ia], model.features[ib]
+        where = (f"{mode} pair {fa.kind} {fa.start}->{fa.end} / {fb.kind} {fb.start}->{fb.end}")
+        if key in seen:
+            out.append(f"{where}: listed twice")
+        seen.add(key)
+        truth = truths.get(mode, {}).get(key[:2])
+        if truth is None:
+            out.append(f"{where}: listed, but it fails the friction test")
+            continue
+        beta, gamma = pair_angles(fa, fb, OracleParams.of(params).alpha_rad)
+        if not (_deg_close(pr["beta_deg"], math.degrees(beta))
+                and _deg_close(pr["gamma_deg"], math.degrees(gamma))):
+            out.append(f"{where}: beta/gamma {pr['beta_deg']}/{pr['gamma_deg']} != "
+                       f"{math.degrees(beta)}/{math.degrees(gamma)}")
+        for g in pr["grips"]:
+            if [ids[x] for x in g["features"]] != [ia, ib] or g["mode"] != mode:
+                out.append(f"{where}: grip features/mode {g['features']} {g['mode']}")
+            out += grip_problems(model, g, ia, ib, params, mode, where)
+        if bool(pr["grips"]) == (pr["reason"] is not None):
+            out.append(f"{where}: grips {len(pr['grips'])} with reason {pr['reason']!r}")
+        out += _optimality(model, truth, pr["grips"], where)
+        for cone in pr["cones"]:
+            out += cone_problems(model, cone, ia, ib, params, mode, where)
+    for mode in modes:
+        for (ia, ib) in truths[mode]:
+            if pair_key(ia, ib, mode) not in seen:
+                fa, fb = model.features[ia], model.features[ib]
+                out.append(f"{mode} pair {fa.kind} {fa.start}->{fa.end} / {fb.kind} "
+                           f"{fb.start}->{fb.end} passes the friction test but is not listed")
+    return out + _ranking(doc, params)
