@@ -132,6 +132,17 @@ def test_rectangle_with_a_given_com_and_openings() -> None:
     assert bt["grips"] == [] and bt["reason"] == "opening"
 
 
+def test_geojson_feature_gives_the_same_slice_com_and_units() -> None:
+    feature = {"type": "Feature", "properties": {"com": [10.0, 5.0], "units": "mm"},
+               "geometry": {"type": "Polygon",
+                            "coordinates": [[[0, 0], [40, 0], [40, 20], [0, 20], [0, 0]]]}}
+    geom, com, units = planner.slice_from_geojson(feature)
+    assert com == pytest.approx((10.0, 5.0)) and units == "mm"
+    assert geom.equals(RECT)
+    doc = planner.plan(geom, params=planner.PlanParams(mu=0.5, epsilon=0.5), com=com).to_json()
+    check(grip_with(pair(doc, BOTTOM, TOP), (10, 0), (10, 20)), phi_deg=0, delta=0, width=20)
+
+
 # -- trapezoid -----------------------------------------------------------------------------
 TRAPEZOID = Polygon([(0, 0), (40, 0), (30, 20), (10, 20)])
 
