@@ -63,7 +63,25 @@ def _width_active(
     ends_b = np.stack([b.start, b.end], axis=1)
     d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
     far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
-    return np.asarray((far > max_width) | (min_width > 0))
+    # pieces of a simple slice never cross, so their distance is an end-to-piece distance
+    near = np.minimum.reduce(
+        [
+            _point_segment(a.start, b.start, b.end),
+            _point_segment(a.end, b.start, b.end),
+            _point_segment(b.start, a.start, a.end),
+            _point_segment(b.end, a.start, a.end),
+        ]
+    )
+    return np.asarray((far > max_width) | (near < min_width))
+
+
+def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    """Distance from each point ``(R, 2)`` to each row's segment."""
+    d = s1 - s0
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", x - s0, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    foot = s0 + np.clip(t, 0.0, 1.0)[:, None] * d
+    return np.asarray(np.hypot(*(x - foot).T))
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB

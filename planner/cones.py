@@ -19,7 +19,6 @@ import numpy as np
 from planner.directions import (
     opening_directions,
     point_pair_directions,
-    relevant_vertices,
     width_bounds_matter,
 )
 from planner.geometry import FloatArray
@@ -116,9 +115,10 @@ def accessibility_cones(
     if arc is None:
         return []
     a, b = choice.a, choice.b
-    mask = relevant_vertices(prob.blockers.vertex, a, b, list(arcs_psi), sign=prob.sign)
+    # every vertex is a possible event along the pencil through an apex: cones are rare,
+    # and a missed event would cut a cone short
     ends = [a.start, a.end, b.start, b.end]
-    points = np.concatenate([prob.blockers.vertex[mask], np.stack(ends)])
+    points = np.concatenate([prob.blockers.vertex, np.stack(ends)])
     c_pts = _offset_many(points, prob.com, choice.psi_rad)
     binding = np.flatnonzero(np.abs(c_pts - choice.c) <= 10.0 * prob.tol)
     apexes: list[FloatArray] = [points[i] for i in binding]

@@ -307,7 +307,9 @@ def _blocked_intervals(
     e_hi = np.maximum(c0, c1)
     o_lo = np.maximum(e_lo, lo[:, None])
     o_hi = np.minimum(e_hi, hi[:, None])
-    active = (o_hi - o_lo > 2.0 * tol) & ok_d[:, None] & keep_e
+    # an edge can block where its offset range meets the valid range, even at one point
+    # (a vertex contact has a one-point range); edges along the axis only touch it
+    active = (o_hi >= o_lo) & (e_hi - e_lo > 2.0 * tol) & ok_d[:, None] & keep_e
     cm = 0.5 * (o_lo + o_hi)
     with np.errstate(divide="ignore", invalid="ignore"):
         t_e = t0 + (cm - c0) * (t1 - t0) / (c1 - c0)
@@ -317,10 +319,14 @@ def _blocked_intervals(
     with np.errstate(invalid="ignore"):
         blocking = np.where(squeeze, (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
     edge_block = active & blocking
-    # exact open intervals: a line through an edge's end only touches it there; where the
-    # boundary passes through a vertex transversally, the vertex rule below closes the gap
-    blo_e = np.where(edge_block, e_lo, np.inf)
-    bhi_e = np.where(edge_block, e_hi, np.inf)
+    # open intervals: a line through an edge's end only touches it there. They are pulled
+    # in by a rounding margin (far below ``tol``), since the same point projected along two
+    # code paths, or a direction computed through two points, differs in the last bits;
+    # where the boundary passes through a vertex transversally, the vertex rule below
+    # closes the gap
+    margin = 1e-3 * tol
+    blo_e = np.where(edge_block, e_lo + margin, np.inf)
+    bhi_e = np.where(edge_block, e_hi - margin, np.inf)
 
     n_v = len(blockers.vertex)
     v_idx = np.arange(n_v)

@@ -28,6 +28,10 @@ __all__ = ["plan"]
 
 # Length slack for "touching", relative to the slice's bounding-box diagonal.
 REL_TOL = 1e-9
+# Contacts closer than this (relative to the diagonal) are one point, not a grip: without
+# it, a corner with epsilon = 0 or a hole's corner in expand mode would have "grips" of
+# vanishing width whose measures only approach their best values.
+MIN_WIDTH_REL = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,6 +42,7 @@ class _Context:
     pieces: list[tuple[ContactPiece, ...]]
     blockers: Blockers
     tol: float
+    min_width: float
     torque_per_delta: float | None
 
 
@@ -121,7 +126,7 @@ def _solve(
         pieces_b=ctx.pieces[fb],
         angles=angles,
         sign=1 if mode == "squeeze" else -1,
-        min_width=ctx.params.min_opening,
+        min_width=ctx.min_width,
         max_width=ctx.params.max_opening,
         com=m.com,
         tol=ctx.tol,
@@ -219,6 +224,7 @@ def plan(
             model.wedge_width_rad,
         ),
         tol=max(REL_TOL * model.diag, 1e-12),
+        min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),
         torque_per_delta=torque_per_delta,
     )
     n_f = model.n_features
@@ -247,7 +253,7 @@ def plan(
         )
     known = solve_batch(
         jobs,
-        min_width=params.min_opening,
+        min_width=ctx.min_width,
         max_width=params.max_opening,
         com=model.com,
         tol=ctx.tol,

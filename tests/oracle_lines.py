@@ -80,7 +80,7 @@ class LineEvaluator:
         q, okq = self.contact(ib, n_f, c)
         d = f if mode == "squeeze" else -f
         w = np.sum(d * (q - p), axis=1)
-        ok = okp & okq & (w > MIN_WIDTH_REL * self.model.diag) & (w >= prm.min_opening - self.tol)
+        ok = okp & okq & (w >= MIN_WIDTH_REL * self.model.diag) & (w >= prm.min_opening - self.tol)
         ok &= w <= prm.max_opening + self.tol
         ok &= _angle(f, self.fn[ia]) <= self.fh[ia] + ANG_TOL
         ok &= _angle(-f, self.fn[ib]) <= self.fh[ib] + ANG_TOL

@@ -358,7 +358,8 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
         return "feature"
     if not (_on_feature(model, p, fa) and _on_feature(model, q, fb)):
         return "feature"
-    if width <= MIN_WIDTH_REL * model.diag:
+    # the planner's rule: contacts closer than MIN_WIDTH_REL of the diagonal are one point
+    if width < MIN_WIDTH_REL * model.diag * (1.0 - 1e-6):
         return "degenerate"
     d = (q - p) / width
     force = d if mode == "squeeze" else -d
