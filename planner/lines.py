@@ -226,12 +226,14 @@ def evaluate_rows(
     w0 = sign * (b_t0 - a_t0)
     w1 = sign * (b_slope - a_slope)
     w_lo = max(min_width, tol)
-    slack = 1e-12 * max(1.0, abs(max_width) if np.isfinite(max_width) else 1.0)
+    # rounding slack on each opening bound, relative to that bound
+    slack_hi = 1e-12 * max(1.0, abs(max_width) if np.isfinite(max_width) else 1.0)
+    slack_lo = 1e-9 * w_lo
     with np.errstate(divide="ignore", invalid="ignore"):
-        c1 = (w_lo - slack - w0) / w1
-        c2 = (max_width + slack - w0) / w1
+        c1 = (w_lo - slack_lo - w0) / w1
+        c2 = (max_width + slack_hi - w0) / w1
     steep = np.abs(w1) > 1e-15
-    flat_ok = (w0 >= w_lo - slack) & (w0 <= max_width + slack)
+    flat_ok = (w0 >= w_lo - slack_lo) & (w0 <= max_width + slack_hi)
     with np.errstate(invalid="ignore"):
         lo = np.where(steep, np.maximum(lo, np.minimum(c1, c2)), np.where(flat_ok, lo, np.inf))
         hi = np.where(steep, np.minimum(hi, np.maximum(c1, c2)), np.where(flat_ok, hi, -np.inf))
