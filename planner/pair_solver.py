@@ -254,6 +254,38 @@ def _accessible(prob: PairProblem, choice: AxisChoice) -> bool:
     return bool(ev.query_free[0, 0])
 
 
+def _intersect_arc(
+    arcs: list[tuple[float, float]], start: float, width: float
+) -> list[tuple[float, float]]:
+    """The parts of the arcs ``[(lo, hi)]`` inside the circular arc ``[start, start+width]``."""
+    out = []
+    for lo, hi in arcs:
+        for k in range(-2, 3):
+            s0 = start + 2.0 * math.pi * k
+            a, b = max(lo, s0), min(hi, s0 + width)
+            if b >= a:
+                out.append((a, b))
+    return out
+
+
+def _leaving_vertex_contacts(
+    prob: PairProblem, a: ContactPiece, b: ContactPiece, arcs: list[tuple[float, float]]
+) -> list[tuple[float, float]]:
+    """The arcs where a jaw at a vertex contact leaves it through the notch, not material.
+
+    At a reflex vertex the material fills more than a half-plane: a jaw path leaving the
+    contact into the material wedge is blocked at once. The path leaves p along ``-f`` and
+    q along ``+f`` in both modes; touching the notch's sides is allowed (closed arcs).
+    """
+    for piece, turn in ((a, math.pi), (b, 0.0)):
+        if piece.is_point and arcs:
+            v = piece.vertices[0]
+            notch_start = float(prob.blockers.wedge_start_rad[v] + prob.blockers.wedge_width_rad[v])
+            notch_width = 2.0 * math.pi - float(prob.blockers.wedge_width_rad[v])
+            arcs = _intersect_arc(arcs, notch_start + turn, notch_width)
+    return arcs
+
+
 def _search(
     prob: PairProblem, arcs: list[tuple[float, float]], *, accessible: bool, with_width: bool
 ) -> tuple[AxisChoice | None, AxisChoice | None]:
@@ -262,10 +294,14 @@ def _search(
     for a in prob.pieces_a:
         for b in prob.pieces_b:
             extra = None
+            pair_arcs = arcs
             if accessible:
-                mask = relevant_vertices(prob.blockers.vertex, a, b, arcs, sign=prob.sign)
+                pair_arcs = _leaving_vertex_contacts(prob, a, b, arcs)
+                if not pair_arcs:
+                    continue
+                mask = relevant_vertices(prob.blockers.vertex, a, b, pair_arcs, sign=prob.sign)
                 extra = prob.blockers.vertex[mask]
-            psi = _candidates(prob, a, b, arcs, extra, with_width)
+            psi = _candidates(prob, a, b, pair_arcs, extra, with_width)
             bp, bd = _best(prob, a, b, psi, accessible=accessible, with_width=with_width)
             if bp is not None:
                 best_phi = _better_phi(best_phi, bp, prob.tol)
