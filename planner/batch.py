@@ -39,6 +39,9 @@ class Job:
     alpha_b: float
     beta: float
     gamma: float
+    # both features lie on the convex hull of the whole slice: a squeeze jaw leaving
+    # a hull edge outward never meets material again, so accessibility holds
+    on_hull: bool = False
 
 
 def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
@@ -207,12 +210,15 @@ def _solve_some(
     # accessibility of both optima of every settled job, in chunks
     check_rows = np.array([best_phi[j] for j in settled] + [best_delta[j] for j in settled])
     pp_of_row = flat_pp[check_rows]
-    free = np.zeros(len(check_rows), dtype=bool)
+    hull = np.array([jobs[j].on_hull and jobs[j].sign > 0 for j in job_idx[pp_of_row]], dtype=bool)
+    free = hull.copy()
+    to_check = np.flatnonzero(~hull)
     width = len(blockers.edge_start) + len(blockers.vertex)
     step = max(1, _CELLS_PER_CHUNK // max(width, 1))
-    for s in range(0, len(check_rows), step):
-        r = check_rows[s : s + step]
-        pr = pp_of_row[s : s + step]
+    for s in range(0, len(to_check), step):
+        sel = to_check[s : s + step]
+        r = check_rows[sel]
+        pr = pp_of_row[sel]
         e2 = evaluate_rows(
             psi.ravel()[r],
             rows_a.take(pr),
@@ -226,7 +232,7 @@ def _solve_some(
             queries=ev.c_best[r][:, None],
             queries_only=True,
         )
-        free[s : s + step] = e2.query_free[:, 0]
+        free[sel] = e2.query_free[:, 0]
     n = len(settled)
     for i, j in enumerate(settled):
         choices = []

@@ -7,6 +7,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
+import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from planner.batch import Job, solve_batch
@@ -162,6 +164,17 @@ def _solve(
     )
 
 
+def _features_on_hull(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
+    """Edge features lying on the convex hull of the whole slice (ends and middle on it)."""
+    hull = shapely.MultiPoint(model.edge_start).convex_hull.boundary
+    is_edge = model.feat_edge >= 0
+    pts = np.concatenate(
+        [model.feat_start, model.feat_end, 0.5 * (model.feat_start + model.feat_end)]
+    )
+    dist = shapely.distance(shapely.points(pts), hull).reshape(3, -1)
+    return np.asarray(is_edge & (dist <= tol).all(axis=0))
+
+
 def _same_cone(a: ConeResult, b: ConeResult) -> bool:
     return bool(
         np.allclose(a.apex, b.apex, rtol=0, atol=1e-12)
@@ -236,6 +249,7 @@ def plan(
     keys = [
         (int(fa), int(fb), mode) for mode in modes for fa, fb in zip(ia[ok], ib[ok], strict=True)
     ]
+    on_hull = _features_on_hull(model, ctx.tol)
     jobs = []
     for fa, fb, mode in keys:
         ang = _angles(ctx, fa, fb)
@@ -249,6 +263,7 @@ def plan(
                 ang.alpha_b,
                 ang.beta,
                 ang.gamma,
+                bool(on_hull[fa] and on_hull[fb]),
             )
         )
     known = solve_batch(
