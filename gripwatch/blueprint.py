@@ -9,7 +9,8 @@ Per part, one screen with nothing to drag::
     |  summary     | grips       | friction     | com dist.   |
     +--------------+-------------+--------------+-------------+
 
-With several parts (a watcher session) each part gets such a screen in its own tab. The
+With several parts (a watcher session) each part gets such a screen in its own tab, up to
+``MAX_TABS`` parts; a recording with more parts switches to one screen over all of them. The
 time panel starts on the ``revision`` timeline, following the newest revision.
 """
 
@@ -21,7 +22,10 @@ import rerun.blueprint as rrb
 
 from gripwatch.entities import PartPaths
 
-__all__ = ["METRICS", "default_blueprint", "part_layout"]
+__all__ = ["MAX_TABS", "METRICS", "default_blueprint", "part_layout"]
+
+# Parts that get a tab of their own; a recording with more shows one screen over all parts.
+MAX_TABS = 8
 
 # entity name under /<part>/metrics -> (plot title, series name)
 METRICS: dict[str, tuple[str, str]] = {

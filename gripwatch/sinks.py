@@ -25,7 +25,7 @@ from urllib.parse import urlsplit
 
 import rerun as rr
 
-from gripwatch.blueprint import default_blueprint
+from gripwatch.blueprint import MAX_TABS, default_blueprint
 from gripwatch.config import RerunSettings
 from gripwatch.errors import GripwatchError
 from gripwatch.webviewer import WebViewerServer, port_open, rerun_executable
@@ -305,9 +305,13 @@ class Recording:
             if part in self._parts or self._closed:
                 return
             self._parts.append(part)
-            self.rec.send_blueprint(
-                default_blueprint(tuple(self._parts)), make_active=True, make_default=True
-            )
+            # A tab per part up to MAX_TABS; past that one screen over the whole tree, sent
+            # once: re-sending a layout that grows with every part costs time and memory
+            # quadratic in the number of parts of a long watcher session.
+            if len(self._parts) > MAX_TABS + 1:
+                return
+            layout = default_blueprint(() if len(self._parts) > MAX_TABS else tuple(self._parts))
+            self.rec.send_blueprint(layout, make_active=True, make_default=True)
 
     @property
     def parts(self) -> tuple[str, ...]:
