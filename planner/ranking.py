@@ -6,7 +6,6 @@ import math
 from collections import defaultdict
 from collections.abc import Sequence
 
-from planner.geometry import FloatArray
 from planner.result import Grip
 
 __all__ = ["rank_grips", "rank_key"]
@@ -29,38 +28,41 @@ def rank_grips(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[G
     """
     ordered = sorted(grips, key=lambda g: rank_key(g, rank_by))
     radius = max(epsilon, 0.0)
+    r2 = radius * radius
     cell = radius if radius > 0 else 1.0
-    buckets: dict[tuple[int, int], list[Grip]] = defaultdict(list)
+    # kept grips by the cell of each contact: (px, py, qx, qy) of the kept grip
+    buckets: dict[tuple[int, int], list[tuple[float, float, float, float]]] = defaultdict(list)
     kept: list[Grip] = []
-
-    def key(x: float, y: float) -> tuple[int, int]:
-        return (math.floor(x / cell), math.floor(y / cell))
-
-    def close(u: FloatArray, v: FloatArray) -> bool:
-        return math.hypot(u[0] - v[0], u[1] - v[1]) <= radius
-
     for g in ordered:
-        kx, ky = key(float(g.p[0]), float(g.p[1]))
-        dup = False
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                for h in buckets.get((kx + dx, ky + dy), ()):
-                    if (close(g.p, h.p) and close(g.q, h.q)) or (
-                        close(g.p, h.q) and close(g.q, h.p)
-                    ):
-                        dup = True
-                        break
-                if dup:
-                    break
-            if dup:
-                break
-        if dup:
-            continue
-        ranked = g.with_rank(len(kept) + 1)
-        kept.append(ranked)
-        # index by both contacts so a crossed duplicate is found from either end
-        buckets[key(float(g.p[0]), float(g.p[1]))].append(ranked)
-        qk = key(float(g.q[0]), float(g.q[1]))
-        if qk != (kx, ky):
-            buckets[qk].append(ranked)
+        px, py, qx, qy = float(g.p[0]), float(g.p[1]), float(g.q[0]), float(g.q[1])
+        kx, ky = math.floor(px / cell), math.floor(py / cell)
+        if not _near_kept(buckets, kx, ky, px, py, qx, qy, r2):
+            kept.append(g.with_rank(len(kept) + 1))
+            entry = (px, py, qx, qy)
+            # index by both contacts so a crossed duplicate is found from either end
+            buckets[(kx, ky)].append(entry)
+            qk = (math.floor(qx / cell), math.floor(qy / cell))
+            if qk != (kx, ky):
+                buckets[qk].append(entry)
     return kept
+
+
+def _near_kept(
+    buckets: dict[tuple[int, int], list[tuple[float, float, float, float]]],
+    kx: int,
+    ky: int,
+    px: float,
+    py: float,
+    qx: float,
+    qy: float,
+    r2: float,
+) -> bool:
+    """Whether a kept grip has both contacts within the radius of (p, q), in either order."""
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            for hx, hy, jx, jy in buckets.get((kx + dx, ky + dy), ()):
+                if (px - hx) ** 2 + (py - hy) ** 2 <= r2 and (qx - jx) ** 2 + (qy - jy) ** 2 <= r2:
+                    return True
+                if (px - jx) ** 2 + (py - jy) ** 2 <= r2 and (qx - hx) ** 2 + (qy - hy) ** 2 <= r2:
+                    return True
+    return False
