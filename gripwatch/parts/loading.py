@@ -1,0 +1,191 @@
+"""Read a part file into one triangle mesh in the configured units.
+
+* Every format is read by trimesh (cascadio for STEP, lxml for 3MF) without its
+  post-processing, so nothing is merged or dropped behind gripwatch's back.
+* A file with several bodies, objects, meshes or instances is one part: every mesh
+  instance of the file's scene is placed by its scene transform and all are
+  concatenated into one mesh. Bodies that touch or overlap are kept as they are; the
+  slice unites them (see :mod:`gripwatch.parts.regions`). Lines and point clouds in the
+  file are ignored with a warning.
+* Units: a file that declares its units is converted to ``settings.units``: 3MF (its
+  ``unit`` attribute, millimetres by the 3MF specification when absent), glTF/GLB
+  (metres by the glTF specification, unless the mesh's ``extras.units`` says
+  otherwise), STEP (cascadio hands over metres, whatever the STEP file's own unit).
+  STL, OBJ, PLY and OFF carry no units and are taken to be in ``settings.units``.
+* Corners repeated per face or per normal are merged (see
+  :func:`~gripwatch.parts.topology.merge_vertices`) on a grid of 1e-9 of the part's
+  bounding-box diagonal, far below float32 resolution, so only copies of one point
+  and rounding noise merge.
+"""
+
+from __future__ import annotations
+
+import io
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from numpy.typing import NDArray
+
+from gripwatch.errors import PartError
+from gripwatch.parts.topology import (
+    drop_degenerate_faces,
+    drop_unreferenced_vertices,
+    merge_vertices,
+)
+
+__all__ = ["LoadedMesh", "load_mesh", "MERGE_TOLERANCE"]
+
+MERGE_TOLERANCE = 1e-9  # fraction of the bounding-box diagonal
+
+
+@dataclass(frozen=True, slots=True)
+class LoadedMesh:
+    """One part as a merged triangle mesh.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float64, part coordinates in the requested units
+    faces : (m, 3) int64, no face repeats a vertex
+    declared_units : the units the file declared, or None
+    instances : number of mesh instances concatenated
+    warnings : user-visible notes (unit conversion, ignored geometry, dropped faces)
+    """
+
+    vertices: NDArray[np.float64]
+    faces: NDArray[np.int64]
+    declared_units: str | None
+    instances: int
+    warnings: tuple[str, ...]
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    line = text[0] if text else type(exc).__name__
+    return line if len(line) <= 160 else line[:157] + "..."
+
+
+def _scene(path: str | Path, data: bytes, fmt: str) -> trimesh.Scene:
+    resolver = trimesh.resolvers.FilePathResolver(str(path))
+    try:
+        # trimesh's own warnings (numpy on odd input, deprecations) are not the user's
+        # concern: every outcome that matters is checked below
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return trimesh.load_scene(
+                io.BytesIO(data), file_type=fmt, resolver=resolver, process=False
+            )
+    except PartError:
+        raise
+    except Exception as exc:  # a third-party parser may raise anything on a bad file
+        raise PartError(
+            path, f"cannot be read as {fmt.upper()}: {_first_line(exc)}", stage="load"
+        ) from exc
+
+
+def _scale(path: str | Path, declared: str, units: str) -> float:
+    try:
+        factor = trimesh.units.unit_conversion(declared, units)
+    except Exception as exc:  # trimesh raises a bare ValueError/KeyError for unknown names
+        raise PartError(
+            path, f"declares units {declared!r} that cannot be converted to {units!r}",
+            stage="load",
+        ) from exc
+    return float(f"{factor:.12g}")  # 1000.0, not 999.9999999999999
+
+
+def load_mesh(path: str | Path, data: bytes, fmt: str, *, units: str) -> LoadedMesh:
+    """Parse ``data`` (the content of ``path``) as ``fmt`` into one merged mesh.
+
+    Parameters
+    ----------
+    path : the part file (for messages and for glTF's external buffers)
+    data : the file content
+    fmt : trimesh file type ("stl", "obj", "ply", "off", "glb", "gltf", "3mf", "step")
+    units : the units to return coordinates in (config ``part.units``)
+
+    Returns
+    -------
+    LoadedMesh
+
+    Raises
+    ------
+    PartError (stage "load")
+        Unparseable content, no triangles, non-finite coordinates, unknown units.
+    """
+    scene = _scene(path, data, fmt)
+    chunks_v: list[NDArray[np.float64]] = []
+    chunks_f: list[NDArray[np.int64]] = []
+    declared: set[str] = set()
+    notes: list[str] = []
+    ignored = 0
+    offset = 0
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        geometry = scene.geometry.get(name)
+        if not isinstance(geometry, trimesh.Trimesh):
+            ignored += 1
+            continue
+        if len(geometry.faces) == 0:
+            continue
+        v = np.asarray(geometry.vertices, dtype=np.float64)
+        f = np.asarray(geometry.faces, dtype=np.int64)
+        if f.min() < 0 or f.max() >= len(v):
+            raise PartError(path, "a face refers to a vertex that does not exist", stage="load")
+        v = v @ transform[:3, :3].T + transform[:3, 3]
+        if np.linalg.det(transform[:3, :3]) < 0:  # a mirrored instance: keep faces outward
+            f = f[:, ::-1]
+        if geometry.units:
+            declared.add(str(geometry.units))
+            v = v * _scale(path, str(geometry.units), units)
+        chunks_v.append(v)
+        chunks_f.append(f + offset)
+        offset += len(v)
+    if ignored:
+        notes.append(f"ignored {ignored} geometries that are not triangle meshes (lines, points)")
+    if not chunks_f:
+        raise PartError(path, "contains no triangles", stage="load")
+    vertices = np.concatenate(chunks_v)
+    faces = np.concatenate(chunks_f)
+    bad = ~np.isfinite(vertices).all(axis=1)
+    if bad.any():
+        raise PartError(
+            path,
+            f"{int(bad.sum())} of {len(vertices)} vertices have NaN or infinite coordinates",
+            stage="load",
+        )
+    return _merged(path, vertices, faces, declared, len(chunks_f), units, notes)
+
+
+def _merged(
+    path: str | Path,
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    declared: set[str],
+    instances: int,
+    units: str,
+    notes: list[str],
+) -> LoadedMesh:
+    diag = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    if diag == 0.0:
+        raise PartError(path, "all vertices are at one point: the part has no size", stage="load")
+    merged_v, merged_f = merge_vertices(vertices, faces, tolerance=MERGE_TOLERANCE * diag)
+    kept_f = drop_degenerate_faces(merged_f)
+    if len(kept_f) == 0:
+        raise PartError(path, "contains no triangles with three distinct corners", stage="load")
+    if len(kept_f) < len(merged_f):
+        notes.append(f"dropped {len(merged_f) - len(kept_f)} triangles with a repeated corner")
+    merged_v, kept_f = drop_unreferenced_vertices(merged_v, kept_f)
+    for name in sorted(declared):
+        factor = _scale(path, name, units)
+        if factor != 1.0:
+            notes.append(f"the file declares {name}; converted to {units} (x{factor:g})")
+    return LoadedMesh(
+        vertices=merged_v,
+        faces=kept_f,
+        declared_units=sorted(declared)[0] if len(declared) == 1 else None,
+        instances=instances,
+        warnings=tuple(notes),
+    )

@@ -1,0 +1,182 @@
+"""The slice of a part: the section through the com normal to ``up_axis``, as polygons.
+
+* Plane and frame: :mod:`gripwatch.parts.frames`.
+* Section: :mod:`gripwatch.parts.section` (vertices on the plane count as above it, so
+  faces lying in the plane are never cut and a closed mesh always gives closed loops).
+* Open segments: chains of segments that close no loop (where the plane cuts a hole in
+  an open mesh) bound no material. They are removed, the count and length reported in a
+  warning, and the rest is sliced as usual. Nudging the plane would not close them: the
+  hole is in the mesh, not in the plane's position.
+* Material: faces of the segments' arrangement with a non-zero winding number when the
+  mesh is a closed volume (consistent winding; touching or overlapping bodies unite),
+  with an odd crossing count otherwise (see :mod:`gripwatch.parts.regions`). A
+  non-manifold section (two cubes sharing an edge) gives the correct union.
+* An empty slice, or one whose pieces are all below 1e-10 of the squared bounding-box
+  diagonal, is an error.
+* ``simplify_tolerance > 0``: Douglas-Peucker simplification that preserves topology,
+  applied to the whole slice at once so rings never cross each other.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from gripwatch.errors import PartError
+from gripwatch.parts.frames import part_from_plane
+from gripwatch.parts.regions import regions_from_segments
+from gripwatch.parts.section import section_segments
+
+__all__ = ["Slice", "slice_mesh", "closed_segments", "SLIVER_AREA"]
+
+SLIVER_AREA = 1e-10  # fraction of the squared bounding-box diagonal
+
+
+@dataclass(frozen=True, slots=True)
+class Slice:
+    """The slice in plane coordinates.
+
+    Attributes
+    ----------
+    polygons : valid shapely Polygons with holes, disjoint interiors, plane coordinates
+    com2 : the com in plane coordinates
+    part_from_plane : (4, 4) float64, plane (x, y, 0, 1) -> part coordinates
+    simplify_tolerance : tolerance applied (0 = none)
+    warnings : user-visible notes
+    """
+
+    polygons: tuple[shapely.Polygon, ...]
+    com2: tuple[float, float]
+    part_from_plane: NDArray[np.float64]
+    simplify_tolerance: float
+    warnings: tuple[str, ...]
+
+
+def closed_segments(segments: NDArray[np.int64], n_points: int) -> NDArray[np.bool_]:
+    """Which segments lie on closed chains: repeatedly remove segments with a free end.
+
+    Parameters
+    ----------
+    segments : (s, 2) int64 point indices
+    n_points : number of points
+
+    Returns
+    -------
+    (s,) bool, True for the segments that remain (every remaining point has degree >= 2)
+
+    Examples
+    --------
+    >>> closed_segments(np.array([[0, 1], [1, 2], [2, 0], [2, 3]]), 4).tolist()
+    [True, True, True, False]
+    """
+    alive = np.ones(len(segments), dtype=bool)
+    degree = np.bincount(segments.reshape(-1), minlength=n_points)
+    while True:
+        leaf = degree == 1
+        dying = alive & (leaf[segments[:, 0]] | leaf[segments[:, 1]])
+        if not dying.any():
+            return alive
+        alive &= ~dying
+        degree -= np.bincount(segments[dying].reshape(-1), minlength=n_points)
+
+
+def _vertex_count(polygons: tuple[shapely.Polygon, ...]) -> int:
+    return sum(
+        len(p.exterior.coords) - 1 + sum(len(r.coords) - 1 for r in p.interiors) for p in polygons
+    )
+
+
+def _simplified(
+    polygons: tuple[shapely.Polygon, ...], tolerance: float, area_floor: float
+) -> tuple[shapely.Polygon, ...]:
+    simple = shapely.simplify(shapely.MultiPolygon(list(polygons)), tolerance,
+                              preserve_topology=True)
+    if not simple.is_valid:
+        simple = shapely.make_valid(simple)
+    parts = [p for p in shapely.get_parts(simple) if isinstance(p, shapely.Polygon)]
+    return tuple(p for p in parts if p.area > area_floor)
+
+
+def slice_mesh(
+    path: str | Path,
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    *,
+    com3: NDArray[np.float64],
+    up_axis: str,
+    closed: bool,
+    simplify_tolerance: float,
+) -> Slice:
+    """Slice a mesh through ``com3`` normal to ``up_axis``.
+
+    Parameters
+    ----------
+    path : the part file (for messages)
+    vertices : (n, 3) float64, part coordinates
+    faces : (m, 3) int64, no degenerate faces
+    com3 : (3,) float64, the point the plane passes through
+    up_axis : "x", "y" or "z"
+    closed : the mesh is a closed volume (non-zero winding rule) or not (even-odd rule)
+    simplify_tolerance : Douglas-Peucker tolerance in part units, 0 for none
+
+    Returns
+    -------
+    Slice
+
+    Raises
+    ------
+    PartError (stage "slice")
+        When the slice is empty or degenerate.
+    """
+    transform = part_from_plane(up_axis, com3)
+    axes, origin = transform[:3, :3], transform[:3, 3]
+    diag = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    where = f"the slice through the com normal to {up_axis}"
+    section = section_segments(vertices, faces, plane_origin=com3, plane_normal=axes[:, 2])
+    if len(section.segments) == 0:
+        raise PartError(path, f"{where} is empty: the plane misses the part", stage="slice")
+    notes: list[str] = []
+    keep = closed_segments(section.segments, len(section.points))
+    segments = section.segments[keep]
+    xy = (section.points - origin) @ axes[:, :2]
+    area_floor = SLIVER_AREA * diag * diag
+    regions = regions_from_segments(
+        xy, segments, rule="nonzero" if closed else "evenodd", area_floor=area_floor
+    )
+    dropped = int(np.count_nonzero(~keep))
+    if dropped:
+        seg_xy = xy[section.segments[~keep]]
+        length = float(np.linalg.norm(seg_xy[:, 1] - seg_xy[:, 0], axis=1).sum())
+        notes.append(
+            f"dropped {dropped} slice segments (total length {length:.4g}) that close no "
+            "loop: the mesh has holes where the plane cuts it"
+        )
+    polygons = regions.polygons
+    if not polygons:
+        detail = f" ({dropped} open segments dropped)" if dropped else ""
+        raise PartError(path, f"{where} encloses no area{detail}", stage="slice")
+    if simplify_tolerance > 0:
+        before = _vertex_count(polygons)
+        polygons = _simplified(polygons, simplify_tolerance, area_floor)
+        if not polygons:
+            raise PartError(
+                path, f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
+                stage="slice",
+            )
+        notes.append(
+            f"slice simplified with tolerance {simplify_tolerance:g} "
+            f"({before} -> {_vertex_count(polygons)} vertices); contacts lie on the "
+            "simplified outline"
+        )
+    com2 = (com3 - origin) @ axes[:, :2]
+    return Slice(
+        polygons=polygons,
+        com2=(float(com2[0]), float(com2[1])),
+        part_from_plane=transform,
+        simplify_tolerance=float(simplify_tolerance) if simplify_tolerance > 0 else 0.0,
+        warnings=tuple(notes),
+    )

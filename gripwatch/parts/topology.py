@@ -1,0 +1,202 @@
+"""Vertex identity and edge topology of a triangle mesh, as pure array functions.
+
+A mesh here is ``vertices`` (n, 3) float64 and ``faces`` (m, 3) int64. The functions are
+vectorized so that a million-face part is checked in well under a second; trimesh's
+equivalents (``merge_vertices``, ``is_watertight``, ``is_winding_consistent``) give the
+same answers on merged meshes and are used by the tests as the reference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+__all__ = [
+    "Topology",
+    "merge_vertices",
+    "drop_degenerate_faces",
+    "drop_unreferenced_vertices",
+    "edge_topology",
+]
+
+_M1 = np.uint64(0xFF51AFD7ED558CCD)
+_M2 = np.uint64(0xC4CEB9FE1A85EC53)
+_S33 = np.uint64(33)
+
+
+def _mix(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
+    """MurmurHash3's 64-bit finalizer: every input bit reaches every output bit."""
+    x = x ^ (x >> _S33)
+    x *= _M1
+    x ^= x >> _S33
+    x *= _M2
+    x ^= x >> _S33
+    return x
+
+
+def merge_vertices(
+    vertices: NDArray[np.float64], faces: NDArray[np.int64], *, tolerance: float
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Merge vertices that round to the same point of a grid of spacing ``tolerance``.
+
+    Exporters write one vertex per face corner (STL) or split vertices by normal and
+    texture coordinate (glTF, STEP via cascadio); the copies of one corner are equal, or
+    differ by rounding noise such as ``-8.5e-18`` against ``0.0``. A grid far finer than
+    the part (see :mod:`gripwatch.parts.loading` for the spacing) recovers the shared
+    corners without fusing distinct features.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64, finite
+    faces : (m, 3) int64 indices into ``vertices``
+    tolerance : grid spacing in the units of ``vertices``, > 0; coordinates this far
+        apart never merge, much closer ones nearly always do
+
+    Returns
+    -------
+    unique : (k, 3) float64, one representative position per merged vertex
+    faces : (m, 3) int64 indices into ``unique``
+    """
+    if len(vertices) == 0:
+        return vertices.reshape(0, 3), faces.reshape(0, 3)
+    scaled = np.rint(np.asarray(vertices, dtype=np.float64) / tolerance)
+    if not np.all(np.abs(scaled) < 2.0**62):
+        raise ValueError(f"merge tolerance {tolerance} is too fine for these coordinates")
+    keys = scaled.astype(np.int64)
+    bits = keys.view(np.uint64)
+    h = _mix(_mix(_mix(bits[:, 0].copy()) ^ bits[:, 1]) ^ bits[:, 2])
+    order = np.argsort(h)
+    sorted_h = h[order]
+    first = np.empty(len(h), dtype=bool)
+    first[0] = True
+    np.not_equal(sorted_h[1:], sorted_h[:-1], out=first[1:])
+    sorted_keys = keys[order]
+    # a hash collision would put two different grid points in one group: check, and use
+    # the exact lexicographic sort if it ever happens
+    same = ~first[1:]
+    if np.any(sorted_keys[1:][same] != sorted_keys[:-1][same]):
+        order = np.lexsort(keys.T[::-1])
+        sorted_keys = keys[order]
+        first[1:] = np.any(sorted_keys[1:] != sorted_keys[:-1], axis=1)
+    new_index = np.empty(len(keys), dtype=np.int64)
+    new_index[order] = np.cumsum(first) - 1
+    unique = np.asarray(vertices, dtype=np.float64)[order[first]]
+    return unique, new_index[faces]
+
+
+def drop_degenerate_faces(faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Faces whose three vertex indices are distinct (a repeated index has no area).
+
+    Parameters
+    ----------
+    faces : (m, 3) int64
+
+    Returns
+    -------
+    (k, 3) int64, k <= m, in the original order
+    """
+    ok = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
+    return faces if ok.all() else faces[ok]
+
+
+def drop_unreferenced_vertices(
+    vertices: NDArray[np.float64], faces: NDArray[np.int64]
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Keep only the vertices some face uses, in their original order.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64
+
+    Returns
+    -------
+    vertices : (k, 3) float64, k <= n
+    faces : (m, 3) int64 re-indexed
+    """
+    used = np.zeros(len(vertices), dtype=bool)
+    used[faces.reshape(-1)] = True
+    if used.all():
+        return vertices, faces
+    new_index = np.cumsum(used) - 1
+    return vertices[used], new_index[faces]
+
+
+@dataclass(frozen=True, slots=True)
+class Topology:
+    """How the faces of a merged mesh fit together.
+
+    Attributes
+    ----------
+    closed : every edge is traversed as often in one direction as in the other. The
+        surface is then a closed, consistently wound 2-cycle, which is exactly what the
+        divergence theorem needs for a volume and a center of mass that do not depend on
+        the origin. Non-manifold edges are allowed (two cubes sharing an edge are closed);
+        trimesh's ``is_watertight and is_winding_consistent`` is the manifold special case.
+    manifold : every edge is shared by exactly two faces
+    boundary_edges : edges used by one face only (the rims of holes)
+    nonmanifold_edges : edges used by more than two faces
+    unbalanced_edges : edges with more half-edges one way than the other (holes, or
+        neighbouring faces wound against each other)
+    body : (m,) int64, connected component of each face (faces sharing an edge)
+    bodies : number of connected components
+    """
+
+    closed: bool
+    manifold: bool
+    boundary_edges: int
+    nonmanifold_edges: int
+    unbalanced_edges: int
+    body: NDArray[np.int64]
+    bodies: int
+
+
+def edge_topology(faces: NDArray[np.int64], n_vertices: int) -> Topology:
+    """Edge use counts, winding balance and connected bodies, from one sort of half-edges.
+
+    Parameters
+    ----------
+    faces : (m, 3) int64, no degenerate faces (see :func:`drop_degenerate_faces`)
+    n_vertices : number of vertices the faces index
+
+    Returns
+    -------
+    Topology
+    """
+    m = len(faces)
+    if m == 0:
+        return Topology(False, False, 0, 0, 0, np.zeros(0, np.int64), 0)
+    a = faces.reshape(-1)
+    b = faces[:, [1, 2, 0]].reshape(-1)
+    lo = np.minimum(a, b)
+    hi = np.maximum(a, b)
+    # one int64 per half-edge: the undirected edge, then its direction in the lowest bit
+    code = (lo * np.int64(n_vertices) + hi) * 2 + (a > b)
+    order = np.argsort(code)
+    sorted_code = code[order]
+    edge = sorted_code >> 1
+    starts = np.flatnonzero(np.r_[True, edge[1:] != edge[:-1]])
+    counts = np.diff(np.r_[starts, len(edge)])
+    backward = np.add.reduceat(sorted_code & 1, starts)
+    unbalanced = int(np.count_nonzero(2 * backward != counts))
+    boundary = int(np.count_nonzero(counts == 1))
+    nonmanifold = int(np.count_nonzero(counts > 2))
+    # faces sharing an edge are in one body; pair each half-edge with the next in its group
+    linked = np.flatnonzero(edge[1:] == edge[:-1])
+    fa = order[linked] // 3
+    fb = order[linked + 1] // 3
+    graph = coo_matrix((np.ones(len(fa), np.int8), (fa, fb)), shape=(m, m))
+    bodies, body = connected_components(graph, directed=False)
+    return Topology(
+        closed=unbalanced == 0,
+        manifold=boundary == 0 and nonmanifold == 0,
+        boundary_edges=boundary,
+        nonmanifold_edges=nonmanifold,
+        unbalanced_edges=unbalanced,
+        body=body.astype(np.int64),
+        bodies=int(bodies),
+    )
