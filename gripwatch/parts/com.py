@@ -30,7 +30,7 @@ from gripwatch.parts.topology import Topology, edge_topology
 
 __all__ = ["MassResult", "center_of_mass", "FLAT_TOLERANCE"]
 
-FLAT_TOLERANCE = 1e-9  # fraction of the bounding-box diagonal: thinner meshes are flat
+FLAT_TOLERANCE = 1e-6  # fraction of the bounding-box diagonal: thinner meshes are flat
 
 
 @dataclass(frozen=True, slots=True)

@@ -34,12 +34,15 @@ class Regions:
     ----------
     polygons : valid shapely Polygons, plane coordinates, disjoint interiors
     open_length : total length of segments that bound no face (dropped), plane units
-    slivers : number of material faces dropped for an area below the floor
+    slivers : number of material polygons dropped for an area below the floor
+    overlap : some material lies inside two loops of the same orientation (winding
+        number 2 or more): bodies overlap there (non-zero rule only)
     """
 
     polygons: tuple[shapely.Polygon, ...]
     open_length: float
     slivers: int
+    overlap: bool = False
 
 
 def winding_numbers(
@@ -126,10 +129,11 @@ def regions_from_segments(
     inside = shapely.get_coordinates(shapely.point_on_surface(faces))
     winding, crossings = winding_numbers(segments_xy, inside)
     material = winding != 0 if rule == "nonzero" else crossings % 2 == 1
+    overlap = rule == "nonzero" and bool(np.any(np.abs(winding) >= 2))
     chosen = faces[material]
     if len(chosen) == 0:
         return Regions((), open_length, 0)
     merged = shapely.union_all(chosen)
     parts = [p for p in shapely.get_parts(merged) if isinstance(p, shapely.Polygon)]
     kept = tuple(p for p in parts if p.area > area_floor)
-    return Regions(kept, open_length, len(parts) - len(kept))
+    return Regions(kept, open_length, len(parts) - len(kept), overlap)

@@ -3,10 +3,11 @@
 * Plane and frame: :mod:`gripwatch.parts.frames`.
 * Section: :mod:`gripwatch.parts.section` (vertices on the plane count as above it, so
   faces lying in the plane are never cut and a closed mesh always gives closed loops).
-* Open segments: chains of segments that close no loop (where the plane cuts a hole in
-  an open mesh) bound no material. They are removed, the count and length reported in a
-  warning, and the rest is sliced as usual. Nudging the plane would not close them: the
-  hole is in the mesh, not in the plane's position.
+* Open segments: where the plane cuts a hole of an open mesh (one the repair could not
+  fill), a loop breaks into a chain with free ends. Short gaps are bridged by straight
+  segments (:mod:`gripwatch.parts.gaps`); chains that still close no loop bound no
+  material and are dropped. Both are reported in a warning. Nudging the plane would not
+  close them: the hole is in the mesh, not in the plane's position.
 * Material: faces of the segments' arrangement with a non-zero winding number when the
   mesh is a closed volume (consistent winding; touching or overlapping bodies unite),
   with an odd crossing count otherwise (see :mod:`gripwatch.parts.regions`). A
@@ -14,7 +15,9 @@
 * An empty slice, or one whose pieces are all below 1e-10 of the squared bounding-box
   diagonal, is an error.
 * ``simplify_tolerance > 0``: Douglas-Peucker simplification that preserves topology,
-  applied to the whole slice at once so rings never cross each other.
+  applied to the whole slice at once so rings never cross each other; then holes and
+  islands thinner than the tolerance (mean width ``2 * area / perimeter``) are removed,
+  as they are not features at that scale (typically slivers between bodies that touch).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from numpy.typing import NDArray
 
 from gripwatch.errors import PartError
 from gripwatch.parts.frames import part_from_plane
+from gripwatch.parts.gaps import close_gaps
 from gripwatch.parts.regions import regions_from_segments
 from gripwatch.parts.section import section_segments
 
@@ -90,15 +94,31 @@ def _vertex_count(polygons: tuple[shapely.Polygon, ...]) -> int:
     )
 
 
+def _mean_width(ring: shapely.Polygon) -> float:
+    return 2.0 * ring.area / ring.exterior.length
+
+
 def _simplified(
     polygons: tuple[shapely.Polygon, ...], tolerance: float, area_floor: float
-) -> tuple[shapely.Polygon, ...]:
-    simple = shapely.simplify(shapely.MultiPolygon(list(polygons)), tolerance,
-                              preserve_topology=True)
+) -> tuple[tuple[shapely.Polygon, ...], int]:
+    """Simplify, then drop holes and islands thinner than ``tolerance``; count the drops."""
+    simple = shapely.simplify(
+        shapely.MultiPolygon(list(polygons)), tolerance, preserve_topology=True
+    )
     if not simple.is_valid:
         simple = shapely.make_valid(simple)
-    parts = [p for p in shapely.get_parts(simple) if isinstance(p, shapely.Polygon)]
-    return tuple(p for p in parts if p.area > area_floor)
+    kept: list[shapely.Polygon] = []
+    thin = 0
+    for p in shapely.get_parts(simple):
+        if not isinstance(p, shapely.Polygon) or p.area <= area_floor:
+            continue
+        if _mean_width(shapely.Polygon(p.exterior)) < tolerance:
+            thin += 1
+            continue
+        holes = [r for r in p.interiors if _mean_width(shapely.Polygon(r)) >= tolerance]
+        thin += len(p.interiors) - len(holes)
+        kept.append(shapely.Polygon(p.exterior, holes) if len(holes) < len(p.interiors) else p)
+    return tuple(kept), thin
 
 
 def slice_mesh(
@@ -138,22 +158,36 @@ def slice_mesh(
     where = f"the slice through the com normal to {up_axis}"
     section = section_segments(vertices, faces, plane_origin=com3, plane_normal=axes[:, 2])
     if len(section.segments) == 0:
-        raise PartError(path, f"{where} is empty: the plane misses the part", stage="slice")
+        raise PartError(path, f"{where} is empty: the plane does not cut the part", stage="slice")
     notes: list[str] = []
-    keep = closed_segments(section.segments, len(section.points))
-    segments = section.segments[keep]
     xy = (section.points - origin) @ axes[:, :2]
+    segments = section.segments
+    if section.open_ends:
+        gaps = close_gaps(xy, segments)
+        if len(gaps.segments):
+            segments = np.concatenate([segments, gaps.segments])
+            notes.append(
+                f"closed {len(gaps.segments)} gaps in the slice with straight segments (longest "
+                f"{gaps.longest:.4g}) where the plane crosses holes in the mesh"
+            )
+    keep = closed_segments(segments, len(section.points))
     area_floor = SLIVER_AREA * diag * diag
     regions = regions_from_segments(
-        xy, segments, rule="nonzero" if closed else "evenodd", area_floor=area_floor
+        xy, segments[keep], rule="nonzero" if closed else "evenodd", area_floor=area_floor
     )
     dropped = int(np.count_nonzero(~keep))
-    if dropped:
-        seg_xy = xy[section.segments[~keep]]
-        length = float(np.linalg.norm(seg_xy[:, 1] - seg_xy[:, 0], axis=1).sum())
+    seg_xy = xy[segments[~keep]]
+    length = float(np.linalg.norm(seg_xy[:, 1] - seg_xy[:, 0], axis=1).sum())
+    length += regions.open_length  # segments on closed chains that still bound no face
+    if length > 0:
         notes.append(
-            f"dropped {dropped} slice segments (total length {length:.4g}) that close no "
-            "loop: the mesh has holes where the plane cuts it"
+            f"dropped slice segments of total length {length:.4g} that close no loop "
+            f"({dropped} open-ended): the mesh has holes where the plane cuts it"
+        )
+    if regions.overlap:
+        notes.append(
+            "bodies overlap in the slice: it shows their union, but the com and the mass "
+            "count the shared material once per body"
         )
     polygons = regions.polygons
     if not polygons:
@@ -161,16 +195,17 @@ def slice_mesh(
         raise PartError(path, f"{where} encloses no area{detail}", stage="slice")
     if simplify_tolerance > 0:
         before = _vertex_count(polygons)
-        polygons = _simplified(polygons, simplify_tolerance, area_floor)
+        polygons, thin = _simplified(polygons, simplify_tolerance, area_floor)
         if not polygons:
             raise PartError(
                 path, f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
                 stage="slice",
             )
+        removed = f", {thin} holes or islands thinner than that removed" if thin else ""
         notes.append(
             f"slice simplified with tolerance {simplify_tolerance:g} "
-            f"({before} -> {_vertex_count(polygons)} vertices); contacts lie on the "
-            "simplified outline"
+            f"({before} -> {_vertex_count(polygons)} vertices{removed}); contacts lie on "
+            "the simplified outline"
         )
     com2 = (com3 - origin) @ axes[:, :2]
     return Slice(

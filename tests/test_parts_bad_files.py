@@ -1,0 +1,155 @@
+"""Bad files and settings: each is refused with one clear line naming the file."""
+
+from __future__ import annotations
+
+import re
+import struct
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from parts_helpers import box, settings, write_mesh
+
+from gripwatch.errors import ConfigError, PartError
+from gripwatch.parts import slice_part
+
+GARBAGE = np.random.default_rng(11).bytes(5000)
+
+
+def _refused(path: Path, stage: str, match: str, **kwargs: object) -> PartError:
+    data = kwargs.pop("data", None)
+    with pytest.raises(PartError, match=match) as info:
+        slice_part(path, settings(**kwargs), data=data)  # type: ignore[arg-type]
+    error = info.value
+    assert error.stage == stage
+    assert error.path == str(path) and str(error).startswith(f"{path}: ")
+    assert "\n" not in str(error)
+    return error
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    _refused(tmp_path / "nothing.stl", "read", "file not found")
+
+
+def test_directory(tmp_path: Path) -> None:
+    folder = tmp_path / "folder.stl"
+    folder.mkdir()
+    _refused(folder, "read", "is a directory")
+
+
+@pytest.mark.parametrize("name", ["empty.stl", "empty.obj", "empty.step", "empty.glb"])
+def test_empty_file(tmp_path: Path, name: str) -> None:
+    path = tmp_path / name
+    path.write_bytes(b"")
+    _refused(path, "read", r"file is empty \(0 bytes\)")
+
+
+@pytest.mark.parametrize(
+    ("suffix", "match"),
+    [
+        (".stl", "binary STL is truncated or not an STL"),
+        (".obj", "contains no triangles"),
+        (".ply", "not a PLY file"),
+        (".off", "not an OFF file"),
+        (".glb", "not a GLB file"),
+        (".gltf", "not a glTF file"),
+        (".3mf", "not a 3MF file"),
+        (".step", "not a STEP file"),
+        (".stp", "not a STEP file"),
+    ],
+)
+def test_garbage_with_a_mesh_extension(tmp_path: Path, suffix: str, match: str) -> None:
+    path = tmp_path / f"garbage{suffix}"
+    path.write_bytes(GARBAGE)
+    _refused(path, "load", match)
+
+
+def test_text_that_is_not_a_mesh(tmp_path: Path) -> None:
+    path = tmp_path / "notes.stl"
+    path.write_text("shopping list: bolts, nuts\n")
+    _refused(path, "load", "not an STL file")
+
+
+def test_truncated_binary_stl(tmp_path: Path) -> None:
+    data = box((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)).export(file_type="stl")
+    path = tmp_path / "cut.stl"
+    path.write_bytes(data[:-70])
+    _refused(path, "load", r"truncated .*header declares 12 triangles \(684 bytes\).* 614 bytes")
+
+
+def test_binary_stl_with_trailing_bytes(tmp_path: Path) -> None:
+    data = box((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)).export(file_type="stl")
+    path = tmp_path / "long.stl"
+    path.write_bytes(data + b"\0" * 30)
+    _refused(path, "load", "30 bytes follow the 12 triangles")
+
+
+def test_binary_stl_without_triangles(tmp_path: Path) -> None:
+    path = tmp_path / "none.stl"
+    path.write_bytes(b"\0" * 80 + struct.pack("<I", 0))
+    _refused(path, "load", "contains no triangles")
+
+
+def test_unknown_extension(tmp_path: Path) -> None:
+    path = tmp_path / "part.xyz"
+    path.write_bytes(GARBAGE)
+    _refused(path, "read", r"unknown file type '\.xyz': expected one of \.stl")
+    _refused(tmp_path / "README", "read", "unknown file type no extension")
+
+
+@pytest.mark.parametrize("suffix", [".stl", ".obj"])
+def test_nan_vertices(tmp_path: Path, suffix: str) -> None:
+    mesh = box((1.0, 1.0, 1.0), (0.0, 0.0, 0.0))
+    path = tmp_path / f"nan{suffix}"
+    file_type = "stl_ascii" if suffix == ".stl" else "obj"
+    text = mesh.export(file_type=file_type)
+    text = text if isinstance(text, str) else text.decode()
+    first = re.search(r"-?0\.5\d*", text)
+    assert first is not None
+    path.write_text(text[: first.start()] + "nan" + text[first.end() :])
+    _refused(path, "load", "vertices have NaN or infinite coordinates")
+
+
+def test_single_plane_has_no_volume(tmp_path: Path) -> None:
+    sheet = trimesh.Trimesh(
+        vertices=[[0, 0, 0], [10, 0, 0], [10, 10, 0], [0, 10, 0]], faces=[[0, 1, 2], [0, 2, 3]]
+    )
+    path = write_mesh(sheet, tmp_path / "sheet.stl")
+    _refused(path, "com", "has no volume: all its vertices lie in one plane")
+    tilted = sheet.copy()
+    tilted.apply_transform(trimesh.transformations.rotation_matrix(0.7, [1, 2, 3]))
+    _refused(write_mesh(tilted, tmp_path / "tilted.ply"), "com", "has no volume")
+
+
+def test_file_over_the_size_limit_is_not_read(tmp_path: Path) -> None:
+    path = write_mesh(box((1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), tmp_path / "big.stl")
+    _refused(path, "read", r"file is 0\.0 MB, over the 0\.0001 MB limit", max_file_mb=1e-4)
+    path.chmod(0)  # unreadable: the size check must come first, before any read
+    try:
+        _refused(path, "read", "over the 0.0001 MB limit", max_file_mb=1e-4)
+    finally:
+        path.chmod(0o644)
+    _refused(path, "read", "over the", max_file_mb=1e-4, data=path.read_bytes())
+
+
+def test_empty_slice_when_the_plane_misses_the_part(tmp_path: Path) -> None:
+    path = write_mesh(box((2.0, 2.0, 2.0), (0.0, 0.0, 0.0)), tmp_path / "cube.stl")
+    above = {"cube.stl": (0.0, 0.0, 5.0)}
+    _refused(path, "slice", "is empty: the plane does not cut the part", com_override=above)
+
+
+def test_degenerate_slice(tmp_path: Path) -> None:
+    # a needle: thick enough to be a solid, its slice is 1.6e-11 of the squared diagonal
+    path = write_mesh(box((4e-6, 4e-6, 1.0), (0.0, 0.0, 0.0)), tmp_path / "needle.stl")
+    _refused(path, "slice", "encloses no area")
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("up_axis", "w"), ("density", -1.0), ("simplify_tolerance", -0.1), ("max_file_mb", 0.0)],
+)
+def test_settings_out_of_range(tmp_path: Path, key: str, value: object) -> None:
+    path = write_mesh(box((1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), tmp_path / "cube.stl")
+    with pytest.raises(ConfigError, match=f"part.{key}"):
+        slice_part(path, settings(**{key: value}))

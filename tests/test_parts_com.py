@@ -1,0 +1,127 @@
+"""Center of mass: closed volumes, repairs that can be trusted and ones that cannot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from parts_helpers import box, settings, write_mesh
+
+from gripwatch.parts import slice_part
+
+
+def _without(mesh: trimesh.Trimesh, faces: list[int]) -> trimesh.Trimesh:
+    keep = np.ones(len(mesh.faces), dtype=bool)
+    keep[faces] = False
+    return trimesh.Trimesh(mesh.vertices, mesh.faces[keep], process=False)
+
+
+def test_faces_wound_against_their_neighbours_are_repaired(tmp_path: Path) -> None:
+    mesh = box((4.0, 2.0, 1.0), (1.0, 2.0, 3.0))
+    faces = mesh.faces.copy()
+    faces[[1, 4, 7]] = faces[[1, 4, 7]][:, ::-1]
+    bad = trimesh.Trimesh(mesh.vertices, faces, process=False)
+    part = slice_part(write_mesh(bad, tmp_path / "wound.ply"), settings(density=1.0))
+    assert part.com_source == "repaired"
+    assert part.com3 == pytest.approx((1.0, 2.0, 3.0), abs=1e-6)
+    assert part.mass_kg == pytest.approx(8.0, rel=1e-6)
+    (note,) = part.warnings
+    assert "re-oriented 3 faces" in note and "com is taken from the repaired mesh" in note
+
+
+def test_inside_out_mesh_is_turned_outward(tmp_path: Path) -> None:
+    mesh = box((4.0, 2.0, 1.0), (1.0, 2.0, 3.0))
+    mesh.invert()
+    part = slice_part(write_mesh(mesh, tmp_path / "inverted.off"), settings(density=1.0))
+    assert part.com_source == "repaired"
+    assert part.mass_kg == pytest.approx(8.0)
+    assert part.com3 == pytest.approx((1.0, 2.0, 3.0), abs=1e-9)
+    assert "turned 1 inside-out body outward" in part.warnings[0]
+
+
+def test_a_hole_in_a_flat_face_is_filled_and_trusted(tmp_path: Path) -> None:
+    mesh = trimesh.creation.cylinder(radius=10.0, height=4.0, sections=24)
+    top = np.flatnonzero(mesh.face_normals[:, 2] > 0.99)
+    part = slice_part(write_mesh(_without(mesh, [int(top[0])]), tmp_path / "dent.off",
+                                 digits=17), settings(density=1.0))
+    assert part.com_source == "repaired"
+    assert part.com3 == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
+    assert part.mass_kg == pytest.approx(mesh.volume, rel=1e-12)
+    assert "filled 1 hole" in part.warnings[0]
+
+
+def test_a_corner_filled_by_a_guess_is_not_trusted(tmp_path: Path) -> None:
+    # trimesh's fill_holes closes this box with a diagonal patch (watertight, but the com
+    # is 5 % of the diagonal off): the repair must not be used
+    mesh = box((4.0, 2.0, 1.0), (0.0, 0.0, 0.0))
+    broken = _without(mesh, [0, 1, 2, 3])
+    filled = broken.copy()
+    trimesh.repair.fill_holes(filled)
+    assert filled.is_volume  # the trap: trimesh calls it a volume ...
+    assert np.linalg.norm(filled.center_mass) > 0.04 * np.linalg.norm(mesh.extents)  # ... off
+    part = slice_part(write_mesh(broken, tmp_path / "corner.off"), settings(density=1.0))
+    assert part.com_source == "surface_centroid"
+    assert part.mass_kg is None
+    assert "repair is not reliable" in part.warnings[0]
+    assert "area-weighted surface centroid" in part.warnings[0]
+    assert part.warnings[-1].startswith("no mass")
+    centroid = broken.triangles_center.T @ broken.area_faces / broken.area
+    assert part.com3 == pytest.approx(tuple(centroid), abs=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_four_faces_removed_never_give_a_com_far_off(tmp_path: Path, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    meshes = [
+        trimesh.creation.cylinder(radius=5.0, height=12.0, sections=16),
+        trimesh.creation.icosphere(subdivisions=1, radius=5.0),
+        trimesh.creation.box((8.0, 3.0, 5.0)),
+    ]
+    mesh = meshes[seed % 3]
+    start = int(rng.integers(len(mesh.faces)))
+    # a patch of 4 faces around a start face (breadth first over shared edges)
+    patch = [start]
+    for a, b in mesh.face_adjacency:
+        if len(patch) >= 4:
+            break
+        if a in patch and b not in patch:
+            patch.append(int(b))
+        elif b in patch and a not in patch:
+            patch.append(int(a))
+    part = slice_part(write_mesh(_without(mesh, patch), tmp_path / "holed.off", digits=17),
+                      settings())
+    diag = float(np.linalg.norm(mesh.extents))
+    if part.com_source == "repaired":
+        assert np.linalg.norm(np.subtract(part.com3, mesh.center_mass)) <= 1e-3 * diag
+    else:
+        assert part.com_source == "surface_centroid"
+        assert "surface centroid" in part.warnings[0]
+
+
+def test_two_cubes_sharing_an_edge_are_a_closed_volume(shared_parts: Path) -> None:
+    part = slice_part(shared_parts / "odd" / "shared.STL", settings(density=1.0))
+    assert part.com_source == "mass_properties" and part.mass_kg == pytest.approx(2.0)
+    areas = sorted(p.area for p in part.polygons)
+    assert areas == pytest.approx([1.0, 1.0])
+    assert part.polygons[0].intersection(part.polygons[1]).area == 0.0
+
+
+def test_com_override_by_file_name(tmp_path: Path) -> None:
+    path = write_mesh(box((10.0, 10.0, 10.0), (0.0, 0.0, 5.0)), tmp_path / "cube.stl")
+    given = {"cube.stl": (1.0, 2.0, 8.5), "other.stl": (0.0, 0.0, 0.0)}
+    part = slice_part(path, settings(com_override=given, density=1.0))
+    assert part.com_source == "override" and part.com3 == (1.0, 2.0, 8.5)
+    assert part.com2 == pytest.approx((1.0, 2.0))
+    assert part.part_from_plane[2, 3] == pytest.approx(8.5)  # the plane is at the override
+    assert part.mass_kg == pytest.approx(1000.0)  # the volume is still known
+    assert part.warnings == ()
+
+
+def test_com_override_on_an_open_mesh_says_the_volume_is_unknown(tmp_path: Path) -> None:
+    broken = _without(box((4.0, 2.0, 1.0), (0.0, 0.0, 0.0)), [0, 1, 2, 3])
+    path = write_mesh(broken, tmp_path / "open.off")
+    part = slice_part(path, settings(com_override={"open.off": (0.1, 0.0, 0.0)}))
+    assert part.com_source == "override" and part.com3 == (0.1, 0.0, 0.0)
+    assert part.warnings[0].endswith("its volume is unknown")
