@@ -45,23 +45,33 @@ def test_closed_parts_slice_as_sources_md_says(shared_parts: Path, name: str) ->
 
 
 @pytest.mark.parametrize(
-    ("name", "source", "counts"),
+    ("name", "source", "counts", "warnings"),
     [
         # not watertight: repair incomplete, surface-centroid com; slice as in SOURCES.md
-        ("1013_vmount.ply", "surface_centroid", (5, 0, 69)),
-        # watertight but wound inconsistently: re-oriented, com from the repaired mesh
-        ("94035A202_shoulder_94035A202.ply", "repaired", None),
+        ("1013_vmount.ply", "surface_centroid", (5, 0, 69), ["repair is not reliable"]),
+        # watertight but wound inconsistently: re-oriented, com from the repaired mesh; its
+        # thread self-intersects, which the slice shows as overlapping material
+        (
+            "94035A202_shoulder_94035A202.ply",
+            "repaired",
+            None,
+            ["re-oriented 105 faces", "bodies overlap"],
+        ),
         # 100+ bodies meeting along 242 shared edges: closed, so mass properties hold;
-        # the touching bodies unite in the slice
-        ("cycloidal.ply", "mass_properties", None),
+        # pins overlap the disc, and the slice shows the union
+        ("cycloidal.ply", "mass_properties", None, ["bodies overlap"]),
     ],
 )
-def test_open_or_odd_parts(shared_parts: Path, name: str, source: str, counts: object) -> None:
+def test_open_or_odd_parts(
+    shared_parts: Path, name: str, source: str, counts: object, warnings: list[str]
+) -> None:
     part = slice_part(shared_parts / name, settings())
     assert part.com_source == source
     if counts is not None:
         assert slice_vertex_count(part.polygons) == counts
-    assert (source == "mass_properties") == (part.warnings == ())
+    assert len(part.warnings) == len(warnings)
+    for note, expected in zip(part.warnings, warnings, strict=True):
+        assert expected in note
     assert all(p.is_valid for p in part.polygons)
     assert sum(p.area for p in part.polygons) > 0
 
