@@ -39,13 +39,16 @@ def test_merge_joins_copies_and_noise_but_not_features() -> None:
     soup[::7] += rng.uniform(-1e-12, 1e-12, soup[::7].shape)  # rounding noise
     soup[0] = [0.0, -0.0, 0.0]
     soup[1] = [-0.0, 0.0, -0.0]  # signed zeros are one point
-    unique, new_faces = merge_vertices(soup, np.arange(len(soup)).reshape(-1, 3),
-                                       tolerance=1e-9)
+    unique, new_faces = merge_vertices(soup, np.arange(len(soup)).reshape(-1, 3))
     assert len(unique) == len(np.unique(faces)) + 1  # the 40 corners (used) + the origin
     assert np.allclose(unique[new_faces.reshape(-1)], soup, atol=1e-9)
     apart = np.array([[0.0, 0.0, 0.0], [1e-6, 0.0, 0.0], [0.0, 0.0, 0.0]])
-    unique, _ = merge_vertices(apart, np.array([[0, 1, 2]]), tolerance=1e-9)
+    unique, _ = merge_vertices(apart, np.array([[0, 1, 2]]))
     assert len(unique) == 2
+    unique, _ = merge_vertices(apart, np.array([[0, 1, 2]]), cell=1e-5)  # a coarser grid
+    assert len(unique) == 1
+    with pytest.raises(ValueError, match="finer than"):
+        merge_vertices(soup, np.arange(len(soup)).reshape(-1, 3), cell=1e-12)
 
 
 def _closed_and_wound(mesh: trimesh.Trimesh) -> tuple[bool, bool, int]:

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from gripwatch.errors import PartError
 from gripwatch.parts.mass import VolumeIntegrals, surface_centroid, volume_integrals
 from gripwatch.parts.repair import repair_mesh
-from gripwatch.parts.topology import Topology, edge_topology
+from gripwatch.parts.topology import Topology, diagonal, edge_topology
 
 __all__ = ["MassResult", "center_of_mass", "FLAT_TOLERANCE"]
 
@@ -115,7 +115,7 @@ def center_of_mass(
     PartError (stage "com")
         When the mesh is flat (no volume) or has no area.
     """
-    diag = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    diag = diagonal(vertices)
     _check_not_flat(path, vertices, diag)
     topo = edge_topology(faces, len(vertices))
     if topo.closed:

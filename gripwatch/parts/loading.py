@@ -1,7 +1,9 @@
 """Read a part file into one triangle mesh in the configured units.
 
 * Every format is read by trimesh (cascadio for STEP, lxml for 3MF) without its
-  post-processing, so nothing is merged or dropped behind gripwatch's back.
+  post-processing, so nothing is merged or dropped behind gripwatch's back; binary STL,
+  a fixed record layout, is read directly with numpy (several times faster on a
+  million faces).
 * A file with several bodies, objects, meshes or instances is one part: every mesh
   instance of the file's scene is placed by its scene transform and all are
   concatenated into one mesh. Bodies that touch or overlap are kept as they are; the
@@ -13,9 +15,8 @@
   otherwise), STEP (cascadio hands over metres, whatever the STEP file's own unit).
   STL, OBJ, PLY and OFF carry no units and are taken to be in ``settings.units``.
 * Corners repeated per face or per normal are merged (see
-  :func:`~gripwatch.parts.topology.merge_vertices`) on a grid of 1e-9 of the part's
-  bounding-box diagonal, far below float32 resolution, so only copies of one point
-  and rounding noise merge.
+  :func:`~gripwatch.parts.topology.merge_vertices`) on a grid of 2**21 points per axis
+  of the bounding box, so copies of one point and rounding noise merge, features do not.
 """
 
 from __future__ import annotations
@@ -31,14 +32,13 @@ from numpy.typing import NDArray
 
 from gripwatch.errors import PartError
 from gripwatch.parts.topology import (
+    diagonal,
     drop_degenerate_faces,
     drop_unreferenced_vertices,
     merge_vertices,
 )
 
-__all__ = ["LoadedMesh", "load_mesh", "MERGE_TOLERANCE"]
-
-MERGE_TOLERANCE = 1e-9  # fraction of the bounding-box diagonal
+__all__ = ["LoadedMesh", "load_mesh"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,7 +96,19 @@ def _scale(path: str | Path, declared: str, units: str) -> float:
     return float(f"{factor:.12g}")  # 1000.0, not 999.9999999999999
 
 
-def load_mesh(path: str | Path, data: bytes, fmt: str, *, units: str) -> LoadedMesh:
+_STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
+
+
+def _binary_stl(data: bytes) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Corners and faces of a binary STL whose size matches its header (already checked)."""
+    corners = np.frombuffer(data, dtype=_STL_RECORD, offset=84)["corners"]
+    vertices = corners.reshape(-1, 3).astype(np.float64)
+    return vertices, np.arange(len(vertices), dtype=np.int64).reshape(-1, 3)
+
+
+def load_mesh(
+    path: str | Path, data: bytes, fmt: str, *, units: str, binary_stl: bool = False
+) -> LoadedMesh:
     """Parse ``data`` (the content of ``path``) as ``fmt`` into one merged mesh.
 
     Parameters
@@ -105,6 +117,7 @@ def load_mesh(path: str | Path, data: bytes, fmt: str, *, units: str) -> LoadedM
     data : the file content
     fmt : trimesh file type ("stl", "obj", "ply", "off", "glb", "gltf", "3mf", "step")
     units : the units to return coordinates in (config ``part.units``)
+    binary_stl : ``data`` is a binary STL whose size matches its header
 
     Returns
     -------
@@ -115,6 +128,12 @@ def load_mesh(path: str | Path, data: bytes, fmt: str, *, units: str) -> LoadedM
     PartError (stage "load")
         Unparseable content, no triangles, non-finite coordinates, unknown units.
     """
+    if binary_stl:
+        vertices, faces = _binary_stl(data)
+        if len(faces) == 0:
+            raise PartError(path, "contains no triangles", stage="load")
+        _check_finite(path, vertices)
+        return _merged(path, vertices, faces, set(), 1, units, [])
     scene = _scene(path, data, fmt)
     chunks_v: list[NDArray[np.float64]] = []
     chunks_f: list[NDArray[np.int64]] = []
@@ -149,6 +168,11 @@ def load_mesh(path: str | Path, data: bytes, fmt: str, *, units: str) -> LoadedM
         raise PartError(path, "contains no triangles", stage="load")
     vertices = np.concatenate(chunks_v)
     faces = np.concatenate(chunks_f)
+    _check_finite(path, vertices)
+    return _merged(path, vertices, faces, declared, len(chunks_f), units, notes)
+
+
+def _check_finite(path: str | Path, vertices: NDArray[np.float64]) -> None:
     bad = ~np.isfinite(vertices).all(axis=1)
     if bad.any():
         raise PartError(
@@ -156,7 +180,6 @@ def load_mesh(path: str | Path, data: bytes, fmt: str, *, units: str) -> LoadedM
             f"{int(bad.sum())} of {len(vertices)} vertices have NaN or infinite coordinates",
             stage="load",
         )
-    return _merged(path, vertices, faces, declared, len(chunks_f), units, notes)
 
 
 def _merged(
@@ -168,10 +191,10 @@ def _merged(
     units: str,
     notes: list[str],
 ) -> LoadedMesh:
-    diag = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    diag = diagonal(vertices)
     if diag == 0.0:
         raise PartError(path, "all vertices are at one point: the part has no size", stage="load")
-    merged_v, merged_f = merge_vertices(vertices, faces, tolerance=MERGE_TOLERANCE * diag)
+    merged_v, merged_f = merge_vertices(vertices, faces)
     kept_f = drop_degenerate_faces(merged_f)
     if len(kept_f) == 0:
         raise PartError(path, "contains no triangles with three distinct corners", stage="load")

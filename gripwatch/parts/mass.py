@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from gripwatch.parts.topology import bounds
+
 __all__ = ["VolumeIntegrals", "volume_integrals", "surface_centroid"]
 
 
@@ -55,7 +57,8 @@ def volume_integrals(
     -------
     VolumeIntegrals
     """
-    origin = (vertices.min(axis=0) + vertices.max(axis=0)) / 2.0
+    low, high = bounds(vertices)
+    origin = (low + high) / 2.0
     a = vertices[faces[:, 0]] - origin
     b = vertices[faces[:, 1]] - origin
     c = vertices[faces[:, 2]] - origin

@@ -27,6 +27,7 @@ from scipy.spatial import ConvexHull, QhullError
 from gripwatch.parts.mass import volume_integrals
 from gripwatch.parts.topology import (
     Topology,
+    diagonal,
     drop_degenerate_faces,
     drop_unreferenced_vertices,
     edge_topology,
@@ -110,9 +111,9 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
     -------
     Repair (never raises for a bad mesh: an untrusted Repair says why)
     """
-    diag = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    diag = diagonal(vertices)
     steps: list[str] = []
-    v, f = merge_vertices(vertices, faces, tolerance=REPAIR_MERGE_TOLERANCE * diag)
+    v, f = merge_vertices(vertices, faces, cell=REPAIR_MERGE_TOLERANCE * diag)
     f = drop_degenerate_faces(f)
     v, f = drop_unreferenced_vertices(v, f)
     if len(v) < len(vertices):

@@ -34,6 +34,7 @@ from gripwatch.parts.frames import part_from_plane
 from gripwatch.parts.gaps import close_gaps
 from gripwatch.parts.regions import regions_from_segments
 from gripwatch.parts.section import section_segments
+from gripwatch.parts.topology import diagonal
 
 __all__ = ["Slice", "slice_mesh", "closed_segments", "SLIVER_AREA"]
 
@@ -154,7 +155,7 @@ def slice_mesh(
     """
     transform = part_from_plane(up_axis, com3)
     axes, origin = transform[:3, :3], transform[:3, 3]
-    diag = float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0)))
+    diag = diagonal(vertices)
     where = f"the slice through the com normal to {up_axis}"
     section = section_segments(vertices, faces, plane_origin=com3, plane_normal=axes[:, 2])
     if len(section.segments) == 0:
