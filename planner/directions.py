@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from planner.geometry import TWO_PI, FloatArray, wrap_pi
-from planner.lines import BoolArray, ContactPiece
+from planner.lines import BoolArray, ContactPiece, ContactRows
 
 __all__ = [
     "in_arcs",
@@ -66,74 +66,19 @@ def opening_directions(
     points: FloatArray, a: ContactPiece, b: ContactPiece, *, sign: int, width: float
 ) -> FloatArray:
     """Directions of lines through each point whose chord between the contacts' lines
-    has length ``width`` (solved as a quartic in ``exp(i psi)``, refined by Newton)."""
-    if not math.isfinite(width) or width <= 0:
+    has length ``width`` (see ``planner.opening.chord_directions``)."""
+    from planner.opening import chord_directions
+
+    if len(points) == 0:
         return np.zeros(0)
-    out: list[float] = []
-    if a.is_point and b.is_point:
-        return np.zeros(0)
-    if a.is_point or b.is_point:
-        # the line passes through the vertex: t_vertex = 0, t_other = beta / cos(psi - mu)
-        vertex, other = (a, b) if a.is_point else (b, a)
-        o0, m = _line_normal(other)
-        beta = float(np.dot(o0 - vertex.start, m))
-        # w = sign * (t_q - t_p); for the vertex at p: w = sign * t_other; at q: -sign * t_other
-        ratio = (sign if a.is_point else -sign) * beta / width
-        if abs(ratio) <= 1.0:
-            mu = math.atan2(m[1], m[0])
-            delta = math.acos(ratio)
-            out += [mu + delta, mu - delta]
-        return np.asarray(out)
-    a0, ma = _line_normal(a)
-    b0, mb = _line_normal(b)
-    mu_a, mu_b = math.atan2(ma[1], ma[0]), math.atan2(mb[1], mb[0])
-    ca, cb = np.exp(-1j * mu_a), np.exp(-1j * mu_b)
-    for p in points:
-        beta_a = float(np.dot(a0 - p, ma))
-        beta_b = float(np.dot(b0 - p, mb))
-        coeffs = [
-            -width * ca * cb,
-            2 * sign * (beta_b * ca - beta_a * cb),
-            -width * (ca * np.conj(cb) + np.conj(ca) * cb),
-            2 * sign * (beta_b * np.conj(ca) - beta_a * np.conj(cb)),
-            -width * np.conj(ca) * np.conj(cb),
-        ]
-        roots = np.roots(coeffs)
-        for z in roots[np.abs(np.abs(roots) - 1.0) < 1e-6]:
-            psi = float(np.angle(z))
-            for _ in range(4):  # Newton on the real equation
-                xa, xb = math.cos(psi - mu_a), math.cos(psi - mu_b)
-                sa, sb = math.sin(psi - mu_a), math.sin(psi - mu_b)
-                g = sign * (beta_b * xa - beta_a * xb) - width * xa * xb
-                dg = sign * (-beta_b * sa + beta_a * sb) + width * (sa * xb + xa * sb)
-                if dg == 0:
-                    break
-                psi -= g / dg
-            out.append(psi)
-    return np.asarray(out)
-
-
-def _chord_offset(
-    psi: FloatArray, a: ContactPiece, b: ContactPiece, com: FloatArray, sign: int, width: float
-) -> FloatArray:
-    """Offset from the com of the chord of length ``width`` at each direction (NaN if none)."""
-    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
-
-    def line(piece: ContactPiece) -> tuple[FloatArray, FloatArray]:
-        pts = np.stack([piece.line_start, piece.line_end]) - com
-        t = u @ pts.T
-        c = u[:, 0:1] * pts[:, 1] - u[:, 1:2] * pts[:, 0]
-        if piece.is_point:
-            return t[:, 0], np.zeros(len(psi))
-        slope = (t[:, 1] - t[:, 0]) / (c[:, 1] - c[:, 0])
-        return t[:, 0] - c[:, 0] * slope, slope
-
-    at0, asl = line(a)
-    bt0, bsl = line(b)
-    w0 = sign * (bt0 - at0)
-    w1 = sign * (bsl - asl)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(np.abs(w1) > 1e-15, (width - w0) / w1, np.nan)
+    res = chord_directions(
+        np.asarray(points, dtype=np.float64)[None, :, :],
+        ContactRows.stack([a]),
+        ContactRows.stack([b]),
+        np.array([sign], dtype=np.int64),
+        width,
+    )[0]
+    return np.asarray(res[np.isfinite(res)], dtype=np.float64)
 
 
 def opening_delta_directions(
@@ -147,33 +92,24 @@ def opening_delta_directions(
     samples: int = 64,
 ) -> FloatArray:
     """Directions of interior minima of ``|offset|`` along an opening-bound curve."""
-    if not math.isfinite(width) or width <= 0 or (a.is_point and b.is_point):
+    from planner.opening import chord_offset_minima
+
+    if not arcs_psi:
         return np.zeros(0)
-    out: list[float] = []
-    phi = (math.sqrt(5.0) - 1.0) / 2.0
-    for lo, hi in arcs_psi:
-        if hi - lo <= 0:
-            continue
-        grid = np.linspace(lo, hi, samples + 1)
-        vals = np.abs(_chord_offset(grid, a, b, com, sign, width))
-        for i in range(1, samples):
-            v0, v1, v2 = vals[i - 1], vals[i], vals[i + 1]
-            if not (np.isfinite(v0) and np.isfinite(v1) and np.isfinite(v2)):
-                continue
-            if v1 <= v0 and v1 <= v2:
-                x0, x3 = grid[i - 1], grid[i + 1]
-                for _ in range(60):
-                    x1 = x3 - phi * (x3 - x0)
-                    x2 = x0 + phi * (x3 - x0)
-                    f1, f2 = np.abs(_chord_offset(np.array([x1, x2]), a, b, com, sign, width))
-                    if f1 <= f2:
-                        x3 = x2
-                    else:
-                        x0 = x1
-                    if x3 - x0 < 1e-13:
-                        break
-                out.append(0.5 * (x0 + x3))
-    return np.asarray(out)
+    lo = np.array([[x for x, _ in arcs_psi]])
+    hi = np.array([[y for _, y in arcs_psi]])
+    res = chord_offset_minima(
+        lo,
+        hi,
+        np.ones_like(lo, dtype=bool),
+        ContactRows.stack([a]),
+        ContactRows.stack([b]),
+        com,
+        np.array([sign], dtype=np.int64),
+        width,
+        samples=samples,
+    )[0]
+    return np.asarray(res[np.isfinite(res)], dtype=np.float64)
 
 
 def width_bounds_matter(
@@ -209,44 +145,66 @@ def _segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatA
     )
 
 
-def _line_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Arc (mod pi) of line directions through each point meeting segment [s0, s1]."""
+def _ray_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Arc (mod 2 pi) of ray directions from each point that meet segment [s0, s1]."""
     g0 = np.arctan2(s0[1] - points[:, 1], s0[0] - points[:, 0])
     g1 = np.arctan2(s1[1] - points[:, 1], s1[0] - points[:, 0])
     span = wrap_pi(g1 - g0)
-    start = np.where(span >= 0, g0, g1) % math.pi
+    start = np.where(span >= 0, g0, g1) % TWO_PI
     return start, np.abs(span)
 
 
-def relevant_vertices(
-    vertices: FloatArray, a: ContactPiece, b: ContactPiece, arcs_psi: list[tuple[float, float]]
-) -> FloatArray:
-    """Mask of vertices some line of the pair's unconstrained grips can pass through.
+def _arcs_meet(arcs: list[tuple[FloatArray, FloatArray]]) -> BoolArray:
+    """Whether closed arcs on the circle (mod 2 pi), given per point, share a direction.
 
-    A vertex that no such line meets can never bound the set of valid grips. The test is
-    exact on the circle of line directions (mod pi): three closed arcs intersect iff the
-    start of one of them lies in the other two.
+    The intersection, when not empty, has a component starting at some arc's start, so
+    it suffices to test every start against all the other arcs.
     """
-    if len(vertices) == 0:
-        return np.zeros(0, dtype=bool)
-    sa, wa = _line_arc(vertices, a.start, a.end)
-    sb, wb = _line_arc(vertices, b.start, b.end)
-    mask = np.zeros(len(vertices), dtype=bool)
     slack = 1e-9
 
     def member(x: FloatArray, s: FloatArray, w: FloatArray) -> BoolArray:
-        return np.asarray(((x - s) % math.pi <= w + slack) | ((x - s) % math.pi >= math.pi - slack))
+        r = (x - s) % TWO_PI
+        return np.asarray((r <= w + slack) | (r >= TWO_PI - slack))
 
+    hit = np.zeros(len(arcs[0][0]), dtype=bool)
+    for i, (si, _) in enumerate(arcs):
+        ok = np.ones(len(si), dtype=bool)
+        for j, (sj, wj) in enumerate(arcs):
+            if i != j:
+                ok &= member(si, sj, wj)
+        hit |= ok
+    return hit
+
+
+def relevant_vertices(
+    vertices: FloatArray,
+    a: ContactPiece,
+    b: ContactPiece,
+    arcs_psi: list[tuple[float, float]],
+    *,
+    sign: int = 1,
+) -> BoolArray:
+    """Mask of vertices that can lie on the jaw path of some unconstrained grip.
+
+    Only such a vertex can bound the set of valid grips. In squeeze mode the vertex lies
+    beyond a contact, so one ray from it meets both pieces; in expand mode it lies between
+    them, so opposite rays do; either way the ray's line must be a friction direction.
+    Exact on the circle of directions.
+    """
+    n = len(vertices)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    sa, wa = _ray_arc(vertices, a.start, a.end)
+    sb, wb = _ray_arc(vertices, b.start, b.end)
+    if sign < 0:
+        sb = (sb + math.pi) % TWO_PI
+    mask = np.zeros(n, dtype=bool)
     for lo, hi in arcs_psi:
-        wf = hi - lo
-        if wf >= math.pi:
-            sf, wfa = np.zeros(len(vertices)), np.full(len(vertices), TWO_PI)
-        else:
-            sf, wfa = np.full(len(vertices), lo % math.pi), np.full(len(vertices), wf)
-        hit = (
-            (member(sa, sb, wb) & member(sa, sf, wfa))
-            | (member(sb, sa, wa) & member(sb, sf, wfa))
-            | (member(sf, sa, wa) & member(sf, sb, wb))
-        )
-        mask |= hit
+        width = hi - lo
+        for shift in (0.0, math.pi):
+            if width >= TWO_PI:
+                mask |= _arcs_meet([(sa, wa), (sb, wb)])
+                break
+            sf = np.full(n, (lo + shift) % TWO_PI)
+            mask |= _arcs_meet([(sa, wa), (sb, wb), (sf, np.full(n, width))])
     return mask
