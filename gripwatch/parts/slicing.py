@@ -33,7 +33,7 @@ from gripwatch.errors import PartError
 from gripwatch.parts.frames import part_from_plane
 from gripwatch.parts.gaps import close_gaps
 from gripwatch.parts.regions import regions_from_segments
-from gripwatch.parts.section import section_segments
+from gripwatch.parts.section import Section, section_segments
 from gripwatch.parts.topology import diagonal
 
 __all__ = ["Slice", "slice_mesh", "closed_segments", "SLIVER_AREA"]
@@ -122,6 +122,45 @@ def _simplified(
     return tuple(kept), thin
 
 
+def _material(
+    xy: NDArray[np.float64],
+    section: Section,
+    *,
+    closed: bool,
+    area_floor: float,
+    notes: list[str],
+) -> tuple[tuple[shapely.Polygon, ...], int]:
+    """Bridge gaps, drop open chains, fill by the rule; notes what was done. (polygons, dropped)"""
+    segments = section.segments
+    if section.open_ends:
+        gaps = close_gaps(xy, segments)
+        if len(gaps.segments):
+            segments = np.concatenate([segments, gaps.segments])
+            notes.append(
+                f"closed {len(gaps.segments)} gaps in the slice with straight segments (longest "
+                f"{gaps.longest:.4g}) where the plane crosses holes in the mesh"
+            )
+    keep = closed_segments(segments, len(xy))
+    regions = regions_from_segments(
+        xy, segments[keep], rule="nonzero" if closed else "evenodd", area_floor=area_floor
+    )
+    dropped = int(np.count_nonzero(~keep))
+    open_xy = xy[segments[~keep]]
+    length = float(np.linalg.norm(open_xy[:, 1] - open_xy[:, 0], axis=1).sum())
+    length += regions.open_length  # segments on closed chains that still bound no face
+    if length > 0:
+        notes.append(
+            f"dropped slice segments of total length {length:.4g} that close no loop "
+            f"({dropped} open-ended): the mesh has holes where the plane cuts it"
+        )
+    if regions.overlap:
+        notes.append(
+            "bodies overlap in the slice: it shows their union, but the com and the mass "
+            "count the shared material once per body"
+        )
+    return regions.polygons, dropped
+
+
 def slice_mesh(
     path: str | Path,
     vertices: NDArray[np.float64],
@@ -162,35 +201,8 @@ def slice_mesh(
         raise PartError(path, f"{where} is empty: the plane does not cut the part", stage="slice")
     notes: list[str] = []
     xy = (section.points - origin) @ axes[:, :2]
-    segments = section.segments
-    if section.open_ends:
-        gaps = close_gaps(xy, segments)
-        if len(gaps.segments):
-            segments = np.concatenate([segments, gaps.segments])
-            notes.append(
-                f"closed {len(gaps.segments)} gaps in the slice with straight segments (longest "
-                f"{gaps.longest:.4g}) where the plane crosses holes in the mesh"
-            )
-    keep = closed_segments(segments, len(section.points))
     area_floor = SLIVER_AREA * diag * diag
-    regions = regions_from_segments(
-        xy, segments[keep], rule="nonzero" if closed else "evenodd", area_floor=area_floor
-    )
-    dropped = int(np.count_nonzero(~keep))
-    seg_xy = xy[segments[~keep]]
-    length = float(np.linalg.norm(seg_xy[:, 1] - seg_xy[:, 0], axis=1).sum())
-    length += regions.open_length  # segments on closed chains that still bound no face
-    if length > 0:
-        notes.append(
-            f"dropped slice segments of total length {length:.4g} that close no loop "
-            f"({dropped} open-ended): the mesh has holes where the plane cuts it"
-        )
-    if regions.overlap:
-        notes.append(
-            "bodies overlap in the slice: it shows their union, but the com and the mass "
-            "count the shared material once per body"
-        )
-    polygons = regions.polygons
+    polygons, dropped = _material(xy, section, closed=closed, area_floor=area_floor, notes=notes)
     if not polygons:
         detail = f" ({dropped} open segments dropped)" if dropped else ""
         raise PartError(path, f"{where} encloses no area{detail}", stage="slice")
