@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import doctest
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 import shapely
 import trimesh
+from hypothesis import given
+from hypothesis import settings as hyp_settings
+from hypothesis import strategies as st
 from parts_helpers import box, l_bracket_extruded, settings, write_mesh
 
 import gripwatch.parts.gaps
@@ -158,7 +162,7 @@ def test_a_slit_in_an_open_mesh_is_bridged(tmp_path: Path) -> None:
     broken = trimesh.Trimesh(mesh.vertices, mesh.faces[keep], process=False)
     path = write_mesh(broken, tmp_path / "slit.off", digits=17)
     part = slice_part(path, settings(com_override={"slit.off": (0.0, 0.0, 0.0)}))
-    assert len(slit) == 4 and any(w.startswith("closed 1 gaps") for w in part.warnings)
+    assert len(slit) == 4 and any(w.startswith("closed 1 gap in the slice") for w in part.warnings)
     # two flat quads are missing: the bridge is the chord over their two edges, so the
     # slice is the 16-gon less the triangle of three consecutive corners
     theta = 2 * np.pi / 16
@@ -166,3 +170,23 @@ def test_a_slit_in_an_open_mesh_is_bridged(tmp_path: Path) -> None:
     assert sum(p.area for p in part.polygons) == pytest.approx(
         0.5 * 16 * 25 * np.sin(theta) - triangle, rel=1e-9
     )
+
+
+@given(seed=st.integers(0, 2**32 - 1), up_axis=st.sampled_from(["x", "y", "z"]))
+@hyp_settings(max_examples=20, deadline=None, derandomize=True)
+def test_slice_does_not_depend_on_vertex_or_face_order(seed: int, up_axis: str) -> None:
+    mesh = l_bracket_extruded()
+    rng = np.random.default_rng(seed)
+    vertex_order = rng.permutation(len(mesh.vertices))
+    rename = np.argsort(vertex_order)
+    faces = rename[mesh.faces][rng.permutation(len(mesh.faces))]
+    faces = np.roll(faces, int(rng.integers(3)), axis=1)  # same winding, other first corner
+    shuffled = trimesh.Trimesh(mesh.vertices[vertex_order], faces, process=False)
+    with tempfile.TemporaryDirectory() as folder:
+        ref = slice_part(write_mesh(mesh, Path(folder) / "a.ply"), settings(up_axis=up_axis))
+        got = slice_part(write_mesh(shuffled, Path(folder) / "b.ply"),
+                         settings(up_axis=up_axis))
+    assert got.com3 == pytest.approx(ref.com3, abs=1e-9)
+    a = shapely.MultiPolygon(list(ref.polygons))
+    b = shapely.MultiPolygon(list(got.polygons))
+    assert shapely.symmetric_difference(a, b).area < 1e-9 * a.area

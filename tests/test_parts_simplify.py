@@ -42,4 +42,4 @@ def test_holes_thinner_than_the_tolerance_are_removed(tmp_path: Path) -> None:
     (polygon,) = simple.polygons
     assert len(polygon.interiors) == 1
     assert shapely.Polygon(polygon.interiors[0]).area == pytest.approx(bore.area, rel=1e-3)
-    assert "1 holes or islands thinner than that removed" in simple.warnings[0]
+    assert "1 hole or island thinner than that removed" in simple.warnings[0]

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import shapely
 import trimesh
+from shapely.geometry.polygon import orient
 
 __all__ = ["run", "gear_plate", "TARGETS_MS", "TARGET_PEAK_MB"]
 
@@ -79,7 +80,7 @@ def gear_plate(faces: int) -> trimesh.Trimesh:
         np.c_[30 * math.cos(a) + 7 * np.cos(s), 30 * math.sin(a) + 7 * np.sin(s)]
         for a in np.arange(6) * math.pi / 3
     ]
-    profile = shapely.orient_polygons(shapely.Polygon(np.c_[r * np.cos(t), r * np.sin(t)], holes))
+    profile = orient(shapely.Polygon(np.c_[r * np.cos(t), r * np.sin(t)], holes), 1.0)
     rings = [np.asarray(ring.coords)[:-1] for ring in (profile.exterior, *profile.interiors)]
     layers = max(1, round(faces / (2 * sum(len(ring) for ring in rings))))
     caps = trimesh.creation.extrude_polygon(profile, 20.0)

@@ -83,10 +83,12 @@ def _trusted(topo: Topology, integrals: VolumeIntegrals) -> bool:
 def _openness(topo: Topology) -> str:
     parts = []
     if topo.boundary_edges:
-        parts.append(f"{topo.boundary_edges} open edges")
+        parts.append(f"{topo.boundary_edges} open edge{'s' * (topo.boundary_edges != 1)}")
     mis_wound = topo.unbalanced_edges - topo.boundary_edges
     if mis_wound > 0:
-        parts.append(f"{mis_wound} edges between faces wound against each other")
+        parts.append(
+            f"{mis_wound} edge{'s' * (mis_wound != 1)} between faces wound against each other"
+        )
     return ", ".join(parts) or "bodies wound inside out"
 
 

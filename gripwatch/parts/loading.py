@@ -49,14 +49,14 @@ class LoadedMesh:
     ----------
     vertices : (n, 3) float64, part coordinates in the requested units
     faces : (m, 3) int64, no face repeats a vertex
-    declared_units : the units the file declared, or None
+    declared_units : the units the file declared (one per distinct name), or ()
     instances : number of mesh instances concatenated
-    warnings : user-visible notes (unit conversion, ignored geometry, dropped faces)
+    warnings : user-visible notes (unit conversion, ignored geometry)
     """
 
     vertices: NDArray[np.float64]
     faces: NDArray[np.int64]
-    declared_units: str | None
+    declared_units: tuple[str, ...]
     instances: int
     warnings: tuple[str, ...]
 
@@ -198,8 +198,8 @@ def _merged(
     kept_f = drop_degenerate_faces(merged_f)
     if len(kept_f) == 0:
         raise PartError(path, "contains no triangles with three distinct corners", stage="load")
-    if len(kept_f) < len(merged_f):
-        notes.append(f"dropped {len(merged_f) - len(kept_f)} triangles with a repeated corner")
+    # triangles whose corners merged into fewer than three are zero-area slivers: dropping
+    # them changes neither volume, com nor slice, so it is not worth a warning
     merged_v, kept_f = drop_unreferenced_vertices(merged_v, kept_f)
     for name in sorted(declared):
         factor = _scale(path, name, units)
@@ -208,7 +208,7 @@ def _merged(
     return LoadedMesh(
         vertices=merged_v,
         faces=kept_f,
-        declared_units=sorted(declared)[0] if len(declared) == 1 else None,
+        declared_units=tuple(sorted(declared)),
         instances=instances,
         warnings=tuple(notes),
     )

@@ -136,8 +136,9 @@ def _material(
         gaps = close_gaps(xy, segments)
         if len(gaps.segments):
             segments = np.concatenate([segments, gaps.segments])
+            n = len(gaps.segments)
             notes.append(
-                f"closed {len(gaps.segments)} gaps in the slice with straight segments (longest "
+                f"closed {n} gap{'s' * (n != 1)} in the slice with straight segments (longest "
                 f"{gaps.longest:.4g}) where the plane crosses holes in the mesh"
             )
     keep = closed_segments(segments, len(xy))
@@ -214,7 +215,8 @@ def slice_mesh(
                 path, f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
                 stage="slice",
             )
-        removed = f", {thin} holes or islands thinner than that removed" if thin else ""
+        what = "hole or island" if thin == 1 else "holes or islands"
+        removed = f", {thin} {what} thinner than that removed" if thin else ""
         notes.append(
             f"slice simplified with tolerance {simplify_tolerance:g} "
             f"({before} -> {_vertex_count(polygons)} vertices{removed}); contacts lie on "
