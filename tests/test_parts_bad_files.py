@@ -71,6 +71,12 @@ def test_text_that_is_not_a_mesh(tmp_path: Path) -> None:
     _refused(path, "load", "not an STL file")
 
 
+def test_truncated_step(tmp_path: Path, shared_parts: Path) -> None:
+    path = tmp_path / "cut.step"
+    path.write_bytes((shared_parts / "featuretype.STEP").read_bytes()[:20000])
+    _refused(path, "load", "cannot be read as STEP: OpenCASCADE could not convert it")
+
+
 def test_truncated_binary_stl(tmp_path: Path) -> None:
     data = box((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)).export(file_type="stl")
     path = tmp_path / "cut.stl"

@@ -80,9 +80,9 @@ def _scene(path: str | Path, data: bytes, fmt: str) -> trimesh.Scene:
     except PartError:
         raise
     except Exception as exc:  # a third-party parser may raise anything on a bad file
-        raise PartError(
-            path, f"cannot be read as {fmt.upper()}: {_first_line(exc)}", stage="load"
-        ) from exc
+        # cascadio reports a failed conversion only by not writing its output file
+        why = "OpenCASCADE could not convert it" if fmt == "step" else _first_line(exc)
+        raise PartError(path, f"cannot be read as {fmt.upper()}: {why}", stage="load") from exc
 
 
 def _scale(path: str | Path, declared: str, units: str) -> float:
