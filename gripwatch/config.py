@@ -70,6 +70,23 @@ class WatchSettings:
     workers: int = 2
     part_timeout_s: float = 60.0
     scan_at_start: bool = True
+    unclosed_stable_s: float = 3.0
+    polling_stable_s: float = 2.0
+    shutdown_grace_s: float = 5.0
+
+    def __post_init__(self) -> None:
+        for name in ("poll_interval_s", "part_timeout_s"):
+            if not getattr(self, name) > 0:
+                raise InvalidParameterError(name, getattr(self, name), "must be > 0")
+        for name in ("debounce_s", "stable_s", "unclosed_stable_s", "polling_stable_s",
+                     "shutdown_grace_s", "read_retries"):
+            if not getattr(self, name) >= 0:
+                raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
+        if self.workers < 1:
+            raise InvalidParameterError("workers", self.workers, "must be at least 1")
+        for ext in self.extensions:
+            if not ext.startswith("."):
+                raise InvalidParameterError("extensions", ext, 'each must start with "."')
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,6 +94,13 @@ class CheckSettings:
     max_mu_required: float = 1.0
     max_delta: float = math.inf
     min_grips: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("max_mu_required", "max_delta"):
+            if not getattr(self, name) >= 0:
+                raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
+        if self.min_grips < 1:
+            raise InvalidParameterError("min_grips", self.min_grips, "must be at least 1")
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,136 @@
+"""watchdog wiring: file system events of the watched folder, as :class:`Notice` values.
+
+The handler matches paths itself instead of using ``PatternMatchingEventHandler``: with
+its default ignore policy that class drops a move whose source is ignored, which is how
+many CAD tools save (write ``part.stl.tmp``, rename it to ``part.stl``). Here a move is
+split: an ignored or foreign source means the destination *arrived*, an ignored or
+foreign destination means the source *vanished*, and a move between two watched files
+is a rename.
+
+The observer is scheduled with an event filter that leaves out open and
+close-without-write events, so the watcher's own reads produce no events at all. With
+inotify, moves that cross the folder's edge are reported as half moves
+(``generate_full_events``), so a file moved in from elsewhere is known to be complete.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from watchdog.events import (
+    DirCreatedEvent,
+    DirDeletedEvent,
+    DirMovedEvent,
+    EventsLostEvent,
+    FileClosedEvent,
+    FileCreatedEvent,
+    FileDeletedEvent,
+    FileModifiedEvent,
+    FileMovedEvent,
+    FileSystemEvent,
+    FileSystemEventHandler,
+)
+from watchdog.observers.api import BaseObserver
+
+from gripwatch.watch.decisions import Change
+from gripwatch.watch.paths import PathRules
+
+__all__ = ["Notice", "NoticeHandler", "make_observer", "EVENT_FILTER"]
+
+# Everything but opened, closed-without-write and attribute events: reading a file to
+# hash it must not produce an event of its own.
+EVENT_FILTER: list[type[FileSystemEvent]] = [
+    FileCreatedEvent,
+    FileModifiedEvent,
+    FileClosedEvent,
+    FileDeletedEvent,
+    FileMovedEvent,
+    DirCreatedEvent,
+    DirDeletedEvent,
+    DirMovedEvent,
+    EventsLostEvent,
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Notice:
+    """One thing the watcher must react to.
+
+    ``what`` is "file" (``key`` had ``change``), "moved" (``key`` renamed to
+    ``dest``), "dir_new" (scan the directory ``key``), "dir_gone" (every file under
+    ``key`` may be gone) or "lost" (events were lost: rescan everything).
+    """
+
+    what: str
+    key: str = ""
+    change: Change | None = None
+    dest: str = ""
+
+
+class NoticeHandler(FileSystemEventHandler):
+    """Turns watchdog events into notices for ``emit`` (called on the observer thread)."""
+
+    def __init__(self, rules: PathRules, emit: Callable[[Notice], None]) -> None:
+        super().__init__()
+        self._rules = rules
+        self._emit = emit
+
+    def dispatch(self, event: FileSystemEvent) -> None:
+        for notice in self.translate(event):
+            self._emit(notice)
+
+    def translate(self, event: FileSystemEvent) -> list[Notice]:
+        """The notices one event gives (often none)."""
+        if isinstance(event, EventsLostEvent):
+            return [Notice("lost")]
+        src = os.fsdecode(event.src_path) if event.src_path else ""
+        dest = os.fsdecode(event.dest_path) if event.dest_path else ""
+        if event.is_directory:
+            return self._directory(event, src, dest)
+        key = self._rules.key_of(src) if src else None
+        if isinstance(event, FileMovedEvent):
+            dkey = self._rules.key_of(dest) if dest else None
+            if key and dkey:
+                return [Notice("moved", key, dest=dkey)]
+            if dkey:
+                return [Notice("file", dkey, Change.ARRIVED)]
+            return [Notice("file", key, Change.VANISHED)] if key else []
+        if key is None:
+            return []
+        change = {
+            FileCreatedEvent: Change.WRITTEN,
+            FileModifiedEvent: Change.WRITTEN,
+            FileClosedEvent: Change.CLOSED,
+            FileDeletedEvent: Change.VANISHED,
+        }.get(type(event))
+        return [Notice("file", key, change)] if change is not None else []
+
+    def _directory(self, event: FileSystemEvent, src: str, dest: str) -> list[Notice]:
+        out: list[Notice] = []
+        if isinstance(event, DirDeletedEvent | DirMovedEvent) and src:
+            skey = self._rules.dir_key(src)
+            if skey is not None and skey != "":
+                out.append(Notice("dir_gone", skey))
+        if isinstance(event, DirCreatedEvent | DirMovedEvent):
+            target = dest if isinstance(event, DirMovedEvent) else src
+            dkey = self._rules.dir_key(target) if target else None
+            if dkey is not None:
+                out.append(Notice("dir_new", dkey))
+        return out
+
+
+def make_observer(*, polling: bool, poll_interval_s: float) -> BaseObserver:
+    """The platform's native observer, or the polling one (network shares)."""
+    if polling:
+        from watchdog.observers.polling import PollingObserver
+
+        return PollingObserver(timeout=poll_interval_s)
+    from watchdog.observers import Observer
+
+    kwargs: dict[str, Any] = {}
+    if Observer.__name__ == "InotifyObserver":
+        kwargs["generate_full_events"] = True
+    return Observer(**kwargs)

@@ -1,0 +1,378 @@
+"""The watcher service: observer, decisions, worker pool and outputs on one thread.
+
+One control thread owns all state. The observer thread only queues notices and wakes
+it; the control thread then applies them to the :class:`Decider`, looks at (``stat``)
+the files that are due, reads a ready file when a worker is free (once: the sha256 and
+the planner get the same bytes), submits it, and hands every plan, error and event to
+the outputs in order. It waits on one ``multiprocessing.connection.wait`` call for the
+wake-up pipe, the workers' replies and their deaths, so it sleeps when nothing happens.
+
+Revisions are counted per part name within the session: revision n is the n-th saved
+content of that part that was planned or failed. ``saved_at_ns`` is the file's mtime.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import multiprocessing.connection
+import os
+import queue
+import stat
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from gripwatch.changes import compare
+from gripwatch.config import Config
+from gripwatch.watch.decisions import (
+    Change,
+    Decider,
+    FileSig,
+    Gone,
+    ReadFailed,
+    Ready,
+    Retry,
+    Submit,
+    Timing,
+    TooLarge,
+    Unchanged,
+)
+from gripwatch.watch.observer import EVENT_FILTER, Notice, NoticeHandler, make_observer
+from gripwatch.watch.paths import PathRules, part_name
+from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output, PlanRecord
+from gripwatch.watch.workers import Done, Failed, PlanFn, WorkerPool
+
+__all__ = ["WatchService", "default_plan_fn"]
+
+_TICK_S = 0.5  # the longest sleep: outputs get a tick at least this often
+
+
+def default_plan_fn() -> PlanFn:
+    """The real planner: ``gripwatch.pipeline.plan_bytes``."""
+    from gripwatch.pipeline import plan_bytes
+
+    return plan_bytes  # type: ignore[no-any-return]
+
+
+class _Unstable(Exception):
+    """The file changed while it was read."""
+
+
+@dataclass(frozen=True, slots=True)
+class _Job:
+    key: str
+    name: str
+    path: Path
+    sha256: str
+    sig: FileSig
+    submitted: float
+
+
+class WatchService:
+    """Watch ``root`` and plan every part saved into it, once per saved content.
+
+    Parameters
+    ----------
+    root : the export folder (must exist).
+    config : all settings; ``[watch]`` and ``[part].max_file_mb`` are used here.
+    outputs : receive every record, in this order (archive first, then the viewer...).
+    plan_fn : the planning function run in the workers; default the real pipeline.
+    polling : use the polling observer; None means ``config.watch.polling``.
+    out : where the single ``watching DIR`` line goes.
+    """
+
+    def __init__(
+        self,
+        root: str | Path,
+        config: Config,
+        *,
+        outputs: Sequence[Output],
+        plan_fn: PlanFn | None = None,
+        polling: bool | None = None,
+        out: TextIO | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self._root_given = Path(root)
+        if not self._root_given.is_dir():
+            from gripwatch.errors import PartError
+
+            raise PartError(root, "is not a folder", stage="read")
+        self.config = config
+        self.rules = PathRules.from_settings(root, config.watch)
+        self.polling = config.watch.polling if polling is None else polling
+        self.decider = Decider(Timing.from_settings(config.watch, config.part,
+                                                    polling=self.polling))
+        self._outputs = list(outputs)
+        self._plan_fn = plan_fn
+        self._out = out if out is not None else sys.stdout
+        self._clock = clock
+        self._inbox: queue.SimpleQueue[Notice] = queue.SimpleQueue()
+        self._wake_r, self._wake_w = os.pipe()
+        os.set_blocking(self._wake_r, False)
+        os.set_blocking(self._wake_w, False)
+        self._stop = False
+        self._cancel = False
+        self._jobs: dict[int, _Job] = {}
+        self._next_job = 1
+        self._revisions: dict[str, int] = {}
+        self._last_result: dict[str, dict[str, Any]] = {}
+        self._noted_links: set[str] = set()
+        self.ready = threading.Event()  # set once the observer runs
+        self.counts = {"planned": 0, "errors": 0, "unchanged": 0, "deleted": 0, "moved": 0}
+
+    # -- control from other threads and signal handlers --------------------------------
+
+    def request_stop(self, *, cancel: bool = False) -> None:
+        """Ask the service to stop (safe from a signal handler or another thread).
+
+        A second request, or ``cancel``, cancels plans in flight instead of letting
+        them finish.
+        """
+        if self._stop:
+            cancel = True
+        self._stop = True
+        self._cancel = self._cancel or cancel
+        self._wake()
+
+    def _wake(self) -> None:
+        try:
+            os.write(self._wake_w, b"x")
+        except BlockingIOError:
+            pass  # the pipe is full: a wake-up is already pending
+        except OSError:
+            pass  # closed at shutdown: nothing left to wake
+
+    def _emit(self, notice: Notice) -> None:
+        self._inbox.put(notice)
+        self._wake()
+
+    # -- main loop ---------------------------------------------------------------------
+
+    def run(self) -> int:
+        """Watch until :meth:`request_stop`; returns 0. Closes the outputs at the end."""
+        plan_fn = self._plan_fn if self._plan_fn is not None else default_plan_fn()
+        watch = self.config.watch
+        pool = WorkerPool(plan_fn, self.config, workers=watch.workers,
+                          timeout_s=watch.part_timeout_s, clock=self._clock)
+        observer = make_observer(polling=self.polling, poll_interval_s=watch.poll_interval_s)
+        try:
+            pool.start()
+            observer.schedule(NoticeHandler(self.rules, self._emit), str(self.rules.root),
+                              recursive=True, event_filter=EVENT_FILTER)
+            observer.start()
+            print(f"watching {self.rules.root}", file=self._out, flush=True)
+            self.ready.set()
+            if watch.scan_at_start:
+                self._scan("", self._clock())
+            while not self._stop:
+                self._step(pool)
+        finally:
+            if observer.is_alive():
+                observer.stop()
+                observer.join()
+            try:
+                outcomes = pool.close(grace_s=0.0 if self._cancel else watch.shutdown_grace_s)
+                self._outcomes(outcomes)
+            finally:
+                for o in self._outputs:
+                    o.close()
+                os.close(self._wake_r)
+                os.close(self._wake_w)
+        return 0
+
+    def _step(self, pool: WorkerPool) -> None:
+        now = self._clock()
+        deadlines = [t for t in (self.decider.next_due(), pool.next_deadline()) if t is not None]
+        timeout = min([_TICK_S] + [max(0.0, t - now) for t in deadlines])
+        multiprocessing.connection.wait([self._wake_r, *pool.wait_handles()], timeout)
+        self._drain_wake()
+        if self._stop:
+            return
+        now = self._clock()
+        self._take_notices(now)
+        self._outcomes(pool.collect())
+        self._looks(now)
+        self._dispatch(pool, self._clock())
+        for o in self._outputs:
+            o.tick(now)
+
+    def _drain_wake(self) -> None:
+        try:
+            while os.read(self._wake_r, 4096):
+                pass
+        except BlockingIOError:
+            pass  # drained
+
+    # -- notices -----------------------------------------------------------------------
+
+    def _take_notices(self, now: float) -> None:
+        while True:
+            try:
+                n = self._inbox.get_nowait()
+            except queue.Empty:
+                return
+            if n.what == "file" and n.change is not None:
+                self.decider.notice(n.key, n.change, now)
+                self._status(n.key, "waiting")
+            elif n.what == "moved":
+                known = self.decider.moved(n.key, n.dest, now)
+                if known is not None:
+                    self.counts["moved"] += 1
+                    self._send("event", EventRecord(
+                        n.key, part_name(n.key), self.rules.path_of(n.key), "moved",
+                        known.sha256, known.sig.size, self.rules.path_of(n.dest),
+                        part_name(n.dest)))
+            elif n.what == "dir_new":
+                self._scan(n.key, now)
+            elif n.what == "dir_gone":
+                prefix = n.key + "/"
+                for key in self.decider:
+                    if key.startswith(prefix):
+                        self.decider.notice(key, Change.VANISHED, now)
+            elif n.what == "lost":
+                self._send("note", NoteRecord("", "file events were lost; rescanning"))
+                self._scan("", now, vanish_missing=True)
+
+    def _scan(self, under: str, now: float, *, vanish_missing: bool = False) -> None:
+        found = set(self.rules.walk(under))
+        for key in sorted(found):
+            self.decider.notice(key, Change.SEEN, now)
+        if vanish_missing:
+            for key in self.decider:
+                if key not in found:
+                    self.decider.notice(key, Change.VANISHED, now)
+
+    # -- looks -------------------------------------------------------------------------
+
+    def _looks(self, now: float) -> None:
+        for key in self.decider.due(now):
+            outside = self.rules.points_outside(key)
+            if outside is not None:
+                self.decider.forget(key)
+                if key not in self._noted_links:
+                    self._noted_links.add(key)
+                    self._send("note", NoteRecord(
+                        key, f"ignored {key}: it links to {outside}, outside the watched folder"))
+                continue
+            verdict = self.decider.observed(key, self._stat(key), now)
+            if isinstance(verdict, Gone):
+                self.counts["deleted"] += 1
+                known = verdict.known
+                self._send("event", EventRecord(
+                    key, part_name(key), self.rules.path_of(key), "deleted",
+                    known.sha256 if known else "", known.sig.size if known else 0))
+            elif isinstance(verdict, TooLarge):
+                mb = verdict.sig.size / 1e6
+                self._error_now(key, verdict.sig, "read", f"the file is {mb:.1f} MB, above the "
+                                f"limit of {verdict.max_bytes / 1e6:g} MB (part.max_file_mb)")
+            elif isinstance(verdict, Ready):
+                self._status(key, "queued")
+
+    def _stat(self, key: str) -> FileSig | None:
+        try:
+            st = os.stat(self.rules.path_of(key))
+        except (FileNotFoundError, NotADirectoryError):
+            return None
+        if not stat.S_ISREG(st.st_mode):
+            return None
+        return FileSig(st.st_size, st.st_mtime_ns, st.st_ino)
+
+    # -- reads and jobs ----------------------------------------------------------------
+
+    def _dispatch(self, pool: WorkerPool, now: float) -> None:
+        while pool.idle() > 0:
+            ready = self.decider.take_ready()
+            if ready is None:
+                return
+            key = ready.key
+            try:
+                sig, data = self._read(key)
+            except _Unstable:
+                self._read_failed(key, self.decider.read_failed(
+                    key, "the file kept changing while it was read", now))
+                continue
+            except OSError as exc:
+                self._read_failed(key, self.decider.read_failed(
+                    key, f"cannot read it: {exc.strerror or exc}", now))
+                continue
+            sha = hashlib.sha256(data).hexdigest()
+            verdict = self.decider.read_ok(key, sig, sha, now)
+            name, path = part_name(key), self.rules.path_of(key)
+            if isinstance(verdict, Unchanged):
+                self.counts["unchanged"] += 1
+                self._send("event", EventRecord(key, name, path, "unchanged", sha, sig.size))
+            elif isinstance(verdict, Submit):
+                self._send("event", EventRecord(key, name, path, verdict.kind, sha, sig.size))
+                job_id = self._next_job
+                self._next_job += 1
+                self._jobs[job_id] = _Job(key, name, path, sha, sig, now)
+                pool.submit(job_id, path, data)
+                self._status(key, "planning")
+
+    def _read(self, key: str) -> tuple[FileSig, bytes]:
+        with open(self.rules.path_of(key), "rb") as f:
+            before = os.fstat(f.fileno())
+            data = f.read()
+            after = os.fstat(f.fileno())
+        sig = FileSig(before.st_size, before.st_mtime_ns, before.st_ino)
+        if sig != FileSig(after.st_size, after.st_mtime_ns, after.st_ino) or len(data) != sig.size:
+            raise _Unstable(key)
+        return sig, data
+
+    def _read_failed(self, key: str, verdict: Retry | ReadFailed) -> None:
+        if isinstance(verdict, ReadFailed):
+            sig = self._stat(key) or FileSig(0, 0, 0)
+            self._error_now(key, sig, "read", f"{verdict.problem} (tried {verdict.attempts} "
+                            "times)")
+
+    def _outcomes(self, outcomes: list[Done | Failed]) -> None:
+        for o in outcomes:
+            job = self._jobs.pop(o.job_id)
+            self.decider.finished(job.key)
+            if isinstance(o, Failed) and o.stage == "cancelled":
+                self._send("note", NoteRecord(job.key, f"{job.name}: not planned, the watcher "
+                                              "stopped first; it is planned at the next start"))
+                continue
+            revision = self._revisions.get(job.name, 0) + 1
+            self._revisions[job.name] = revision
+            if isinstance(o, Done):
+                result = o.result
+                if isinstance(result.get("part"), dict):
+                    result["part"]["name"] = job.name
+                previous = self._last_result.get(job.name)
+                self._last_result[job.name] = result
+                self.counts["planned"] += 1
+                self._send("plan", PlanRecord(
+                    job.key, job.name, job.path, revision, job.sha256, job.sig.size,
+                    job.sig.mtime_ns, result, o.mesh, previous, compare(previous, result),
+                    o.seconds))
+            else:
+                self.counts["errors"] += 1
+                if o.detail:
+                    print(o.detail, file=sys.stderr, flush=True)
+                self._send("error", ErrorRecord(
+                    job.key, job.name, job.path, revision, job.sig.mtime_ns, o.stage,
+                    o.message, job.sha256, o.detail))
+
+    def _error_now(self, key: str, sig: FileSig, stage: str, message: str) -> None:
+        name = part_name(key)
+        revision = self._revisions.get(name, 0) + 1
+        self._revisions[name] = revision
+        self.counts["errors"] += 1
+        self._send("error", ErrorRecord(key, name, self.rules.path_of(key), revision,
+                                        sig.mtime_ns, stage, message))
+
+    # -- outputs -----------------------------------------------------------------------
+
+    def _send(self, method: str, rec: Any) -> None:
+        for o in self._outputs:
+            getattr(o, method)(rec)
+
+    def _status(self, key: str, status: str) -> None:
+        name = part_name(key)
+        for o in self._outputs:
+            o.status(key, name, status)

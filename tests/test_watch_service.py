@@ -1,0 +1,275 @@
+"""The watcher end to end in-process: real watchdog observer, real folders, real files,
+real worker processes running a real (small) GeoJSON planner."""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from watch_support import Collect, plan_geojson, running, square, write_atomic
+
+from gripwatch.config import Config, load_config
+from gripwatch.watch.service import WatchService
+
+
+def config(**watch: object) -> Config:
+    base = load_config()
+    part = {k: watch.pop(k) for k in ("max_file_mb",) if k in watch}
+    return replace(base, watch=replace(base.watch, **watch), part=replace(base.part, **part))
+
+
+def service(root: Path, out: Collect, **watch: object) -> WatchService:
+    return WatchService(root, config(**watch), outputs=[out], plan_fn=plan_geojson,
+                        out=io.StringIO())
+
+
+def sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def settle(out: Collect, seconds: float = 1.5) -> None:
+    """Give the watcher time to do anything more it would do (used before 'nothing else')."""
+    time.sleep(seconds)
+
+
+def test_a_burst_of_20_saves_in_a_second_gives_one_plan_of_the_final_content(
+    tmp_path: Path,
+) -> None:
+    out = Collect()
+    part = tmp_path / "part.geojson"
+    with running(service(tmp_path, out)):
+        for i in range(20):
+            part.write_bytes(square(i + 1, tag=f"s{i}"))
+            time.sleep(0.045)
+        final = part.read_bytes()
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        settle(out)
+    assert [p.content_hash for p in out.plans] == [sha(final)]
+    assert out.plans[0].result["slice"]["area"] == 400.0
+    assert out.plans[0].revision == 1
+    # one event for the one content read; the watcher's own read caused nothing more
+    assert [(e.kind, e.content_hash) for e in out.events] == [("created", sha(final))]
+    assert out.errors == [] and out.closed
+
+
+def test_temp_then_rename_saves_are_each_planned_once(tmp_path: Path) -> None:
+    out = Collect()
+    part = tmp_path / "bracket.geojson"
+    contents = [square(10 + i, tag=f"r{i}") for i in range(3)]
+    with running(service(tmp_path, out)):
+        for i, data in enumerate(contents):
+            write_atomic(part, data)
+            out.wait_for(lambda o, n=i + 1: len(o.plans) >= n)
+        settle(out)
+    assert [p.content_hash for p in out.plans] == [sha(c) for c in contents]
+    assert [p.revision for p in out.plans] == [1, 2, 3]
+    assert [e.kind for e in out.events] == ["created", "modified", "modified"]
+    assert all(e.path == part for e in out.events)  # the .tmp files never show up
+    assert [p.change.first for p in out.plans] == [True, False, False]
+
+
+def test_a_slow_writer_appending_over_two_seconds_is_planned_once_from_the_complete_file(
+    tmp_path: Path,
+) -> None:
+    """Pauses (0.6 s) longer than stable_s (0.3 s): only the writer's close says it is done."""
+    out = Collect()
+    data = square(7, tag="slow" + "x" * 400)
+    chunks = [data[i:i + len(data) // 4 + 1] for i in range(0, len(data), len(data) // 4 + 1)]
+    with running(service(tmp_path, out)):
+        with open(tmp_path / "slow.geojson", "wb") as f:
+            for chunk in chunks:
+                f.write(chunk)
+                f.flush()
+                time.sleep(0.6)
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        settle(out)
+    assert len(chunks) == 4
+    assert [p.content_hash for p in out.plans] == [sha(data)]
+    assert out.errors == []  # a partial read would have failed to parse
+
+
+def test_200_parts_times_5_revisions_none_lost(tmp_path: Path) -> None:
+    """Rounds 1, 2, 4 are overwritten within milliseconds; round 3 stays 3 s; round 5 stays.
+
+    Every content that stayed longer than the stability wait (plus dispatch slack) is
+    planned, every final content is planned, nothing is planned twice or from a content
+    that lived shorter than stable_s.
+    """
+    out = Collect()
+    names = [f"p{i:03d}" for i in range(200)]
+    written: dict[tuple[str, int], float] = {}
+    cfg = config()
+    with running(service(tmp_path, out)):
+        for rev in range(1, 6):
+            for name in names:
+                data = square(1 + rev, tag=f"{name}-r{rev}-" + "x" * rev)  # sizes differ by rev
+                (tmp_path / f"{name}.geojson").write_bytes(data)
+                written[(name, rev)] = time.monotonic()
+            if rev == 3:
+                time.sleep(3.0)
+        out.wait_for(lambda o: {p.result["part"]["tag"].split("-")[1] == "r5" and p.name
+                                for p in o.plans} >= set(names), timeout_s=60)
+        settle(out)
+    planned: dict[str, list[int]] = {}
+    for p in out.plans:
+        tag = p.result["part"]["tag"]
+        planned.setdefault(p.name, []).append(int(tag.split("-")[1][1:]))
+    wait_s = cfg.watch.debounce_s + cfg.watch.stable_s
+    for name in names:
+        revs = planned[name]
+        assert revs == sorted(set(revs)), (name, revs)  # in order, none twice
+        for rev in range(1, 6):
+            lived = (written.get((name, rev + 1), float("inf")) - written[(name, rev)])
+            if lived > wait_s + 1.5:
+                assert rev in revs, (name, rev, lived)
+            if lived < cfg.watch.stable_s:
+                assert rev not in revs, (name, rev, lived)
+        assert revs[-1] == 5 and 3 in revs
+    assert out.errors == []
+
+
+def test_a_corrupt_file_gives_an_error_and_the_service_goes_on(tmp_path: Path) -> None:
+    out = Collect()
+    part = tmp_path / "part.geojson"
+    with running(service(tmp_path, out)):
+        write_atomic(part, b'{"type": "Feature", "geometry": ')  # truncated export
+        out.wait_for(lambda o: len(o.errors) >= 1)
+        write_atomic(part, square(4))
+        write_atomic(tmp_path / "other.geojson", square(2))
+        out.wait_for(lambda o: len(o.plans) >= 2)
+    (err,) = out.errors
+    assert (err.name, err.stage, err.revision) == ("part", "load", 1)
+    assert "not a GeoJSON polygon" in err.message
+    assert sorted((p.name, p.revision) for p in out.plans) == [("other", 1), ("part", 2)]
+
+
+def test_a_link_pointing_outside_the_folder_is_not_followed(tmp_path: Path) -> None:
+    watched, outside = tmp_path / "watched", tmp_path / "outside"
+    watched.mkdir()
+    outside.mkdir()
+    (outside / "secret.geojson").write_bytes(square(9))
+    (watched / "inside.geojson").write_bytes(square(3))
+    out = Collect()
+    with running(service(watched, out)):
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        os.symlink(outside / "secret.geojson", watched / "link.geojson")
+        os.symlink(watched / "inside.geojson", watched / "alias.geojson")  # inside: followed
+        os.symlink(outside, watched / "linked_dir")  # a folder link: not descended
+        out.wait_for(lambda o: len(o.plans) >= 2 and len(o.notes) >= 1)
+        (outside / "secret.geojson").write_bytes(square(10))
+        settle(out)
+    assert sorted(p.name for p in out.plans) == ["alias", "inside"]
+    assert [n.key for n in out.notes] == ["link.geojson"]
+    assert str(outside / "secret.geojson") in out.notes[0].text
+
+
+def test_unchanged_resave_deletes_and_renames_are_recorded(tmp_path: Path) -> None:
+    out = Collect()
+    a = tmp_path / "a.geojson"
+    with running(service(tmp_path, out)):
+        a.write_bytes(square(3))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        write_atomic(a, square(3))  # same bytes saved again
+        out.wait_for(lambda o: any(e.kind == "unchanged" for e in o.events))
+        a.rename(tmp_path / "b.geojson")
+        out.wait_for(lambda o: len(o.plans) >= 2)
+        (tmp_path / "b.geojson").unlink()
+        out.wait_for(lambda o: any(e.kind == "deleted" for e in o.events))
+    kinds = [(e.kind, e.name) for e in out.events]
+    assert kinds == [("created", "a"), ("unchanged", "a"), ("moved", "a"), ("created", "b"),
+                     ("deleted", "b")]
+    moved = out.events[2]
+    assert moved.dest_path == tmp_path / "b.geojson" and moved.content_hash == sha(square(3))
+    assert [(p.name, p.revision) for p in out.plans] == [("a", 1), ("b", 1)]
+
+
+def test_same_stem_in_two_subfolders_are_two_parts_and_scan_at_start_finds_them(
+    tmp_path: Path,
+) -> None:
+    for sub, side in (("left", 2), ("right", 3)):
+        (tmp_path / sub).mkdir()
+        (tmp_path / sub / "bracket.geojson").write_bytes(square(side))
+    (tmp_path / ".hidden").mkdir()
+    (tmp_path / ".hidden" / "x.geojson").write_bytes(square(1))
+    (tmp_path / "~$lock.geojson").write_bytes(b"lock")
+    (tmp_path / "notes.txt").write_text("not a part")
+    out = Collect()
+    with running(service(tmp_path, out)):
+        out.wait_for(lambda o: len(o.plans) >= 2)
+        (tmp_path / "new").mkdir()
+        (tmp_path / "new" / "bracket.geojson").write_bytes(square(4))
+        out.wait_for(lambda o: len(o.plans) >= 3)
+        settle(out, 1.0)
+    areas = {p.name: p.result["slice"]["area"] for p in out.plans}
+    assert areas == {"left/bracket": 4.0, "right/bracket": 9.0, "new/bracket": 16.0}
+    assert all(p.revision == 1 for p in out.plans)
+
+
+def test_without_scan_at_start_existing_parts_wait_for_their_next_save(tmp_path: Path) -> None:
+    (tmp_path / "old.geojson").write_bytes(square(2))
+    out = Collect()
+    with running(service(tmp_path, out, scan_at_start=False)):
+        (tmp_path / "new.geojson").write_bytes(square(3))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        settle(out, 1.0)
+    assert [p.name for p in out.plans] == ["new"]
+
+
+def test_a_part_past_the_timeout_is_cancelled_and_the_others_go_on(tmp_path: Path) -> None:
+    out = Collect()
+    with running(service(tmp_path, out, part_timeout_s=2.0, workers=1)) as svc:
+        (tmp_path / "stuck.geojson").write_bytes(square(5, sleep_s=60))
+        out.wait_for(lambda o: len(o.events) >= 1)
+        for i in range(3):
+            (tmp_path / f"ok{i}.geojson").write_bytes(square(i + 1))
+        out.wait_for(lambda o: len(o.errors) >= 1 and len(o.plans) >= 3, timeout_s=60)
+    (err,) = out.errors
+    assert (err.name, err.stage) == ("stuck", "timeout")
+    assert "part_timeout_s" in err.message
+    assert sorted(p.name for p in out.plans) == ["ok0", "ok1", "ok2"]
+    assert svc.counts["errors"] == 1
+
+
+def test_a_file_above_max_file_mb_is_refused_without_reading(tmp_path: Path) -> None:
+    out = Collect()
+    with running(service(tmp_path, out, max_file_mb=0.001)):
+        (tmp_path / "huge.geojson").write_bytes(square(3, tag="x" * 2000))
+        (tmp_path / "small.geojson").write_bytes(square(3))
+        out.wait_for(lambda o: len(o.errors) >= 1 and len(o.plans) >= 1)
+    (err,) = out.errors
+    assert (err.name, err.stage) == ("huge", "read")
+    assert "part.max_file_mb" in err.message
+    assert [e.name for e in out.events] == ["small"]  # the huge one was never read
+
+
+def test_the_polling_observer_plans_a_save_once(tmp_path: Path) -> None:
+    out = Collect()
+    part = tmp_path / "p.geojson"
+    svc = service(tmp_path, out, polling=True, poll_interval_s=0.2, polling_stable_s=0.6)
+    with running(svc):
+        write_atomic(part, square(2))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        write_atomic(part, square(3))
+        out.wait_for(lambda o: len(o.plans) >= 2)
+        settle(out, 1.0)
+    assert [p.result["slice"]["area"] for p in out.plans] == [4.0, 9.0]
+    assert [e.kind for e in out.events] == ["created", "modified"]
+
+
+@pytest.mark.parametrize("kind", ["geojson"])
+def test_plan_results_carry_the_part_name_and_json_round_trips(tmp_path: Path, kind: str) -> None:
+    out = Collect()
+    (tmp_path / "sub").mkdir()
+    with running(service(tmp_path, out)):
+        (tmp_path / "sub" / f"x.{kind}").write_bytes(square(2))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+    (plan,) = out.plans
+    assert plan.result["part"]["name"] == "sub/x"
+    assert json.loads(json.dumps(plan.result)) == plan.result
+    assert plan.saved_at_ns == (tmp_path / "sub" / "x.geojson").stat().st_mtime_ns
