@@ -1,0 +1,135 @@
+"""``gripwatch check PART...``: a CI gate that fails when a part has no good enough grip.
+
+A grip is *within the thresholds* when its ``mu_required`` is at most
+``--max-mu-required`` and its ``delta`` (distance from the com to the grip axis) at most
+``--max-delta``; a part passes when at least ``--min-grips`` of its grips are. Each
+threshold comes from its flag, else from the config's ``[check]`` section.
+
+Exit status: 0 when every part passes, 1 when some part fails, 2 when some part could
+not be planned at all (that wins over 1). One line per part says why.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from gripwatch.config import CheckSettings
+
+__all__ = ["add_arguments", "run", "Verdict", "evaluate", "thresholds_from"]
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """How one plan result fares against the thresholds."""
+
+    passed: bool
+    within: int  # grips within the thresholds
+    grips: int  # grips in the plan
+    best_mu_required: float | None
+    best_delta: float | None
+    reason: str  # one line for the user
+
+    def to_json(self) -> dict[str, Any]:
+        return {"passed": self.passed, "within": self.within, "grips": self.grips,
+                "best_mu_required": self.best_mu_required, "best_delta": self.best_delta,
+                "reason": self.reason}
+
+
+def _fmt(x: float) -> str:
+    return "inf" if math.isinf(x) else f"{x:.4g}"
+
+
+def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
+    """Check a plan result (docs/result-format.md) against ``limits``."""
+    grips = list(result.get("grips") or [])
+    units = result.get("units") or ""
+    ok = [g for g in grips
+          if float(g["mu_required"]) <= limits.max_mu_required
+          and float(g["delta"]) <= limits.max_delta]
+    best_mu = min((float(g["mu_required"]) for g in grips), default=None)
+    best_delta = min((float(g["delta"]) for g in grips), default=None)
+    wanted = (f"mu_required <= {_fmt(limits.max_mu_required)}"
+              + (f" and delta <= {_fmt(limits.max_delta)} {units}".rstrip()
+                 if math.isfinite(limits.max_delta) else ""))
+    if len(ok) >= limits.min_grips:
+        best = min(ok, key=lambda g: float(g["mu_required"]))
+        reason = (f"{len(ok)} of {len(grips)} grips with {wanted} (best mu_required "
+                  f"{_fmt(float(best['mu_required']))}, delta {_fmt(float(best['delta']))} "
+                  f"{units})").replace(" )", ")")
+        return Verdict(True, len(ok), len(grips), best_mu, best_delta, reason)
+    if not grips:
+        reason = "no valid grip at all"
+    elif not ok:
+        reason = (f"no grip with {wanted}; the least friction any grip needs is mu_required "
+                  f"{_fmt(best_mu or 0.0)}")
+    else:
+        reason = f"only {len(ok)} grip(s) with {wanted}, {limits.min_grips} required"
+    return Verdict(False, len(ok), len(grips), best_mu, best_delta, reason)
+
+
+def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckSettings:
+    """``[check]`` with the flags given on the command line applied (and validated)."""
+    from gripwatch.errors import ConfigError, InvalidParameterError
+
+    changes = {k: v for k, v in (("max_mu_required", args.max_mu_required),
+                                 ("max_delta", args.max_delta),
+                                 ("min_grips", args.min_grips)) if v is not None}
+    try:
+        return replace(settings, **changes)
+    except InvalidParameterError as exc:
+        raise ConfigError("command line", f"--{exc.name.replace('_', '-')}",
+                          exc.requirement) from exc
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("parts", nargs="+", type=Path, metavar="PART",
+                        help="part files (meshes or GeoJSON slices)")
+    parser.add_argument("--max-mu-required", type=float, default=None, metavar="X",
+                        help="friction a grip may need at most (default: [check].max_mu_required)")
+    parser.add_argument("--max-delta", type=float, default=None, metavar="LENGTH",
+                        help="largest com-to-axis distance (default: [check].max_delta)")
+    parser.add_argument("--min-grips", type=int, default=None, metavar="N",
+                        help="grips needed within the thresholds (default: [check].min_grips)")
+    parser.add_argument("--config", type=Path, metavar="FILE", default=None,
+                        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+
+
+def run(args: argparse.Namespace) -> int:
+    from gripwatch.config import load_config
+    from gripwatch.errors import GripwatchError
+    from gripwatch.pipeline import plan_part
+
+    config = load_config(args.config)
+    limits = thresholds_from(args, config.check)
+    status = 0
+    report: list[dict[str, Any]] = []
+    for path in args.parts:
+        try:
+            result = plan_part(path, config).result
+        except GripwatchError as exc:
+            problem = getattr(exc, "problem", str(exc))
+            report.append({"part": str(path), "error": problem,
+                           "stage": getattr(exc, "stage", None)})
+            if not args.json:
+                print(f"ERROR {path}: {problem}", flush=True)
+            status = 2
+            continue
+        verdict = evaluate(result, limits)
+        report.append({"part": str(path), **verdict.to_json()})
+        if not args.json:
+            print(f"{'pass ' if verdict.passed else 'FAIL '} {path}: {verdict.reason}", flush=True)
+        if not verdict.passed and status == 0:
+            status = 1
+    if args.json:
+        print(json.dumps({"thresholds": {"max_mu_required": limits.max_mu_required,
+                                         "max_delta": str(limits.max_delta)
+                                         if math.isinf(limits.max_delta) else limits.max_delta,
+                                         "min_grips": limits.min_grips},
+                          "parts": report, "status": status}, indent=2))
+    return status

@@ -1,0 +1,209 @@
+"""``gripwatch demo``: the watcher on a scripted sequence of saves of bundled parts.
+
+It makes a temporary export folder, starts the watcher on it, saves the bundled parts
+into it the way CAD tools do (a bracket that gains a pocket, loses a flat and gets a
+hole; a spacer that gets a bore; a save of unchanged content; one corrupt save), then
+prints each part's grip history and says how to open the ``.mcap`` archive and the
+``.rrd`` recording it leaves in the recordings folder. Nothing else is needed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+import threading
+import time
+from collections import Counter
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from gripwatch.errors import GripwatchError
+from gripwatch.watch.records import ErrorRecord, EventRecord, Output, PlanRecord
+
+__all__ = ["add_arguments", "run", "STEPS", "Step", "DemoError", "demo_part_bytes"]
+
+STEP_TIMEOUT_S = 60.0  # the longest one save may take to show up (planning included)
+
+
+class DemoError(GripwatchError):
+    """The demo's watcher did not answer a save in time, or failed."""
+
+    def __init__(self, step: int, problem: str) -> None:
+        self.step = step
+        self.problem = problem
+        super().__init__(f"demo step {step}: {problem}")
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One save: ``source`` is a bundled file (or ``CORRUPT``) saved as ``target``."""
+
+    target: str
+    source: str
+    how: str  # "atomic" (temporary file, then rename, like most CAD tools) or "write"
+    says: str
+    expect: str = "plan"  # "plan", "error" or "unchanged"
+
+
+CORRUPT = "<corrupt>"
+
+STEPS: tuple[Step, ...] = (
+    Step("spacer.stl", "spacer_r1.stl", "write", "a hexagon spacer is exported"),
+    Step("bracket.stl", "bracket_r1.stl", "atomic", "an L bracket is exported"),
+    Step("bracket.stl", "bracket_r2.stl", "atomic", "the bracket gains a pocket in its foot"),
+    Step("bracket.stl", "bracket_r2.stl", "atomic", "the bracket is saved again, unchanged",
+         expect="unchanged"),
+    Step("bracket.stl", CORRUPT, "write", "a save is cut short: the file is corrupt",
+         expect="error"),
+    Step("bracket.stl", "bracket_r3.stl", "atomic", "the bracket loses the flat at its end"),
+    Step("bracket.stl", "bracket_r4.stl", "atomic", "the bracket gets a hole in its upright"),
+    Step("spacer.stl", "spacer_r2.stl", "atomic", "the spacer gets a bore"),
+)
+
+
+def demo_part_bytes(source: str) -> bytes:
+    """The bytes a step saves: a bundled part, or a binary STL cut short."""
+    if source == CORRUPT:
+        whole = resources.files("gripwatch").joinpath("demo_parts", "bracket_r3.stl")
+        return whole.read_bytes()[:300]
+    return resources.files("gripwatch").joinpath("demo_parts", source).read_bytes()
+
+
+class _Progress(Output):
+    """Counts what the watcher reported, per part and kind, for the script to wait on."""
+
+    def __init__(self) -> None:
+        self.counts: Counter[tuple[str, str]] = Counter()
+        self._cv = threading.Condition()
+
+    def _add(self, name: str, kind: str) -> None:
+        with self._cv:
+            self.counts[(name, kind)] += 1
+            self._cv.notify_all()
+
+    def plan(self, rec: PlanRecord) -> None:
+        self._add(rec.name, "plan")
+
+    def error(self, rec: ErrorRecord) -> None:
+        self._add(rec.name, "error")
+
+    def event(self, rec: EventRecord) -> None:
+        if rec.kind == "unchanged":
+            self._add(rec.name, "unchanged")
+
+    def wait(self, key: tuple[str, str], above: int, timeout_s: float,
+             failed: threading.Event) -> bool:
+        end = time.monotonic() + timeout_s
+        with self._cv:
+            while self.counts[key] <= above and not failed.is_set():
+                left = end - time.monotonic()
+                if left <= 0:
+                    return False
+                self._cv.wait(min(left, 0.2))
+        return self.counts[key] > above
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from gripwatch.sinks import add_sink_arguments
+
+    parser.add_argument("--recordings", type=Path, metavar="DIR", default=None,
+                        help="where the .mcap archive and the .rrd recording go "
+                             "(default: [archive].recordings)")
+    parser.add_argument("--config", type=Path, metavar="FILE", default=None,
+                        help="a TOML config (default: built-in defaults)")
+    add_sink_arguments(parser)
+
+
+def _save(folder: Path, step: Step) -> None:
+    data = demo_part_bytes(step.source)
+    target = folder / step.target
+    if step.how == "atomic":
+        tmp = folder / f"~{step.target}.tmp"
+        tmp.write_bytes(data)
+        tmp.replace(target)
+    else:
+        target.write_bytes(data)
+
+
+def _play(folder: Path, progress: _Progress, failed: threading.Event,
+          stopped: threading.Event) -> None:
+    for i, step in enumerate(STEPS, start=1):
+        if stopped.is_set():
+            return
+        name = Path(step.target).stem
+        key = (name, step.expect)
+        before = progress.counts[key]
+        print(f"-- save {i}/{len(STEPS)}: {step.target}: {step.says}", flush=True)
+        _save(folder, step)
+        if not progress.wait(key, before, STEP_TIMEOUT_S, failed) and not stopped.is_set():
+            if failed.is_set():
+                return
+            raise DemoError(i, f"no {step.expect} of {step.target} within {STEP_TIMEOUT_S:g} s")
+
+
+def run(args: argparse.Namespace) -> int:
+    from gripwatch.config import load_config
+    from gripwatch.watch.session import open_session, print_notes, stop_on_signals
+
+    config = load_config(args.config)
+    recordings = args.recordings or Path(config.archive.recordings)
+    folder = Path(tempfile.mkdtemp(prefix="gripwatch-demo-"))
+    progress = _Progress()
+    failed, stopped = threading.Event(), threading.Event()
+    failure: list[BaseException] = []
+    try:
+        with open_session(folder, config, args=args, recordings=recordings, command="demo",
+                          extra_outputs=[progress], live_tty=False) as session:
+            print(f"demo: saving bundled parts into {folder}", flush=True)
+            print_notes(session.notes)
+            service = session.service
+
+            def serve() -> None:
+                try:
+                    service.run()
+                except BaseException as exc:  # handed to the main thread below
+                    failure.append(exc)
+                    failed.set()
+                    service.ready.set()
+
+            thread = threading.Thread(target=serve, name="gripwatch-demo-watcher")
+            with stop_on_signals(service, stopped.set):
+                thread.start()
+                service.ready.wait()
+                try:
+                    if not failed.is_set():
+                        _play(folder, progress, failed, stopped)
+                finally:
+                    service.request_stop()
+                    thread.join()
+            if failure:
+                raise failure[0]
+        _report(session.mcap_paths, session.rrd_path)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+    return 0
+
+
+def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
+    from gripwatch.archive import read_archive
+    from gripwatch.history import format_history, part_histories
+    from gripwatch.replay import iter_replay
+
+    archive = read_archive(mcap_paths)
+    histories: Any = part_histories(iter_replay(archive))
+    print()
+    print(format_history(histories))
+    print()
+    for path in mcap_paths:
+        print(f"archive:   {path}")
+        print("           open it in Foxglove (Open local file; the /gripwatch/scene topic "
+              "draws in a 3D panel),")
+        print(f"           or: gripwatch history {path}   /   gripwatch replay {path} --spawn")
+    if rrd_path is not None:
+        print(f"recording: {rrd_path}")
+        print(f"           open it with: rerun {rrd_path}")
+    sys.stdout.flush()

@@ -1,0 +1,56 @@
+"""The watcher's outputs to the MCAP archive and to the rerun recording."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from gripwatch.watch.records import ErrorRecord, EventRecord, Output, PlanRecord
+
+__all__ = ["ArchiveOutput", "RerunOutput"]
+
+
+class ArchiveOutput(Output):
+    """Writes events, plans and errors to an ``ArchiveWriter`` (closed with the session)."""
+
+    def __init__(self, writer: Any) -> None:
+        self.writer = writer
+
+    def event(self, rec: EventRecord) -> None:
+        self.writer.write_event(
+            path=str(rec.path), content_hash=rec.content_hash or None, size=rec.size,
+            kind=rec.kind, dest_path=str(rec.dest_path) if rec.dest_path else None,
+        )
+
+    def plan(self, rec: PlanRecord) -> None:
+        self.writer.write_plan(
+            rec.result, path=str(rec.path), name=rec.name, content_hash=rec.content_hash,
+            revision=rec.revision, saved_at_ns=rec.saved_at_ns,
+        )
+
+    def error(self, rec: ErrorRecord) -> None:
+        self.writer.write_error(
+            path=str(rec.path), stage=rec.stage, message=f"{rec.path}: {rec.message}",
+            name=rec.name, revision=rec.revision, saved_at_ns=rec.saved_at_ns,
+        )
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+class RerunOutput(Output):
+    """Logs plans and errors to rerun through ``PlanLogger`` (one recording per session)."""
+
+    def __init__(self, logger: Any) -> None:
+        self.logger = logger
+
+    def plan(self, rec: PlanRecord) -> None:
+        self.logger.log_plan(
+            rec.result, revision=rec.revision, saved_at_ns=rec.saved_at_ns, mesh=rec.mesh,
+            previous=rec.previous,
+        )
+
+    def error(self, rec: ErrorRecord) -> None:
+        self.logger.log_error(
+            part_name=rec.name, path=str(rec.path), stage=rec.stage, message=rec.message,
+            revision=rec.revision, saved_at_ns=rec.saved_at_ns,
+        )

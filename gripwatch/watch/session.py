@@ -1,0 +1,119 @@
+"""One watcher session wired to its outputs: the MCAP archive, the rerun recording and
+the terminal view. Used by ``gripwatch watch`` and ``gripwatch demo``."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import Any, TextIO
+
+from gripwatch.config import Config
+from gripwatch.watch.live_view import LiveView
+from gripwatch.watch.outputs import ArchiveOutput, RerunOutput
+from gripwatch.watch.records import Output
+from gripwatch.watch.service import WatchService
+from gripwatch.watch.workers import PlanFn
+
+__all__ = ["Session", "open_session", "stop_on_signals", "print_notes"]
+
+
+@dataclass(slots=True)
+class Session:
+    """A service ready to run, and where its files go."""
+
+    service: WatchService
+    mcap_paths: list[Path]  # grows when the archive rotates
+    rrd_path: Path | None
+    notes: list[str] = field(default_factory=list)  # from the recording (viewer address...)
+
+
+def _stamp() -> str:
+    return time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+
+
+@contextmanager
+def open_session(
+    folder: Path,
+    config: Config,
+    *,
+    args: argparse.Namespace | None,
+    recordings: Path,
+    command: str,
+    extra_outputs: Sequence[Output] = (),
+    plan_fn: PlanFn | None = None,
+    polling: bool | None = None,
+    out: TextIO | None = None,
+    live_tty: bool | None = None,
+) -> Iterator[Session]:
+    """Open the archive and the recording, build the service; close both at the end.
+
+    ``args`` holds the rerun sink flags (``--rrd``, ``--spawn``, ``--serve``,
+    ``--connect``); without ``--rrd`` the recording goes to
+    ``<recordings>/gripwatch-<UTC stamp>.rrd``. ``live_tty`` None: a redrawn table on
+    a terminal, plain lines elsewhere.
+    """
+    from gripwatch.archive import ArchiveWriter
+    from gripwatch.rerun_log import PlanLogger
+    from gripwatch.sinks import Recording, SinkOptions
+
+    recordings.mkdir(parents=True, exist_ok=True)
+    options = SinkOptions.resolve(args, config.rerun,
+                                  default_rrd=recordings / f"gripwatch-{_stamp()}.rrd")
+    with ExitStack() as stack:
+        writer = stack.enter_context(ArchiveWriter(
+            recordings, session={"config": config.to_json(), "command": command,
+                                 "folder": str(folder)},
+            rotate_mb=config.archive.rotate_mb, chunk_kb=config.archive.chunk_kb,
+            compression=config.archive.compression,
+        ))
+        recording = stack.enter_context(Recording(options, application_id="gripwatch",
+                                                  recording_name=f"gripwatch {command}"))
+        logger = PlanLogger(recording, top_n=config.rerun.top_n)
+        outputs: list[Output] = [ArchiveOutput(writer), RerunOutput(logger),
+                                 LiveView(out, tty=live_tty), *extra_outputs]
+        service = WatchService(folder, config, outputs=outputs, plan_fn=plan_fn,
+                               polling=polling, out=out)
+        yield Session(service, writer.paths, Path(options.rrd) if options.rrd else None,
+                      list(recording.notes))
+
+
+@contextmanager
+def stop_on_signals(
+    service: WatchService, on_signal: Callable[[], None] | None = None
+) -> Iterator[None]:
+    """SIGINT and SIGTERM ask ``service`` to stop (a second one cancels work in flight)
+    and call ``on_signal``.
+
+    Only the main thread can install handlers; elsewhere this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        service.request_stop()
+        if on_signal is not None:
+            on_signal()
+
+    previous: dict[int, Any] = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        previous[sig] = signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def print_notes(notes: Sequence[str], out: TextIO | None = None) -> None:
+    """The recording's one-line notes (where the viewer is, a sink that was skipped)."""
+    for note in notes:
+        print(note, file=out if out is not None else sys.stdout, flush=True)
