@@ -12,7 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from watch_support import Collect, plan_geojson, running, square, write_atomic
+from watch_support import Collect, plan_with_delay, running, square, write_atomic
 
 from gripwatch.config import Config, load_config
 from gripwatch.watch.service import WatchService
@@ -25,7 +25,7 @@ def config(**watch: object) -> Config:
 
 
 def service(root: Path, out: Collect, **watch: object) -> WatchService:
-    return WatchService(root, config(**watch), outputs=[out], plan_fn=plan_geojson,
+    return WatchService(root, config(**watch), outputs=[out], plan_fn=plan_with_delay,
                         out=io.StringIO())
 
 
@@ -104,22 +104,24 @@ def test_200_parts_times_5_revisions_none_lost(tmp_path: Path) -> None:
     out = Collect()
     names = [f"p{i:03d}" for i in range(200)]
     written: dict[tuple[str, int], float] = {}
+    revision_of: dict[str, int] = {}
     cfg = config()
     with running(service(tmp_path, out)):
         for rev in range(1, 6):
             for name in names:
-                data = square(1 + rev, tag=f"{name}-r{rev}-" + "x" * rev)  # sizes differ by rev
+                data = square(1 + rev, tag=f"{name}-" + "x" * rev)  # sizes differ by rev
+                revision_of[sha(data)] = rev
                 (tmp_path / f"{name}.geojson").write_bytes(data)
                 written[(name, rev)] = time.monotonic()
             if rev == 3:
                 time.sleep(3.0)
-        out.wait_for(lambda o: {p.result["part"]["tag"].split("-")[1] == "r5" and p.name
-                                for p in o.plans} >= set(names), timeout_s=60)
+        out.wait_for(lambda o: {p.name for p in o.plans if revision_of[p.content_hash] == 5}
+                     >= set(names), timeout_s=60)
         settle(out)
     planned: dict[str, list[int]] = {}
     for p in out.plans:
-        tag = p.result["part"]["tag"]
-        planned.setdefault(p.name, []).append(int(tag.split("-")[1][1:]))
+        assert p.result["part"]["sha256"] == p.content_hash
+        planned.setdefault(p.name, []).append(revision_of[p.content_hash])
     wait_s = cfg.watch.debounce_s + cfg.watch.stable_s
     for name in names:
         revs = planned[name]
@@ -144,8 +146,8 @@ def test_a_corrupt_file_gives_an_error_and_the_service_goes_on(tmp_path: Path) -
         write_atomic(tmp_path / "other.geojson", square(2))
         out.wait_for(lambda o: len(o.plans) >= 2)
     (err,) = out.errors
-    assert (err.name, err.stage, err.revision) == ("part", "load", 1)
-    assert "not a GeoJSON polygon" in err.message
+    assert (err.name, err.stage, err.revision) == ("part", "read", 1)
+    assert "not valid JSON" in err.message
     assert sorted((p.name, p.revision) for p in out.plans) == [("other", 1), ("part", 2)]
 
 

@@ -8,38 +8,23 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import shapely.geometry
-
-from gripwatch.errors import PartError
 from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output, PlanRecord
 
 
-@dataclass(frozen=True)
-class SmallOutput:
-    result: dict[str, Any]
-    mesh: Any = None
+def plan_with_delay(path: Path, data: bytes, config: Any) -> Any:
+    """The real pipeline, after sleeping ``properties.sleep_s`` seconds when a GeoJSON part
+    asks for it: a stand-in for a pathological part that takes too long."""
+    from gripwatch.pipeline import plan_bytes
 
-
-def plan_geojson(path: Path, data: bytes, config: Any) -> SmallOutput:
-    """Parse a GeoJSON Feature with shapely; the 'plan' is its area and a hash-free echo."""
     try:
-        feature = json.loads(data)
-        shape = shapely.geometry.shape(feature["geometry"])
-    except (ValueError, KeyError, TypeError, AttributeError) as exc:
-        raise PartError(path, f"not a GeoJSON polygon: {exc}", stage="load") from exc
-    props = feature.get("properties") or {}
-    if props.get("sleep_s"):
-        time.sleep(float(props["sleep_s"]))
-    return SmallOutput({
-        "schema_version": "1", "units": "mm", "grips": [], "warnings": [],
-        "slice": {"rings": [], "area": shape.area},
-        "part": {"name": path.stem, "path": str(path), "bytes": len(data),
-                 "tag": props.get("tag")},
-    })
+        sleep_s = float((json.loads(data).get("properties") or {}).get("sleep_s", 0.0))
+    except (ValueError, AttributeError):
+        sleep_s = 0.0
+    time.sleep(sleep_s)
+    return plan_bytes(path, data, config)
 
 
 def square(side: float, *, tag: str = "", sleep_s: float = 0.0) -> bytes:
