@@ -1,0 +1,120 @@
+"""``gripwatch check``: a CI gate over real part files and analytic expectations."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from gripwatch.cli import main
+from gripwatch.commands.check import evaluate
+from gripwatch.config import CheckSettings
+
+TAN_30 = math.tan(math.radians(30))
+
+
+def feature(ring: list[list[float]]) -> str:
+    return json.dumps({"type": "Feature", "properties": {},
+                       "geometry": {"type": "Polygon", "coordinates": [ring + [ring[0]]]}})
+
+
+@pytest.fixture
+def parts(tmp_path: Path) -> dict[str, Path]:
+    """A 40 x 20 rectangle (grips needing no friction) and an equilateral triangle of
+    side 30 (its best grip needs mu_required = tan 30 deg, SPEC section 6)."""
+    h = 30 * math.sqrt(3) / 2
+    files = {
+        "rect": feature([[0, 0], [40, 0], [40, 20], [0, 20]]),
+        "tri": feature([[0, 0], [30, 0], [15, h]]),
+    }
+    out = {}
+    for name, text in files.items():
+        out[name] = tmp_path / f"{name}.geojson"
+        out[name].write_text(text)
+    (tmp_path / "grippy.toml").write_text("[planner]\nmu = 0.7\n[check]\nmax_mu_required = 0.6\n")
+    out["grippy"] = tmp_path / "grippy.toml"
+    return out
+
+
+def check(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = main(["check", *argv])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_a_rectangle_passes_a_strict_gate(parts: dict[str, Path],
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = check(capsys, str(parts["rect"]), "--max-mu-required", "0.01")
+    assert status == 0
+    assert out.startswith("pass ") and "rect.geojson" in out
+    assert "best mu_required 0," in out
+
+
+def test_a_triangle_fails_below_tan_30_and_passes_above(
+    parts: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    # default mu = 0.5 < tan 30: the planner finds no grip at all
+    status, out, _ = check(capsys, str(parts["tri"]))
+    assert status == 1 and "FAIL" in out and "no valid grip at all" in out
+    # with mu = 0.7 there are grips, each needing tan 30 deg = 0.5774
+    cfg = str(parts["grippy"])
+    status, out, _ = check(capsys, str(parts["tri"]), "--config", cfg, "--max-mu-required", "0.5")
+    assert status == 1
+    assert "no grip with mu_required <= 0.5" in out and "0.5774" in out
+    status, out, _ = check(capsys, str(parts["tri"]), "--config", cfg)  # [check] says 0.6
+    assert status == 0 and out.startswith("pass ")
+
+
+def test_one_failing_part_fails_the_run_and_json_says_which(
+    parts: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, _ = check(capsys, str(parts["rect"]), str(parts["tri"]), "--json")
+    assert status == 1
+    data = json.loads(out)
+    verdicts = {Path(p["part"]).stem: p for p in data["parts"]}
+    assert verdicts["rect"]["passed"] is True and verdicts["tri"]["passed"] is False
+    assert verdicts["tri"]["grips"] == 0 and data["status"] == 1
+
+
+def test_a_part_that_cannot_be_planned_exits_2_after_checking_the_others(
+    parts: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "broken.geojson"
+    bad.write_text("{not json")
+    status, out, _ = check(capsys, str(bad), str(parts["rect"]))
+    assert status == 2
+    lines = out.splitlines()
+    assert lines[0].startswith("ERROR") and "broken.geojson" in lines[0]
+    assert lines[1].startswith("pass ")
+
+
+def test_min_grips_and_max_delta_are_applied(
+    parts: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    status, out, _ = check(capsys, str(parts["rect"]), "--min-grips", "50")
+    assert status == 1 and "50 required" in out
+    # the rectangle's com is its center; an axis through it has delta 0
+    status, out, _ = check(capsys, str(parts["rect"]), "--max-delta", "0")
+    assert status == 0
+
+
+def test_a_bad_threshold_is_a_one_line_error(parts: dict[str, Path],
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = check(capsys, str(parts["rect"]), "--max-mu-required", "-1")
+    assert status == 2
+    assert err.strip().count("\n") == 0 and "--max-mu-required" in err
+
+
+def test_evaluate_counts_grips_within_both_thresholds() -> None:
+    grips = [{"mu_required": 0.1, "delta": 5.0}, {"mu_required": 0.3, "delta": 0.5},
+             {"mu_required": 0.9, "delta": 0.0}]
+    result = {"units": "mm", "grips": grips}
+    v = evaluate(result, CheckSettings(max_mu_required=0.3, max_delta=1.0, min_grips=1))
+    assert (v.passed, v.within, v.grips, v.best_mu_required, v.best_delta) == (
+        True, 1, 3, 0.1, 0.0)
+    v = evaluate(result, CheckSettings(max_mu_required=0.05, max_delta=1.0, min_grips=1))
+    assert not v.passed and v.within == 0 and "0.1" in v.reason
+    v = evaluate({"grips": []}, CheckSettings())
+    assert not v.passed and v.reason == "no valid grip at all"
