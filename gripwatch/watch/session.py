@@ -52,13 +52,14 @@ def open_session(
     polling: bool | None = None,
     out: TextIO | None = None,
     live_tty: bool | None = None,
+    live: bool = True,
 ) -> Iterator[Session]:
     """Open the archive and the recording, build the service; close both at the end.
 
     ``args`` holds the rerun sink flags (``--rrd``, ``--spawn``, ``--serve``,
     ``--connect``); without ``--rrd`` the recording goes to
     ``<recordings>/gripwatch-<UTC stamp>.rrd``. ``live_tty`` None: a redrawn table on
-    a terminal, plain lines elsewhere.
+    a terminal, plain lines elsewhere; ``live`` False: no terminal view at all.
     """
     from gripwatch.archive import ArchiveWriter
     from gripwatch.rerun_log import PlanLogger
@@ -77,8 +78,10 @@ def open_session(
         recording = stack.enter_context(Recording(options, application_id="gripwatch",
                                                   recording_name=f"gripwatch {command}"))
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
-        outputs: list[Output] = [ArchiveOutput(writer), RerunOutput(logger),
-                                 LiveView(out, tty=live_tty), *extra_outputs]
+        outputs: list[Output] = [ArchiveOutput(writer), RerunOutput(logger)]
+        if live:
+            outputs.append(LiveView(out, tty=live_tty))
+        outputs.extend(extra_outputs)
         service = WatchService(folder, config, outputs=outputs, plan_fn=plan_fn,
                                polling=polling, out=out)
         yield Session(service, writer.paths, Path(options.rrd) if options.rrd else None,
