@@ -60,10 +60,14 @@ class _Row:
 
 
 class LiveView(Output):
-    """Writes the view to ``out``; ``tty`` None means ask ``out.isatty()``."""
+    """Writes the view to ``out``; ``tty`` None means ask ``out.isatty()``.
+
+    ``redraw_s`` is the shortest time between two redraws of the table; ``size`` the
+    table's (columns, lines), by default the terminal's.
+    """
 
     def __init__(self, out: TextIO | None = None, *, tty: bool | None = None,
-                 redraw_s: float = 0.1) -> None:
+                 redraw_s: float = 0.1, size: tuple[int, int] | None = None) -> None:
         self._out = out if out is not None else sys.stdout
         self._tty = bool(self._out.isatty()) if tty is None else tty
         self._rows: dict[str, _Row] = {}
@@ -72,6 +76,7 @@ class LiveView(Output):
         self._dirty = False
         self._last_draw = 0.0
         self._redraw_s = redraw_s
+        self._size = size  # (columns, lines); None: the terminal's
 
     # -- records ----------------------------------------------------------------------
 
@@ -145,9 +150,9 @@ class LiveView(Output):
         self.tick(time.monotonic())
 
     def _draw(self) -> None:
-        size = shutil.get_terminal_size((100, 30))
-        width = max(40, size.columns)
-        room = max(3, size.lines - len(self._messages) - 4)
+        columns, height = self._size or shutil.get_terminal_size((100, 30))
+        width = max(40, columns)
+        room = max(3, height - len(self._messages) - 4)
         rows = sorted(self._rows.values(), key=lambda r: r.updated, reverse=True)
         shown, hidden = rows[:room], len(rows) - min(room, len(rows))
         lines = [f"{'PART':<24} {'REV':>4}  {'STATUS':<12} {'BEST GRIP':<44} CHANGE"]
