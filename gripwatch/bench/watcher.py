@@ -3,8 +3,9 @@
 - latency: a 100k-face part is saved (temporary file renamed into place); the time from
   the rename to its plan being in the MCAP archive and the rerun recording, minus the
   configured wait (``debounce_s + stable_s``). Target: median <= 500 ms.
-- throughput: 1,000 small mesh parts saved at once, 2 workers, archive and recording
-  on: parts planned per second from the first save to the last plan.
+- throughput: 1,000 small mesh parts saved at once, 2 workers: parts planned per second
+  from the first save to the last plan, with the archive and the recording, and with
+  the archive alone.
 - memory: 10,000 small parts saved at once into a folder watched by
   ``python -m gripwatch watch`` (1 worker, so nearly all of them wait in the queue);
   the watcher process's peak resident memory. Target: < 500 MB.
@@ -12,6 +13,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 import signal
 import statistics
@@ -20,6 +22,8 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -74,6 +78,10 @@ class _Clock(Output):
             self.plans.append((time.perf_counter(), rec))
             self._cv.notify_all()
 
+    def reset(self) -> None:
+        with self._cv:
+            self.plans.clear()
+
     def wait(self, count: int, timeout_s: float) -> None:
         end = time.monotonic() + timeout_s
         with self._cv:
@@ -84,12 +92,27 @@ class _Clock(Output):
                 self._cv.wait(left)
 
 
-def _run_session(folder: Path, config: Config, clock: _Clock, play: Any) -> None:
+@contextmanager
+def _outputs(folder: Path, config: Config, clock: _Clock, *, recording: bool) -> Iterator[Any]:
+    """A service with the archive (and, if ``recording``, the .rrd) and ``clock`` last."""
+    from gripwatch.archive import ArchiveWriter
+    from gripwatch.watch.outputs import ArchiveOutput
+    from gripwatch.watch.service import WatchService
     from gripwatch.watch.session import open_session
 
-    with open_session(folder, config, args=None, recordings=folder.parent / "rec",
-                      command="bench", extra_outputs=[clock], live=False) as session:
-        service = session.service
+    rec = folder.parent / "rec"
+    if recording:
+        with open_session(folder, config, args=None, recordings=rec, command="bench",
+                          extra_outputs=[clock], live=False, out=io.StringIO()) as session:
+            yield session.service
+        return
+    with ArchiveWriter(rec, session={"config": config.to_json(), "command": "bench"}) as w:
+        yield WatchService(folder, config, outputs=[ArchiveOutput(w), clock], out=io.StringIO())
+
+
+def _run_session(folder: Path, config: Config, clock: _Clock, play: Any, *,
+                 recording: bool = True) -> None:
+    with _outputs(folder, config, clock, recording=recording) as service:
         failure: list[BaseException] = []
 
         def serve() -> None:
@@ -102,15 +125,26 @@ def _run_session(folder: Path, config: Config, clock: _Clock, play: Any) -> None
         thread = threading.Thread(target=serve, name="bench-watcher")
         thread.start()
         service.ready.wait()
-        time.sleep(2.0)  # let the workers import the planner before timing starts
         try:
             if not failure:
+                _warm_up(folder, config, clock)
                 play()
         finally:
             service.request_stop()
             thread.join()
         if failure:
             raise failure[0]
+
+
+def _warm_up(folder: Path, config: Config, clock: _Clock) -> None:
+    """Plan one part per worker first: each imports the mesh code on its first part."""
+    workers = config.watch.workers
+    for i in range(workers):
+        (folder / "warm-up" / f"w{i}.stl").parent.mkdir(exist_ok=True)
+        (folder / "warm-up" / f"w{i}.stl").write_bytes(_small_part(i))
+    clock.wait(workers, 120.0)
+    time.sleep(0.5)
+    clock.reset()
 
 
 def _latency(config: Config, quick: bool) -> dict[str, Any]:
@@ -156,7 +190,7 @@ def _small_part(i: int) -> bytes:
     return data
 
 
-def _throughput(config: Config, quick: bool) -> dict[str, Any]:
+def _throughput(config: Config, quick: bool, *, recording: bool) -> dict[str, Any]:
     n = 200 if quick else 1000
     config = replace(config, watch=replace(config.watch, workers=2))
     with tempfile.TemporaryDirectory() as tmp:
@@ -172,9 +206,10 @@ def _throughput(config: Config, quick: bool) -> dict[str, Any]:
                 (folder / f"p{i:04d}.stl").write_bytes(data)
             clock.wait(n, 600.0)
 
-        _run_session(folder, config, clock, play)
+        _run_session(folder, config, clock, play, recording=recording)
     elapsed = clock.plans[-1][0] - started[0]
-    return {"section": "watcher", "case": f"{n:,} small parts saved at once, 2 workers",
+    sinks = "archive and .rrd" if recording else "archive only"
+    return {"section": "watcher", "case": f"{n:,} small parts saved at once, 2 workers, {sinks}",
             "metric": "parts_per_s", "value": n / elapsed, "target": None}
 
 
@@ -223,4 +258,5 @@ def _memory(quick: bool) -> dict[str, Any]:
 def run(*, quick: bool = False) -> list[dict[str, Any]]:
     """The three watcher benchmarks as rows ``{section, case, metric, value, target}``."""
     config = load_config()
-    return [_latency(config, quick), _throughput(config, quick), _memory(quick)]
+    return [_latency(config, quick), _throughput(config, quick, recording=True),
+            _throughput(config, quick, recording=False), _memory(quick)]

@@ -46,7 +46,7 @@ from gripwatch.watch.paths import PathRules, part_name
 from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output, PlanRecord
 from gripwatch.watch.workers import Done, Failed, PlanFn, WorkerPool
 
-__all__ = ["WatchService", "default_plan_fn"]
+__all__ = ["WatchService", "default_plan_fn", "import_mesh_code"]
 
 _TICK_S = 0.5  # the longest sleep: outputs get a tick at least this often
 
@@ -56,6 +56,11 @@ def default_plan_fn() -> PlanFn:
     from gripwatch.pipeline import plan_bytes
 
     return plan_bytes  # type: ignore[no-any-return]
+
+
+def import_mesh_code() -> None:
+    """Import what planning a mesh needs (run in each worker before its first part)."""
+    import gripwatch.parts  # noqa: F401
 
 
 class _Unstable(Exception):
@@ -80,7 +85,8 @@ class WatchService:
     root : the export folder (must exist).
     config : all settings; ``[watch]`` and ``[part].max_file_mb`` are used here.
     outputs : receive every record, in this order (archive first, then the viewer...).
-    plan_fn : the planning function run in the workers; default the real pipeline.
+    plan_fn : the planning function run in the workers; default the real pipeline (its
+        workers import the mesh code before they take their first part).
     polling : use the polling observer; None means ``config.watch.polling``.
     out : where the single ``watching DIR`` line goes.
     """
@@ -154,10 +160,12 @@ class WatchService:
 
     def run(self) -> int:
         """Watch until :meth:`request_stop`; returns 0. Closes the outputs at the end."""
-        plan_fn = self._plan_fn if self._plan_fn is not None else default_plan_fn()
+        default = self._plan_fn is None
+        plan_fn = default_plan_fn() if self._plan_fn is None else self._plan_fn
         watch = self.config.watch
         pool = WorkerPool(plan_fn, self.config, workers=watch.workers,
-                          timeout_s=watch.part_timeout_s, clock=self._clock)
+                          timeout_s=watch.part_timeout_s,
+                          warm_up=import_mesh_code if default else None, clock=self._clock)
         observer = make_observer(polling=self.polling, poll_interval_s=watch.poll_interval_s)
         try:
             pool.start()

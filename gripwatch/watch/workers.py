@@ -68,13 +68,17 @@ class Failed:
     detail: str = ""
 
 
-def _worker_main(conn: Any, plan_fn: PlanFn, config: Config) -> None:
+def _worker_main(
+    conn: Any, plan_fn: PlanFn, config: Config, warm_up: Callable[[], None] | None
+) -> None:
     """A worker's loop: plan each (job_id, path, data) and send back a plain tuple.
 
     Exceptions are sent as (stage, message) strings: GripwatchError subclasses carry
     constructor arguments that do not survive pickling.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if warm_up is not None:
+        warm_up()  # before "ready": a part's timeout must not pay for imports
     conn.send(("ready",))
     while True:
         try:
@@ -117,6 +121,7 @@ class WorkerPool:
     config : passed to every call.
     workers : number of processes, >= 1.
     timeout_s : a job running longer is killed (and its worker replaced).
+    warm_up : a picklable function each worker runs once before taking jobs (imports).
     clock : monotonic seconds.
     """
 
@@ -127,6 +132,7 @@ class WorkerPool:
         *,
         workers: int,
         timeout_s: float,
+        warm_up: Callable[[], None] | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if workers < 1:
@@ -135,6 +141,7 @@ class WorkerPool:
         self._config = config
         self._size = workers
         self._timeout_s = timeout_s
+        self._warm_up = warm_up
         self._clock = clock
         self._ctx = multiprocessing.get_context("spawn")
         self._workers: list[_Worker] = []
@@ -151,7 +158,7 @@ class WorkerPool:
     def _spawn(self) -> _Worker:
         parent, child = self._ctx.Pipe(duplex=True)
         proc = self._ctx.Process(
-            target=_worker_main, args=(child, self._plan_fn, self._config),
+            target=_worker_main, args=(child, self._plan_fn, self._config, self._warm_up),
             name="gripwatch-worker", daemon=True,
         )
         proc.start()

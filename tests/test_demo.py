@@ -1,0 +1,78 @@
+"""``gripwatch demo``: it runs, and its archive holds exactly the scripted revisions."""
+
+from __future__ import annotations
+
+import hashlib
+from importlib import resources
+from pathlib import Path
+
+import pytest
+import shapely
+import trimesh
+from make_demo_parts import THICKNESS_MM, outlines
+
+from gripwatch.archive import read_archive
+from gripwatch.cli import main
+from gripwatch.commands.demo import CORRUPT, STEPS, demo_part_bytes
+
+
+def sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+@pytest.mark.parametrize("name", sorted(outlines()))
+def test_bundled_parts_are_their_outlines_extruded(name: str) -> None:
+    """Each shipped STL is a closed solid whose mid-height section is its outline
+    (to float32 precision: STL stores single-precision coordinates)."""
+    data = resources.files("gripwatch").joinpath("demo_parts", name).read_bytes()
+    mesh = trimesh.load(trimesh.util.wrap_as_stream(data), file_type="stl")
+    outline = outlines()[name]
+    assert mesh.is_volume
+    assert mesh.volume == pytest.approx(outline.area * THICKNESS_MM, rel=1e-6)
+    section = mesh.section(plane_normal=[0, 0, 1], plane_origin=[0, 0, THICKNESS_MM / 2])
+    planar, _ = section.to_2D(to_2D=[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, -5], [0, 0, 0, 1]])
+    polys = shapely.union_all(list(planar.polygons_full))
+    assert polys.symmetric_difference(outline).area < 1e-6 * outline.area
+
+
+def test_the_demo_runs_and_archives_the_scripted_revisions(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rec = tmp_path / "rec"
+    assert main(["demo", "--recordings", str(rec)]) == 0
+    out = capsys.readouterr().out
+    (mcap_file,) = rec.glob("*.mcap")
+    (rrd_file,) = rec.glob("*.rrd")
+    assert f"open it with: rerun {rrd_file}" in out
+    assert f"archive:   {mcap_file}" in out and "Foxglove" in out
+    assert sum(1 for line in out.splitlines() if line.startswith("watching ")) == 1
+
+    archive = read_archive([mcap_file])
+    assert archive.notes == []  # closed properly
+    # the expected record of each step, from the script itself
+    expected_plans: dict[str, list[tuple[int, str]]] = {}
+    expected_errors: list[tuple[str, int]] = []
+    revision: dict[str, int] = {}
+    unchanged = 0
+    for step in STEPS:
+        name = Path(step.target).stem
+        if step.expect == "unchanged":
+            unchanged += 1
+            continue
+        revision[name] = revision.get(name, 0) + 1
+        if step.expect == "error":
+            expected_errors.append((name, revision[name]))
+        else:
+            expected_plans.setdefault(name, []).append(
+                (revision[name], sha(demo_part_bytes(step.source))))
+    got_plans: dict[str, list[tuple[int, str]]] = {}
+    for p in archive.plans:
+        got_plans.setdefault(p.name, []).append((p.revision, p.content_hash))
+    assert got_plans == expected_plans
+    assert [(e.name, e.revision, e.stage) for e in archive.errors] == [
+        (n, r, "load") for n, r in expected_errors]
+    assert sum(1 for e in archive.events if e.kind == "unchanged") == unchanged == 1
+    assert any(s.source == CORRUPT for s in STEPS)
+    # the history table is printed, one block per part
+    assert "bracket  (" in out and "spacer  (" in out
+    assert rrd_file.stat().st_size > 0

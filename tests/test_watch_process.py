@@ -1,0 +1,135 @@
+"""``python -m gripwatch watch`` as a real process: the ready line, signals, the files
+it leaves. The MCAP files are read back with the mcap library's own readers."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from importlib import resources
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from watch_support import square, write_atomic
+
+from gripwatch.archive import read_archive
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+class Watcher:
+    """A watcher subprocess whose stdout lines are collected by a thread."""
+
+    def __init__(self, folder: Path, recordings: Path, *extra: str) -> None:
+        env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings",
+             str(recordings), *extra],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO,
+        )
+        self.lines: list[str] = []
+        self._cv = threading.Condition()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        stdout = self.proc.stdout
+        if stdout is None:
+            return
+        for line in stdout:
+            with self._cv:
+                self.lines.append(line.rstrip("\n"))
+                self._cv.notify_all()
+
+    def wait_line(self, start: str, count: int = 1, timeout_s: float = 60.0) -> None:
+        end = time.monotonic() + timeout_s
+        with self._cv:
+            while sum(1 for s in self.lines if s.startswith(start)) < count:
+                left = end - time.monotonic()
+                if left <= 0 or self.proc.poll() is not None:
+                    raise TimeoutError(f"no {count} lines {start!r}: {self.lines}")
+                self._cv.wait(min(left, 0.2))
+
+    def finish(self, sig: int) -> tuple[int, str]:
+        self.proc.send_signal(sig)
+        status = self.proc.wait(60)
+        self._reader.join(10)
+        err = ""
+        for stream in (self.proc.stdout, self.proc.stderr):
+            if stream is not None:
+                if stream is self.proc.stderr:
+                    err = stream.read()
+                stream.close()
+        return status, err
+
+
+def bracket_bytes() -> bytes:
+    return resources.files("gripwatch").joinpath("demo_parts", "bracket_r2.stl").read_bytes()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_stop_signal_leaves_a_closed_complete_archive_and_status_0(
+    tmp_path: Path, sig: int
+) -> None:
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    folder.mkdir()
+    (folder / "early.geojson").write_bytes(square(2))  # planned by the scan at start
+    w = Watcher(folder, rec)
+    w.wait_line("watching ")
+    write_atomic(folder / "bracket.stl", bracket_bytes())
+    w.wait_line("bracket r1:")
+    w.wait_line("early r1:")
+    status, err = w.finish(sig)
+    assert status == 0, err
+    assert [s for s in w.lines if s.startswith("watching")] == [f"watching {folder}"]
+    (mcap_file,) = sorted(rec.glob("*.mcap"))
+    with open(mcap_file, "rb") as f:  # the seeking reader needs the summary and index
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.message_count >= 5  # session, 2 events, 2 plans (+ scenes)
+    archive = read_archive([mcap_file])
+    assert archive.notes == []
+    plans = {p.name: p for p in archive.plans}
+    assert set(plans) == {"bracket", "early"}
+    assert plans["bracket"].content_hash == hashlib.sha256(bracket_bytes()).hexdigest()
+    assert plans["bracket"].revision == 1
+    assert archive.sessions[0].command == "watch"
+    (rrd,) = rec.glob("*.rrd")
+    assert rrd.stat().st_size > 0
+
+
+def test_sigkill_leaves_a_readable_archive_with_every_finished_plan(tmp_path: Path) -> None:
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    folder.mkdir()
+    w = Watcher(folder, rec)
+    w.wait_line("watching ")
+    sides = [3, 4, 5]
+    for i, side in enumerate(sides):
+        write_atomic(folder / "p.geojson", square(side))
+        w.wait_line("p r", count=i + 1)
+    time.sleep(1.0)  # the issue's promise: plans finished over a second before the kill
+    status, _ = w.finish(signal.SIGKILL)
+    assert status == -signal.SIGKILL
+    (mcap_file,) = sorted(rec.glob("*.mcap"))
+    archive = read_archive([mcap_file])
+    assert any("not closed" in n for n in archive.notes)
+    assert [p.revision for p in archive.plans] == [1, 2, 3]
+    assert [p.content_hash for p in archive.plans] == [
+        hashlib.sha256(square(s)).hexdigest() for s in sides]
+    assert [p.result["slice"]["area"] for p in archive.plans] == [9.0, 16.0, 25.0]
+
+
+def test_a_folder_that_does_not_exist_is_a_one_line_error(tmp_path: Path) -> None:
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    done = subprocess.run(
+        [sys.executable, "-m", "gripwatch", "watch", str(tmp_path / "nope"), "--recordings",
+         str(tmp_path / "rec")], capture_output=True, text=True, env=env, cwd=REPO, timeout=60,
+    )
+    assert done.returncode == 2
+    assert done.stderr.strip() == f"gripwatch: {tmp_path / 'nope'}: is not a folder"
+    assert not (tmp_path / "rec").exists()
