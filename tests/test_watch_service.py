@@ -275,3 +275,21 @@ def test_plan_results_carry_the_part_name_and_json_round_trips(tmp_path: Path, k
     assert plan.result["part"]["name"] == "sub/x"
     assert json.loads(json.dumps(plan.result)) == plan.result
     assert plan.saved_at_ns == (tmp_path / "sub" / "x.geojson").stat().st_mtime_ns
+
+
+@pytest.mark.parametrize(("grace_s", "planned"), [(30.0, True), (0.0, False)])
+def test_stopping_finishes_or_cancels_work_in_flight(
+    tmp_path: Path, grace_s: float, planned: bool
+) -> None:
+    out = Collect()
+    svc = service(tmp_path, out, shutdown_grace_s=grace_s)
+    with running(svc):
+        (tmp_path / "slow.geojson").write_bytes(square(3, sleep_s=2.0))
+        out.wait_for(lambda o: len(o.events) >= 1)  # read and handed to a worker
+    assert out.closed
+    if planned:
+        assert [p.name for p in out.plans] == ["slow"] and out.notes == []
+    else:
+        assert out.plans == [] and out.errors == []
+        assert [n.key for n in out.notes] == ["slow.geojson"]
+        assert "planned at the next start" in out.notes[0].text

@@ -3,9 +3,10 @@
 - latency: a 100k-face part is saved (temporary file renamed into place); the time from
   the rename to its plan being in the MCAP archive and the rerun recording, minus the
   configured wait (``debounce_s + stable_s``). Target: median <= 500 ms.
-- throughput: 1,000 small mesh parts saved at once, 2 workers: parts planned per second
-  from the first save to the last plan, with the archive and the recording, and with
-  the archive alone.
+- throughput: small mesh parts saved at once, 2 workers: parts planned per second from
+  the first save to the last plan; 1,000 parts with the archive alone, 200 with the
+  archive and the recording (each new part adds a tab to the recording's layout, and
+  the whole layout is sent again, so the cost per new part grows with their number).
 - memory: 10,000 small parts saved at once into a folder watched by
   ``python -m gripwatch watch`` (1 worker, so nearly all of them wait in the queue);
   the watcher process's peak resident memory. Target: < 500 MB.
@@ -191,7 +192,9 @@ def _small_part(i: int) -> bytes:
 
 
 def _throughput(config: Config, quick: bool, *, recording: bool) -> dict[str, Any]:
-    n = 200 if quick else 1000
+    # With the recording every new part adds a tab to the viewer layout, which is sent
+    # again in full, so that case is measured on fewer parts (see the module docstring).
+    n = (100 if quick else 200) if recording else (200 if quick else 1000)
     config = replace(config, watch=replace(config.watch, workers=2))
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp) / "export"

@@ -87,25 +87,26 @@ class LiveView(Output):
         row.change = rec.change.summary()
         warnings = rec.result.get("warnings") or []
         self._say(f"{rec.name} r{rec.revision}: {row.best}; {row.change}"
-                  + "".join(f" [warning: {w}]" for w in warnings))
+                  + "".join(f" [warning: {w}]" for w in warnings), row)
 
     def error(self, rec: ErrorRecord) -> None:
         row = self._row(rec.name)
         row.revision, row.status = rec.revision, "error"
         row.change = error_text(rec.stage, rec.message)
-        self._say(f"{rec.name} r{rec.revision}: error: {row.change} ({rec.path})")
+        self._say(f"{rec.name} r{rec.revision}: error: {row.change} ({rec.path})", row)
 
     def event(self, rec: EventRecord) -> None:
         row = self._row(rec.name)
         if rec.kind == "unchanged":
             row.status = "unchanged"
-            self._say(f"{rec.name}: saved again, content unchanged ({rec.path.name})")
+            self._say(f"{rec.name}: saved again, content unchanged ({rec.path.name})", row)
         elif rec.kind == "deleted":
             row.status = "deleted"
-            self._say(f"{rec.name}: deleted ({rec.path})")
+            self._say(f"{rec.name}: deleted ({rec.path})", row)
         elif rec.kind == "moved":
             row.status = f"renamed to {rec.dest_name}"
-            self._say(f"{rec.name}: renamed to {rec.dest_name} ({rec.path} -> {rec.dest_path})")
+            self._say(f"{rec.name}: renamed to {rec.dest_name} ({rec.path} -> {rec.dest_path})",
+                      row)
         else:
             self._touch(row)
 
@@ -137,15 +138,13 @@ class LiveView(Output):
         row.updated = time.monotonic()
         self._dirty = True
 
-    def _say(self, line: str) -> None:
+    def _say(self, line: str, row: _Row | None = None) -> None:
         if not self._tty:
             print(line, file=self._out, flush=True)
             return
         self._messages = (self._messages + [line])[-5:]
-        for row in self._rows.values():
-            if line.startswith(row.name):
-                self._touch(row)
-                break
+        if row is not None:
+            self._touch(row)
         self._dirty = True
         self.tick(time.monotonic())
 
