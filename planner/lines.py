@@ -270,24 +270,12 @@ def evaluate_rows(
     )
     if queries_only:
         inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
-        hit = np.zeros(queries.shape, dtype=bool)
-        for col in range(queries.shape[1]):
-            x = queries[:, col : col + 1]
-            hit[:, col] = ((blo < x) & (x < bhi)).any(axis=1)
         nan = np.full(k, np.nan)
-        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~hit)
-    zero = np.clip(0.0, lo, hi)
-    cand = np.concatenate([lo[:, None], hi[:, None], zero[:, None], blo, bhi, queries], axis=1)
-    free = _free(cand, blo, bhi) & ok_d[:, None]
-    free &= (cand >= lo[:, None]) & (cand <= hi[:, None])
-    n_q = queries.shape[1]
-    n_main = cand.shape[1] - n_q
-    dist = np.where(free[:, :n_main], np.abs(cand[:, :n_main]), np.inf)
-    best = np.argmin(dist, axis=1)
-    rows = np.arange(k)
-    ok = np.isfinite(dist[rows, best])
-    c_best = np.where(ok, cand[rows, best], np.nan)
-    return Evaluation(ok, c_best, free[:, n_main:])
+        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~_covered(queries, blo, bhi))
+    inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
+    q_free = inside_d & ~_covered(queries, blo, bhi)
+    ok, c_best = _nearest_free(lo, hi, ok_d, blo, bhi)
+    return Evaluation(ok, c_best, q_free)
 
 
 def _blocked_intervals(
@@ -360,23 +348,41 @@ def _blocked_intervals(
     return np.concatenate([blo_e, blo_v], axis=1), np.concatenate([bhi_e, bhi_v], axis=1)
 
 
-def _free(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
-    """``free[k, i]``: ``x[k, i]`` lies in none of the open intervals ``(blo[k], bhi[k])``."""
-    k, m = blo.shape
-    if m == 0:
-        return np.ones(x.shape, dtype=bool)
+def _covered(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
+    """``covered[r, i]``: ``x[r, i]`` lies inside one of the open intervals of row r."""
+    out = np.zeros(x.shape, dtype=bool)
+    for col in range(x.shape[1]):
+        xc = x[:, col : col + 1]
+        out[:, col] = ((blo < xc) & (xc < bhi)).any(axis=1)
+    return out
+
+
+def _nearest_free(
+    lo: FloatArray, hi: FloatArray, ok_d: BoolArray, blo: FloatArray, bhi: FloatArray
+) -> tuple[BoolArray, FloatArray]:
+    """Per row, the point of ``[lo, hi]`` outside all open intervals that is nearest 0.
+
+    Sorting the intervals by start and taking running maxima of their ends gives the
+    covered union; the free set is the closed gaps between its pieces (a gap may be a
+    single point where two intervals touch), before the first and after the last.
+    """
+    r, m = blo.shape
+    big = np.inf
     order = np.argsort(blo, axis=1)
     lo_s = np.take_along_axis(blo, order, axis=1)
     hi_s = np.take_along_axis(bhi, order, axis=1)
-    prefmax = np.maximum.accumulate(np.where(np.isfinite(lo_s), hi_s, -np.inf), axis=1)
-    finite = np.concatenate([lo_s[np.isfinite(lo_s)], x[np.isfinite(x)].ravel(), [0.0]])
-    span = 4.0 * float(np.max(np.abs(finite))) + 1.0
-    offset = (np.arange(k, dtype=np.float64) * 4.0 * span)[:, None]
-    keys = np.where(np.isfinite(lo_s), lo_s, 2.0 * span) + offset
-    flat = keys.ravel()
-    xq = np.where(np.isfinite(x), x, 3.0 * span) + offset
-    idx = np.searchsorted(flat, xq.ravel(), side="left").reshape(x.shape)
-    idx = idx - (np.arange(k) * m)[:, None]
-    has = idx > 0
-    cover = np.take_along_axis(prefmax, np.clip(idx - 1, 0, m - 1), axis=1)
-    return np.asarray(~(has & (cover > x)))
+    finite = np.isfinite(lo_s)
+    reach = np.maximum.accumulate(np.where(finite, hi_s, -big), axis=1)
+    # gap k (k = 0..m) runs from the reach of intervals < k to the start of interval k
+    g_start = np.concatenate([np.full((r, 1), -big), reach], axis=1)
+    g_end = np.concatenate([np.where(finite, lo_s, big), np.full((r, 1), big)], axis=1)
+    s = np.maximum(g_start, lo[:, None])
+    e = np.minimum(g_end, hi[:, None])
+    nonempty = (e >= s) & ok_d[:, None]
+    with np.errstate(invalid="ignore"):
+        pick = np.clip(0.0, s, e)
+    dist = np.where(nonempty, np.abs(pick), np.inf)
+    best = np.argmin(dist, axis=1)
+    rows = np.arange(r)
+    ok = np.isfinite(dist[rows, best])
+    return ok, np.where(ok, pick[rows, best], np.nan)
