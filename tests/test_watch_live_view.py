@@ -68,7 +68,9 @@ def test_the_terminal_table_is_redrawn_in_place() -> None:
     assert "\x1b[" not in first.split("\n")[0][:4]  # the first draw does not move up
     drawn = first.count("\n")
     assert second.startswith(f"\x1b[{drawn}F")  # the next one overwrites it
-    assert "r2" in second and "planned" in second and "lost 3 grips" in second
+    row = next(line for line in second.split("\n") if line.startswith("bracket "))
+    assert row.split()[:3] == ["bracket", "r2", "planned"]
+    assert "1: mu 0.34, w 100, d 0 mm" in row and "lost 3 grips" in row
 
 
 def test_words_for_results_and_errors() -> None:

@@ -43,6 +43,15 @@ def best_grip_text(result: dict[str, Any]) -> str:
         f"{width}{delta}"
 
 
+def _best_short(result: dict[str, Any]) -> str:
+    grips = result.get("grips") or []
+    if not grips:
+        return "no grip"
+    g, units = grips[0], result.get("units") or ""
+    return (f"{len(grips)}: mu {_num(float(g['mu_required']))}, "
+            f"w {_num(float(g['width']))}, d {_num(float(g['delta']))} {units}").rstrip()
+
+
 def error_text(stage: str, message: str) -> str:
     """An error in plain words: what failed, then the detail."""
     words = STAGE_WORDS.get(stage, stage)
@@ -83,10 +92,10 @@ class LiveView(Output):
     def plan(self, rec: PlanRecord) -> None:
         row = self._row(rec.name)
         row.revision, row.status = rec.revision, "planned"
-        row.best = best_grip_text(rec.result)
+        row.best = _best_short(rec.result)
         row.change = rec.change.summary()
         warnings = rec.result.get("warnings") or []
-        self._say(f"{rec.name} r{rec.revision}: {row.best}; {row.change}"
+        self._say(f"{rec.name} r{rec.revision}: {best_grip_text(rec.result)}; {row.change}"
                   + "".join(f" [warning: {w}]" for w in warnings), row)
 
     def error(self, rec: ErrorRecord) -> None:
@@ -154,10 +163,10 @@ class LiveView(Output):
         room = max(3, height - len(self._messages) - 4)
         rows = sorted(self._rows.values(), key=lambda r: r.updated, reverse=True)
         shown, hidden = rows[:room], len(rows) - min(room, len(rows))
-        lines = [f"{'PART':<24} {'REV':>4}  {'STATUS':<12} {'BEST GRIP':<44} CHANGE"]
+        lines = [f"{'PART':<24} {'REV':>4}  {'STATUS':<10} {'GRIPS: BEST':<34} CHANGE"]
         for r in shown:
             rev = f"r{r.revision}" if r.revision else "-"
-            lines.append(f"{r.name[:24]:<24} {rev:>4}  {r.status[:12]:<12} {r.best[:44]:<44} "
+            lines.append(f"{r.name[:24]:<24} {rev:>4}  {r.status[:10]:<10} {r.best[:34]:<34} "
                          f"{r.change}")
         if hidden:
             lines.append(f"... and {hidden} more parts")
