@@ -247,7 +247,7 @@ def test_delete_is_reported_only_for_a_file_seen_and_a_quick_recreate_is_a_save(
     del disk.sigs["b.stl"]
     d.notice("b.stl", Change.VANISHED, disk.now)
     assert disk.run_until(4.0) == []
-    assert d.keys() == []
+    assert d.tracked() == []
 
 
 def test_gone_carries_the_last_content_read() -> None:
@@ -277,7 +277,7 @@ def test_a_rename_between_parts_moves_the_state_and_reads_the_new_name() -> None
     known = d.moved("a.stl", "b.stl", disk.now)
     assert known is not None and known.sha256 == "h1"
     assert disk.run_until(2.0) == [Ready("b.stl", disk.sigs["b.stl"])]
-    assert d.keys() == ["b.stl"]
+    assert d.tracked() == ["b.stl"]
 
 
 def test_a_file_above_the_limit_is_refused_once_per_content() -> None:

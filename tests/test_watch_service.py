@@ -293,3 +293,24 @@ def test_stopping_finishes_or_cancels_work_in_flight(
         assert out.plans == [] and out.errors == []
         assert [n.key for n in out.notes] == ["slow.geojson"]
         assert "planned at the next start" in out.notes[0].text
+
+
+def test_a_folder_moved_out_deletes_its_parts_and_a_renamed_folder_renames_them(
+    tmp_path: Path,
+) -> None:
+    watched, away = tmp_path / "watched", tmp_path / "away"
+    watched.mkdir()
+    for sub in ("old", "keep"):
+        (watched / sub).mkdir()
+        (watched / sub / "p.geojson").write_bytes(square(2 if sub == "old" else 3))
+    out = Collect()
+    with running(service(watched, out)):
+        out.wait_for(lambda o: len(o.plans) >= 2)
+        (watched / "old").rename(away)  # out of the watch: no file events of its own
+        out.wait_for(lambda o: any(e.kind == "deleted" for e in o.events))
+        (watched / "keep").rename(watched / "kept")
+        out.wait_for(lambda o: len(o.plans) >= 3)
+        settle(out, 1.0)
+    kinds = [(e.kind, e.name) for e in out.events[2:]]
+    assert kinds == [("deleted", "old/p"), ("moved", "keep/p"), ("created", "kept/p")]
+    assert sorted(p.name for p in out.plans) == ["keep/p", "kept/p", "old/p"]

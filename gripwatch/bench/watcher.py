@@ -53,18 +53,18 @@ def grid_box_stl(n: int, size_mm: tuple[float, float, float], *, stretch: float 
     idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
     quads = np.stack([idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], -1).reshape(-1, 4)
     tris = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-    verts, faces = [], []
+    verts: list[np.ndarray] = []
+    faces: list[np.ndarray] = []
     for axis, (a1, a2) in enumerate(((1, 2), (2, 0), (0, 1))):
         for side in (0.0, 1.0):
             pts = np.zeros(((n + 1) ** 2, 3))
             pts[:, axis], pts[:, a1], pts[:, a2] = side, uu.ravel(), vv.ravel()
             f = tris if side == 1.0 else tris[:, ::-1]  # outward: a1 x a2 = +axis
-            faces.append(f + sum(len(v) for v in verts))
+            faces.append(f + sum(v.shape[0] for v in verts))
             verts.append(pts)
     scale = np.array(size_mm) * np.array([stretch, 1.0, 1.0])
     mesh = trimesh.Trimesh(np.vstack(verts) * scale, np.vstack(faces), process=True)
-    data: bytes = mesh.export(file_type="stl")
-    return data
+    return bytes(trimesh.exchange.stl.export_stl(mesh))
 
 
 class _Clock(Output):
@@ -187,8 +187,7 @@ def _small_part(i: int) -> bytes:
     import trimesh
 
     box = trimesh.creation.box(extents=(10.0 + (i % 50) * 0.1, 8.0, 4.0))
-    data: bytes = box.export(file_type="stl")
-    return data
+    return bytes(trimesh.exchange.stl.export_stl(box))
 
 
 def _throughput(config: Config, quick: bool, *, recording: bool) -> dict[str, Any]:

@@ -228,7 +228,7 @@ class Decider:
         self._entries.pop(key, None)
         self._ready.pop(key, None)
 
-    def keys(self) -> list[str]:
+    def tracked(self) -> list[str]:
         """Every tracked file."""
         return list(self._entries)
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 from watchdog.events import (
     DirCreatedEvent,
@@ -130,7 +129,10 @@ def make_observer(*, polling: bool, poll_interval_s: float) -> BaseObserver:
         return PollingObserver(timeout=poll_interval_s)
     from watchdog.observers import Observer
 
-    kwargs: dict[str, Any] = {}
-    if Observer.__name__ == "InotifyObserver":
-        kwargs["generate_full_events"] = True
-    return Observer(**kwargs)
+    try:
+        from watchdog.observers.inotify import InotifyObserver
+    except ImportError:  # not Linux
+        return Observer()
+    if Observer is InotifyObserver:
+        return InotifyObserver(generate_full_events=True)
+    return Observer()

@@ -55,7 +55,7 @@ def default_plan_fn() -> PlanFn:
     """The real planner: ``gripwatch.pipeline.plan_bytes``."""
     from gripwatch.pipeline import plan_bytes
 
-    return plan_bytes  # type: ignore[no-any-return]
+    return plan_bytes
 
 
 def import_mesh_code() -> None:
@@ -238,7 +238,7 @@ class WatchService:
                 self._scan(n.key, now)
             elif n.what == "dir_gone":
                 prefix = n.key + "/"
-                for key in self.decider:
+                for key in self.decider.tracked():
                     if key.startswith(prefix):
                         self.decider.notice(key, Change.VANISHED, now)
             elif n.what == "lost":
@@ -250,7 +250,7 @@ class WatchService:
         for key in sorted(found):
             self.decider.notice(key, Change.SEEN, now)
         if vanish_missing:
-            for key in self.decider:
+            for key in self.decider.tracked():
                 if key not in found:
                     self.decider.notice(key, Change.VANISHED, now)
 

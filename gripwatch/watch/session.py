@@ -106,7 +106,7 @@ def stop_on_signals(
         if on_signal is not None:
             on_signal()
 
-    previous: dict[int, Any] = {}
+    previous: dict[signal.Signals, Any] = {}
     for sig in (signal.SIGINT, signal.SIGTERM):
         previous[sig] = signal.signal(sig, handler)
     try:

@@ -268,15 +268,15 @@ class WorkerPool:
                                   now - w.started), False
                 return None, True
         code = w.process.exitcode
-        job = w.job_id
+        dead_job = w.job_id
         self._stop(w)
         if not w.ready:
             self._start_failures += 1
             if self._start_failures >= 3:
                 raise WorkerStartError(self._start_failures, w.process.exitcode)
-        if job is None:
+        if dead_job is None:
             return None, False
-        return Failed(job, "plan", f"the planning process died (exit code {code})",
+        return Failed(dead_job, "plan", f"the planning process died (exit code {code})",
                       now - w.started), False
 
     @staticmethod
