@@ -314,3 +314,18 @@ def test_a_folder_moved_out_deletes_its_parts_and_a_renamed_folder_renames_them(
     kinds = [(e.kind, e.name) for e in out.events[2:]]
     assert kinds == [("deleted", "old/p"), ("moved", "keep/p"), ("created", "kept/p")]
     assert sorted(p.name for p in out.plans) == ["keep/p", "kept/p", "old/p"]
+
+
+def test_a_part_that_crashes_its_worker_is_an_error_and_the_worker_is_replaced(
+    tmp_path: Path,
+) -> None:
+    out = Collect()
+    with running(service(tmp_path, out, workers=1)):
+        (tmp_path / "crash.geojson").write_bytes(square(2, exit_code=3))
+        out.wait_for(lambda o: len(o.errors) >= 1)
+        (tmp_path / "fine.geojson").write_bytes(square(2))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+    (err,) = out.errors
+    assert (err.name, err.stage, err.message) == (
+        "crash", "plan", "the planning process died (exit code 3)")
+    assert [p.name for p in out.plans] == ["fine"]

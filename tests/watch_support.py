@@ -4,6 +4,7 @@ in a thread, and an output that keeps what it receives."""
 from __future__ import annotations
 
 import json
+import os
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -16,23 +17,29 @@ from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output
 
 def plan_with_delay(path: Path, data: bytes, config: Any) -> Any:
     """The real pipeline, after sleeping ``properties.sleep_s`` seconds when a GeoJSON part
-    asks for it: a stand-in for a pathological part that takes too long."""
+    asks for it (a stand-in for a pathological part that takes too long), or ending the
+    process with ``properties.exit_code`` (a crash in native code)."""
     from gripwatch.pipeline import plan_bytes
 
     try:
-        sleep_s = float((json.loads(data).get("properties") or {}).get("sleep_s", 0.0))
+        props = json.loads(data).get("properties") or {}
     except (ValueError, AttributeError):
-        sleep_s = 0.0
-    time.sleep(sleep_s)
+        props = {}
+    if "exit_code" in props:
+        os._exit(int(props["exit_code"]))
+    time.sleep(float(props.get("sleep_s", 0.0)))
     return plan_bytes(path, data, config)
 
 
-def square(side: float, *, tag: str = "", sleep_s: float = 0.0) -> bytes:
+def square(side: float, *, tag: str = "", sleep_s: float = 0.0,
+           exit_code: int | None = None) -> bytes:
     """A GeoJSON square of the given side (area side**2)."""
     ring = [[0, 0], [side, 0], [side, side], [0, side], [0, 0]]
     props: dict[str, Any] = {"tag": tag}
     if sleep_s:
         props["sleep_s"] = sleep_s
+    if exit_code is not None:
+        props["exit_code"] = exit_code
     return json.dumps({"type": "Feature", "properties": props,
                        "geometry": {"type": "Polygon", "coordinates": [ring]}}).encode()
 
