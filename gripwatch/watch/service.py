@@ -13,6 +13,7 @@ content of that part that was planned or failed. ``saved_at_ns`` is the file's m
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import multiprocessing.connection
 import os
@@ -117,9 +118,7 @@ class WatchService:
         self._out = out if out is not None else sys.stdout
         self._clock = clock
         self._inbox: queue.SimpleQueue[Notice] = queue.SimpleQueue()
-        self._wake_r, self._wake_w = os.pipe()
-        os.set_blocking(self._wake_r, False)
-        os.set_blocking(self._wake_w, False)
+        self._wake_r = self._wake_w = -1  # the wake-up pipe, open while run() runs
         self._stop = False
         self._cancel = False
         self._jobs: dict[int, _Job] = {}
@@ -145,12 +144,11 @@ class WatchService:
         self._wake()
 
     def _wake(self) -> None:
-        try:
-            os.write(self._wake_w, b"x")
-        except BlockingIOError:
-            pass  # the pipe is full: a wake-up is already pending
-        except OSError:
-            pass  # closed at shutdown: nothing left to wake
+        fd = self._wake_w
+        if fd < 0:
+            return  # the service has stopped: nothing left to wake
+        with contextlib.suppress(BlockingIOError):  # full: a wake-up is already pending
+            os.write(fd, b"x")
 
     def _emit(self, notice: Notice) -> None:
         self._inbox.put(notice)
@@ -167,6 +165,10 @@ class WatchService:
                           timeout_s=watch.part_timeout_s,
                           warm_up=import_mesh_code if default else None, clock=self._clock)
         observer = make_observer(polling=self.polling, poll_interval_s=watch.poll_interval_s)
+        wake_r, wake_w = os.pipe()
+        os.set_blocking(wake_r, False)
+        os.set_blocking(wake_w, False)
+        self._wake_r, self._wake_w = wake_r, wake_w
         try:
             pool.start()
             observer.schedule(NoticeHandler(self.rules, self._emit), str(self.rules.root),
@@ -183,13 +185,15 @@ class WatchService:
                 observer.stop()
                 observer.join()
             try:
-                outcomes = pool.close(grace_s=0.0 if self._cancel else watch.shutdown_grace_s)
+                outcomes = pool.close(grace_s=watch.shutdown_grace_s,
+                                      cancel=lambda: self._cancel)
                 self._outcomes(outcomes)
             finally:
                 for o in self._outputs:
                     o.close()
-                os.close(self._wake_r)
-                os.close(self._wake_w)
+                self._wake_r = self._wake_w = -1  # before closing: the numbers get reused
+                os.close(wake_r)
+                os.close(wake_w)
         return 0
 
     def _step(self, pool: WorkerPool) -> None:

@@ -165,14 +165,17 @@ class WorkerPool:
         child.close()
         return _Worker(proc, parent)
 
-    def close(self, *, grace_s: float) -> list[Done | Failed]:
-        """Let jobs in flight finish for up to ``grace_s``, cancel the rest, stop all.
+    def close(
+        self, *, grace_s: float, cancel: Callable[[], bool] = lambda: False
+    ) -> list[Done | Failed]:
+        """Let jobs in flight finish for up to ``grace_s`` (or until ``cancel()`` says
+        so), cancel the rest, stop all.
 
         Returns what finished (and a "cancelled" failure for each job cut off).
         """
         out: list[Done | Failed] = []
         end = self._clock() + grace_s
-        while self.busy() and self._clock() < end:
+        while self.busy() and self._clock() < end and not cancel():
             self.wait(min(0.1, max(0.0, end - self._clock())))
             out.extend(self.collect())
         for w in self._workers:
