@@ -329,3 +329,15 @@ def test_a_part_that_crashes_its_worker_is_an_error_and_the_worker_is_replaced(
     assert (err.name, err.stage, err.message) == (
         "crash", "plan", "the planning process died (exit code 3)")
     assert [p.name for p in out.plans] == ["fine"]
+
+
+def test_a_second_stop_request_cancels_work_in_flight_at_once(tmp_path: Path) -> None:
+    out = Collect()
+    svc = service(tmp_path, out, shutdown_grace_s=60.0)
+    with running(svc):
+        (tmp_path / "slow.geojson").write_bytes(square(3, sleep_s=8.0))
+        out.wait_for(lambda o: len(o.events) >= 1)
+        svc.request_stop()  # the first: finish what is in flight ...
+        time.sleep(0.5)
+        svc.request_stop()  # ... the second: cancel it
+    assert out.plans == [] and [n.key for n in out.notes] == ["slow.geojson"]
