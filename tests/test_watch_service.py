@@ -95,7 +95,8 @@ def test_a_slow_writer_appending_over_two_seconds_is_planned_once_from_the_compl
 
 
 def test_200_parts_times_5_revisions_none_lost(tmp_path: Path) -> None:
-    """Rounds 1, 2, 4 are overwritten within milliseconds; round 3 stays 3 s; round 5 stays.
+    """Rounds 1, 2, 4 are overwritten within milliseconds; round 3 stays until planned
+    (seconds); round 5 stays.
 
     Every content that stayed longer than the stability wait (plus dispatch slack) is
     planned, every final content is planned, nothing is planned twice or from a content
@@ -113,8 +114,9 @@ def test_200_parts_times_5_revisions_none_lost(tmp_path: Path) -> None:
                 revision_of[sha(data)] = rev
                 (tmp_path / f"{name}.geojson").write_bytes(data)
                 written[(name, rev)] = time.monotonic()
-            if rev == 3:
-                time.sleep(3.0)
+            if rev == 3:  # stays until every part's round-3 content is planned
+                out.wait_for(lambda o: sum(revision_of[p.content_hash] == 3 for p in o.plans)
+                             >= len(names), timeout_s=60)
         out.wait_for(lambda o: {p.name for p in o.plans if revision_of[p.content_hash] == 5}
                      >= set(names), timeout_s=60)
         settle(out)
