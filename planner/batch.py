@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
-from planner.pair_solver import AxisChoice, PairSolution
+from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
 
 __all__ = ["Job", "solve_batch"]
 
@@ -54,10 +54,34 @@ def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_
     return lo, hi, valid
 
 
-def _width_free(a: ContactPiece, b: ContactPiece, min_width: float, max_width: float) -> bool:
-    from planner.directions import width_bounds_matter
+def _width_active(
+    a: ContactRows, b: ContactRows, min_width: float, max_width: float
+) -> npt.NDArray[np.bool_]:
+    """Rows whose opening bounds can bind: some chord is longer than the stroke (the
+    farthest ends), or a minimum opening is set."""
+    ends_a = np.stack([a.start, a.end], axis=1)
+    ends_b = np.stack([b.start, b.end], axis=1)
+    d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
+    far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
+    # pieces of a simple slice never cross, so their distance is an end-to-piece distance
+    near = np.minimum.reduce(
+        [
+            _point_segment(a.start, b.start, b.end),
+            _point_segment(a.end, b.start, b.end),
+            _point_segment(b.start, a.start, a.end),
+            _point_segment(b.end, a.start, a.end),
+        ]
+    )
+    return np.asarray((far > max_width) | (near < min_width))
 
-    return not width_bounds_matter(a, b, min_width, max_width)
+
+def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    """Distance from each point ``(R, 2)`` to each row's segment."""
+    d = s1 - s0
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", x - s0, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    foot = s0 + np.clip(t, 0.0, 1.0)[:, None] * d
+    return np.asarray(np.hypot(*(x - foot).T))
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
@@ -72,9 +96,9 @@ def solve_batch(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-) -> list[PairSolution | None]:
+) -> list[PairSolution | Unconstrained | None]:
     """Solutions for the jobs settled by the common case; None for the others."""
-    out: list[PairSolution | None] = []
+    out: list[PairSolution | Unconstrained | None] = []
     for start in range(0, len(jobs), _JOBS_PER_BATCH):
         out += _solve_some(
             jobs[start : start + _JOBS_PER_BATCH],
@@ -95,8 +119,8 @@ def _solve_some(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-) -> list[PairSolution | None]:
-    out: list[PairSolution | None] = [None] * len(jobs)
+) -> list[PairSolution | Unconstrained | None]:
+    out: list[PairSolution | Unconstrained | None] = [None] * len(jobs)
     if not jobs:
         return out
     arc_lo, arc_hi, arc_ok = _arcs(jobs)
@@ -108,10 +132,7 @@ def _solve_some(
         if not job.pieces_a or not job.pieces_b:
             out[j] = PairSolution(None, None, False, False, "epsilon", ())
             continue
-        pairs = [(a, b) for a in job.pieces_a for b in job.pieces_b]
-        if not all(_width_free(a, b, min_width, max_width) for a, b in pairs):
-            continue
-        for a, b in pairs:
+        for a, b in ((a, b) for a in job.pieces_a for b in job.pieces_b):
             pp_job.append(j)
             pp_a.append(a)
             pp_b.append(b)
@@ -124,8 +145,20 @@ def _solve_some(
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
 
+    active = _width_active(rows_a, rows_b, min_width, max_width)
     psi = _candidate_psi(
-        rows_a, rows_b, com, nu, gamma, arc_lo[job_idx], arc_hi[job_idx], arc_ok[job_idx]
+        rows_a,
+        rows_b,
+        com,
+        nu,
+        gamma,
+        arc_lo[job_idx],
+        arc_hi[job_idx],
+        arc_ok[job_idx],
+        sign=sign,
+        active=active,
+        min_width=min_width,
+        max_width=max_width,
     )
     n_pp, k = psi.shape
     flat_pp = np.repeat(np.arange(n_pp), k)
@@ -149,10 +182,26 @@ def _solve_some(
     best_delta = _first_per_job(row_job, ok, (phi, np.round(delta / max(tol, 1e-300))))
 
     settled = [j for j in best_phi if j in best_delta]
-    for j in set(pp_job) - set(settled):
-        if out[j] is None:
-            # no unconstrained grip with non-binding opening bounds: friction rules it out
-            out[j] = PairSolution(None, None, False, False, "friction", _arc_tuple(jobs[j]))
+    unsettled = sorted(set(pp_job) - set(settled))
+    if unsettled:
+        # no unconstrained grip: "opening" if one exists without the opening bounds
+        # (lines through two pieces' ends or the cones' edges suffice to find one)
+        lost = np.isin(row_job, unsettled)
+        ev_free = evaluate_rows(
+            psi.ravel()[lost],
+            rows_a.take(flat_pp[lost]),
+            rows_b.take(flat_pp[lost]),
+            sign=sign[flat_pp[lost]],
+            min_width=0.0,
+            max_width=math.inf,
+            com=com,
+            tol=tol,
+            blockers=None,
+        )
+        opening = set(row_job[lost][ev_free.ok].tolist())
+        for j in unsettled:
+            reason = "opening" if j in opening else "friction"
+            out[j] = PairSolution(None, None, False, False, reason, _arc_tuple(jobs[j]))
     if not settled:
         return out
     # accessibility of both optima of every settled job, in chunks
@@ -180,8 +229,6 @@ def _solve_some(
         free[s : s + step] = e2.query_free[:, 0]
     n = len(settled)
     for i, j in enumerate(settled):
-        if not (free[i] and free[n + i]):
-            continue  # a blocked optimum: the full search decides
         choices = []
         for row in (best_phi[j], best_delta[j]):
             pp = flat_pp[row]
@@ -194,7 +241,10 @@ def _solve_some(
                     pp_b[pp],
                 )
             )
-        out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+        if free[i] and free[n + i]:
+            out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+        else:  # a blocked optimum: the full search decides, starting from these
+            out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
 
 
@@ -228,8 +278,16 @@ def _candidate_psi(
     arc_lo: FloatArray,
     arc_hi: FloatArray,
     arc_ok: npt.NDArray[np.bool_],
+    *,
+    sign: IntArray,
+    active: npt.NDArray[np.bool_],
+    min_width: float,
+    max_width: float,
 ) -> FloatArray:
-    """``(P, 27)`` candidate force directions per piece pair; NaN outside the cones."""
+    """Candidate force directions per piece pair ``(P, K)``; NaN outside the cones.
+
+    Rows whose opening bounds can bind (``active``) also get the opening-bound events.
+    """
     n = len(nu)
     pts = np.stack([a.start, a.end, b.start, b.end, np.broadcast_to(com, (n, 2))], axis=1)
     i, j = np.triu_indices(5, k=1)
@@ -246,6 +304,36 @@ def _candidate_psi(
         ],
         axis=1,
     )
+    if active.any():
+        from planner.opening import chord_directions, chord_offset_minima
+
+        extra = []
+        sub = np.flatnonzero(active)
+        for w in (max_width, min_width):
+            if not (math.isfinite(w) and w > 0):
+                continue
+            ra, rb = a.take(sub), b.take(sub)
+            cols = np.concatenate(
+                [
+                    chord_directions(pts[sub], ra, rb, sign[sub], w),
+                    chord_offset_minima(
+                        arc_lo[sub] + nu[sub, None],
+                        arc_hi[sub] + nu[sub, None],
+                        arc_ok[sub],
+                        ra,
+                        rb,
+                        com,
+                        sign[sub],
+                        w,
+                    ),
+                ],
+                axis=1,
+            )
+            full = np.full((n, cols.shape[1]), np.nan)
+            full[sub] = wrap_pi(cols - nu[sub, None])
+            extra.append(full)
+        if extra:
+            theta = np.concatenate([theta, *extra], axis=1)
     inside = np.zeros(theta.shape, dtype=bool)
     clamped = theta.copy()
     for c in range(arc_lo.shape[1]):

@@ -16,7 +16,7 @@ from planner.friction import PairAngles, friction_measures, friction_ok, pair_an
 from planner.geometry import FloatArray, wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.lines import Blockers, ContactPiece
-from planner.pair_solver import AxisChoice, PairProblem, PairSolution, solve_pair
+from planner.pair_solver import AxisChoice, PairProblem, PairSolution, Unconstrained, solve_pair
 from planner.params import PlanParams
 from planner.ranking import rank_grips
 from planner.result import ConeResult, Grip, PairResult, PlanResult
@@ -28,6 +28,10 @@ __all__ = ["plan"]
 
 # Length slack for "touching", relative to the slice's bounding-box diagonal.
 REL_TOL = 1e-9
+# Contacts closer than this (relative to the diagonal) are one point, not a grip: without
+# it, a corner with epsilon = 0 or a hole's corner in expand mode would have "grips" of
+# vanishing width whose measures only approach their best values.
+MIN_WIDTH_REL = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,6 +42,7 @@ class _Context:
     pieces: list[tuple[ContactPiece, ...]]
     blockers: Blockers
     tol: float
+    min_width: float
     torque_per_delta: float | None
 
 
@@ -112,7 +117,7 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
 
 
 def _solve(
-    ctx: _Context, fa: int, fb: int, mode: str, known: PairSolution | None = None
+    ctx: _Context, fa: int, fb: int, mode: str, known: PairSolution | Unconstrained | None = None
 ) -> PairResult:
     m = ctx.model
     angles = _angles(ctx, fa, fb)
@@ -121,13 +126,13 @@ def _solve(
         pieces_b=ctx.pieces[fb],
         angles=angles,
         sign=1 if mode == "squeeze" else -1,
-        min_width=ctx.params.min_opening,
+        min_width=ctx.min_width,
         max_width=ctx.params.max_opening,
         com=m.com,
         tol=ctx.tol,
         blockers=ctx.blockers,
     )
-    sol = known if known is not None else solve_pair(prob)
+    sol = known if isinstance(known, PairSolution) else solve_pair(prob, known)
     names = (m.feat_ids[fa], m.feat_ids[fb])
     grips: list[Grip] = []
     cones: list[ConeResult] = []
@@ -219,6 +224,7 @@ def plan(
             model.wedge_width_rad,
         ),
         tol=max(REL_TOL * model.diag, 1e-12),
+        min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),
         torque_per_delta=torque_per_delta,
     )
     n_f = model.n_features
@@ -247,7 +253,7 @@ def plan(
         )
     known = solve_batch(
         jobs,
-        min_width=params.min_opening,
+        min_width=ctx.min_width,
         max_width=params.max_opening,
         com=model.com,
         tol=ctx.tol,
