@@ -22,7 +22,7 @@ def test_default_tolerance_on_a_tessellated_cylinder(shared_parts: Path) -> None
     assert slice_vertex_count(simple.polygons) == (1, 0, 32)
     assert simple.simplify_tolerance == 0.005 and exact.simplify_tolerance == 0.0
     assert simple.warnings == (
-        "slice simplified with tolerance 0.005 (128 -> 32 vertices); contacts lie on the "
+        "slice simplified with tolerance 0.005 (66 -> 32 vertices); contacts lie on the "
         "simplified outline",
     )
     distance = shapely.hausdorff_distance(exact.polygons[0].exterior, simple.polygons[0].exterior)

@@ -208,20 +208,23 @@ def slice_mesh(
         detail = f" ({dropped} open segments dropped)" if dropped else ""
         raise PartError(path, f"{where} encloses no area{detail}", stage="slice")
     if simplify_tolerance > 0:
-        before = _vertex_count(polygons)
+        # collinear points (tessellation seams) carry no shape: dropping them is no change
+        before = _vertex_count([p.simplify(0.0, preserve_topology=True) for p in polygons])
         polygons, thin = _simplified(polygons, simplify_tolerance, area_floor)
         if not polygons:
             raise PartError(
-                path, f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
+                path,
+                f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
                 stage="slice",
             )
         what = "hole or island" if thin == 1 else "holes or islands"
         removed = f", {thin} {what} thinner than that removed" if thin else ""
-        notes.append(
-            f"slice simplified with tolerance {simplify_tolerance:g} "
-            f"({before} -> {_vertex_count(polygons)} vertices{removed}); contacts lie on "
-            "the simplified outline"
-        )
+        if thin or _vertex_count(polygons) < before:
+            notes.append(
+                f"slice simplified with tolerance {simplify_tolerance:g} "
+                f"({before} -> {_vertex_count(polygons)} vertices{removed}); contacts lie on "
+                "the simplified outline"
+            )
     com2 = (com3 - origin) @ axes[:, :2]
     return Slice(
         polygons=polygons,
