@@ -122,6 +122,12 @@ def grip_label(grip: Mapping[str, Any], *, units: str = "", what: str = "grip") 
     unit = f" {units}" if units else ""
     mu = _num(grip, "mu_required", what)
     delta = _num(grip, "delta", what)
+    width = abs(float(grip.get("width") or 0.0))
+    # rounding noise (an axis through the com computed as 1e-16 off) reads as 0
+    if abs(delta) < 1e-12 * max(width, 1.0):
+        delta = 0.0
+    if abs(mu) < 1e-12:
+        mu = 0.0
     return f"#{grip.get('rank')} μ={mu:.3g} δ={delta:.3g}{unit}"
 
 
