@@ -42,6 +42,9 @@ class Job:
     # both features lie on the convex hull of the whole slice: a squeeze jaw leaving
     # a hull edge outward never meets material again, so accessibility holds
     on_hull: bool = False
+    # a feature of a hole (or of an island inside a hole): in squeeze mode a jaw can never
+    # reach it, since any ray into a bounded hole leaves it into the material
+    enclosed: bool = False
 
 
 def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
@@ -205,6 +208,12 @@ def _solve_some(
         for j in unsettled:
             reason = "opening" if j in opening else "friction"
             out[j] = PairSolution(None, None, False, False, reason, _arc_tuple(jobs[j]))
+    if not settled:
+        return out
+    blocked_for_sure = [j for j in settled if jobs[j].enclosed and jobs[j].sign > 0]
+    for j in blocked_for_sure:
+        out[j] = PairSolution(None, None, False, False, "accessibility", _arc_tuple(jobs[j]))
+    settled = [j for j in settled if not (jobs[j].enclosed and jobs[j].sign > 0)]
     if not settled:
         return out
     # accessibility of both optima of every settled job, in chunks

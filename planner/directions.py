@@ -32,6 +32,7 @@ __all__ = [
     "opening_directions",
     "opening_delta_directions",
     "relevant_vertices",
+    "relevant_edges",
     "width_bounds_matter",
 ]
 
@@ -208,3 +209,59 @@ def relevant_vertices(
             sf = np.full(n, (lo + shift) % TWO_PI)
             mask |= _arcs_meet([(sa, wa), (sb, wb), (sf, np.full(n, width))])
     return mask
+
+
+def relevant_edges(
+    starts: FloatArray,
+    ends: FloatArray,
+    a: ContactPiece,
+    b: ContactPiece,
+    arcs_psi: list[tuple[float, float]],
+) -> BoolArray:
+    """Mask of edges that some line of the pair's unconstrained grips meets.
+
+    For a direction, the lines meeting a segment are an interval of offsets whose ends
+    are the offsets of its ends; three such intervals overlap on a set of directions whose
+    ends are directions of lines through two of the six ends, or the cones' edges. Testing
+    those directions is therefore exact. Edges no such line meets can never block.
+    """
+    n = len(starts)
+    if n == 0:
+        return np.zeros(0, dtype=bool)
+    fixed = np.stack([a.start, a.end, b.start, b.end])  # (4, 2)
+    pts = np.concatenate(
+        [np.broadcast_to(fixed, (n, 4, 2)), starts[:, None, :], ends[:, None, :]], axis=1
+    )  # (n, 6, 2)
+    i, j = np.triu_indices(6, k=1)
+    d = pts[:, j] - pts[:, i]
+    ang = np.arctan2(d[..., 1], d[..., 0])  # (n, 15)
+    lows = np.array([lo for lo, _ in arcs_psi])
+    highs = np.array([hi for _, hi in arcs_psi])
+    cand = [np.broadcast_to(np.concatenate([lows, highs]), (n, 2 * len(arcs_psi)))]
+    for shift in (0.0, math.pi):
+        t = ang + shift
+        inside = np.zeros(t.shape, dtype=bool)
+        snapped = np.full(t.shape, np.nan)
+        for lo, hi in arcs_psi:
+            u = lo + (t - lo) % TWO_PI  # the representative at or above lo
+            ok = u <= hi + 1e-12
+            snapped = np.where(ok & ~inside, np.minimum(u, hi), snapped)
+            inside |= ok
+        cand.append(snapped)
+    psi = np.concatenate(cand, axis=1)  # (n, K)
+    s, c = np.sin(psi), np.cos(psi)
+
+    def offsets(x: FloatArray) -> FloatArray:  # x (n, 2) or (2,)
+        x = np.asarray(x)
+        if x.ndim == 1:
+            return np.asarray(-s * x[0] + c * x[1])
+        return np.asarray(-s * x[:, 0:1] + c * x[:, 1:2])
+
+    oa0, oa1 = offsets(a.start), offsets(a.end)
+    ob0, ob1 = offsets(b.start), offsets(b.end)
+    oe0, oe1 = offsets(starts), offsets(ends)
+    lo = np.maximum.reduce([np.minimum(oa0, oa1), np.minimum(ob0, ob1), np.minimum(oe0, oe1)])
+    hi = np.minimum.reduce([np.maximum(oa0, oa1), np.maximum(ob0, ob1), np.maximum(oe0, oe1)])
+    scale = float(np.max(np.abs(pts))) + 1.0
+    meet = np.isfinite(psi) & (hi >= lo - 1e-9 * scale)
+    return np.asarray(meet.any(axis=1))

@@ -111,6 +111,23 @@ class Blockers:
     vertex: FloatArray  # (V, 2)
     wedge_start_rad: FloatArray  # (V,)
     wedge_width_rad: FloatArray  # (V,)
+    # the slice's indices of these edges and vertices (None: all of them, in order)
+    edge_id: npt.NDArray[np.int64] | None = None
+    vertex_id: npt.NDArray[np.int64] | None = None
+
+    def subset(self, edges: BoolArray, vertices: BoolArray) -> Blockers:
+        """Only the given edges and vertices (masks over this set), keeping their ids."""
+        e_id = np.arange(len(self.edge_start)) if self.edge_id is None else self.edge_id
+        v_id = np.arange(len(self.vertex)) if self.vertex_id is None else self.vertex_id
+        return Blockers(
+            self.edge_start[edges],
+            self.edge_end[edges],
+            self.vertex[vertices],
+            self.wedge_start_rad[vertices],
+            self.wedge_width_rad[vertices],
+            e_id[edges],
+            v_id[vertices],
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -301,7 +318,7 @@ def _blocked_intervals(
 ) -> tuple[FloatArray, FloatArray]:
     """Open offset intervals ``(R, M)`` where the jaw path enters the material."""
     n_e = len(blockers.edge_start)
-    e_idx = np.arange(n_e)
+    e_idx = np.arange(n_e) if blockers.edge_id is None else blockers.edge_id
     keep_e = (e_idx[None, :] != a.edge[:, None]) & (e_idx[None, :] != b.edge[:, None])
     t0, c0 = _project(blockers.edge_start, com, u)
     t1, c1 = _project(blockers.edge_end, com, u)
@@ -331,7 +348,7 @@ def _blocked_intervals(
     bhi_e = np.where(edge_block, e_hi - margin, np.inf)
 
     n_v = len(blockers.vertex)
-    v_idx = np.arange(n_v)
+    v_idx = np.arange(n_v) if blockers.vertex_id is None else blockers.vertex_id
     keep_v = np.ones((len(psi), n_v), dtype=bool)
     for col in range(a.vertices.shape[1]):
         keep_v &= v_idx[None, :] != a.vertices[:, col : col + 1]

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +21,7 @@ from planner.directions import (
     opening_delta_directions,
     opening_directions,
     point_pair_directions,
+    relevant_edges,
     relevant_vertices,
     width_bounds_matter,
 )
@@ -302,7 +303,15 @@ def _search(
                 mask = relevant_vertices(prob.blockers.vertex, a, b, pair_arcs, sign=prob.sign)
                 extra = prob.blockers.vertex[mask]
             psi = _candidates(prob, a, b, pair_arcs, extra, with_width)
-            bp, bd = _best(prob, a, b, psi, accessible=accessible, with_width=with_width)
+            local = prob
+            if accessible:
+                # only edges some line of this pair meets, and only vertices on a jaw path,
+                # can block: evaluate against those alone
+                edges = relevant_edges(
+                    prob.blockers.edge_start, prob.blockers.edge_end, a, b, pair_arcs
+                )
+                local = replace(prob, blockers=prob.blockers.subset(edges, mask))
+            bp, bd = _best(local, a, b, psi, accessible=accessible, with_width=with_width)
             if bp is not None:
                 best_phi = _better_phi(best_phi, bp, prob.tol)
             if bd is not None:

@@ -175,6 +175,27 @@ def _features_on_hull(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
     return np.asarray(is_edge & (dist <= tol).all(axis=0))
 
 
+def _features_enclosed(model: SliceModel) -> npt.NDArray[np.bool_]:
+    """Features on a hole ring, or on an island lying inside a hole, whose ring touches no
+    other ring: a squeeze jaw cannot reach them (see ``batch.Job.enclosed``)."""
+    rings = [shapely.LinearRing(r.points) for r in model.rings]
+    holes = [i for i, r in enumerate(model.rings) if r.kind == "hole"]
+    hole_regions = [shapely.Polygon(model.rings[i].points) for i in holes]
+    enclosed_ring = np.zeros(len(rings), dtype=bool)
+    for i, ring in enumerate(rings):
+        touches = any(j != i and ring.intersects(other) for j, other in enumerate(rings))
+        if touches:
+            continue  # a pinch point could let a jaw through: decide by the full search
+        if model.rings[i].kind == "hole" or any(h.contains(ring) for h in hole_regions):
+            enclosed_ring[i] = True
+    ring_of_feature = np.where(
+        model.feat_edge >= 0,
+        model.edge_ring[np.maximum(model.feat_edge, 0)],
+        model.edge_ring[np.maximum(model.feat_vertex, 0)],
+    )
+    return np.asarray(enclosed_ring[ring_of_feature])
+
+
 def _same_cone(a: ConeResult, b: ConeResult) -> bool:
     return bool(
         np.allclose(a.apex, b.apex, rtol=0, atol=1e-12)
@@ -250,6 +271,7 @@ def plan(
         (int(fa), int(fb), mode) for mode in modes for fa, fb in zip(ia[ok], ib[ok], strict=True)
     ]
     on_hull = _features_on_hull(model, ctx.tol)
+    enclosed = _features_enclosed(model)
     jobs = []
     for fa, fb, mode in keys:
         ang = _angles(ctx, fa, fb)
@@ -264,6 +286,7 @@ def plan(
                 ang.beta,
                 ang.gamma,
                 bool(on_hull[fa] and on_hull[fb]),
+                bool(enclosed[fa] or enclosed[fb]),
             )
         )
     known = solve_batch(
