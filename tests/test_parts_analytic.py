@@ -160,7 +160,8 @@ def test_grips_on_the_slice_equal_grips_on_the_analytic_polygon(tmp_path: Path) 
     path = write_mesh(l_bracket_extruded(), tmp_path / "bracket.stl")
     part = slice_part(path, settings())
     params = planner.PlanParams(mu=0.3, epsilon=0.5, max_opening=100.0)
-    from_mesh = planner.plan(shapely.MultiPolygon(list(part.polygons)), params=params,
-                             com=part.com2)
+    from_mesh = planner.plan(
+        shapely.MultiPolygon(list(part.polygons)), params=params, com=part.com2
+    )
     analytic = planner.plan(L_BRACKET["z_slice"], params=params, com=(12.5, 10.0))
     assert _grips(from_mesh) and _grips(from_mesh) == _grips(analytic)

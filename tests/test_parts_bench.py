@@ -36,7 +36,8 @@ def test_one_case_in_a_subprocess(shared_parts: Path) -> None:
     assert set(by_metric) == {"median_ms", "slice_median_ms", "plan_ms", "peak_rss_mb"}
     assert all(row["faces"] == 28 and row["section"] == "parts" for row in rows)
     total = by_metric["median_ms"]["value"]
-    assert total == pytest.approx(by_metric["slice_median_ms"]["value"]
-                                  + by_metric["plan_ms"]["value"])
+    assert total == pytest.approx(
+        by_metric["slice_median_ms"]["value"] + by_metric["plan_ms"]["value"]
+    )
     assert "slice has 4 vertices" in by_metric["median_ms"]["note"]  # a square, simplified
     assert 0 < by_metric["peak_rss_mb"]["value"] < 2000

@@ -44,8 +44,10 @@ def test_inside_out_mesh_is_turned_outward(tmp_path: Path) -> None:
 def test_a_hole_in_a_flat_face_is_filled_and_trusted(tmp_path: Path) -> None:
     mesh = trimesh.creation.cylinder(radius=10.0, height=4.0, sections=24)
     top = np.flatnonzero(mesh.face_normals[:, 2] > 0.99)
-    part = slice_part(write_mesh(_without(mesh, [int(top[0])]), tmp_path / "dent.off",
-                                 digits=17), settings(density=1.0))
+    part = slice_part(
+        write_mesh(_without(mesh, [int(top[0])]), tmp_path / "dent.off", digits=17),
+        settings(density=1.0),
+    )
     assert part.com_source == "repaired"
     assert part.com3 == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
     assert part.mass_kg == pytest.approx(mesh.volume, rel=1e-12)
@@ -90,8 +92,9 @@ def test_four_faces_removed_never_give_a_com_far_off(tmp_path: Path, seed: int) 
             patch.append(int(b))
         elif b in patch and a not in patch:
             patch.append(int(a))
-    part = slice_part(write_mesh(_without(mesh, patch), tmp_path / "holed.off", digits=17),
-                      settings())
+    part = slice_part(
+        write_mesh(_without(mesh, patch), tmp_path / "holed.off", digits=17), settings()
+    )
     diag = float(np.linalg.norm(mesh.extents))
     if part.com_source == "repaired":
         assert np.linalg.norm(np.subtract(part.com3, mesh.center_mass)) <= 1e-3 * diag

@@ -76,8 +76,9 @@ def test_topology_agrees_with_trimesh() -> None:
 
 def test_volume_and_com_match_trimesh_and_ignore_the_origin() -> None:
     mesh = trimesh.creation.torus(major_radius=10.0, minor_radius=3.0)
-    mesh.apply_transform(trimesh.transformations.random_rotation_matrix(np.random.default_rng(1)
-                                                                        .random(3)))
+    mesh.apply_transform(
+        trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3))
+    )
     for shift in ([0.0, 0.0, 0.0], [1e4, -2e4, 3e4]):
         moved = mesh.copy()
         moved.apply_translation(shift)
@@ -144,8 +145,9 @@ def test_even_odd_rule_makes_nested_loops_holes() -> None:
     outer = shapely.box(0, 0, 10, 10).exterior.coords
     inner = shapely.box(3, 3, 6, 6).exterior.coords  # same orientation: a wrong-wound hole
     points = np.array([*outer[:-1], *inner[:-1]], dtype=float)
-    segments = np.array([[i, (i + 1) % 4] for i in range(4)] + [[4 + i, 4 + (i + 1) % 4]
-                                                                for i in range(4)])
+    segments = np.array(
+        [[i, (i + 1) % 4] for i in range(4)] + [[4 + i, 4 + (i + 1) % 4] for i in range(4)]
+    )
     nonzero = regions_from_segments(points, segments, rule="nonzero", area_floor=0.0)
     evenodd = regions_from_segments(points, segments, rule="evenodd", area_floor=0.0)
     assert sum(p.area for p in nonzero.polygons) == pytest.approx(100.0) and nonzero.overlap
@@ -184,8 +186,7 @@ def test_slice_does_not_depend_on_vertex_or_face_order(seed: int, up_axis: str) 
     shuffled = trimesh.Trimesh(mesh.vertices[vertex_order], faces, process=False)
     with tempfile.TemporaryDirectory() as folder:
         ref = slice_part(write_mesh(mesh, Path(folder) / "a.ply"), settings(up_axis=up_axis))
-        got = slice_part(write_mesh(shuffled, Path(folder) / "b.ply"),
-                         settings(up_axis=up_axis))
+        got = slice_part(write_mesh(shuffled, Path(folder) / "b.ply"), settings(up_axis=up_axis))
     assert got.com3 == pytest.approx(ref.com3, abs=1e-9)
     a = shapely.MultiPolygon(list(ref.polygons))
     b = shapely.MultiPolygon(list(got.polygons))

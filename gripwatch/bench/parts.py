@@ -105,7 +105,11 @@ def _child(path: Path, repeats: int, timeout_s: float) -> tuple[dict[str, Any] |
     try:
         done = subprocess.run(
             [sys.executable, "-c", _CHILD, str(path), str(repeats)],
-            capture_output=True, text=True, timeout=timeout_s, env=env, check=False,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            env=env,
+            check=False,
         )
         stdout, note = done.stdout, "" if done.returncode == 0 else done.stderr[-300:]
     except subprocess.TimeoutExpired as exc:
@@ -116,7 +120,9 @@ def _child(path: Path, repeats: int, timeout_s: float) -> tuple[dict[str, Any] |
     return (json.loads(lines[-1]) if lines else None), note
 
 
-def _rows(case: str, faces_hint: int, result: dict[str, Any] | None, note: str) -> list[dict]:
+def _rows(
+    case: str, faces_hint: int, result: dict[str, Any] | None, note: str
+) -> list[dict[str, Any]]:
     faces = int(result["faces"]) if result else faces_hint
     base = {"section": "parts", "case": case, "faces": faces}
     if result is None:
@@ -126,16 +132,38 @@ def _rows(case: str, faces_hint: int, result: dict[str, Any] | None, note: str) 
     what = "load+com+slice+plan" if plan_ms is not None else "load+com+slice"
     extra = f"; {note}" if note else ""
     rows = [
-        {**base, "metric": "median_ms", "value": total, "target": TARGETS_MS.get(faces_hint),
-         "note": f"{what}; slice has {result['vertices']} vertices{extra}"},
-        {**base, "metric": "slice_median_ms", "value": result["slice_ms"], "target": None,
-         "note": "load+com+slice"},
-        {**base, "metric": "plan_ms", "value": plan_ms, "target": None,
-         "note": "planner.plan on the slice" if plan_ms is not None else note},
+        {
+            **base,
+            "metric": "median_ms",
+            "value": total,
+            "target": TARGETS_MS.get(faces_hint),
+            "note": f"{what}; slice has {result['vertices']} vertices{extra}",
+        },
+        {
+            **base,
+            "metric": "slice_median_ms",
+            "value": result["slice_ms"],
+            "target": None,
+            "note": "load+com+slice",
+        },
+        {
+            **base,
+            "metric": "plan_ms",
+            "value": plan_ms,
+            "target": None,
+            "note": "planner.plan on the slice" if plan_ms is not None else note,
+        },
     ]
     peak = result.get("peak_mb", result["slice_peak_mb"])
-    rows.append({**base, "metric": "peak_rss_mb", "value": peak,
-                 "target": TARGET_PEAK_MB.get(faces_hint), "note": "whole subprocess"})
+    rows.append(
+        {
+            **base,
+            "metric": "peak_rss_mb",
+            "value": peak,
+            "target": TARGET_PEAK_MB.get(faces_hint),
+            "note": "whole subprocess",
+        }
+    )
     return rows
 
 
@@ -159,7 +187,8 @@ def run(*, quick: bool = False, budget_s: float = 300.0) -> list[dict[str, Any]]
     with tempfile.TemporaryDirectory() as folder:
         for size in sizes:
             path = Path(folder) / f"gear-{size // 1000}k.stl"
-            path.write_bytes(gear_plate(size).export(file_type="stl"))
+            stl = gear_plate(size).export(file_type="stl")
+            path.write_bytes(stl if isinstance(stl, bytes) else str(stl).encode())
             result, note = _child(path, repeats, budget_s)
             rows += _rows(f"{path.name} (generated)", size, result, note)
     return rows

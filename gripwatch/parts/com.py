@@ -144,10 +144,15 @@ def center_of_mass(
         if not area > 0:
             raise PartError(path, "has no surface area", stage="com")
         com, source, volume = centroid, "surface_centroid", None
-        note = (f"the mesh is not a closed volume ({what}) and its repair is not reliable "
-                f"({done}; {fixed.reason})")
-        note += (": the com is the area-weighted surface centroid, which can be far from "
-                 "the true com" if override is None else ": its volume is unknown")
+        note = (
+            f"the mesh is not a closed volume ({what}) and its repair is not reliable "
+            f"({done}; {fixed.reason})"
+        )
+        note += (
+            ": the com is the area-weighted surface centroid, which can be far from the true com"
+            if override is None
+            else ": its volume is unknown"
+        )
     if override is not None:
         com, source = np.asarray(override, dtype=np.float64), "override"
     return MassResult(

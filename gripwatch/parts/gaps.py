@@ -83,8 +83,9 @@ def close_gaps(points_xy: NDArray[np.float64], segments: NDArray[np.int64]) -> G
     other = cols != rows  # (an end's nearest neighbour is itself, unless two coincide)
     lo, hi = np.minimum(rows, cols)[other], np.maximum(rows, cols)[other]
     _, first = np.unique(lo * len(ends) + hi, return_index=True)
-    pairs = sorted(zip(gap[other][first].tolist(), lo[first].tolist(), hi[first].tolist(),
-                       strict=True))
+    pairs = sorted(
+        zip(gap[other][first].tolist(), lo[first].tolist(), hi[first].tolist(), strict=True)
+    )
     used = np.zeros(len(ends), dtype=bool)
     bridges: list[tuple[int, int]] = []
     longest = 0.0

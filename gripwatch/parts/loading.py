@@ -90,7 +90,8 @@ def _scale(path: str | Path, declared: str, units: str) -> float:
         factor = trimesh.units.unit_conversion(declared, units)
     except Exception as exc:  # trimesh raises a bare ValueError/KeyError for unknown names
         raise PartError(
-            path, f"declares units {declared!r} that cannot be converted to {units!r}",
+            path,
+            f"declares units {declared!r} that cannot be converted to {units!r}",
             stage="load",
         ) from exc
     return float(f"{factor:.12g}")  # 1000.0, not 999.9999999999999

@@ -103,9 +103,7 @@ def slice_part(
     fmt = format_of(path)
     content = read_part_file(path, max_file_mb=settings.max_file_mb, data=data)
     flavour = check_signature(path, content, fmt)
-    loaded = load_mesh(
-        path, content, fmt, units=settings.units, binary_stl=flavour == "stl-binary"
-    )
+    loaded = load_mesh(path, content, fmt, units=settings.units, binary_stl=flavour == "stl-binary")
     override = settings.com_override.get(Path(path).name)
     mass = center_of_mass(path, loaded.vertices, loaded.faces, override=override)
     cut = slice_mesh(

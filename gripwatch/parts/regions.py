@@ -120,9 +120,7 @@ def regions_from_segments(
     lines = shapely.linestrings(segments_xy)
     noded = shapely.get_parts(shapely.node(shapely.multilinestrings(lines)))
     faces_gc, cuts, dangles, invalid = shapely.polygonize_full(noded)
-    open_length = float(
-        shapely.length(cuts) + shapely.length(dangles) + shapely.length(invalid)
-    )
+    open_length = float(shapely.length(cuts) + shapely.length(dangles) + shapely.length(invalid))
     faces = shapely.get_parts(faces_gc)
     if len(faces) == 0:
         return Regions((), open_length, 0)

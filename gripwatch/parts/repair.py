@@ -124,7 +124,7 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
     # trimesh's repairs warn through numpy on odd meshes; the checks below decide
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        trimesh.repair.fix_winding(mesh)
+        trimesh.repair.fix_winding(mesh)  # type: ignore[no-untyped-call]
         flipped = int(np.count_nonzero(np.any(np.asarray(mesh.faces) != f, axis=1)))
         if flipped:
             steps.append(f"re-oriented {_plural(flipped, 'face')} to agree with neighbours")

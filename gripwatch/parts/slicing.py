@@ -96,7 +96,7 @@ def _vertex_count(polygons: tuple[shapely.Polygon, ...]) -> int:
 
 
 def _mean_width(ring: shapely.Polygon) -> float:
-    return 2.0 * ring.area / ring.exterior.length
+    return 2.0 * float(ring.area) / float(ring.exterior.length)
 
 
 def _simplified(
@@ -212,7 +212,8 @@ def slice_mesh(
         polygons, thin = _simplified(polygons, simplify_tolerance, area_floor)
         if not polygons:
             raise PartError(
-                path, f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
+                path,
+                f"{where} vanishes when simplified with tolerance {simplify_tolerance:g}",
                 stage="slice",
             )
         what = "hole or island" if thin == 1 else "holes or islands"
