@@ -21,10 +21,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
+import os
+import re
+import sys
+import tempfile
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 import trimesh
@@ -67,22 +74,62 @@ def _first_line(exc: BaseException) -> str:
     return line if len(line) <= 160 else line[:157] + "..."
 
 
+@contextlib.contextmanager
+def _native_output_captured() -> Iterator[IO[bytes]]:
+    """Send what native code writes to file descriptors 1 and 2 into a temporary file.
+
+    OpenCASCADE prints its parse errors straight to the process's stdout; a refused file
+    must give one line, so the conversion runs with both descriptors redirected. Parts
+    are sliced one per process or thread at a time, so nothing else is silenced.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = (os.dup(1), os.dup(2))
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), 1)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield sink
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
+
+
+def _native_error(sink: IO[bytes]) -> str:
+    """The first error line OpenCASCADE printed, without colour codes ("" if none)."""
+    sink.seek(0)
+    text = re.sub(r"\x1b\[[0-9;]*m", "", sink.read().decode("utf-8", "replace"))
+    for line in text.splitlines():
+        line = line.strip(" *")
+        if "ERR" in line or line.startswith("Error"):
+            return line if len(line) <= 160 else line[:157] + "..."
+    return ""
+
+
 def _scene(path: str | Path, data: bytes, fmt: str) -> trimesh.Scene:
     resolver = trimesh.resolvers.FilePathResolver(str(path))
-    try:
-        # trimesh's own warnings (numpy on odd input, deprecations) are not the user's
-        # concern: every outcome that matters is checked below
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return trimesh.load_scene(
-                io.BytesIO(data), file_type=fmt, resolver=resolver, process=False
-            )
-    except PartError:
-        raise
-    except Exception as exc:  # a third-party parser may raise anything on a bad file
-        # cascadio reports a failed conversion only by not writing its output file
-        why = "OpenCASCADE could not convert it" if fmt == "step" else _first_line(exc)
-        raise PartError(path, f"cannot be read as {fmt.upper()}: {why}", stage="load") from exc
+    native = _native_output_captured() if fmt == "step" else contextlib.nullcontext(None)
+    with native as sink:
+        try:
+            # trimesh's own warnings (numpy on odd input, deprecations) are not the user's
+            # concern: every outcome that matters is checked below
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                return trimesh.load_scene(
+                    io.BytesIO(data), file_type=fmt, resolver=resolver, process=False
+                )
+        except PartError:
+            raise
+        except Exception as exc:  # a third-party parser may raise anything on a bad file
+            if sink is None:
+                why = _first_line(exc)
+            else:  # cascadio reports a failure only by not writing its output file
+                detail = _native_error(sink)
+                why = "OpenCASCADE could not convert it" + (f" ({detail})" if detail else "")
+            problem = f"cannot be read as {fmt.upper()}: {why}"
+            raise PartError(path, problem, stage="load") from exc
 
 
 def _scale(path: str | Path, declared: str, units: str) -> float:
