@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
-from planner.pair_solver import AxisChoice, PairSolution
+from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
 
 __all__ = ["Job", "solve_batch"]
 
@@ -39,6 +39,9 @@ class Job:
     alpha_b: float
     beta: float
     gamma: float
+    # both features lie on the convex hull of the whole slice: a squeeze jaw leaving
+    # a hull edge outward never meets material again, so accessibility holds
+    on_hull: bool = False
 
 
 def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
@@ -63,7 +66,25 @@ def _width_active(
     ends_b = np.stack([b.start, b.end], axis=1)
     d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
     far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
-    return np.asarray((far > max_width) | (min_width > 0))
+    # pieces of a simple slice never cross, so their distance is an end-to-piece distance
+    near = np.minimum.reduce(
+        [
+            _point_segment(a.start, b.start, b.end),
+            _point_segment(a.end, b.start, b.end),
+            _point_segment(b.start, a.start, a.end),
+            _point_segment(b.end, a.start, a.end),
+        ]
+    )
+    return np.asarray((far > max_width) | (near < min_width))
+
+
+def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    """Distance from each point ``(R, 2)`` to each row's segment."""
+    d = s1 - s0
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", x - s0, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    foot = s0 + np.clip(t, 0.0, 1.0)[:, None] * d
+    return np.asarray(np.hypot(*(x - foot).T))
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
@@ -78,9 +99,9 @@ def solve_batch(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-) -> list[PairSolution | None]:
+) -> list[PairSolution | Unconstrained | None]:
     """Solutions for the jobs settled by the common case; None for the others."""
-    out: list[PairSolution | None] = []
+    out: list[PairSolution | Unconstrained | None] = []
     for start in range(0, len(jobs), _JOBS_PER_BATCH):
         out += _solve_some(
             jobs[start : start + _JOBS_PER_BATCH],
@@ -101,8 +122,8 @@ def _solve_some(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-) -> list[PairSolution | None]:
-    out: list[PairSolution | None] = [None] * len(jobs)
+) -> list[PairSolution | Unconstrained | None]:
+    out: list[PairSolution | Unconstrained | None] = [None] * len(jobs)
     if not jobs:
         return out
     arc_lo, arc_hi, arc_ok = _arcs(jobs)
@@ -189,12 +210,15 @@ def _solve_some(
     # accessibility of both optima of every settled job, in chunks
     check_rows = np.array([best_phi[j] for j in settled] + [best_delta[j] for j in settled])
     pp_of_row = flat_pp[check_rows]
-    free = np.zeros(len(check_rows), dtype=bool)
+    hull = np.array([jobs[j].on_hull and jobs[j].sign > 0 for j in job_idx[pp_of_row]], dtype=bool)
+    free = hull.copy()
+    to_check = np.flatnonzero(~hull)
     width = len(blockers.edge_start) + len(blockers.vertex)
     step = max(1, _CELLS_PER_CHUNK // max(width, 1))
-    for s in range(0, len(check_rows), step):
-        r = check_rows[s : s + step]
-        pr = pp_of_row[s : s + step]
+    for s in range(0, len(to_check), step):
+        sel = to_check[s : s + step]
+        r = check_rows[sel]
+        pr = pp_of_row[sel]
         e2 = evaluate_rows(
             psi.ravel()[r],
             rows_a.take(pr),
@@ -208,11 +232,9 @@ def _solve_some(
             queries=ev.c_best[r][:, None],
             queries_only=True,
         )
-        free[s : s + step] = e2.query_free[:, 0]
+        free[sel] = e2.query_free[:, 0]
     n = len(settled)
     for i, j in enumerate(settled):
-        if not (free[i] and free[n + i]):
-            continue  # a blocked optimum: the full search decides
         choices = []
         for row in (best_phi[j], best_delta[j]):
             pp = flat_pp[row]
@@ -225,7 +247,10 @@ def _solve_some(
                     pp_b[pp],
                 )
             )
-        out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+        if free[i] and free[n + i]:
+            out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+        else:  # a blocked optimum: the full search decides, starting from these
+            out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
 
 

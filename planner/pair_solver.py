@@ -28,7 +28,7 @@ from planner.friction import PairAngles, friction_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, evaluate_directions
 
-__all__ = ["AxisChoice", "PairProblem", "PairSolution", "solve_pair"]
+__all__ = ["AxisChoice", "PairProblem", "PairSolution", "Unconstrained", "solve_pair"]
 
 _BATCH = 2048
 
@@ -254,6 +254,38 @@ def _accessible(prob: PairProblem, choice: AxisChoice) -> bool:
     return bool(ev.query_free[0, 0])
 
 
+def _intersect_arc(
+    arcs: list[tuple[float, float]], start: float, width: float
+) -> list[tuple[float, float]]:
+    """The parts of the arcs ``[(lo, hi)]`` inside the circular arc ``[start, start+width]``."""
+    out = []
+    for lo, hi in arcs:
+        for k in range(-2, 3):
+            s0 = start + 2.0 * math.pi * k
+            a, b = max(lo, s0), min(hi, s0 + width)
+            if b >= a:
+                out.append((a, b))
+    return out
+
+
+def _leaving_vertex_contacts(
+    prob: PairProblem, a: ContactPiece, b: ContactPiece, arcs: list[tuple[float, float]]
+) -> list[tuple[float, float]]:
+    """The arcs where a jaw at a vertex contact leaves it through the notch, not material.
+
+    At a reflex vertex the material fills more than a half-plane: a jaw path leaving the
+    contact into the material wedge is blocked at once. The path leaves p along ``-f`` and
+    q along ``+f`` in both modes; touching the notch's sides is allowed (closed arcs).
+    """
+    for piece, turn in ((a, math.pi), (b, 0.0)):
+        if piece.is_point and arcs:
+            v = piece.vertices[0]
+            notch_start = float(prob.blockers.wedge_start_rad[v] + prob.blockers.wedge_width_rad[v])
+            notch_width = 2.0 * math.pi - float(prob.blockers.wedge_width_rad[v])
+            arcs = _intersect_arc(arcs, notch_start + turn, notch_width)
+    return arcs
+
+
 def _search(
     prob: PairProblem, arcs: list[tuple[float, float]], *, accessible: bool, with_width: bool
 ) -> tuple[AxisChoice | None, AxisChoice | None]:
@@ -262,10 +294,14 @@ def _search(
     for a in prob.pieces_a:
         for b in prob.pieces_b:
             extra = None
+            pair_arcs = arcs
             if accessible:
-                mask = relevant_vertices(prob.blockers.vertex, a, b, arcs, sign=prob.sign)
+                pair_arcs = _leaving_vertex_contacts(prob, a, b, arcs)
+                if not pair_arcs:
+                    continue
+                mask = relevant_vertices(prob.blockers.vertex, a, b, pair_arcs, sign=prob.sign)
                 extra = prob.blockers.vertex[mask]
-            psi = _candidates(prob, a, b, arcs, extra, with_width)
+            psi = _candidates(prob, a, b, pair_arcs, extra, with_width)
             bp, bd = _best(prob, a, b, psi, accessible=accessible, with_width=with_width)
             if bp is not None:
                 best_phi = _better_phi(best_phi, bp, prob.tol)
@@ -274,19 +310,37 @@ def _search(
     return best_phi, best_delta
 
 
-def solve_pair(prob: PairProblem) -> PairSolution:
-    """Best-phi and best-delta grips of the pair, with perturbation flags and a reason."""
+@dataclass(frozen=True, slots=True)
+class Unconstrained:
+    """The unconstrained optima of a pair and whether each is accessible, when known."""
+
+    best_phi: AxisChoice
+    best_delta: AxisChoice
+    phi_ok: bool
+    delta_ok: bool
+
+
+def solve_pair(prob: PairProblem, known: Unconstrained | None = None) -> PairSolution:
+    """Best-phi and best-delta grips of the pair, with perturbation flags and a reason.
+
+    ``known`` carries the unconstrained optima when they were already computed.
+    """
     arcs = _arcs_psi(prob.angles)
     arcs_t = tuple(arcs)
     if not prob.pieces_a or not prob.pieces_b:
         return PairSolution(None, None, False, False, "epsilon", arcs_t)
-    free_phi, free_delta = _search(prob, arcs, accessible=False, with_width=True)
-    if free_phi is None or free_delta is None:
-        any_phi, _ = _search(prob, arcs, accessible=False, with_width=False)
-        reason = "opening" if any_phi is not None else "friction"
-        return PairSolution(None, None, False, False, reason, arcs_t)
-    phi_ok = _accessible(prob, free_phi)
-    delta_ok = _accessible(prob, free_delta)
+    if known is not None:
+        free_phi, free_delta = known.best_phi, known.best_delta
+        phi_ok, delta_ok = known.phi_ok, known.delta_ok
+    else:
+        found_phi, found_delta = _search(prob, arcs, accessible=False, with_width=True)
+        if found_phi is None or found_delta is None:
+            any_phi, _ = _search(prob, arcs, accessible=False, with_width=False)
+            reason = "opening" if any_phi is not None else "friction"
+            return PairSolution(None, None, False, False, reason, arcs_t)
+        free_phi, free_delta = found_phi, found_delta
+        phi_ok = _accessible(prob, free_phi)
+        delta_ok = _accessible(prob, free_delta)
     if phi_ok and delta_ok:
         return PairSolution(free_phi, free_delta, False, False, None, arcs_t)
     acc_phi, acc_delta = _search(prob, arcs, accessible=True, with_width=True)
