@@ -22,6 +22,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -89,7 +90,7 @@ def closed_segments(segments: NDArray[np.int64], n_points: int) -> NDArray[np.bo
         degree -= np.bincount(segments[dying].reshape(-1), minlength=n_points)
 
 
-def _vertex_count(polygons: tuple[shapely.Polygon, ...]) -> int:
+def _vertex_count(polygons: Sequence[shapely.Polygon]) -> int:
     return sum(
         len(p.exterior.coords) - 1 + sum(len(r.coords) - 1 for r in p.interiors) for p in polygons
     )
