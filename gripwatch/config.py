@@ -36,7 +36,7 @@ class PartSettings:
     up_axis: str = "z"
     units: str = "mm"
     density: float = 0.0
-    simplify_tolerance: float = 0.0
+    simplify_tolerance: float = 0.005
     max_file_mb: float = 200.0
     com_override: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
