@@ -12,19 +12,21 @@ so testing those directions and the midpoints between them finds the run exactly
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from planner.directions import (
     opening_directions,
     point_pair_directions,
+    relevant_edges,
+    relevant_vertices,
     width_bounds_matter,
 )
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
 from planner.lines import evaluate_directions
-from planner.pair_solver import AxisChoice, PairProblem
+from planner.pair_solver import AxisChoice, PairProblem, leaving_vertex_contacts
 
 __all__ = ["Cone", "accessibility_cones"]
 
@@ -109,14 +111,19 @@ def accessibility_cones(
     prob: PairProblem, choice: AxisChoice, arcs_psi: tuple[tuple[float, float], ...]
 ) -> list[Cone]:
     """The cones through the points binding a perturbed optimum ``choice``."""
+    a, b = choice.a, choice.b
+    # the directions a jaw at a vertex contact can leave it by bound the cones too; then
+    # only edges some line of the pair meets, and vertices on a jaw path, are events or
+    # blockers along the pencil through an apex (see pair_solver)
+    pair_arcs = leaving_vertex_contacts(prob, a, b, list(arcs_psi))
     arc = next(
-        ((lo, hi) for lo, hi in arcs_psi if lo - 1e-12 <= choice.psi_rad <= hi + 1e-12), None
+        ((lo, hi) for lo, hi in pair_arcs if lo - 1e-12 <= choice.psi_rad <= hi + 1e-12), None
     )
     if arc is None:
         return []
-    a, b = choice.a, choice.b
-    # every vertex is a possible event along the pencil through an apex: cones are rare,
-    # and a missed event would cut a cone short
+    mask = relevant_vertices(prob.blockers.vertex, a, b, pair_arcs, sign=prob.sign)
+    edges = relevant_edges(prob.blockers.edge_start, prob.blockers.edge_end, a, b, pair_arcs)
+    prob = replace(prob, blockers=prob.blockers.subset(edges, mask))
     ends = [a.start, a.end, b.start, b.end]
     points = np.concatenate([prob.blockers.vertex, np.stack(ends)])
     c_pts = _offset_many(points, prob.com, choice.psi_rad)

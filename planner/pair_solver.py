@@ -29,7 +29,14 @@ from planner.friction import PairAngles, friction_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, evaluate_directions
 
-__all__ = ["AxisChoice", "PairProblem", "PairSolution", "Unconstrained", "solve_pair"]
+__all__ = [
+    "AxisChoice",
+    "PairProblem",
+    "PairSolution",
+    "Unconstrained",
+    "leaving_vertex_contacts",
+    "solve_pair",
+]
 
 _BATCH = 2048
 
@@ -269,7 +276,7 @@ def _intersect_arc(
     return out
 
 
-def _leaving_vertex_contacts(
+def leaving_vertex_contacts(
     prob: PairProblem, a: ContactPiece, b: ContactPiece, arcs: list[tuple[float, float]]
 ) -> list[tuple[float, float]]:
     """The arcs where a jaw at a vertex contact leaves it through the notch, not material.
@@ -297,7 +304,7 @@ def _search(
             extra = None
             pair_arcs = arcs
             if accessible:
-                pair_arcs = _leaving_vertex_contacts(prob, a, b, arcs)
+                pair_arcs = leaving_vertex_contacts(prob, a, b, arcs)
                 if not pair_arcs:
                     continue
                 mask = relevant_vertices(prob.blockers.vertex, a, b, pair_arcs, sign=prob.sign)
