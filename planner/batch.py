@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.geometry import FloatArray, wrap_pi
+from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
 from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
 
@@ -102,8 +103,12 @@ def solve_batch(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
+    index: EdgeIndex | None = None,
 ) -> list[PairSolution | Unconstrained | None]:
-    """Solutions for the jobs settled by the common case; None for the others."""
+    """Solutions for the jobs settled by the common case; None for the others.
+
+    ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test.
+    """
     out: list[PairSolution | Unconstrained | None] = []
     for start in range(0, len(jobs), _JOBS_PER_BATCH):
         out += _solve_some(
@@ -113,6 +118,7 @@ def solve_batch(
             com=com,
             tol=tol,
             blockers=blockers,
+            index=index,
         )
     return out
 
@@ -125,6 +131,7 @@ def _solve_some(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
+    index: EdgeIndex | None,
 ) -> list[PairSolution | Unconstrained | None]:
     out: list[PairSolution | Unconstrained | None] = [None] * len(jobs)
     if not jobs:
@@ -221,7 +228,15 @@ def _solve_some(
     pp_of_row = flat_pp[check_rows]
     hull = np.array([jobs[j].on_hull and jobs[j].sign > 0 for j in job_idx[pp_of_row]], dtype=bool)
     free = hull.copy()
-    to_check = np.flatnonzero(~hull)
+    rest = np.flatnonzero(~hull)
+    if len(rest) and index is not None:
+        # paths that meet no edge at all are clear; only the others need the exact test
+        r, pr = check_rows[rest], pp_of_row[rest]
+        psi_r, c_r = psi.ravel()[r], ev.c_best[r]
+        p = contact_points(psi_r, c_r, rows_a.take(pr), com)
+        q = contact_points(psi_r, c_r, rows_b.take(pr), com)
+        free[rest] = surely_clear(index, p, q, psi_r, sign[pr])
+    to_check = np.flatnonzero(~free)
     width = len(blockers.edge_start) + len(blockers.vertex)
     step = max(1, _CELLS_PER_CHUNK // max(width, 1))
     for s in range(0, len(to_check), step):

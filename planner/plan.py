@@ -17,6 +17,7 @@ from planner.errors import InvalidParameterError
 from planner.friction import PairAngles, friction_measures, friction_ok, pair_angles
 from planner.geometry import FloatArray, wrap_pi
 from planner.grip_geometry import point_on_piece
+from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
 from planner.pair_solver import AxisChoice, PairProblem, PairSolution, Unconstrained, solve_pair
 from planner.params import PlanParams
@@ -296,6 +297,7 @@ def plan(
         com=model.com,
         tol=ctx.tol,
         blockers=ctx.blockers,
+        index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
     )
     pairs = [
         _solve(ctx, fa, fb, mode, sol) for (fa, fb, mode), sol in zip(keys, known, strict=True)
