@@ -214,12 +214,12 @@ def _solve_some(
         opening = set(row_job[lost][ev_free.ok].tolist())
         for j in unsettled:
             reason = "opening" if j in opening else "friction"
-            out[j] = PairSolution(None, None, False, False, reason, _arc_tuple(jobs[j]))
+            out[j] = PairSolution(None, None, False, False, reason, ())
     if not settled:
         return out
     blocked_for_sure = [j for j in settled if jobs[j].enclosed and jobs[j].sign > 0]
     for j in blocked_for_sure:
-        out[j] = PairSolution(None, None, False, False, "accessibility", _arc_tuple(jobs[j]))
+        out[j] = PairSolution(None, None, False, False, "accessibility", ())
     settled = [j for j in settled if not (jobs[j].enclosed and jobs[j].sign > 0)]
     if not settled:
         return out
@@ -272,17 +272,11 @@ def _solve_some(
                 )
             )
         if free[i] and free[n + i]:
-            out[j] = PairSolution(choices[0], choices[1], False, False, None, _arc_tuple(jobs[j]))
+            # no cones without a perturbation, so no arcs are needed
+            out[j] = PairSolution(choices[0], choices[1], False, False, None, ())
         else:  # a blocked optimum: the full search decides, starting from these
             out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
-
-
-def _arc_tuple(job: Job) -> tuple[tuple[float, float], ...]:
-    from planner.friction import PairAngles, friction_arcs
-
-    angles = PairAngles(job.nu_a, job.alpha_a, job.alpha_b, job.beta, job.gamma, 0.0, 0.0)
-    return tuple((job.nu_a + lo, job.nu_a + hi) for lo, hi in friction_arcs(angles))
 
 
 def _first_per_job(

@@ -120,10 +120,17 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
 
 
 def _solve(
-    ctx: _Context, fa: int, fb: int, mode: str, known: PairSolution | Unconstrained | None = None
+    ctx: _Context,
+    fa: int,
+    fb: int,
+    mode: str,
+    known: PairSolution | Unconstrained | None,
+    angles: PairAngles,
 ) -> PairResult:
     m = ctx.model
-    angles = _angles(ctx, fa, fb)
+    names = (m.feat_ids[fa], m.feat_ids[fb])
+    if isinstance(known, PairSolution) and known.best_phi is None:
+        return PairResult(names, mode, angles.beta, angles.gamma, (), known.reason, ())
     prob = PairProblem(
         pieces_a=ctx.pieces[fa],
         pieces_b=ctx.pieces[fb],
@@ -136,7 +143,6 @@ def _solve(
         blockers=ctx.blockers,
     )
     sol = known if isinstance(known, PairSolution) else solve_pair(prob, known)
-    names = (m.feat_ids[fa], m.feat_ids[fb])
     grips: list[Grip] = []
     cones: list[ConeResult] = []
     if sol.best_phi is not None and sol.best_delta is not None:
@@ -274,8 +280,10 @@ def plan(
     on_hull = _features_on_hull(model, ctx.tol)
     enclosed = _features_enclosed(model)
     jobs = []
+    angles_of: dict[tuple[int, int], PairAngles] = {}
     for fa, fb, mode in keys:
-        ang = _angles(ctx, fa, fb)
+        ang = angles_of.get((fa, fb)) or _angles(ctx, fa, fb)
+        angles_of[(fa, fb)] = ang
         jobs.append(
             Job(
                 ctx.pieces[fa],
@@ -300,7 +308,8 @@ def plan(
         index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
     )
     pairs = [
-        _solve(ctx, fa, fb, mode, sol) for (fa, fb, mode), sol in zip(keys, known, strict=True)
+        _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)])
+        for (fa, fb, mode), sol in zip(keys, known, strict=True)
     ]
     all_grips = [g for p in pairs for g in p.grips]
     ranked = rank_grips(all_grips, rank_by=params.rank_by, epsilon=params.epsilon)
