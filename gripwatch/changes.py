@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Bests", "RevisionChange", "bests", "compare", "match_tolerance"]
+__all__ = ["Bests", "RevisionChange", "bests", "compare", "match_tolerance", "tidy"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,8 +80,16 @@ class RevisionChange:
         }
 
 
+def tidy(value: float, scale: float) -> float:
+    """``value`` with rounding noise far below ``scale`` shown as 0 (an axis through the com
+    computes as 1e-16 off it; readers should see 0)."""
+    return 0.0 if abs(value) < 1e-12 * max(abs(scale), 1.0) else value
+
+
 def _min(grips: list[dict[str, Any]], key: str) -> float | None:
-    values = [float(g[key]) for g in grips if g.get(key) is not None]
+    values = [
+        tidy(float(g[key]), float(g.get("width") or 0.0)) for g in grips if g.get(key) is not None
+    ]
     return min(values) if values else None
 
 

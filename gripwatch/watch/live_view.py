@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, TextIO
 
+from gripwatch.changes import tidy
 from gripwatch.watch.records import (
     STAGE_WORDS,
     ErrorRecord,
@@ -38,7 +39,8 @@ def best_grip_text(result: dict[str, Any]) -> str:
     g = grips[0]
     n = len(grips)
     width = f", width {_num(float(g['width']))} {units}".rstrip()
-    delta = f", {_num(float(g['delta']))} {units} from the com".rstrip()
+    delta_mm = tidy(float(g["delta"]), float(g.get("width") or 0.0))
+    delta = f", {_num(delta_mm)} {units} from the com".rstrip()
     return f"{n} grip{'s' if n != 1 else ''}; best mu_required {_num(float(g['mu_required']))}" \
         f"{width}{delta}"
 
