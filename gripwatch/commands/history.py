@@ -6,10 +6,11 @@ import argparse
 import json
 import sys
 
-__all__ = ["add_arguments", "run"]
+__all__ = ["add_archive_inputs", "add_arguments", "run"]
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
+def add_archive_inputs(parser: argparse.ArgumentParser) -> None:
+    """The inputs every archive reader takes: files or folders, ``--part``, ``--config``."""
     parser.add_argument(
         "files",
         nargs="*",
@@ -17,8 +18,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="archive files or folders of them (default: the config's [archive] recordings)",
     )
     parser.add_argument("--part", metavar="NAME", help="only this part")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--config", metavar="FILE", help="gripwatch TOML config")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_archive_inputs(parser)
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
 def run(args: argparse.Namespace) -> int:

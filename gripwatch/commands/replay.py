@@ -15,16 +15,10 @@ __all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from gripwatch.commands.history import add_archive_inputs
     from gripwatch.sinks import add_sink_arguments
 
-    parser.add_argument(
-        "files",
-        nargs="*",
-        metavar="FILE.mcap",
-        help="archive files or folders of them (default: the config's [archive] recordings)",
-    )
-    parser.add_argument("--part", metavar="NAME", help="only this part")
-    parser.add_argument("--config", metavar="FILE", help="gripwatch TOML config")
+    add_archive_inputs(parser)
     add_sink_arguments(parser)
 
 
