@@ -24,8 +24,8 @@ __all__ = ["Job", "solve_batch"]
 
 IntArray = npt.NDArray[np.int64]
 
-# rows x (edges + vertices) per accessibility chunk: bounds memory to ~100 MB
-_CELLS_PER_CHUNK = 2_000_000
+# rows x (edges + vertices) per accessibility chunk: bounds memory to ~50 MB
+_CELLS_PER_CHUNK = 1_000_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +92,7 @@ def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
-_JOBS_PER_BATCH = 8192
+_JOBS_PER_BATCH = 4096
 
 
 def solve_batch(
