@@ -10,7 +10,7 @@ __all__ = ["__version__", "plan_file"]
 def plan_file(path: str, **params: object) -> dict[str, object]:
     """Plan one part file and return the result JSON (see docs/result-format.md).
 
-    Keyword arguments are planner parameters named as in SPEC section 2: ``mu``,
+    Keyword arguments are planner parameters named as in docs/grip-model.md: ``mu``,
     ``epsilon``, ``max_opening``, ``min_opening``, ``corner_angle_deg``, ``rank_by``,
     ``mode``; and ``config`` (a TOML file path) for everything else.
     """

@@ -157,7 +157,7 @@ def plan_part(path: Path, config: Config) -> PlanOutput:
 def plan_file(path: str | Path, **params: Any) -> dict[str, Any]:
     """Plan one part file and return its result JSON.
 
-    Keyword arguments: planner parameters as in SPEC section 2 (``mu``, ``epsilon``,
+    Keyword arguments: planner parameters as in docs/grip-model.md (``mu``, ``epsilon``,
     ``max_opening``, ``min_opening``, ``corner_angle_deg``, ``rank_by``, ``mode``) and
     ``config``, a TOML file for the other settings.
     """

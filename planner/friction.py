@@ -1,4 +1,4 @@
-"""Friction cones, the pair test and the friction measures (SPEC sections 3 and 4).
+"""Friction cones, the pair test and the friction measures (docs/grip-model.md).
 
 Angles are measured relative to feature a's inward normal: ``theta`` is the signed angle
 from a's normal to the force at p, ``beta`` the signed angle from a's normal to the

@@ -1,4 +1,4 @@
-"""GeoJSON slices (SPEC section 7): a Feature with a Polygon or MultiPolygon geometry.
+"""GeoJSON slices (docs/result-format.md): a Feature with a Polygon or MultiPolygon geometry.
 
 ``properties`` may hold ``com`` (``[x, y]``) and ``units``. Parsing only: the caller reads
 the file.

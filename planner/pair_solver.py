@@ -1,4 +1,4 @@
-"""The best grips of one feature pair: least phi and least delta, exact (SPEC section 5).
+"""The best grips of one feature pair: least phi and least delta, exact (docs/grip-model.md).
 
 For each pair of contact pieces the candidate directions of ``planner.directions`` are
 evaluated exactly with ``planner.lines``; the optimum over a finite candidate set that

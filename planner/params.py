@@ -1,4 +1,4 @@
-"""Planner parameters (SPEC section 2) in one frozen, validated object."""
+"""Planner parameters (docs/grip-model.md) in one frozen, validated object."""
 
 from __future__ import annotations
 
@@ -80,7 +80,7 @@ class PlanParams:
         return math.atan(self.mu)
 
     def to_json(self) -> dict[str, Any]:
-        """The parameters as a JSON-ready dict (SPEC section 7 ``params``).
+        """The parameters as a JSON-ready dict (``params`` of docs/result-format.md).
 
         An unlimited ``max_opening`` (``inf``) is written as null: JSON has no infinity.
         """

@@ -1,4 +1,4 @@
-"""Ranking of the pairs' grips and removal of near-duplicates (SPEC section 5)."""
+"""Ranking of the pairs' grips and removal of near-duplicates (docs/grip-model.md)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Plan results as frozen dataclasses, and their JSON form (SPEC section 7)."""
+"""Plan results as frozen dataclasses, and their JSON form (docs/result-format.md)."""
 
 from __future__ import annotations
 
@@ -121,7 +121,7 @@ class PlanResult:
         return bool(self.grips)
 
     def to_json(self) -> dict[str, Any]:
-        """The SPEC section 7 JSON (docs/result-format.md)."""
+        """The plan result as JSON (docs/result-format.md)."""
         m = self.model
         features = []
         for i, fid in enumerate(m.feat_ids):

@@ -1,4 +1,4 @@
-"""The slice model of SPEC section 1: oriented rings, merged edges, normals, corners, features.
+"""The slice model (docs/grip-model.md): oriented rings, merged edges, normals, corners, features.
 
 A slice is one or more polygons (islands) with holes, in plane coordinates. Rings are
 oriented material-on-the-left (outer counter-clockwise, holes clockwise), so every edge's

@@ -1,4 +1,4 @@
-"""The epsilon stay-out rule: where on each feature a contact may lie (SPEC section 3).
+"""The epsilon stay-out rule: where on each feature a contact may lie (docs/grip-model.md).
 
 Every contact must be at least ``epsilon`` (Euclidean) from every corner of the slice,
 not only from its own edge's ends. An edge therefore keeps zero or more closed pieces;

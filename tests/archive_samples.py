@@ -1,6 +1,6 @@
 """Hand-made plan results in the shape of docs/result-format.md, for the archive tests.
 
-``trapezoid_result`` computes its grips by hand from SPEC sections 3-5 for a trapezoid
+``trapezoid_result`` computes its grips by hand from docs/grip-model.md for a trapezoid
 ``(0, 0), (w, 0), (w, h_right), (0, h_left)`` with the com at its area centroid: the only
 pairs passing the friction test are bottom/top and right/left; each has one best grip
 (least phi and least delta coincide: the balanced axis through the com). ``u_result`` is a

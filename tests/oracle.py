@@ -1,4 +1,4 @@
-"""The planner's independent truth: exhaustive search over grip axes (SPEC sections 3-5).
+"""The planner's independent truth: exhaustive search over grip axes (docs/grip-model.md).
 
 For every pair of contact features passing the friction test, the search tries axis
 directions densely across the pair's friction range and, per direction, every offset where

@@ -20,9 +20,9 @@ __all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_problems", "disagreements", "gr
            "index_features", "pair_key"]
 
 PHI_TOL_RAD = 1e-6
-"""Optimality slack for phi (SPEC section 5)."""
+"""Optimality slack for phi (docs/grip-model.md)."""
 DELTA_TOL_REL = 1e-6
-"""Optimality slack for delta, as a fraction of the bounding-box diagonal (SPEC section 5)."""
+"""Optimality slack for delta, as a fraction of the bounding-box diagonal (docs/grip-model.md)."""
 TIE_PHI_RAD = 1e-9
 TIE_DELTA_REL = 1e-9
 """Lexicographic ties are only judged on a plateau at zero (phi = 0: every axis along the
@@ -64,7 +64,7 @@ def pair_key(ia: int, ib: int, mode: str) -> tuple[int, int, str]:
 
 def grip_problems(model: SliceModel, g: Mapping[str, Any], ia: int, ib: int, params: Any,
                   mode: str, where: str) -> list[str]:
-    """Validity (SPEC 3) and recomputed measures (SPEC 4) of one reported grip."""
+    """Validity and recomputed measures (docs/grip-model.md) of one reported grip."""
     prm = OracleParams.of(params)
     fa, fb = model.features[ia], model.features[ib]
     rule = check_grip(model, g, fa, fb, prm, mode)

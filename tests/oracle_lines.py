@@ -1,4 +1,4 @@
-"""Vectorized validity of many candidate grip axes at once (SPEC section 3), for the oracle.
+"""Vectorized validity of many candidate grip axes at once (docs/grip-model.md), for the oracle.
 
 An axis is given by a unit force direction ``f`` (the force at the contact on feature a)
 and an offset ``c``: the line ``{x : perp(f) . x = c}`` with ``perp(f) = (-f_y, f_x)``.

@@ -1,6 +1,6 @@
 """Independent slice model, validity check and measures of parallel-jaw grips.
 
-Written from the grip model (SPEC sections 1, 3 and 4) alone, as the truth the planner is
+Written from docs/grip-model.md alone, as the truth the planner is
 tested against: nothing here imports or mirrors ``planner``. Lengths are in the slice's
 units, angles in radians; every tolerance is a named constant below, lengths relative to the
 bounding-box diagonal of the slice.
@@ -31,7 +31,7 @@ REL_TOL = 1e-9
 ANG_TOL = 1e-9
 """Angle tolerance of the friction rules, radians."""
 MIN_WIDTH_REL = 1e-6
-"""Contacts closer than this (fraction of the diagonal, the scale SPEC section 5 compares
+"""Contacts closer than this (fraction of the diagonal, the scale docs/grip-model.md compares
 delta on) are one point: d = (q - p) / |q - p| is then numerical noise, so such a "grip"
 has no axis at all (two jaws cannot close on a single point either)."""
 
@@ -49,7 +49,7 @@ def _angle_between(u: np.ndarray, v: np.ndarray) -> float:
 
 @dataclass(frozen=True, slots=True)
 class OracleParams:
-    """The planner parameters the oracle reads (SPEC section 2)."""
+    """The planner parameters the oracle reads (docs/grip-model.md)."""
 
     mu: float = 0.5
     epsilon: float = 0.5
@@ -99,7 +99,7 @@ class Feature:
 
 @dataclass(frozen=True)
 class SliceModel:
-    """The slice of SPEC section 1: oriented rings, merged edges, corners, features.
+    """The slice (docs/grip-model.md): oriented rings, merged edges, corners, features.
 
     ``rings[i]`` is an (n, 2) float array without the closing point, material on the left.
     ``edges`` is (E, 2, 2): start and end of every edge of every ring. ``corners`` is (K, 2).
@@ -272,7 +272,7 @@ def build_model(geometry: BaseGeometry, *, com: Sequence[float] | None = None,
 
 @dataclass(frozen=True, slots=True)
 class Measures:
-    """SPEC section 4 measures of one grip, recomputed from p and q (radians inside)."""
+    """The measures (docs/grip-model.md) of one grip, recomputed from p and q (radians inside)."""
 
     theta_rad: float      # direction of d = (q - p) / |q - p|, ccw from +x
     rel_theta_rad: float  # signed angle from a's normal to the force at p
@@ -330,7 +330,7 @@ def _on_feature(model: SliceModel, x: np.ndarray, f: Feature) -> bool:
 def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[float]],
                feature_a: Feature | Mapping[str, Any], feature_b: Feature | Mapping[str, Any],
                params: Any, mode: Mode) -> str | None:
-    """Which rule of SPEC section 3 the grip breaks, or None when it is valid.
+    """Which rule of docs/grip-model.md the grip breaks, or None when it is valid.
 
     Parameters
     ----------

@@ -23,7 +23,7 @@ def feature(ring: list[list[float]]) -> str:
 @pytest.fixture
 def parts(tmp_path: Path) -> dict[str, Path]:
     """A 40 x 20 rectangle (grips needing no friction) and an equilateral triangle of
-    side 30 (its best grip needs mu_required = tan 30 deg, SPEC section 6)."""
+    side 30 (its best grip needs mu_required = tan 30 deg, docs/grip-model.md)."""
     h = 30 * math.sqrt(3) / 2
     files = {
         "rect": feature([[0, 0], [40, 0], [40, 20], [0, 20]]),

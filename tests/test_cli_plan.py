@@ -28,7 +28,7 @@ def test_plan_json_rectangle_hand_computed(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     # A 40 x 20 rectangle, com at its centre: the two grips across the opposite sides
-    # through the com, phi = 0 and delta = 0, widths 20 and 40 (SPEC section 6).
+    # through the com, phi = 0 and delta = 0, widths 20 and 40 (docs/grip-model.md).
     assert main(["plan", str(rect(tmp_path)), "--json", "--mu", "0.3", "--epsilon", "1"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["counts"] == {"pairs_total": 6, "pairs_friction_ok": 2, "grips": 2}

@@ -1,4 +1,4 @@
-"""The planner against an exhaustive search written independently of it (SPEC sections 3-5),
+"""The planner against an exhaustive search written independently of it (docs/grip-model.md),
 and the invariances any correct planner has (translation, rotation, vertex order, ring start).
 """
 

@@ -1,4 +1,4 @@
-"""The checks the paper itself gives (SPEC section 6)."""
+"""The checks the paper itself gives (docs/grip-model.md)."""
 
 from __future__ import annotations
 
