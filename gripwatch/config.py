@@ -78,8 +78,14 @@ class WatchSettings:
         for name in ("poll_interval_s", "part_timeout_s"):
             if not getattr(self, name) > 0:
                 raise InvalidParameterError(name, getattr(self, name), "must be > 0")
-        for name in ("debounce_s", "stable_s", "unclosed_stable_s", "polling_stable_s",
-                     "shutdown_grace_s", "read_retries"):
+        for name in (
+            "debounce_s",
+            "stable_s",
+            "unclosed_stable_s",
+            "polling_stable_s",
+            "shutdown_grace_s",
+            "read_retries",
+        ):
             if not getattr(self, name) >= 0:
                 raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
         if self.workers < 1:

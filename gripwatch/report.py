@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["format_plan", "format_error"]
+__all__ = ["format_plan"]
 
 
 def _xy(v: list[float] | None) -> str:
@@ -65,7 +65,3 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     if top_n is not None and len(result["grips"]) > top_n:
         lines.append(f"  ... {len(result['grips']) - top_n} more (--all or --json for every grip)")
     return "\n".join(lines)
-
-
-def format_error(path: str, stage: str, message: str) -> str:
-    return f"{path}: {message}" if stage == "" else f"{path}: {stage}: {message}"

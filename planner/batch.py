@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from planner.directions import width_active
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
@@ -59,36 +60,6 @@ def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_
     valid = hi >= lo - 1e-12
     hi = np.maximum(hi, lo)
     return lo, hi, valid
-
-
-def _width_active(
-    a: ContactRows, b: ContactRows, min_width: float, max_width: float
-) -> npt.NDArray[np.bool_]:
-    """Rows whose opening bounds can bind: some chord is longer than the stroke (the
-    farthest ends), or a minimum opening is set."""
-    ends_a = np.stack([a.start, a.end], axis=1)
-    ends_b = np.stack([b.start, b.end], axis=1)
-    d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
-    far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
-    # pieces of a simple slice never cross, so their distance is an end-to-piece distance
-    near = np.minimum.reduce(
-        [
-            _point_segment(a.start, b.start, b.end),
-            _point_segment(a.end, b.start, b.end),
-            _point_segment(b.start, a.start, a.end),
-            _point_segment(b.end, a.start, a.end),
-        ]
-    )
-    return np.asarray((far > max_width) | (near < min_width))
-
-
-def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
-    """Distance from each point ``(R, 2)`` to each row's segment."""
-    d = s1 - s0
-    dd = np.einsum("ij,ij->i", d, d)
-    t = np.where(dd > 0, np.einsum("ij,ij->i", x - s0, d) / np.where(dd > 0, dd, 1.0), 0.0)
-    foot = s0 + np.clip(t, 0.0, 1.0)[:, None] * d
-    return np.asarray(np.hypot(*(x - foot).T))
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
@@ -158,7 +129,7 @@ def _solve_some(
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
 
-    active = _width_active(rows_a, rows_b, min_width, max_width)
+    active = width_active(rows_a, rows_b, min_width, max_width)
     psi = _candidate_psi(
         rows_a,
         rows_b,

@@ -43,9 +43,11 @@ class Cone:
     theta_max_rad: float
 
 
-def _offset(point: FloatArray, com: FloatArray, psi: FloatArray) -> FloatArray:
-    rel = point - com
-    return np.asarray(-np.sin(psi) * rel[0] + np.cos(psi) * rel[1])
+def _offset(points: FloatArray, com: FloatArray, psi: FloatArray | float) -> FloatArray:
+    """Offsets from the com of lines through ``points`` ``(..., 2)`` with direction ``psi``
+    (a point and many directions, or many points and one direction)."""
+    rel = np.asarray(points) - com
+    return np.asarray(-np.sin(psi) * rel[..., 0] + np.cos(psi) * rel[..., 1])
 
 
 def _run(
@@ -126,7 +128,7 @@ def accessibility_cones(
     prob = replace(prob, blockers=prob.blockers.subset(edges, mask))
     ends = [a.start, a.end, b.start, b.end]
     points = np.concatenate([prob.blockers.vertex, np.stack(ends)])
-    c_pts = _offset_many(points, prob.com, choice.psi_rad)
+    c_pts = _offset(points, prob.com, choice.psi_rad)
     binding = np.flatnonzero(np.abs(c_pts - choice.c) <= 10.0 * prob.tol)
     apexes: list[FloatArray] = [points[i] for i in binding]
     if not apexes:
@@ -146,11 +148,6 @@ def accessibility_cones(
         lo = (run[0] + shift + math.pi) % (2.0 * math.pi) - math.pi
         cones.append(Cone(np.asarray(apex, dtype=np.float64), lo, lo + (run[1] - run[0])))
     return cones
-
-
-def _offset_many(points: FloatArray, com: FloatArray, psi: float) -> FloatArray:
-    rel = points - com
-    return np.asarray(-math.sin(psi) * rel[:, 0] + math.cos(psi) * rel[:, 1])
 
 
 def _contact_point(choice: AxisChoice, com: FloatArray) -> FloatArray:

@@ -33,6 +33,7 @@ __all__ = [
     "opening_delta_directions",
     "relevant_vertices",
     "relevant_edges",
+    "width_active",
     "width_bounds_matter",
 ]
 
@@ -117,33 +118,38 @@ def width_bounds_matter(
     a: ContactPiece, b: ContactPiece, min_width: float, max_width: float
 ) -> bool:
     """False when every chord between the pieces satisfies the opening bounds anyway."""
-    ends_a = np.stack([a.start, a.end])
-    ends_b = np.stack([b.start, b.end])
-    far = float(np.max(np.hypot(*(ends_a[:, None, :] - ends_b[None, :, :]).transpose(2, 0, 1))))
-    if far > max_width:
-        return True
-    if min_width <= 0:
-        return False
-    return _segment_distance(a.start, a.end, b.start, b.end) < min_width
+    rows_a, rows_b = ContactRows.stack([a]), ContactRows.stack([b])
+    return bool(width_active(rows_a, rows_b, min_width, max_width)[0])
 
 
-def _segment_distance(p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray) -> float:
-    def point_seg(x: FloatArray, s0: FloatArray, s1: FloatArray) -> float:
-        d = s1 - s0
-        dd = float(np.dot(d, d))
-        t = 0.0 if dd == 0 else min(1.0, max(0.0, float(np.dot(x - s0, d)) / dd))
-        return float(np.hypot(*(s0 + t * d - x)))
-
-    def cross(o: FloatArray, x: FloatArray, y: FloatArray) -> float:
-        return float((x[0] - o[0]) * (y[1] - o[1]) - (x[1] - o[1]) * (y[0] - o[0]))
-
-    d1, d2 = cross(q0, q1, p0), cross(q0, q1, p1)
-    d3, d4 = cross(p0, p1, q0), cross(p0, p1, q1)
-    if d1 * d2 < 0 and d3 * d4 < 0:
-        return 0.0
-    return min(
-        point_seg(p0, q0, q1), point_seg(p1, q0, q1), point_seg(q0, p0, p1), point_seg(q1, p0, p1)
+def width_active(
+    a: ContactRows, b: ContactRows, min_width: float, max_width: float
+) -> BoolArray:
+    """Rows whose opening bounds can bind: some chord is longer than the stroke (the
+    farthest ends), or the pieces come closer than the minimum opening."""
+    ends_a = np.stack([a.start, a.end], axis=1)
+    ends_b = np.stack([b.start, b.end], axis=1)
+    d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
+    far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
+    # pieces of a simple slice never cross, so their distance is an end-to-piece distance
+    near = np.minimum.reduce(
+        [
+            _point_segment(a.start, b.start, b.end),
+            _point_segment(a.end, b.start, b.end),
+            _point_segment(b.start, a.start, a.end),
+            _point_segment(b.end, a.start, a.end),
+        ]
     )
+    return np.asarray((far > max_width) | (near < min_width))
+
+
+def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    """Distance from each point ``(R, 2)`` to each row's segment."""
+    d = s1 - s0
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.where(dd > 0, np.einsum("ij,ij->i", x - s0, d) / np.where(dd > 0, dd, 1.0), 0.0)
+    foot = s0 + np.clip(t, 0.0, 1.0)[:, None] * d
+    return np.asarray(np.hypot(*(x - foot).T))
 
 
 def _ray_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:

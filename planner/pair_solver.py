@@ -225,7 +225,7 @@ def _best(
     return _choose(prob, a, b, psi, ok, c_best, phi)
 
 
-def _better_phi(old: AxisChoice | None, new: AxisChoice, tol: float) -> AxisChoice:
+def _better_phi(old: AxisChoice | None, new: AxisChoice) -> AxisChoice:
     if old is None:
         return new
     if new.phi_rad < old.phi_rad - 1e-12:
@@ -320,7 +320,7 @@ def _search(
                 local = replace(prob, blockers=prob.blockers.subset(edges, mask))
             bp, bd = _best(local, a, b, psi, accessible=accessible, with_width=with_width)
             if bp is not None:
-                best_phi = _better_phi(best_phi, bp, prob.tol)
+                best_phi = _better_phi(best_phi, bp)
             if bd is not None:
                 best_delta = _better_delta(best_delta, bd, prob.tol)
     return best_phi, best_delta

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -149,8 +149,6 @@ def _solve(
         g_phi = _grip(ctx, sol.best_phi, names, mode, "friction", sol.phi_perturbed, angles)
         g_del = _grip(ctx, sol.best_delta, names, mode, "torque", sol.delta_perturbed, angles)
         if _same_axis(g_phi, g_del, 10 * ctx.tol):
-            from dataclasses import replace
-
             grips = [
                 replace(g_phi, objective="both", perturbed=sol.phi_perturbed or sol.delta_perturbed)
             ]

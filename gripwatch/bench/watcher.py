@@ -103,16 +103,25 @@ def _outputs(folder: Path, config: Config, clock: _Clock, *, recording: bool) ->
 
     rec = folder.parent / "rec"
     if recording:
-        with open_session(folder, config, args=None, recordings=rec, command="bench",
-                          extra_outputs=[clock], live=False, out=io.StringIO()) as session:
+        with open_session(
+            folder,
+            config,
+            args=None,
+            recordings=rec,
+            command="bench",
+            extra_outputs=[clock],
+            live=False,
+            out=io.StringIO(),
+        ) as session:
             yield session.service
         return
     with ArchiveWriter(rec, session={"config": config.to_json(), "command": "bench"}) as w:
         yield WatchService(folder, config, outputs=[ArchiveOutput(w), clock], out=io.StringIO())
 
 
-def _run_session(folder: Path, config: Config, clock: _Clock, play: Any, *,
-                 recording: bool = True) -> None:
+def _run_session(
+    folder: Path, config: Config, clock: _Clock, play: Any, *, recording: bool = True
+) -> None:
     with _outputs(folder, config, clock, recording=recording) as service:
         failure: list[BaseException] = []
 
@@ -157,8 +166,9 @@ def _latency(config: Config, quick: bool) -> dict[str, Any]:
         folder = Path(tmp) / "export"
         folder.mkdir()
         clock = _Clock()
-        contents = [grid_box_stl(91, (80.0, 60.0, 20.0), stretch=1 + 0.01 * i)
-                    for i in range(repeats)]
+        contents = [
+            grid_box_stl(91, (80.0, 60.0, 20.0), stretch=1 + 0.01 * i) for i in range(repeats)
+        ]
         faces = 12 * 91 * 91
 
         def play() -> None:
@@ -176,11 +186,15 @@ def _latency(config: Config, quick: bool) -> dict[str, Any]:
         _run_session(folder, config, clock, play)
     wait_s = config.watch.debounce_s + config.watch.stable_s
     value = statistics.median(latencies) * 1e3 - wait_s * 1e3
-    return {"section": "watcher",
-            "case": f"saved {faces:,}-face part -> plan in archive and .rrd, minus the "
-                    f"{wait_s * 1e3:.0f} ms stability wait (planning alone "
-                    f"{statistics.median(worker_s) * 1e3:.0f} ms)",
-            "metric": "median_ms", "value": value, "target": LATENCY_TARGET_MS}
+    return {
+        "section": "watcher",
+        "case": f"saved {faces:,}-face part -> plan in archive and .rrd, minus the "
+        f"{wait_s * 1e3:.0f} ms stability wait (planning alone "
+        f"{statistics.median(worker_s) * 1e3:.0f} ms)",
+        "metric": "median_ms",
+        "value": value,
+        "target": LATENCY_TARGET_MS,
+    }
 
 
 def _small_part(i: int) -> bytes:
@@ -211,8 +225,13 @@ def _throughput(config: Config, quick: bool, *, recording: bool) -> dict[str, An
         _run_session(folder, config, clock, play, recording=recording)
     elapsed = clock.plans[-1][0] - started[0]
     sinks = "archive and .rrd" if recording else "archive only"
-    return {"section": "watcher", "case": f"{n:,} small parts saved at once, 2 workers, {sinks}",
-            "metric": "parts_per_s", "value": n / elapsed, "target": None}
+    return {
+        "section": "watcher",
+        "case": f"{n:,} small parts saved at once, 2 workers, {sinks}",
+        "metric": "parts_per_s",
+        "value": n / elapsed,
+        "target": None,
+    }
 
 
 def _peak_rss_mb(pid: int) -> float:
@@ -230,12 +249,28 @@ def _memory(quick: bool) -> dict[str, Any]:
         folder.mkdir()
         cfg = Path(tmp) / "bench.toml"
         cfg.write_text("[watch]\nworkers = 1\n")
-        env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-            [str(Path(__file__).resolve().parents[2]), os.environ.get("PYTHONPATH", "")])}
+        env = {
+            **os.environ,
+            "PYTHONPATH": os.pathsep.join(
+                [str(Path(__file__).resolve().parents[2]), os.environ.get("PYTHONPATH", "")]
+            ),
+        }
         proc = subprocess.Popen(
-            [sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings", str(rec),
-             "--config", str(cfg)],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env,
+            [
+                sys.executable,
+                "-m",
+                "gripwatch",
+                "watch",
+                str(folder),
+                "--recordings",
+                str(rec),
+                "--config",
+                str(cfg),
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            text=True,
+            env=env,
         )
         try:
             stdout = proc.stdout
@@ -253,12 +288,21 @@ def _memory(quick: bool) -> dict[str, Any]:
         finally:
             proc.send_signal(signal.SIGTERM)
             proc.wait(120)
-    return {"section": "watcher", "case": f"watcher process with {n:,} saved parts queued",
-            "metric": "peak_rss_mb", "value": peak, "target": MEMORY_TARGET_MB}
+    return {
+        "section": "watcher",
+        "case": f"watcher process with {n:,} saved parts queued",
+        "metric": "peak_rss_mb",
+        "value": peak,
+        "target": MEMORY_TARGET_MB,
+    }
 
 
 def run(*, quick: bool = False) -> list[dict[str, Any]]:
     """The three watcher benchmarks as rows ``{section, case, metric, value, target}``."""
     config = load_config()
-    return [_latency(config, quick), _throughput(config, quick, recording=True),
-            _throughput(config, quick, recording=False), _memory(quick)]
+    return [
+        _latency(config, quick),
+        _throughput(config, quick, recording=True),
+        _throughput(config, quick, recording=False),
+        _memory(quick),
+    ]

@@ -35,9 +35,14 @@ class Verdict:
     reason: str  # one line for the user
 
     def to_json(self) -> dict[str, Any]:
-        return {"passed": self.passed, "within": self.within, "grips": self.grips,
-                "best_mu_required": self.best_mu_required, "best_delta": self.best_delta,
-                "reason": self.reason}
+        return {
+            "passed": self.passed,
+            "within": self.within,
+            "grips": self.grips,
+            "best_mu_required": self.best_mu_required,
+            "best_delta": self.best_delta,
+            "reason": self.reason,
+        }
 
 
 def _fmt(x: float) -> str:
@@ -48,25 +53,34 @@ def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
     """Check a plan result (docs/result-format.md) against ``limits``."""
     grips = list(result.get("grips") or [])
     units = result.get("units") or ""
-    ok = [g for g in grips
-          if float(g["mu_required"]) <= limits.max_mu_required
-          and float(g["delta"]) <= limits.max_delta]
+    ok = [
+        g
+        for g in grips
+        if float(g["mu_required"]) <= limits.max_mu_required
+        and float(g["delta"]) <= limits.max_delta
+    ]
     best_mu = min((float(g["mu_required"]) for g in grips), default=None)
     best_delta = min((float(g["delta"]) for g in grips), default=None)
-    wanted = (f"mu_required <= {_fmt(limits.max_mu_required)}"
-              + (f" and delta <= {_fmt(limits.max_delta)} {units}".rstrip()
-                 if math.isfinite(limits.max_delta) else ""))
+    wanted = f"mu_required <= {_fmt(limits.max_mu_required)}" + (
+        f" and delta <= {_fmt(limits.max_delta)} {units}".rstrip()
+        if math.isfinite(limits.max_delta)
+        else ""
+    )
     if len(ok) >= limits.min_grips:
         best = min(ok, key=lambda g: float(g["mu_required"]))
-        reason = (f"{len(ok)} of {len(grips)} grips with {wanted} (best mu_required "
-                  f"{_fmt(float(best['mu_required']))}, delta {_fmt(float(best['delta']))} "
-                  f"{units})").replace(" )", ")")
+        reason = (
+            f"{len(ok)} of {len(grips)} grips with {wanted} (best mu_required "
+            f"{_fmt(float(best['mu_required']))}, delta {_fmt(float(best['delta']))} "
+            f"{units})"
+        ).replace(" )", ")")
         return Verdict(True, len(ok), len(grips), best_mu, best_delta, reason)
     if not grips:
         reason = "no valid grip at all"
     elif not ok:
-        reason = (f"no grip with {wanted}; the least friction any grip needs is mu_required "
-                  f"{_fmt(best_mu or 0.0)}")
+        reason = (
+            f"no grip with {wanted}; the least friction any grip needs is mu_required "
+            f"{_fmt(best_mu or 0.0)}"
+        )
     else:
         reason = f"only {len(ok)} grip(s) with {wanted}, {limits.min_grips} required"
     return Verdict(False, len(ok), len(grips), best_mu, best_delta, reason)
@@ -76,27 +90,55 @@ def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckS
     """``[check]`` with the flags given on the command line applied (and validated)."""
     from gripwatch.errors import ConfigError, InvalidParameterError
 
-    changes = {k: v for k, v in (("max_mu_required", args.max_mu_required),
-                                 ("max_delta", args.max_delta),
-                                 ("min_grips", args.min_grips)) if v is not None}
+    changes = {
+        k: v
+        for k, v in (
+            ("max_mu_required", args.max_mu_required),
+            ("max_delta", args.max_delta),
+            ("min_grips", args.min_grips),
+        )
+        if v is not None
+    }
     try:
         return replace(settings, **changes)
     except InvalidParameterError as exc:
-        raise ConfigError("command line", f"--{exc.name.replace('_', '-')}",
-                          exc.requirement) from exc
+        raise ConfigError(
+            "command line", f"--{exc.name.replace('_', '-')}", exc.requirement
+        ) from exc
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("parts", nargs="+", type=Path, metavar="PART",
-                        help="part files (meshes or GeoJSON slices)")
-    parser.add_argument("--max-mu-required", type=float, default=None, metavar="X",
-                        help="friction a grip may need at most (default: [check].max_mu_required)")
-    parser.add_argument("--max-delta", type=float, default=None, metavar="LENGTH",
-                        help="largest com-to-axis distance (default: [check].max_delta)")
-    parser.add_argument("--min-grips", type=int, default=None, metavar="N",
-                        help="grips needed within the thresholds (default: [check].min_grips)")
-    parser.add_argument("--config", type=Path, metavar="FILE", default=None,
-                        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)")
+    parser.add_argument(
+        "parts", nargs="+", type=Path, metavar="PART", help="part files (meshes or GeoJSON slices)"
+    )
+    parser.add_argument(
+        "--max-mu-required",
+        type=float,
+        default=None,
+        metavar="X",
+        help="friction a grip may need at most (default: [check].max_mu_required)",
+    )
+    parser.add_argument(
+        "--max-delta",
+        type=float,
+        default=None,
+        metavar="LENGTH",
+        help="largest com-to-axis distance (default: [check].max_delta)",
+    )
+    parser.add_argument(
+        "--min-grips",
+        type=int,
+        default=None,
+        metavar="N",
+        help="grips needed within the thresholds (default: [check].min_grips)",
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        metavar="FILE",
+        default=None,
+        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
 
 
@@ -114,8 +156,9 @@ def run(args: argparse.Namespace) -> int:
             result = plan_part(path, config).result
         except GripwatchError as exc:
             problem = getattr(exc, "problem", str(exc))
-            report.append({"part": str(path), "error": problem,
-                           "stage": getattr(exc, "stage", None)})
+            report.append(
+                {"part": str(path), "error": problem, "stage": getattr(exc, "stage", None)}
+            )
             if not args.json:
                 print(f"ERROR {path}: {problem}", flush=True)
             status = 2
@@ -127,9 +170,20 @@ def run(args: argparse.Namespace) -> int:
         if not verdict.passed and status == 0:
             status = 1
     if args.json:
-        print(json.dumps({"thresholds": {"max_mu_required": limits.max_mu_required,
-                                         "max_delta": str(limits.max_delta)
-                                         if math.isinf(limits.max_delta) else limits.max_delta,
-                                         "min_grips": limits.min_grips},
-                          "parts": report, "status": status}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "thresholds": {
+                        "max_mu_required": limits.max_mu_required,
+                        "max_delta": str(limits.max_delta)
+                        if math.isinf(limits.max_delta)
+                        else limits.max_delta,
+                        "min_grips": limits.min_grips,
+                    },
+                    "parts": report,
+                    "status": status,
+                },
+                indent=2,
+            )
+        )
     return status

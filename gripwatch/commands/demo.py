@@ -55,10 +55,16 @@ STEPS: tuple[Step, ...] = (
     Step("spacer.stl", "spacer_r1.stl", "write", "a hexagon spacer is exported"),
     Step("bracket.stl", "bracket_r1.stl", "atomic", "an L bracket is exported"),
     Step("bracket.stl", "bracket_r2.stl", "atomic", "the bracket gains a pocket in its foot"),
-    Step("bracket.stl", "bracket_r2.stl", "atomic", "the bracket is saved again, unchanged",
-         expect="unchanged"),
-    Step("bracket.stl", CORRUPT, "write", "a save is cut short: the file is corrupt",
-         expect="error"),
+    Step(
+        "bracket.stl",
+        "bracket_r2.stl",
+        "atomic",
+        "the bracket is saved again, unchanged",
+        expect="unchanged",
+    ),
+    Step(
+        "bracket.stl", CORRUPT, "write", "a save is cut short: the file is corrupt", expect="error"
+    ),
     Step("bracket.stl", "bracket_r3.stl", "atomic", "the bracket loses the flat at its end"),
     Step("bracket.stl", "bracket_r4.stl", "atomic", "the bracket gets a hole in its upright"),
     Step("spacer.stl", "spacer_r2.stl", "atomic", "the spacer gets a bore"),
@@ -95,8 +101,9 @@ class _Progress(Output):
         if rec.kind == "unchanged":
             self._add(rec.name, "unchanged")
 
-    def wait(self, key: tuple[str, str], above: int, timeout_s: float,
-             failed: threading.Event) -> bool:
+    def wait(
+        self, key: tuple[str, str], above: int, timeout_s: float, failed: threading.Event
+    ) -> bool:
         end = time.monotonic() + timeout_s
         with self._cv:
             while self.counts[key] <= above and not failed.is_set():
@@ -110,11 +117,20 @@ class _Progress(Output):
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from gripwatch.sinks import add_sink_arguments
 
-    parser.add_argument("--recordings", type=Path, metavar="DIR", default=None,
-                        help="where the .mcap archive and the .rrd recording go "
-                             "(default: [archive].recordings)")
-    parser.add_argument("--config", type=Path, metavar="FILE", default=None,
-                        help="a TOML config (default: built-in defaults)")
+    parser.add_argument(
+        "--recordings",
+        type=Path,
+        metavar="DIR",
+        default=None,
+        help="where the .mcap archive and the .rrd recording go (default: [archive].recordings)",
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        metavar="FILE",
+        default=None,
+        help="a TOML config (default: built-in defaults)",
+    )
     add_sink_arguments(parser)
 
 
@@ -129,8 +145,9 @@ def _save(folder: Path, step: Step) -> None:
         target.write_bytes(data)
 
 
-def _play(folder: Path, progress: _Progress, failed: threading.Event,
-          stopped: threading.Event) -> None:
+def _play(
+    folder: Path, progress: _Progress, failed: threading.Event, stopped: threading.Event
+) -> None:
     for i, step in enumerate(STEPS, start=1):
         if stopped.is_set():
             return
@@ -156,8 +173,15 @@ def run(args: argparse.Namespace) -> int:
     failed, stopped = threading.Event(), threading.Event()
     failure: list[BaseException] = []
     try:
-        with open_session(folder, config, args=args, recordings=recordings, command="demo",
-                          extra_outputs=[progress], live_tty=False) as session:
+        with open_session(
+            folder,
+            config,
+            args=args,
+            recordings=recordings,
+            command="demo",
+            extra_outputs=[progress],
+            live_tty=False,
+        ) as session:
             print(f"demo: saving bundled parts into {folder}", flush=True)
             print_notes(session.notes)
             service = session.service
@@ -200,8 +224,10 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
     print()
     for path in mcap_paths:
         print(f"archive:   {path}")
-        print("           open it in Foxglove (Open local file; the /gripwatch/scene topic "
-              "draws in a 3D panel),")
+        print(
+            "           open it in Foxglove (Open local file; the /gripwatch/scene topic "
+            "draws in a 3D panel),"
+        )
         print(f"           or: gripwatch history {path}   /   gripwatch replay {path} --spawn")
     if rrd_path is not None:
         print(f"recording: {rrd_path}")

@@ -12,13 +12,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from gripwatch.sinks import add_sink_arguments
 
     parser.add_argument("folder", type=Path, metavar="DIR", help="the export folder to watch")
-    parser.add_argument("--recordings", type=Path, metavar="DIR", default=None,
-                        help="where the MCAP archive and the .rrd recording go "
-                             "(default: [archive].recordings)")
-    parser.add_argument("--config", type=Path, metavar="FILE", default=None,
-                        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)")
-    parser.add_argument("--polling", action=argparse.BooleanOptionalAction, default=None,
-                        help="use the polling observer (network shares; default: [watch].polling)")
+    parser.add_argument(
+        "--recordings",
+        type=Path,
+        metavar="DIR",
+        default=None,
+        help="where the MCAP archive and the .rrd recording go (default: [archive].recordings)",
+    )
+    parser.add_argument(
+        "--config",
+        type=Path,
+        metavar="FILE",
+        default=None,
+        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)",
+    )
+    parser.add_argument(
+        "--polling",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="use the polling observer (network shares; default: [watch].polling)",
+    )
     add_sink_arguments(parser)
 
 
@@ -32,14 +45,14 @@ def run(args: argparse.Namespace) -> int:
     if not folder.is_dir():
         raise PartError(folder, "is not a folder", stage="read")
     recordings = args.recordings or Path(config.archive.recordings)
-    with open_session(folder, config, args=args, recordings=recordings, command="watch",
-                      polling=args.polling) as session:
+    with open_session(
+        folder, config, args=args, recordings=recordings, command="watch", polling=args.polling
+    ) as session:
         print_notes(session.notes)
         with stop_on_signals(session.service):
             status = session.service.run()
     archived = ", ".join(str(p) for p in session.mcap_paths)
     print(f"archive: {archived}", flush=True)
     if session.rrd_path is not None:
-        print(f"recording: {session.rrd_path} (open it with: rerun {session.rrd_path})",
-              flush=True)
+        print(f"recording: {session.rrd_path} (open it with: rerun {session.rrd_path})", flush=True)
     return status

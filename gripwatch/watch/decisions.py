@@ -90,9 +90,7 @@ class Timing:
     closes_reported: bool
 
     @classmethod
-    def from_settings(
-        cls, watch: WatchSettings, part: PartSettings, *, polling: bool
-    ) -> Timing:
+    def from_settings(cls, watch: WatchSettings, part: PartSettings, *, polling: bool) -> Timing:
         """The timing for one observer: the polling observer reports no closes, so it
         waits ``polling_stable_s`` for stability instead of ``stable_s``."""
         stable = max(watch.stable_s, watch.polling_stable_s) if polling else watch.stable_s
@@ -255,9 +253,7 @@ class Decider:
                 out.append(key)
         return out
 
-    def observed(
-        self, key: str, sig: FileSig | None, now: float
-    ) -> Ready | Gone | TooLarge | None:
+    def observed(self, key: str, sig: FileSig | None, now: float) -> Ready | Gone | TooLarge | None:
         """The look at ``key`` found ``sig`` (None: no such file). None: keep waiting."""
         e = self._entries.get(key)
         if e is None:

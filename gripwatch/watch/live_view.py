@@ -41,8 +41,10 @@ def best_grip_text(result: dict[str, Any]) -> str:
     width = f", width {_num(float(g['width']))} {units}".rstrip()
     delta_mm = tidy(float(g["delta"]), float(g.get("width") or 0.0))
     delta = f", {_num(delta_mm)} {units} from the com".rstrip()
-    return f"{n} grip{'s' if n != 1 else ''}; best mu_required {_num(float(g['mu_required']))}" \
+    return (
+        f"{n} grip{'s' if n != 1 else ''}; best mu_required {_num(float(g['mu_required']))}"
         f"{width}{delta}"
+    )
 
 
 def _best_short(result: dict[str, Any]) -> str:
@@ -50,8 +52,10 @@ def _best_short(result: dict[str, Any]) -> str:
     if not grips:
         return "no grip"
     g, units = grips[0], result.get("units") or ""
-    return (f"{len(grips)}: mu {_num(float(g['mu_required']))}, "
-            f"w {_num(float(g['width']))}, d {_num(float(g['delta']))} {units}").rstrip()
+    return (
+        f"{len(grips)}: mu {_num(float(g['mu_required']))}, "
+        f"w {_num(float(g['width']))}, d {_num(float(g['delta']))} {units}"
+    ).rstrip()
 
 
 def error_text(stage: str, message: str) -> str:
@@ -77,8 +81,14 @@ class LiveView(Output):
     table's (columns, lines), by default the terminal's.
     """
 
-    def __init__(self, out: TextIO | None = None, *, tty: bool | None = None,
-                 redraw_s: float = 0.1, size: tuple[int, int] | None = None) -> None:
+    def __init__(
+        self,
+        out: TextIO | None = None,
+        *,
+        tty: bool | None = None,
+        redraw_s: float = 0.1,
+        size: tuple[int, int] | None = None,
+    ) -> None:
         self._out = out if out is not None else sys.stdout
         self._tty = bool(self._out.isatty()) if tty is None else tty
         self._rows: dict[str, _Row] = {}
@@ -97,8 +107,11 @@ class LiveView(Output):
         row.best = _best_short(rec.result)
         row.change = rec.change.summary()
         warnings = rec.result.get("warnings") or []
-        self._say(f"{rec.name} r{rec.revision}: {best_grip_text(rec.result)}; {row.change}"
-                  + "".join(f" [warning: {w}]" for w in warnings), row)
+        self._say(
+            f"{rec.name} r{rec.revision}: {best_grip_text(rec.result)}; {row.change}"
+            + "".join(f" [warning: {w}]" for w in warnings),
+            row,
+        )
 
     def error(self, rec: ErrorRecord) -> None:
         row = self._row(rec.name)
@@ -116,8 +129,9 @@ class LiveView(Output):
             self._say(f"{rec.name}: deleted ({rec.path})", row)
         elif rec.kind == "moved":
             row.status = f"renamed to {rec.dest_name}"
-            self._say(f"{rec.name}: renamed to {rec.dest_name} ({rec.path} -> {rec.dest_path})",
-                      row)
+            self._say(
+                f"{rec.name}: renamed to {rec.dest_name} ({rec.path} -> {rec.dest_path})", row
+            )
         else:
             self._touch(row)
 
@@ -168,8 +182,9 @@ class LiveView(Output):
         lines = [f"{'PART':<24} {'REV':>4}  {'STATUS':<10} {'GRIPS: BEST':<34} CHANGE"]
         for r in shown:
             rev = f"r{r.revision}" if r.revision else "-"
-            lines.append(f"{r.name[:24]:<24} {rev:>4}  {r.status[:10]:<10} {r.best[:34]:<34} "
-                         f"{r.change}")
+            lines.append(
+                f"{r.name[:24]:<24} {rev:>4}  {r.status[:10]:<10} {r.best[:34]:<34} {r.change}"
+            )
         if hidden:
             lines.append(f"... and {hidden} more parts")
         lines.append("")

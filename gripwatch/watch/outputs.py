@@ -17,20 +17,31 @@ class ArchiveOutput(Output):
 
     def event(self, rec: EventRecord) -> None:
         self.writer.write_event(
-            path=str(rec.path), content_hash=rec.content_hash or None, size=rec.size,
-            kind=rec.kind, dest_path=str(rec.dest_path) if rec.dest_path else None,
+            path=str(rec.path),
+            content_hash=rec.content_hash or None,
+            size=rec.size,
+            kind=rec.kind,
+            dest_path=str(rec.dest_path) if rec.dest_path else None,
         )
 
     def plan(self, rec: PlanRecord) -> None:
         self.writer.write_plan(
-            rec.result, path=str(rec.path), name=rec.name, content_hash=rec.content_hash,
-            revision=rec.revision, saved_at_ns=rec.saved_at_ns,
+            rec.result,
+            path=str(rec.path),
+            name=rec.name,
+            content_hash=rec.content_hash,
+            revision=rec.revision,
+            saved_at_ns=rec.saved_at_ns,
         )
 
     def error(self, rec: ErrorRecord) -> None:
         self.writer.write_error(
-            path=str(rec.path), stage=rec.stage, message=f"{rec.path}: {rec.message}",
-            name=rec.name, revision=rec.revision, saved_at_ns=rec.saved_at_ns,
+            path=str(rec.path),
+            stage=rec.stage,
+            message=f"{rec.path}: {rec.message}",
+            name=rec.name,
+            revision=rec.revision,
+            saved_at_ns=rec.saved_at_ns,
         )
 
     def close(self) -> None:
@@ -45,12 +56,19 @@ class RerunOutput(Output):
 
     def plan(self, rec: PlanRecord) -> None:
         self.logger.log_plan(
-            rec.result, revision=rec.revision, saved_at_ns=rec.saved_at_ns, mesh=rec.mesh,
+            rec.result,
+            revision=rec.revision,
+            saved_at_ns=rec.saved_at_ns,
+            mesh=rec.mesh,
             previous=rec.previous,
         )
 
     def error(self, rec: ErrorRecord) -> None:
         self.logger.log_error(
-            part_name=rec.name, path=str(rec.path), stage=rec.stage, message=rec.message,
-            revision=rec.revision, saved_at_ns=rec.saved_at_ns,
+            part_name=rec.name,
+            path=str(rec.path),
+            stage=rec.stage,
+            message=rec.message,
+            revision=rec.revision,
+            saved_at_ns=rec.saved_at_ns,
         )

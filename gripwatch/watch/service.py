@@ -111,8 +111,9 @@ class WatchService:
         self.config = config
         self.rules = PathRules.from_settings(root, config.watch)
         self.polling = config.watch.polling if polling is None else polling
-        self.decider = Decider(Timing.from_settings(config.watch, config.part,
-                                                    polling=self.polling))
+        self.decider = Decider(
+            Timing.from_settings(config.watch, config.part, polling=self.polling)
+        )
         self._outputs = list(outputs)
         self._plan_fn = plan_fn
         self._out = out if out is not None else sys.stdout
@@ -161,9 +162,14 @@ class WatchService:
         default = self._plan_fn is None
         plan_fn = default_plan_fn() if self._plan_fn is None else self._plan_fn
         watch = self.config.watch
-        pool = WorkerPool(plan_fn, self.config, workers=watch.workers,
-                          timeout_s=watch.part_timeout_s,
-                          warm_up=import_mesh_code if default else None, clock=self._clock)
+        pool = WorkerPool(
+            plan_fn,
+            self.config,
+            workers=watch.workers,
+            timeout_s=watch.part_timeout_s,
+            warm_up=import_mesh_code if default else None,
+            clock=self._clock,
+        )
         observer = make_observer(polling=self.polling, poll_interval_s=watch.poll_interval_s)
         wake_r, wake_w = os.pipe()
         os.set_blocking(wake_r, False)
@@ -171,8 +177,12 @@ class WatchService:
         self._wake_r, self._wake_w = wake_r, wake_w
         try:
             pool.start()
-            observer.schedule(NoticeHandler(self.rules, self._emit), str(self.rules.root),
-                              recursive=True, event_filter=EVENT_FILTER)
+            observer.schedule(
+                NoticeHandler(self.rules, self._emit),
+                str(self.rules.root),
+                recursive=True,
+                event_filter=EVENT_FILTER,
+            )
             observer.start()
             print(f"watching {self.rules.root}", file=self._out, flush=True)
             self.ready.set()
@@ -185,8 +195,7 @@ class WatchService:
                 observer.stop()
                 observer.join()
             try:
-                outcomes = pool.close(grace_s=watch.shutdown_grace_s,
-                                      cancel=lambda: self._cancel)
+                outcomes = pool.close(grace_s=watch.shutdown_grace_s, cancel=lambda: self._cancel)
                 self._outcomes(outcomes)
             finally:
                 for o in self._outputs:
@@ -234,10 +243,19 @@ class WatchService:
                 known = self.decider.moved(n.key, n.dest, now)
                 if known is not None:
                     self.counts["moved"] += 1
-                    self._send("event", EventRecord(
-                        n.key, part_name(n.key), self.rules.path_of(n.key), "moved",
-                        known.sha256, known.sig.size, self.rules.path_of(n.dest),
-                        part_name(n.dest)))
+                    self._send(
+                        "event",
+                        EventRecord(
+                            n.key,
+                            part_name(n.key),
+                            self.rules.path_of(n.key),
+                            "moved",
+                            known.sha256,
+                            known.sig.size,
+                            self.rules.path_of(n.dest),
+                            part_name(n.dest),
+                        ),
+                    )
             elif n.what == "dir_new":
                 self._scan(n.key, now)
             elif n.what == "dir_gone":
@@ -267,20 +285,37 @@ class WatchService:
                 self.decider.forget(key)
                 if key not in self._noted_links:
                     self._noted_links.add(key)
-                    self._send("note", NoteRecord(
-                        key, f"ignored {key}: it links to {outside}, outside the watched folder"))
+                    self._send(
+                        "note",
+                        NoteRecord(
+                            key, f"ignored {key}: it links to {outside}, outside the watched folder"
+                        ),
+                    )
                 continue
             verdict = self.decider.observed(key, self._stat(key), now)
             if isinstance(verdict, Gone):
                 self.counts["deleted"] += 1
                 known = verdict.known
-                self._send("event", EventRecord(
-                    key, part_name(key), self.rules.path_of(key), "deleted",
-                    known.sha256 if known else "", known.sig.size if known else 0))
+                self._send(
+                    "event",
+                    EventRecord(
+                        key,
+                        part_name(key),
+                        self.rules.path_of(key),
+                        "deleted",
+                        known.sha256 if known else "",
+                        known.sig.size if known else 0,
+                    ),
+                )
             elif isinstance(verdict, TooLarge):
                 mb = verdict.sig.size / 1e6
-                self._error_now(key, verdict.sig, "read", f"the file is {mb:.1f} MB, above the "
-                                f"limit of {verdict.max_bytes / 1e6:g} MB (part.max_file_mb)")
+                self._error_now(
+                    key,
+                    verdict.sig,
+                    "read",
+                    f"the file is {mb:.1f} MB, above the "
+                    f"limit of {verdict.max_bytes / 1e6:g} MB (part.max_file_mb)",
+                )
             elif isinstance(verdict, Ready):
                 self._status(key, "queued")
 
@@ -304,12 +339,16 @@ class WatchService:
             try:
                 sig, data = self._read(key)
             except _Unstable:
-                self._read_failed(key, self.decider.read_failed(
-                    key, "the file kept changing while it was read", now))
+                self._read_failed(
+                    key,
+                    self.decider.read_failed(key, "the file kept changing while it was read", now),
+                )
                 continue
             except OSError as exc:
-                self._read_failed(key, self.decider.read_failed(
-                    key, f"cannot read it: {exc.strerror or exc}", now))
+                self._read_failed(
+                    key,
+                    self.decider.read_failed(key, f"cannot read it: {exc.strerror or exc}", now),
+                )
                 continue
             sha = hashlib.sha256(data).hexdigest()
             verdict = self.decider.read_ok(key, sig, sha, now)
@@ -338,16 +377,21 @@ class WatchService:
     def _read_failed(self, key: str, verdict: Retry | ReadFailed) -> None:
         if isinstance(verdict, ReadFailed):
             sig = self._stat(key) or FileSig(0, 0, 0)
-            self._error_now(key, sig, "read", f"{verdict.problem} (tried {verdict.attempts} "
-                            "times)")
+            self._error_now(key, sig, "read", f"{verdict.problem} (tried {verdict.attempts} times)")
 
     def _outcomes(self, outcomes: list[Done | Failed]) -> None:
         for o in outcomes:
             job = self._jobs.pop(o.job_id)
             self.decider.finished(job.key)
             if isinstance(o, Failed) and o.stage == "cancelled":
-                self._send("note", NoteRecord(job.key, f"{job.name}: not planned, the watcher "
-                                              "stopped first; it is planned at the next start"))
+                self._send(
+                    "note",
+                    NoteRecord(
+                        job.key,
+                        f"{job.name}: not planned, the watcher "
+                        "stopped first; it is planned at the next start",
+                    ),
+                )
                 continue
             revision = self._revisions.get(job.name, 0) + 1
             self._revisions[job.name] = revision
@@ -358,25 +402,51 @@ class WatchService:
                 previous = self._last_result.get(job.name)
                 self._last_result[job.name] = result
                 self.counts["planned"] += 1
-                self._send("plan", PlanRecord(
-                    job.key, job.name, job.path, revision, job.sha256, job.sig.size,
-                    job.sig.mtime_ns, result, o.mesh, previous, compare(previous, result),
-                    o.seconds))
+                self._send(
+                    "plan",
+                    PlanRecord(
+                        job.key,
+                        job.name,
+                        job.path,
+                        revision,
+                        job.sha256,
+                        job.sig.size,
+                        job.sig.mtime_ns,
+                        result,
+                        o.mesh,
+                        previous,
+                        compare(previous, result),
+                        o.seconds,
+                    ),
+                )
             else:
                 self.counts["errors"] += 1
                 if o.detail:
                     print(o.detail, file=sys.stderr, flush=True)
-                self._send("error", ErrorRecord(
-                    job.key, job.name, job.path, revision, job.sig.mtime_ns, o.stage,
-                    o.message, job.sha256, o.detail))
+                self._send(
+                    "error",
+                    ErrorRecord(
+                        job.key,
+                        job.name,
+                        job.path,
+                        revision,
+                        job.sig.mtime_ns,
+                        o.stage,
+                        o.message,
+                        job.sha256,
+                        o.detail,
+                    ),
+                )
 
     def _error_now(self, key: str, sig: FileSig, stage: str, message: str) -> None:
         name = part_name(key)
         revision = self._revisions.get(name, 0) + 1
         self._revisions[name] = revision
         self.counts["errors"] += 1
-        self._send("error", ErrorRecord(key, name, self.rules.path_of(key), revision,
-                                        sig.mtime_ns, stage, message))
+        self._send(
+            "error",
+            ErrorRecord(key, name, self.rules.path_of(key), revision, sig.mtime_ns, stage, message),
+        )
 
     # -- outputs -----------------------------------------------------------------------
 

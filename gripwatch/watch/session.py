@@ -66,26 +66,33 @@ def open_session(
     from gripwatch.sinks import Recording, SinkOptions
 
     recordings.mkdir(parents=True, exist_ok=True)
-    options = SinkOptions.resolve(args, config.rerun,
-                                  default_rrd=recordings / f"gripwatch-{_stamp()}.rrd")
+    options = SinkOptions.resolve(
+        args, config.rerun, default_rrd=recordings / f"gripwatch-{_stamp()}.rrd"
+    )
     with ExitStack() as stack:
-        writer = stack.enter_context(ArchiveWriter(
-            recordings, session={"config": config.to_json(), "command": command,
-                                 "folder": str(folder)},
-            rotate_mb=config.archive.rotate_mb, chunk_kb=config.archive.chunk_kb,
-            compression=config.archive.compression,
-        ))
-        recording = stack.enter_context(Recording(options, application_id="gripwatch",
-                                                  recording_name=f"gripwatch {command}"))
+        writer = stack.enter_context(
+            ArchiveWriter(
+                recordings,
+                session={"config": config.to_json(), "command": command, "folder": str(folder)},
+                rotate_mb=config.archive.rotate_mb,
+                chunk_kb=config.archive.chunk_kb,
+                compression=config.archive.compression,
+            )
+        )
+        recording = stack.enter_context(
+            Recording(options, application_id="gripwatch", recording_name=f"gripwatch {command}")
+        )
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
         outputs: list[Output] = [ArchiveOutput(writer), RerunOutput(logger)]
         if live:
             outputs.append(LiveView(out, tty=live_tty))
         outputs.extend(extra_outputs)
-        service = WatchService(folder, config, outputs=outputs, plan_fn=plan_fn,
-                               polling=polling, out=out)
-        yield Session(service, writer.paths, Path(options.rrd) if options.rrd else None,
-                      list(recording.notes))
+        service = WatchService(
+            folder, config, outputs=outputs, plan_fn=plan_fn, polling=polling, out=out
+        )
+        yield Session(
+            service, writer.paths, Path(options.rrd) if options.rrd else None, list(recording.notes)
+        )
 
 
 @contextmanager

@@ -158,8 +158,10 @@ class WorkerPool:
     def _spawn(self) -> _Worker:
         parent, child = self._ctx.Pipe(duplex=True)
         proc = self._ctx.Process(
-            target=_worker_main, args=(child, self._plan_fn, self._config, self._warm_up),
-            name="gripwatch-worker", daemon=True,
+            target=_worker_main,
+            args=(child, self._plan_fn, self._config, self._warm_up),
+            name="gripwatch-worker",
+            daemon=True,
         )
         proc.start()
         child.close()
@@ -180,8 +182,14 @@ class WorkerPool:
             out.extend(self.collect())
         for w in self._workers:
             if w.job_id is not None:
-                out.append(Failed(w.job_id, "cancelled", "the watcher stopped before it finished",
-                                  self._clock() - w.started))
+                out.append(
+                    Failed(
+                        w.job_id,
+                        "cancelled",
+                        "the watcher stopped before it finished",
+                        self._clock() - w.started,
+                    )
+                )
                 w.process.kill()
             else:
                 try:
@@ -266,9 +274,13 @@ class WorkerPool:
                 if w.job_id is not None and now >= w.deadline:
                     job = w.job_id
                     self._stop(w)
-                    return Failed(job, "timeout", f"planning took longer than "
-                                  f"{self._timeout_s:g} s (watch.part_timeout_s); cancelled",
-                                  now - w.started), False
+                    return Failed(
+                        job,
+                        "timeout",
+                        f"planning took longer than "
+                        f"{self._timeout_s:g} s (watch.part_timeout_s); cancelled",
+                        now - w.started,
+                    ), False
                 return None, True
         code = w.process.exitcode
         dead_job = w.job_id
@@ -279,8 +291,9 @@ class WorkerPool:
                 raise WorkerStartError(self._start_failures, w.process.exitcode)
         if dead_job is None:
             return None, False
-        return Failed(dead_job, "plan", f"the planning process died (exit code {code})",
-                      now - w.started), False
+        return Failed(
+            dead_job, "plan", f"the planning process died (exit code {code})", now - w.started
+        ), False
 
     @staticmethod
     def _stop(w: _Worker) -> None:
