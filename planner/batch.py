@@ -20,6 +20,7 @@ from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
 from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
+from planner.ranked_rows import first_per_group
 
 __all__ = ["Job", "solve_batch"]
 
@@ -162,8 +163,8 @@ def _solve_some(
     delta = np.abs(ev.c_best)
     ok = ev.ok
     row_job = job_idx[flat_pp]
-    best_phi = _first_per_job(row_job, ok, (delta, np.round(phi / 1e-12)))
-    best_delta = _first_per_job(row_job, ok, (phi, np.round(delta / max(tol, 1e-300))))
+    best_phi = first_per_group(row_job, ok, (delta, np.round(phi / 1e-12)))
+    best_delta = first_per_group(row_job, ok, (phi, np.round(delta / max(tol, 1e-300))))
 
     settled = [j for j in best_phi if j in best_delta]
     unsettled = sorted(set(pp_job) - set(settled))
@@ -248,20 +249,6 @@ def _solve_some(
         else:  # a blocked optimum: the full search decides, starting from these
             out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
-
-
-def _first_per_job(
-    row_job: IntArray, ok: npt.NDArray[np.bool_], keys: tuple[FloatArray, FloatArray]
-) -> dict[int, int]:
-    """Row index of the lexicographically least valid row of each job (keys: minor, major)."""
-    rows = np.flatnonzero(ok)
-    if not len(rows):
-        return {}
-    order = np.lexsort((keys[0][rows], keys[1][rows], row_job[rows]))
-    sorted_rows = rows[order]
-    jobs_sorted = row_job[sorted_rows]
-    first = np.concatenate([[True], jobs_sorted[1:] != jobs_sorted[:-1]])
-    return {int(jb): int(r) for jb, r in zip(jobs_sorted[first], sorted_rows[first], strict=True)}
 
 
 def _candidate_psi(

@@ -23,8 +23,9 @@ import math
 
 import numpy as np
 
-from planner.geometry import TWO_PI, FloatArray, wrap_pi
+from planner.geometry import FloatArray
 from planner.lines import BoolArray, ContactPiece, ContactRows
+from planner.relevance import edge_rows, vertex_rows
 
 __all__ = [
     "in_arcs",
@@ -122,9 +123,7 @@ def width_bounds_matter(
     return bool(width_active(rows_a, rows_b, min_width, max_width)[0])
 
 
-def width_active(
-    a: ContactRows, b: ContactRows, min_width: float, max_width: float
-) -> BoolArray:
+def width_active(a: ContactRows, b: ContactRows, min_width: float, max_width: float) -> BoolArray:
     """Rows whose opening bounds can bind: some chord is longer than the stroke (the
     farthest ends), or the pieces come closer than the minimum opening."""
     ends_a = np.stack([a.start, a.end], axis=1)
@@ -152,35 +151,12 @@ def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
     return np.asarray(np.hypot(*(x - foot).T))
 
 
-def _ray_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Arc (mod 2 pi) of ray directions from each point that meet segment [s0, s1]."""
-    g0 = np.arctan2(s0[1] - points[:, 1], s0[0] - points[:, 0])
-    g1 = np.arctan2(s1[1] - points[:, 1], s1[0] - points[:, 0])
-    span = wrap_pi(g1 - g0)
-    start = np.where(span >= 0, g0, g1) % TWO_PI
-    return start, np.abs(span)
-
-
-def _arcs_meet(arcs: list[tuple[FloatArray, FloatArray]]) -> BoolArray:
-    """Whether closed arcs on the circle (mod 2 pi), given per point, share a direction.
-
-    The intersection, when not empty, has a component starting at some arc's start, so
-    it suffices to test every start against all the other arcs.
-    """
-    slack = 1e-9
-
-    def member(x: FloatArray, s: FloatArray, w: FloatArray) -> BoolArray:
-        r = (x - s) % TWO_PI
-        return np.asarray((r <= w + slack) | (r >= TWO_PI - slack))
-
-    hit = np.zeros(len(arcs[0][0]), dtype=bool)
-    for i, (si, _) in enumerate(arcs):
-        ok = np.ones(len(si), dtype=bool)
-        for j, (sj, wj) in enumerate(arcs):
-            if i != j:
-                ok &= member(si, sj, wj)
-        hit |= ok
-    return hit
+def _arc_rows(
+    arcs_psi: list[tuple[float, float]], n: int
+) -> tuple[FloatArray, FloatArray, BoolArray]:
+    lo = np.broadcast_to(np.array([[x for x, _ in arcs_psi]], dtype=np.float64), (n, len(arcs_psi)))
+    hi = np.broadcast_to(np.array([[y for _, y in arcs_psi]], dtype=np.float64), (n, len(arcs_psi)))
+    return lo, hi, np.ones(lo.shape, dtype=bool)
 
 
 def relevant_vertices(
@@ -191,30 +167,15 @@ def relevant_vertices(
     *,
     sign: int = 1,
 ) -> BoolArray:
-    """Mask of vertices that can lie on the jaw path of some unconstrained grip.
-
-    Only such a vertex can bound the set of valid grips. In squeeze mode the vertex lies
-    beyond a contact, so one ray from it meets both pieces; in expand mode it lies between
-    them, so opposite rays do; either way the ray's line must be a friction direction.
-    Exact on the circle of directions.
-    """
+    """Mask of vertices that can lie on the jaw path of some unconstrained grip
+    (``planner.relevance.vertex_rows`` for one pair)."""
     n = len(vertices)
-    if n == 0:
-        return np.zeros(0, dtype=bool)
-    sa, wa = _ray_arc(vertices, a.start, a.end)
-    sb, wb = _ray_arc(vertices, b.start, b.end)
-    if sign < 0:
-        sb = (sb + math.pi) % TWO_PI
-    mask = np.zeros(n, dtype=bool)
-    for lo, hi in arcs_psi:
-        width = hi - lo
-        for shift in (0.0, math.pi):
-            if width >= TWO_PI:
-                mask |= _arcs_meet([(sa, wa), (sb, wb)])
-                break
-            sf = np.full(n, (lo + shift) % TWO_PI)
-            mask |= _arcs_meet([(sa, wa), (sb, wb), (sf, np.full(n, width))])
-    return mask
+    if n == 0 or not arcs_psi:
+        return np.zeros(n, dtype=bool)
+    lo, hi, ok = _arc_rows(arcs_psi, n)
+    return vertex_rows(
+        vertices, a.start, a.end, b.start, b.end, lo, hi, ok, np.full(n, float(sign))
+    )
 
 
 def relevant_edges(
@@ -224,50 +185,16 @@ def relevant_edges(
     b: ContactPiece,
     arcs_psi: list[tuple[float, float]],
 ) -> BoolArray:
-    """Mask of edges that some line of the pair's unconstrained grips meets.
-
-    For a direction, the lines meeting a segment are an interval of offsets whose ends
-    are the offsets of its ends; three such intervals overlap on a set of directions whose
-    ends are directions of lines through two of the six ends, or the cones' edges. Testing
-    those directions is therefore exact. Edges no such line meets can never block.
-    """
+    """Mask of edges that some line of the pair's unconstrained grips meets
+    (``planner.relevance.edge_rows`` for one pair)."""
     n = len(starts)
-    if n == 0:
-        return np.zeros(0, dtype=bool)
-    fixed = np.stack([a.start, a.end, b.start, b.end])  # (4, 2)
-    pts = np.concatenate(
-        [np.broadcast_to(fixed, (n, 4, 2)), starts[:, None, :], ends[:, None, :]], axis=1
-    )  # (n, 6, 2)
-    i, j = np.triu_indices(6, k=1)
-    d = pts[:, j] - pts[:, i]
-    ang = np.arctan2(d[..., 1], d[..., 0])  # (n, 15)
-    lows = np.array([lo for lo, _ in arcs_psi])
-    highs = np.array([hi for _, hi in arcs_psi])
-    cand = [np.broadcast_to(np.concatenate([lows, highs]), (n, 2 * len(arcs_psi)))]
-    for shift in (0.0, math.pi):
-        t = ang + shift
-        inside = np.zeros(t.shape, dtype=bool)
-        snapped = np.full(t.shape, np.nan)
-        for lo, hi in arcs_psi:
-            u = lo + (t - lo) % TWO_PI  # the representative at or above lo
-            ok = u <= hi + 1e-12
-            snapped = np.where(ok & ~inside, np.minimum(u, hi), snapped)
-            inside |= ok
-        cand.append(snapped)
-    psi = np.concatenate(cand, axis=1)  # (n, K)
-    s, c = np.sin(psi), np.cos(psi)
+    if n == 0 or not arcs_psi:
+        return np.zeros(n, dtype=bool)
+    lo, hi, ok = _arc_rows(arcs_psi, n)
 
-    def offsets(x: FloatArray) -> FloatArray:  # x (n, 2) or (2,)
-        x = np.asarray(x)
-        if x.ndim == 1:
-            return np.asarray(-s * x[0] + c * x[1])
-        return np.asarray(-s * x[:, 0:1] + c * x[:, 1:2])
+    def rows(x: FloatArray) -> FloatArray:
+        return np.broadcast_to(x, (n, 2))
 
-    oa0, oa1 = offsets(a.start), offsets(a.end)
-    ob0, ob1 = offsets(b.start), offsets(b.end)
-    oe0, oe1 = offsets(starts), offsets(ends)
-    lo = np.maximum.reduce([np.minimum(oa0, oa1), np.minimum(ob0, ob1), np.minimum(oe0, oe1)])
-    hi = np.minimum.reduce([np.maximum(oa0, oa1), np.maximum(ob0, ob1), np.maximum(oe0, oe1)])
-    scale = float(np.max(np.abs(pts))) + 1.0
-    meet = np.isfinite(psi) & (hi >= lo - 1e-9 * scale)
-    return np.asarray(meet.any(axis=1))
+    return edge_rows(
+        starts, ends, rows(a.start), rows(a.end), rows(b.start), rows(b.end), lo, hi, ok
+    )

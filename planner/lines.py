@@ -115,6 +115,28 @@ class Blockers:
     edge_id: npt.NDArray[np.int64] | None = None
     vertex_id: npt.NDArray[np.int64] | None = None
 
+    def for_rows(
+        self, edge_rows: npt.NDArray[np.int64], vertex_rows: npt.NDArray[np.int64]
+    ) -> Blockers:
+        """A different blocker set per row: indices ``(R, Me)`` and ``(R, Mv)`` into this set,
+        -1 for none. Coordinates become ``(R, M, 2)`` (NaN where none, which never blocks)."""
+        e_id = np.arange(len(self.edge_start)) if self.edge_id is None else self.edge_id
+        v_id = np.arange(len(self.vertex)) if self.vertex_id is None else self.vertex_id
+
+        def gather(values: FloatArray, idx: npt.NDArray[np.int64]) -> FloatArray:
+            pad = np.full((1, *values.shape[1:]), np.nan)
+            return np.concatenate([values, pad])[idx]
+
+        return Blockers(
+            gather(self.edge_start, edge_rows),
+            gather(self.edge_end, edge_rows),
+            gather(self.vertex, vertex_rows),
+            gather(self.wedge_start_rad, vertex_rows),
+            gather(self.wedge_width_rad, vertex_rows),
+            np.where(edge_rows >= 0, e_id[edge_rows], -1),
+            np.where(vertex_rows >= 0, v_id[vertex_rows], -1),
+        )
+
     def subset(self, edges: BoolArray, vertices: BoolArray) -> Blockers:
         """Only the given edges and vertices (masks over this set), keeping their ids."""
         e_id = np.arange(len(self.edge_start)) if self.edge_id is None else self.edge_id
@@ -150,11 +172,21 @@ def _project_rows(
 
 
 def _project(points: FloatArray, com: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Axial ``t`` and offset ``c`` of points ``(M, 2)`` for directions ``u`` ``(R, 2)``."""
+    """Axial ``t`` and offset ``c`` ``(R, M)`` of points ``(M, 2)`` shared by all rows, or
+    ``(R, M, 2)`` per row, for directions ``u`` ``(R, 2)``."""
     rel = points - com
-    t = u @ rel.T
-    c = u[:, 1:2] * (-rel[:, 0]) + u[:, 0:1] * rel[:, 1]
+    if rel.ndim == 2:
+        t = u @ rel.T
+    else:
+        t = u[:, 0:1] * rel[..., 0] + u[:, 1:2] * rel[..., 1]
+    c = u[:, 1:2] * (-rel[..., 0]) + u[:, 0:1] * rel[..., 1]
     return t, c
+
+
+def _ids(ids: npt.NDArray[np.int64] | None, count: int) -> npt.NDArray[np.int64]:
+    """Blocker ids as ``(1, M)`` (shared) or ``(R, M)`` (per row)."""
+    out = np.arange(count) if ids is None else ids
+    return out if out.ndim == 2 else out[None, :]
 
 
 def _contact_line(
@@ -317,9 +349,8 @@ def _blocked_intervals(
     ang_tol: float,
 ) -> tuple[FloatArray, FloatArray]:
     """Open offset intervals ``(R, M)`` where the jaw path enters the material."""
-    n_e = len(blockers.edge_start)
-    e_idx = np.arange(n_e) if blockers.edge_id is None else blockers.edge_id
-    keep_e = (e_idx[None, :] != a.edge[:, None]) & (e_idx[None, :] != b.edge[:, None])
+    e_idx = _ids(blockers.edge_id, blockers.edge_start.shape[-2])
+    keep_e = (e_idx != a.edge[:, None]) & (e_idx != b.edge[:, None])
     t0, c0 = _project(blockers.edge_start, com, u)
     t1, c1 = _project(blockers.edge_end, com, u)
     e_lo = np.minimum(c0, c1)
@@ -347,12 +378,11 @@ def _blocked_intervals(
     blo_e = np.where(edge_block, e_lo + margin, np.inf)
     bhi_e = np.where(edge_block, e_hi - margin, np.inf)
 
-    n_v = len(blockers.vertex)
-    v_idx = np.arange(n_v) if blockers.vertex_id is None else blockers.vertex_id
-    keep_v = np.ones((len(psi), n_v), dtype=bool)
+    v_idx = _ids(blockers.vertex_id, blockers.vertex.shape[-2])
+    keep_v = np.ones((len(psi), v_idx.shape[1]), dtype=bool)
     for col in range(a.vertices.shape[1]):
-        keep_v &= v_idx[None, :] != a.vertices[:, col : col + 1]
-        keep_v &= v_idx[None, :] != b.vertices[:, col : col + 1]
+        keep_v &= v_idx != a.vertices[:, col : col + 1]
+        keep_v &= v_idx != b.vertices[:, col : col + 1]
     vt, vc = _project(blockers.vertex, com, u)
     inside = (vc >= lo[:, None] - 2.0 * tol) & (vc <= hi[:, None] + 2.0 * tol)
     inside &= ok_d[:, None] & keep_v

@@ -34,6 +34,10 @@ __all__ = [
     "PairProblem",
     "PairSolution",
     "Unconstrained",
+    "arcs_psi",
+    "better_delta",
+    "better_phi",
+    "blocked_solution",
     "leaving_vertex_contacts",
     "solve_pair",
 ]
@@ -81,7 +85,7 @@ class PairSolution:
     arcs_psi: tuple[tuple[float, float], ...]
 
 
-def _arcs_psi(angles: PairAngles) -> list[tuple[float, float]]:
+def arcs_psi(angles: PairAngles) -> list[tuple[float, float]]:
     return [(angles.nu_a + lo, angles.nu_a + hi) for lo, hi in friction_arcs(angles)]
 
 
@@ -225,7 +229,7 @@ def _best(
     return _choose(prob, a, b, psi, ok, c_best, phi)
 
 
-def _better_phi(old: AxisChoice | None, new: AxisChoice) -> AxisChoice:
+def better_phi(old: AxisChoice | None, new: AxisChoice) -> AxisChoice:
     if old is None:
         return new
     if new.phi_rad < old.phi_rad - 1e-12:
@@ -235,7 +239,7 @@ def _better_phi(old: AxisChoice | None, new: AxisChoice) -> AxisChoice:
     return old
 
 
-def _better_delta(old: AxisChoice | None, new: AxisChoice, tol: float) -> AxisChoice:
+def better_delta(old: AxisChoice | None, new: AxisChoice, tol: float) -> AxisChoice:
     if old is None:
         return new
     if new.delta < old.delta - tol:
@@ -320,9 +324,9 @@ def _search(
                 local = replace(prob, blockers=prob.blockers.subset(edges, mask))
             bp, bd = _best(local, a, b, psi, accessible=accessible, with_width=with_width)
             if bp is not None:
-                best_phi = _better_phi(best_phi, bp)
+                best_phi = better_phi(best_phi, bp)
             if bd is not None:
-                best_delta = _better_delta(best_delta, bd, prob.tol)
+                best_delta = better_delta(best_delta, bd, prob.tol)
     return best_phi, best_delta
 
 
@@ -341,7 +345,7 @@ def solve_pair(prob: PairProblem, known: Unconstrained | None = None) -> PairSol
 
     ``known`` carries the unconstrained optima when they were already computed.
     """
-    arcs = _arcs_psi(prob.angles)
+    arcs = arcs_psi(prob.angles)
     arcs_t = tuple(arcs)
     if not prob.pieces_a or not prob.pieces_b:
         return PairSolution(None, None, False, False, "epsilon", arcs_t)
@@ -360,13 +364,25 @@ def solve_pair(prob: PairProblem, known: Unconstrained | None = None) -> PairSol
     if phi_ok and delta_ok:
         return PairSolution(free_phi, free_delta, False, False, None, arcs_t)
     acc_phi, acc_delta = _search(prob, arcs, accessible=True, with_width=True)
+    return blocked_solution(
+        Unconstrained(free_phi, free_delta, phi_ok, delta_ok), acc_phi, acc_delta, arcs_t
+    )
+
+
+def blocked_solution(
+    free: Unconstrained,
+    acc_phi: AxisChoice | None,
+    acc_delta: AxisChoice | None,
+    arcs: tuple[tuple[float, float], ...],
+) -> PairSolution:
+    """The pair's solution from its unconstrained optima and its accessible search."""
     if acc_phi is None or acc_delta is None:
-        return PairSolution(None, None, False, False, "accessibility", arcs_t)
+        return PairSolution(None, None, False, False, "accessibility", arcs)
     return PairSolution(
-        free_phi if phi_ok else acc_phi,
-        free_delta if delta_ok else acc_delta,
-        not phi_ok,
-        not delta_ok,
+        free.best_phi if free.phi_ok else acc_phi,
+        free.best_delta if free.delta_ok else acc_delta,
+        not free.phi_ok,
+        not free.delta_ok,
         None,
-        arcs_t,
+        arcs,
     )

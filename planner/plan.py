@@ -11,6 +11,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from planner.access_batch import search_accessible
 from planner.batch import Job, solve_batch
 from planner.cones import accessibility_cones
 from planner.errors import InvalidParameterError
@@ -19,7 +20,15 @@ from planner.geometry import FloatArray, wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
-from planner.pair_solver import AxisChoice, PairProblem, PairSolution, Unconstrained, solve_pair
+from planner.pair_solver import (
+    AxisChoice,
+    PairProblem,
+    PairSolution,
+    Unconstrained,
+    arcs_psi,
+    blocked_solution,
+    solve_pair,
+)
 from planner.params import PlanParams
 from planner.ranking import rank_grips
 from planner.result import ConeResult, Grip, PairResult, PlanResult
@@ -119,6 +128,20 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
     )
 
 
+def _problem(ctx: _Context, fa: int, fb: int, mode: str, angles: PairAngles) -> PairProblem:
+    return PairProblem(
+        pieces_a=ctx.pieces[fa],
+        pieces_b=ctx.pieces[fb],
+        angles=angles,
+        sign=1 if mode == "squeeze" else -1,
+        min_width=ctx.min_width,
+        max_width=ctx.params.max_opening,
+        com=ctx.model.com,
+        tol=ctx.tol,
+        blockers=ctx.blockers,
+    )
+
+
 def _solve(
     ctx: _Context,
     fa: int,
@@ -131,17 +154,7 @@ def _solve(
     names = (m.feat_ids[fa], m.feat_ids[fb])
     if isinstance(known, PairSolution) and known.best_phi is None:
         return PairResult(names, mode, angles.beta, angles.gamma, (), known.reason, ())
-    prob = PairProblem(
-        pieces_a=ctx.pieces[fa],
-        pieces_b=ctx.pieces[fb],
-        angles=angles,
-        sign=1 if mode == "squeeze" else -1,
-        min_width=ctx.min_width,
-        max_width=ctx.params.max_opening,
-        com=m.com,
-        tol=ctx.tol,
-        blockers=ctx.blockers,
-    )
+    prob = _problem(ctx, fa, fb, mode, angles)
     sol = known if isinstance(known, PairSolution) else solve_pair(prob, known)
     grips: list[Grip] = []
     cones: list[ConeResult] = []
@@ -305,6 +318,15 @@ def plan(
         blockers=ctx.blockers,
         index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
     )
+    # pairs whose unconstrained optimum is blocked: the accessible search, all at once
+    blocked = [i for i, sol in enumerate(known) if isinstance(sol, Unconstrained)]
+    probs = [
+        _problem(ctx, keys[i][0], keys[i][1], keys[i][2], angles_of[keys[i][:2]]) for i in blocked
+    ]
+    for i, prob, (acc_phi, acc_delta) in zip(blocked, probs, search_accessible(probs), strict=True):
+        free = known[i]
+        assert isinstance(free, Unconstrained)
+        known[i] = blocked_solution(free, acc_phi, acc_delta, tuple(arcs_psi(prob.angles)))
     pairs = [
         _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)])
         for (fa, fb, mode), sol in zip(keys, known, strict=True)
