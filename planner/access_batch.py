@@ -28,7 +28,7 @@ from planner.pair_solver import (
     leaving_vertex_contacts,
 )
 from planner.ranked_rows import first_per_group
-from planner.relevance import edge_rows, near_rows, vertex_rows
+from planner.relevance import edge_rows, near_matrix, vertex_rows
 
 __all__ = ["search_accessible", "PiecePairs", "piece_pairs", "relevant_blockers"]
 
@@ -108,27 +108,22 @@ def relevant_blockers(
     step = max(1, _CELLS // max(n_v, n_e, 1))
     for s in range(0, len(pp), step):
         rows = np.arange(s, min(len(pp), s + step))
-        for kind in ("vertex", "edge"):
-            count = n_v if kind == "vertex" else n_e
-            r = np.repeat(rows, count)
-            k = np.tile(np.arange(count), len(rows))
+        ends = (pp.a.start[rows], pp.a.end[rows], pp.b.start[rows], pp.b.end[rows])
+        arcs = (pp.arc_lo[rows], pp.arc_hi[rows], pp.arc_ok[rows])
+        for kind, out in (("vertex", verts), ("edge", edges)):
             x0 = blockers.vertex if kind == "vertex" else blockers.edge_start
             x1 = blockers.vertex if kind == "vertex" else blockers.edge_end
+            gi, k = np.nonzero(near_matrix(x0, x1, *ends, *arcs, slack=slack))
+            r = rows[gi]
             args = (pp.a.start[r], pp.a.end[r], pp.b.start[r], pp.b.end[r])
-            arcs = (pp.arc_lo[r], pp.arc_hi[r], pp.arc_ok[r])
-            near = near_rows(x0[k], x1[k], *args, *arcs, slack=slack)
-            r, k = r[near], k[near]
-            args = (pp.a.start[r], pp.a.end[r], pp.b.start[r], pp.b.end[r])
-            arcs = (pp.arc_lo[r], pp.arc_hi[r], pp.arc_ok[r])
+            r_arcs = (pp.arc_lo[r], pp.arc_hi[r], pp.arc_ok[r])
             if kind == "vertex":
-                keep = vertex_rows(x0[k], *args, *arcs, pp.sign[r].astype(np.float64))
+                keep = vertex_rows(x0[k], *args, *r_arcs, pp.sign[r].astype(np.float64))
             else:
-                keep = edge_rows(x0[k], x1[k], *args, *arcs)
+                keep = edge_rows(x0[k], x1[k], *args, *r_arcs)
             r, k = r[keep], k[keep]
             split = np.searchsorted(r, rows, side="left")
-            parts = np.split(k, split[1:])
-            out = verts if kind == "vertex" else edges
-            for row, part in zip(rows.tolist(), parts, strict=True):
+            for row, part in zip(rows.tolist(), np.split(k, split[1:]), strict=True):
                 out[row] = part
     return verts, edges
 

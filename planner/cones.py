@@ -15,20 +15,16 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+import numpy.typing as npt
 
-from planner.directions import (
-    opening_directions,
-    point_pair_directions,
-    relevant_edges,
-    relevant_vertices,
-    width_bounds_matter,
-)
+from planner.access_batch import PiecePairs, padded, piece_pairs, relevant_blockers
+from planner.directions import opening_directions, width_bounds_matter
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
-from planner.lines import evaluate_directions
-from planner.pair_solver import AxisChoice, PairProblem, leaving_vertex_contacts
+from planner.lines import evaluate_rows
+from planner.pair_solver import AxisChoice, PairProblem
 
-__all__ = ["Cone", "accessibility_cones"]
+__all__ = ["Cone", "accessibility_cones", "cones_of"]
 
 # Reported ranges are pulled in by this much so that rounding never puts an end outside.
 _MARGIN_RAD = 1e-9
@@ -45,63 +41,153 @@ class Cone:
 
 def _offset(points: FloatArray, com: FloatArray, psi: FloatArray | float) -> FloatArray:
     """Offsets from the com of lines through ``points`` ``(..., 2)`` with direction ``psi``
-    (a point and many directions, or many points and one direction)."""
+    (broadcast against the points' leading shape)."""
     rel = np.asarray(points) - com
     return np.asarray(-np.sin(psi) * rel[..., 0] + np.cos(psi) * rel[..., 1])
 
 
-def _run(
-    prob: PairProblem,
-    choice: AxisChoice,
-    apex: FloatArray,
-    others: FloatArray,
-    arc: tuple[float, float],
-) -> tuple[float, float] | None:
-    lo, hi = arc
-    events = [np.array([lo, hi, choice.psi_rad])]
-    pair_dirs = point_pair_directions(np.concatenate([apex[None, :], others]))
-    # keep only lines through the apex: the first len(others) of each orientation
-    n = len(others)
-    half = len(pair_dirs) // 2
-    events.append(pair_dirs[:n])
-    events.append(pair_dirs[half : half + n])
-    widths = (prob.max_width, prob.min_width)
-    for w in widths if width_bounds_matter(choice.a, choice.b, *widths[::-1]) else ():
-        events.append(
-            opening_directions(apex[None, :], choice.a, choice.b, sign=prob.sign, width=w)
+@dataclass(frozen=True, slots=True)
+class _Task:
+    """One pencil of lines: through ``apex``, around the optimum ``item`` of ``pp`` row."""
+
+    item: int
+    row: int
+    apex: FloatArray
+    others: FloatArray  # (n, 2): the points whose lines through the apex are events
+    arc: tuple[float, float]
+
+
+def _tasks(
+    items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
+) -> tuple[list[_Task], PiecePairs, list[npt.NDArray[np.int64]], list[npt.NDArray[np.int64]]]:
+    """The pencils to test: one per point binding each optimum (see module docstring)."""
+    probs = [replace(prob, pieces_a=(ch.a,), pieces_b=(ch.b,)) for prob, ch, _ in items]
+    pp = piece_pairs(probs)
+    if not len(pp):
+        return [], pp, [], []
+    first = probs[0]
+    verts, edges = relevant_blockers(pp, first.blockers, slack=10.0 * first.tol)
+    tasks: list[_Task] = []
+    for row in range(len(pp)):
+        i = int(pp.owner[row])
+        prob, choice, _ = items[i]
+        arcs = [
+            (float(lo), float(hi))
+            for lo, hi, ok in zip(pp.arc_lo[row], pp.arc_hi[row], pp.arc_ok[row], strict=True)
+            if ok
+        ]
+        arc = next(
+            ((lo, hi) for lo, hi in arcs if lo - 1e-12 <= choice.psi_rad <= hi + 1e-12), None
         )
-    ev = np.concatenate(events)
-    # unwrap into the arc
-    ev = lo + (ev - lo) % (2.0 * math.pi)
-    ev = np.unique(ev[(ev >= lo) & (ev <= hi)])
-    ev = np.unique(np.concatenate([ev, [choice.psi_rad]]))
-    mids = 0.5 * (ev[1:] + ev[:-1])
-    test = np.empty(len(ev) + len(mids))
-    test[0::2] = ev
-    test[1::2] = mids
-    q = _offset(apex, prob.com, test)[:, None]
-    res = evaluate_directions(
-        test,
-        choice.a,
-        choice.b,
-        sign=prob.sign,
-        min_width=prob.min_width,
-        max_width=prob.max_width,
-        com=prob.com,
-        tol=prob.tol,
-        blockers=prob.blockers,
-        queries=q,
-        queries_only=True,
-    )
-    ok = res.query_free[:, 0]
-    at = int(np.argmin(np.abs(test - choice.psi_rad)))
+        if arc is None:
+            continue
+        a, b = choice.a, choice.b
+        points = np.concatenate(
+            [prob.blockers.vertex[verts[row]], np.stack([a.start, a.end, b.start, b.end])]
+        )
+        c_pts = _offset(points, prob.com, choice.psi_rad)
+        binding = np.flatnonzero(np.abs(c_pts - choice.c) <= 10.0 * prob.tol)
+        apexes = [points[k] for k in binding] or [_contact_point(choice, prob.com)]
+        seen: set[tuple[float, float]] = set()
+        for apex in apexes:
+            key = (round(float(apex[0]), 12), round(float(apex[1]), 12))
+            if key in seen:
+                continue
+            seen.add(key)
+            others = points[np.hypot(*(points - apex).T) > prob.tol]
+            tasks.append(_Task(i, row, np.asarray(apex, dtype=np.float64), others, arc))
+    return tasks, pp, verts, edges
+
+
+def _test_directions(
+    tasks: list[_Task], items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]]
+) -> FloatArray:
+    """Per task ``(T, L)``: the events along its pencil in its arc, sorted, with the
+    midpoints between them interleaved (NaN pads the end)."""
+    rows: list[FloatArray] = []
+    for t in tasks:
+        prob, choice, _ = items[t.item]
+        lo, hi = t.arc
+        rel = t.others - t.apex
+        through = np.arctan2(rel[:, 1], rel[:, 0])
+        events = [np.array([lo, hi, choice.psi_rad]), through, through + math.pi]
+        widths = (prob.max_width, prob.min_width)
+        for w in widths if width_bounds_matter(choice.a, choice.b, *widths[::-1]) else ():
+            events.append(
+                opening_directions(t.apex[None, :], choice.a, choice.b, sign=prob.sign, width=w)
+            )
+        ev = np.concatenate(events)
+        ev = lo + (ev - lo) % (2.0 * math.pi)  # unwrap into the arc
+        ev = np.unique(np.concatenate([ev[(ev >= lo) & (ev <= hi)], [choice.psi_rad]]))
+        test = np.empty(2 * len(ev) - 1)
+        test[0::2] = ev
+        test[1::2] = 0.5 * (ev[1:] + ev[:-1])
+        rows.append(test)
+    width = max((len(r) for r in rows), default=0)
+    out = np.full((len(rows), width), np.nan)
+    for k, r in enumerate(rows):
+        out[k, : len(r)] = r
+    return out
+
+
+def cones_of(
+    items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
+) -> list[list[Cone]]:
+    """The cones of every perturbed optimum ``(problem, choice, friction arcs)``; all
+    problems share their blockers, com, tolerance and opening bounds."""
+    out: list[list[Cone]] = [[] for _ in items]
+    tasks, pp, verts, edges = _tasks(items)
+    if not tasks:
+        return out
+    first = items[0][0]
+    test = _test_directions(tasks, items)
+    n_t, width = test.shape
+    ok = np.zeros((n_t, width), dtype=bool)
+    step = max(1, 1_500_000 // max(1, width * (1 + len(first.blockers.vertex))))
+    for s in range(0, n_t, step):
+        sub = np.arange(s, min(n_t, s + step))
+        ti, col = np.nonzero(np.isfinite(test[sub]))
+        task_rows = np.array([tasks[k].row for k in sub.tolist()], dtype=np.int64)
+        apex = np.array([tasks[k].apex for k in sub.tolist()])
+        r = task_rows[ti]
+        psi = test[sub][ti, col]
+        e_idx, v_idx = padded(edges, task_rows), padded(verts, task_rows)
+        res = evaluate_rows(
+            psi,
+            pp.a.take(r),
+            pp.b.take(r),
+            sign=pp.sign[r],
+            min_width=first.min_width,
+            max_width=first.max_width,
+            com=first.com,
+            tol=first.tol,
+            blockers=first.blockers.for_rows(e_idx[ti], v_idx[ti]),
+            queries=_offset(apex[ti], first.com, psi)[:, None],
+            queries_only=True,
+        )
+        ok[sub[ti], col] = res.query_free[:, 0]
+    for k, t in enumerate(tasks):
+        prob, choice, _ = items[t.item]
+        run = _run(test[k], ok[k], choice.psi_rad)
+        if run is None:
+            continue
+        shift = 0.0 if prob.sign > 0 else math.pi  # cones give the axis d = (q - p) / |q - p|
+        lo = (run[0] + shift + math.pi) % (2.0 * math.pi) - math.pi
+        out[t.item].append(Cone(t.apex, lo, lo + (run[1] - run[0])))
+    return out
+
+
+def _run(test: FloatArray, ok: npt.NDArray[np.bool_], psi: float) -> tuple[float, float] | None:
+    """The run of valid test directions around ``psi``, pulled in by the margin."""
+    n = int(np.isfinite(test).sum())
+    at = int(np.argmin(np.abs(test[:n] - psi)))
     if not ok[at]:
         return None
     i = at
     while i > 0 and ok[i - 1]:
         i -= 1
     j = at
-    while j < len(test) - 1 and ok[j + 1]:
+    while j < n - 1 and ok[j + 1]:
         j += 1
     a_lo, a_hi = float(test[i]), float(test[j])
     if a_hi - a_lo > 2 * _MARGIN_RAD:
@@ -113,41 +199,7 @@ def accessibility_cones(
     prob: PairProblem, choice: AxisChoice, arcs_psi: tuple[tuple[float, float], ...]
 ) -> list[Cone]:
     """The cones through the points binding a perturbed optimum ``choice``."""
-    a, b = choice.a, choice.b
-    # the directions a jaw at a vertex contact can leave it by bound the cones too; then
-    # only edges some line of the pair meets, and vertices on a jaw path, are events or
-    # blockers along the pencil through an apex (see pair_solver)
-    pair_arcs = leaving_vertex_contacts(prob, a, b, list(arcs_psi))
-    arc = next(
-        ((lo, hi) for lo, hi in pair_arcs if lo - 1e-12 <= choice.psi_rad <= hi + 1e-12), None
-    )
-    if arc is None:
-        return []
-    mask = relevant_vertices(prob.blockers.vertex, a, b, pair_arcs, sign=prob.sign)
-    edges = relevant_edges(prob.blockers.edge_start, prob.blockers.edge_end, a, b, pair_arcs)
-    prob = replace(prob, blockers=prob.blockers.subset(edges, mask))
-    ends = [a.start, a.end, b.start, b.end]
-    points = np.concatenate([prob.blockers.vertex, np.stack(ends)])
-    c_pts = _offset(points, prob.com, choice.psi_rad)
-    binding = np.flatnonzero(np.abs(c_pts - choice.c) <= 10.0 * prob.tol)
-    apexes: list[FloatArray] = [points[i] for i in binding]
-    if not apexes:
-        apexes = [_contact_point(choice, prob.com)]
-    cones: list[Cone] = []
-    seen: set[tuple[float, float]] = set()
-    for apex in apexes:
-        key = (round(float(apex[0]), 12), round(float(apex[1]), 12))
-        if key in seen:
-            continue
-        seen.add(key)
-        others = points[np.hypot(*(points - apex).T) > prob.tol]
-        run = _run(prob, choice, apex, others, arc)
-        if run is None:
-            continue
-        shift = 0.0 if prob.sign > 0 else math.pi  # cones give the axis d = (q - p) / |q - p|
-        lo = (run[0] + shift + math.pi) % (2.0 * math.pi) - math.pi
-        cones.append(Cone(np.asarray(apex, dtype=np.float64), lo, lo + (run[1] - run[0])))
-    return cones
+    return cones_of([(prob, choice, arcs_psi)])[0]
 
 
 def _contact_point(choice: AxisChoice, com: FloatArray) -> FloatArray:

@@ -13,7 +13,7 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from planner.access_batch import search_accessible
 from planner.batch import Job, solve_batch
-from planner.cones import accessibility_cones
+from planner.cones import Cone, cones_of
 from planner.errors import InvalidParameterError
 from planner.friction import PairAngles, friction_measures, friction_ok, pair_angles
 from planner.geometry import FloatArray, wrap_pi
@@ -27,7 +27,6 @@ from planner.pair_solver import (
     Unconstrained,
     arcs_psi,
     blocked_solution,
-    solve_pair,
 )
 from planner.params import PlanParams
 from planner.ranking import rank_grips
@@ -147,39 +146,49 @@ def _solve(
     fa: int,
     fb: int,
     mode: str,
-    known: PairSolution | Unconstrained | None,
+    sol: PairSolution,
     angles: PairAngles,
+    cones_found: list[Cone],
 ) -> PairResult:
-    m = ctx.model
-    names = (m.feat_ids[fa], m.feat_ids[fb])
-    if isinstance(known, PairSolution) and known.best_phi is None:
-        return PairResult(names, mode, angles.beta, angles.gamma, (), known.reason, ())
-    prob = _problem(ctx, fa, fb, mode, angles)
-    sol = known if isinstance(known, PairSolution) else solve_pair(prob, known)
-    grips: list[Grip] = []
+    names = (ctx.model.feat_ids[fa], ctx.model.feat_ids[fb])
+    if sol.best_phi is None or sol.best_delta is None:
+        return PairResult(names, mode, angles.beta, angles.gamma, (), sol.reason, ())
+    g_phi = _grip(ctx, sol.best_phi, names, mode, "friction", sol.phi_perturbed, angles)
+    g_del = _grip(ctx, sol.best_delta, names, mode, "torque", sol.delta_perturbed, angles)
+    if _same_axis(g_phi, g_del, 10 * ctx.tol):
+        perturbed = sol.phi_perturbed or sol.delta_perturbed
+        grips = [replace(g_phi, objective="both", perturbed=perturbed)]
+    else:
+        grips = [g_phi, g_del]
     cones: list[ConeResult] = []
-    if sol.best_phi is not None and sol.best_delta is not None:
-        g_phi = _grip(ctx, sol.best_phi, names, mode, "friction", sol.phi_perturbed, angles)
-        g_del = _grip(ctx, sol.best_delta, names, mode, "torque", sol.delta_perturbed, angles)
-        if _same_axis(g_phi, g_del, 10 * ctx.tol):
-            grips = [
-                replace(g_phi, objective="both", perturbed=sol.phi_perturbed or sol.delta_perturbed)
-            ]
-        else:
-            grips = [g_phi, g_del]
+    for cone in cones_found:
+        res = ConeResult(cone.apex, cone.theta_min_rad, cone.theta_max_rad)
+        if not any(_same_cone(res, c) for c in cones):
+            cones.append(res)
+    return PairResult(
+        names, mode, angles.beta, angles.gamma, tuple(grips), sol.reason, tuple(cones)
+    )
+
+
+def _perturbed_cones(
+    solutions: list[PairSolution], probs: dict[int, PairProblem]
+) -> dict[int, list[Cone]]:
+    """The accessibility cones of every perturbed optimum, all at once, by pair."""
+    items = []
+    owners = []
+    for i, prob in probs.items():
+        sol = solutions[i]
         for choice, flag in (
             (sol.best_phi, sol.phi_perturbed),
             (sol.best_delta, sol.delta_perturbed),
         ):
-            if not flag:
-                continue
-            for cone in accessibility_cones(prob, choice, sol.arcs_psi):
-                res = ConeResult(cone.apex, cone.theta_min_rad, cone.theta_max_rad)
-                if not any(_same_cone(res, c) for c in cones):
-                    cones.append(res)
-    return PairResult(
-        names, mode, angles.beta, angles.gamma, tuple(grips), sol.reason, tuple(cones)
-    )
+            if flag and choice is not None:
+                items.append((prob, choice, sol.arcs_psi))
+                owners.append(i)
+    out: dict[int, list[Cone]] = {}
+    for i, found in zip(owners, cones_of(items), strict=True):
+        out.setdefault(i, []).extend(found)
+    return out
 
 
 def _features_on_hull(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
@@ -319,17 +328,26 @@ def plan(
         index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
     )
     # pairs whose unconstrained optimum is blocked: the accessible search, all at once
-    blocked = [i for i, sol in enumerate(known) if isinstance(sol, Unconstrained)]
-    probs = [
-        _problem(ctx, keys[i][0], keys[i][1], keys[i][2], angles_of[keys[i][:2]]) for i in blocked
-    ]
-    for i, prob, (acc_phi, acc_delta) in zip(blocked, probs, search_accessible(probs), strict=True):
-        free = known[i]
-        assert isinstance(free, Unconstrained)
-        known[i] = blocked_solution(free, acc_phi, acc_delta, tuple(arcs_psi(prob.angles)))
+    solutions: list[PairSolution] = []
+    probs: dict[int, PairProblem] = {}
+    for i, sol in enumerate(known):
+        if isinstance(sol, Unconstrained):
+            probs[i] = _problem(ctx, *keys[i][:2], keys[i][2], angles_of[keys[i][:2]])
+        elif sol is None:  # never: the batch settles or hands over every job
+            raise AssertionError(f"pair {keys[i]} left unsolved")
+    searched = dict(zip(probs, search_accessible(list(probs.values())), strict=True))
+    for i, sol in enumerate(known):
+        if isinstance(sol, Unconstrained):
+            acc_phi, acc_delta = searched[i]
+            arcs = tuple(arcs_psi(probs[i].angles))
+            solutions.append(blocked_solution(sol, acc_phi, acc_delta, arcs))
+        else:
+            assert sol is not None
+            solutions.append(sol)
+    cones = _perturbed_cones(solutions, probs)
     pairs = [
-        _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)])
-        for (fa, fb, mode), sol in zip(keys, known, strict=True)
+        _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)], cones.get(i, []))
+        for i, ((fa, fb, mode), sol) in enumerate(zip(keys, solutions, strict=True))
     ]
     all_grips = [g for p in pairs for g in p.grips]
     ranked = rank_grips(all_grips, rank_by=params.rank_by, epsilon=params.epsilon)

@@ -5,7 +5,7 @@ pair ``(a[r], b[r])`` whose allowed force directions are the arcs ``arc_lo[r, k]
 arc_hi[r, k]`` (radians, absolute, ``arc_ok`` marks the arcs that exist)? Only a vertex on
 the jaw path of some unconstrained grip can bound the valid grips, and only an edge that
 some line of those grips meets can block one; the exact tests are ``vertex_rows`` and
-``edge_rows``. ``near_rows`` is a cheap necessary condition that picks the rows worth the
+``edge_rows``. ``near_matrix`` is a cheap necessary condition that picks the rows worth the
 exact tests.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 from planner.geometry import TWO_PI, FloatArray, wrap_pi
 from planner.lines import BoolArray
 
-__all__ = ["vertex_rows", "edge_rows", "near_rows"]
+__all__ = ["vertex_rows", "edge_rows", "near_matrix"]
 
 
 def _ray_arc(points: FloatArray, s0: FloatArray, s1: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -138,7 +138,7 @@ def edge_rows(
     return np.asarray(meet.any(axis=1))
 
 
-def near_rows(
+def near_matrix(
     x_start: FloatArray,
     x_end: FloatArray,
     a_start: FloatArray,
@@ -151,37 +151,55 @@ def near_rows(
     *,
     slack: float,
 ) -> BoolArray:
-    """A necessary condition for ``edge_rows`` (and, with ``x_start == x_end``, for
-    ``vertex_rows``): at some friction direction, the offset intervals of the three
-    segments overlap.
+    """``(P, M)``: a necessary condition for ``edge_rows`` (and, with ``x_start is x_end``,
+    for ``vertex_rows``) between each pair ``p`` and each segment ``m``: at some friction
+    direction the offset intervals of the three segments overlap.
 
     Each arc is cut into pieces; over a piece of half-width h around psi_m, the offset of a
     point x moves by at most ``|x| * h`` from its value at psi_m (coordinates relative to
     any fixed origin), so intervals widened by that much at psi_m overlap wherever the
     true ones do anywhere in the piece. ``slack`` (a length) covers rounding.
     """
-    pts = np.stack([a_start, a_end, b_start, b_end, x_start, x_end], axis=1)  # (n, 6, 2)
-    origin = 0.5 * (pts.min(axis=(0, 1)) + pts.max(axis=(0, 1))) if len(pts) else np.zeros(2)
-    rel = pts - origin
-    radius = np.hypot(rel[..., 0], rel[..., 1])  # (n, 6)
-    hit = np.zeros(len(pts), dtype=bool)
+    n_p, n_m = len(a_start), len(x_start)
+    hit = np.zeros((n_p, n_m), dtype=bool)
+    if n_p == 0 or n_m == 0:
+        return hit
+    ends = np.stack([a_start, a_end, b_start, b_end], axis=1)  # (P, 4, 2)
+    everything = np.concatenate([ends.reshape(-1, 2), x_start, x_end])
+    origin = 0.5 * (everything.min(axis=0) + everything.max(axis=0))
+    rel = ends - origin
+    rad = np.hypot(rel[..., 0], rel[..., 1])  # (P, 4)
+    rel0, rel1 = x_start - origin, x_end - origin
+    rad0, rad1 = np.hypot(rel0[:, 0], rel0[:, 1]), np.hypot(rel1[:, 0], rel1[:, 1])
+    same = x_start is x_end
     for k in range(arc_lo.shape[1]):
         width = np.where(arc_ok[:, k], arc_hi[:, k] - arc_lo[:, k], 0.0)
-        # pieces so that the widening stays within a few percent of the part's size
+        # pieces of 1/8 rad: the widening stays within a few percent of the part's size
         pieces = int(min(64, max(1, math.ceil(float(width.max(initial=0.0)) * 8.0))))
         h = width / (2.0 * pieces)
         for m in range(pieces):
             psi = arc_lo[:, k] + (2 * m + 1) * h
-            s, c = np.sin(psi)[:, None], np.cos(psi)[:, None]
-            off = -s * rel[..., 0] + c * rel[..., 1]  # (n, 6)
-            grow = radius * h[:, None] + slack
-            lo_all = off - grow
-            hi_all = off + grow
-            lo = np.maximum.reduce(
-                [np.minimum(lo_all[:, 2 * g], lo_all[:, 2 * g + 1]) for g in range(3)]
+            s, c = np.sin(psi), np.cos(psi)
+            off = -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]  # (P, 4)
+            grow = rad * h[:, None] + slack
+            lo_ab = np.maximum(
+                np.minimum(off[:, 0] - grow[:, 0], off[:, 1] - grow[:, 1]),
+                np.minimum(off[:, 2] - grow[:, 2], off[:, 3] - grow[:, 3]),
             )
-            hi = np.minimum.reduce(
-                [np.maximum(hi_all[:, 2 * g], hi_all[:, 2 * g + 1]) for g in range(3)]
+            hi_ab = np.minimum(
+                np.maximum(off[:, 0] + grow[:, 0], off[:, 1] + grow[:, 1]),
+                np.maximum(off[:, 2] + grow[:, 2], off[:, 3] + grow[:, 3]),
             )
-            hit |= arc_ok[:, k] & (hi >= lo)
+            s2, c2, h2 = s[:, None], c[:, None], h[:, None]
+            x0 = -s2 * rel0[:, 0] + c2 * rel0[:, 1]  # (P, M)
+            g0 = rad0 * h2 + slack
+            if same:
+                lo_x, hi_x = x0 - g0, x0 + g0
+            else:
+                x1 = -s2 * rel1[:, 0] + c2 * rel1[:, 1]
+                g1 = rad1 * h2 + slack
+                lo_x, hi_x = np.minimum(x0 - g0, x1 - g1), np.maximum(x0 + g0, x1 + g1)
+            lo_all = np.maximum(lo_x, lo_ab[:, None])
+            hi_all = np.minimum(hi_x, hi_ab[:, None])
+            hit |= arc_ok[:, k : k + 1] & (hi_all >= lo_all)
     return hit
