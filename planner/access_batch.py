@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from planner.directions import width_active
 from planner.geometry import FloatArray, wrap_pi
-from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
+from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows, evaluate_rows
 from planner.opening import chord_directions, chord_offset_minima
 from planner.pair_solver import (
     AxisChoice,
@@ -193,6 +193,105 @@ def _candidates(
     return np.where(keep, theta, np.nan)
 
 
+class _Shared:
+    """What every problem of one search shares."""
+
+    def __init__(self, prob: PairProblem) -> None:
+        self.blockers = prob.blockers
+        self.com = prob.com
+        self.tol = prob.tol
+        self.min_width = prob.min_width
+        self.max_width = prob.max_width
+
+
+def _evaluate(
+    sh: _Shared,
+    pp: PiecePairs,
+    rows: IntArray,
+    psi: FloatArray,
+    e_idx: IntArray,
+    v_idx: IntArray,
+    gi: IntArray,
+    accessible: bool,
+) -> tuple[BoolArray, FloatArray]:
+    """``(ok, c_best)`` of force direction ``psi[i]`` on pair ``rows[gi[i]]``, in pieces
+    that bound memory; ``e_idx``/``v_idx`` are the padded blockers of ``rows``."""
+    ok = np.zeros(len(psi), dtype=bool)
+    c_best = np.full(len(psi), np.nan)
+    width = 1 + e_idx.shape[1] + v_idx.shape[1] if accessible else 1
+    step = max(1, _CELLS // width)
+    for s in range(0, len(psi), step):
+        part = slice(s, s + step)
+        r = rows[gi[part]]
+        ev = evaluate_rows(
+            psi[part],
+            pp.a.take(r),
+            pp.b.take(r),
+            sign=pp.sign[r],
+            min_width=sh.min_width,
+            max_width=sh.max_width,
+            com=sh.com,
+            tol=sh.tol,
+            blockers=sh.blockers.for_rows(e_idx[gi[part]], v_idx[gi[part]]) if accessible else None,
+        )
+        ok[part], c_best[part] = ev.ok, ev.c_best
+    return ok, c_best
+
+
+def _search_rows(
+    sh: _Shared, pp: PiecePairs, rows: IntArray, v_idx: IntArray, e_idx: IntArray
+) -> tuple[IntArray, FloatArray, FloatArray]:
+    """The valid candidates ``(row, theta, c)`` of ``rows`` that can be optimal.
+
+    Candidates are visited best-first, as in ``pair_solver._best``: by phi for the friction
+    optimum and by a lower bound on delta (the unconstrained offset nearest the com) for
+    the torque optimum; a row stops once its next candidate cannot beat its best.
+    """
+    theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
+    nu = pp.nu[rows][:, None]
+    gi, ci = np.nonzero(np.isfinite(theta))
+    ok0, c0 = _evaluate(sh, pp, rows, (theta + nu)[gi, ci], e_idx, v_idx, gi, False)
+    free = np.zeros(theta.shape, dtype=bool)
+    free[gi, ci] = ok0
+    phi = np.where(free, np.abs(theta - pp.gamma[rows][:, None]), np.inf)
+    lower = np.full(theta.shape, np.inf)
+    lower[gi, ci] = np.where(ok0, np.abs(c0), np.inf)
+    n_free = free.sum(axis=1)
+    by_phi = np.argsort(phi, axis=1, kind="stable")
+    by_low = np.argsort(lower, axis=1, kind="stable")
+    seen = ~free  # directions invalid without blockers are invalid with them
+    ok = np.zeros(theta.shape, dtype=bool)
+    c_acc = np.full(theta.shape, np.nan)
+    g_all = np.arange(len(rows))
+    ptr = 0
+    size = 16
+    want_phi = n_free > 0
+    want_low = n_free > 0
+    while want_phi.any() or want_low.any():
+        cols = np.arange(ptr, min(ptr + size, theta.shape[1]))
+        picks = [by_phi[want_phi][:, cols], by_low[want_low][:, cols]]
+        gs = [np.repeat(g_all[want_phi], len(cols)), np.repeat(g_all[want_low], len(cols))]
+        g = np.concatenate(gs)
+        k = np.concatenate([picks[0].ravel(), picks[1].ravel()])
+        new = ~seen[g, k]
+        g, k = g[new], k[new]
+        flat = np.unique(g * theta.shape[1] + k)
+        g, k = flat // theta.shape[1], flat % theta.shape[1]
+        o, c = _evaluate(sh, pp, rows, (theta + nu)[g, k], e_idx, v_idx, g, True)
+        seen[g, k], ok[g, k], c_acc[g, k] = True, o, c
+        ptr += len(cols)
+        size *= 4
+        if ptr >= theta.shape[1]:
+            break
+        # the candidate at ptr bounds every unvisited one in that order
+        best_phi = np.where(ok, phi, np.inf).min(axis=1)
+        best_delta = np.where(ok, np.abs(c_acc), np.inf).min(axis=1)
+        want_phi &= (ptr < n_free) & (phi[g_all, by_phi[:, ptr]] <= best_phi + 1e-12)
+        want_low &= (ptr < n_free) & (lower[g_all, by_low[:, ptr]] <= best_delta + sh.tol)
+    g, k = np.nonzero(ok)
+    return rows[g], theta[g, k], c_acc[g, k]
+
+
 def search_accessible(
     probs: list[PairProblem],
 ) -> list[tuple[AxisChoice | None, AxisChoice | None]]:
@@ -203,57 +302,39 @@ def search_accessible(
     out: list[tuple[AxisChoice | None, AxisChoice | None]] = [(None, None)] * len(probs)
     if not probs:
         return out
-    first = probs[0]
-    blockers, com, tol = first.blockers, first.com, first.tol
+    sh = _Shared(probs[0])
     pp = piece_pairs(probs)
     if not len(pp):
         return out
-    verts, edges = relevant_blockers(pp, blockers, slack=10.0 * tol)
-    rows_psi, rows_c, rows_phi, rows_pp = [], [], [], []
-    # group rows by their count of relevant vertices, so padding stays small
-    size = np.array([len(v) for v in verts])
-    bucket = np.where(size == 0, 0, 2 ** np.ceil(np.log2(np.maximum(size, 1))).astype(np.int64))
+    verts, edges = relevant_blockers(pp, sh.blockers, slack=10.0 * sh.tol)
+    found_pp, found_theta, found_c = [], [], []
+    # rows grouped by their count of relevant vertices and ordered by their count of
+    # edges, so that padding stays small
+    n_vert = np.array([len(v) for v in verts])
+    n_edge = np.array([len(e) for e in edges])
+    bucket = np.where(n_vert == 0, 0, 2 ** np.ceil(np.log2(np.maximum(n_vert, 1))))
     for bsize in np.unique(bucket).tolist():
         group = np.flatnonzero(bucket == bsize)
-        n_cand = 3 + 2 * pp.arc_lo.shape[1] + (5 + bsize) * (4 + bsize) + 8 * (5 + bsize + 4)
-        width = 1 + max(1, bsize) + int(max((len(edges[r]) for r in group), default=0))
-        step = max(1, _CELLS // (n_cand * width))
+        group = group[np.argsort(n_edge[group], kind="stable")]
+        m = 5 + int(bsize)
+        n_cand = 3 + 2 * pp.arc_lo.shape[1] + m * (m - 1) + 8 * (m + pp.arc_lo.shape[1])
+        step = max(1, _CELLS // n_cand)
         for s in range(0, len(group), step):
             rows = group[s : s + step]
-            v_idx = padded(verts, rows)
-            theta = _candidates(
-                pp, rows, v_idx, blockers.vertex, com, first.min_width, first.max_width
-            )
-            gi, ci = np.nonzero(np.isfinite(theta))
-            r = rows[gi]
-            th = theta[gi, ci]
-            psi = th + pp.nu[r]
-            e_idx = padded(edges, rows)
-            ev = evaluate_rows(
-                psi,
-                pp.a.take(r),
-                pp.b.take(r),
-                sign=pp.sign[r],
-                min_width=first.min_width,
-                max_width=first.max_width,
-                com=com,
-                tol=tol,
-                blockers=blockers.for_rows(e_idx[gi], v_idx[gi]),
-            )
-            phi = np.abs(th - pp.gamma[r])
-            rows_psi.append(psi[ev.ok])
-            rows_c.append(ev.c_best[ev.ok])
-            rows_phi.append(phi[ev.ok])
-            rows_pp.append(r[ev.ok])
-    psi = np.concatenate(rows_psi)
-    c = np.concatenate(rows_c)
-    phi = np.concatenate(rows_phi)
-    row_pp = np.concatenate(rows_pp)
-    theta = wrap_pi(psi - pp.nu[row_pp])
+            r, th, c = _search_rows(sh, pp, rows, padded(verts, rows), padded(edges, rows))
+            found_pp.append(r)
+            found_theta.append(th)
+            found_c.append(c)
+    row_pp = np.concatenate(found_pp)
+    theta = np.concatenate(found_theta)
+    c = np.concatenate(found_c)
+    psi = theta + pp.nu[row_pp]
+    phi = np.abs(theta - pp.gamma[row_pp])
     delta = np.abs(c)
     ok = np.ones(len(psi), dtype=bool)
+    # ties in the first key are broken by the second, then by the least theta
     by_phi = first_per_group(row_pp, ok, (theta, delta, np.round(phi / 1e-12)))
-    by_delta = first_per_group(row_pp, ok, (theta, phi, np.round(delta / max(tol, 1e-300))))
+    by_delta = first_per_group(row_pp, ok, (theta, phi, np.round(delta / max(sh.tol, 1e-300))))
 
     def choice(row: int) -> AxisChoice:
         k = int(row_pp[row])
@@ -268,5 +349,5 @@ def search_accessible(
         if k in by_phi:
             acc_phi[i] = better_phi(acc_phi[i], choice(by_phi[k]))
         if k in by_delta:
-            acc_delta[i] = better_delta(acc_delta[i], choice(by_delta[k]), tol)
+            acc_delta[i] = better_delta(acc_delta[i], choice(by_delta[k]), sh.tol)
     return [(acc_phi[i], acc_delta[i]) for i in range(len(probs))]

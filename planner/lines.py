@@ -171,18 +171,6 @@ def _project_rows(
     return t, c
 
 
-def _project(points: FloatArray, com: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Axial ``t`` and offset ``c`` ``(R, M)`` of points ``(M, 2)`` shared by all rows, or
-    ``(R, M, 2)`` per row, for directions ``u`` ``(R, 2)``."""
-    rel = points - com
-    if rel.ndim == 2:
-        t = u @ rel.T
-    else:
-        t = u[:, 0:1] * rel[..., 0] + u[:, 1:2] * rel[..., 1]
-    c = u[:, 1:2] * (-rel[..., 0]) + u[:, 0:1] * rel[..., 1]
-    return t, c
-
-
 def _ids(ids: npt.NDArray[np.int64] | None, count: int) -> npt.NDArray[np.int64]:
     """Blocker ids as ``(1, M)`` (shared) or ``(R, M)`` (per row)."""
     out = np.arange(count) if ids is None else ids
@@ -348,11 +336,19 @@ def _blocked_intervals(
     blockers: Blockers,
     ang_tol: float,
 ) -> tuple[FloatArray, FloatArray]:
-    """Open offset intervals ``(R, M)`` where the jaw path enters the material."""
+    """Open offset intervals ``(R, K)`` where the jaw path enters the material (inf pads).
+
+    Offsets alone decide which (row, blocker) cells can matter; the rest of the test runs
+    on those cells only.
+    """
+    squeeze = sign > 0
+    # edges
     e_idx = _ids(blockers.edge_id, blockers.edge_start.shape[-2])
     keep_e = (e_idx != a.edge[:, None]) & (e_idx != b.edge[:, None])
-    t0, c0 = _project(blockers.edge_start, com, u)
-    t1, c1 = _project(blockers.edge_end, com, u)
+    rel0 = blockers.edge_start - com
+    rel1 = blockers.edge_end - com
+    c0 = u[:, 1:2] * (-rel0[..., 0]) + u[:, 0:1] * rel0[..., 1]
+    c1 = u[:, 1:2] * (-rel1[..., 0]) + u[:, 0:1] * rel1[..., 1]
     e_lo = np.minimum(c0, c1)
     e_hi = np.maximum(c0, c1)
     o_lo = np.maximum(e_lo, lo[:, None])
@@ -360,47 +356,83 @@ def _blocked_intervals(
     # an edge can block where its offset range meets the valid range, even at one point
     # (a vertex contact has a one-point range); edges along the axis only touch it
     active = (o_hi >= o_lo) & (e_hi - e_lo > 2.0 * tol) & ok_d[:, None] & keep_e
-    cm = 0.5 * (o_lo + o_hi)
+    r, m = np.nonzero(active)
+    ur = u[r]
+    p0 = rel0[m] if rel0.ndim == 2 else rel0[r, m]
+    p1 = rel1[m] if rel1.ndim == 2 else rel1[r, m]
+    t0 = ur[:, 0] * p0[:, 0] + ur[:, 1] * p0[:, 1]
+    t1 = ur[:, 0] * p1[:, 0] + ur[:, 1] * p1[:, 1]
+    c0a, c1a = c0[r, m], c1[r, m]
+    cm = 0.5 * (o_lo[r, m] + o_hi[r, m])
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_e = t0 + (cm - c0) * (t1 - t0) / (c1 - c0)
-    t_p = a_t0[:, None] + a_slope[:, None] * cm
-    t_q = b_t0[:, None] + b_slope[:, None] * cm
-    squeeze = (sign > 0)[:, None]
+        t_e = t0 + (cm - c0a) * (t1 - t0) / (c1a - c0a)
+    t_p = a_t0[r] + a_slope[r] * cm
+    t_q = b_t0[r] + b_slope[r] * cm
     with np.errstate(invalid="ignore"):
-        blocking = np.where(squeeze, (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
-    edge_block = active & blocking
+        blocking = np.where(squeeze[r], (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
     # open intervals: a line through an edge's end only touches it there. They are pulled
     # in by a rounding margin (far below ``tol``), since the same point projected along two
     # code paths, or a direction computed through two points, differs in the last bits;
     # where the boundary passes through a vertex transversally, the vertex rule below
     # closes the gap
     margin = 1e-3 * tol
-    blo_e = np.where(edge_block, e_lo + margin, np.inf)
-    bhi_e = np.where(edge_block, e_hi - margin, np.inf)
+    er = r[blocking]
+    e_blo = e_lo[er, m[blocking]] + margin
+    e_bhi = e_hi[er, m[blocking]] - margin
 
+    # vertices
     v_idx = _ids(blockers.vertex_id, blockers.vertex.shape[-2])
     keep_v = np.ones((len(psi), v_idx.shape[1]), dtype=bool)
     for col in range(a.vertices.shape[1]):
         keep_v &= v_idx != a.vertices[:, col : col + 1]
         keep_v &= v_idx != b.vertices[:, col : col + 1]
-    vt, vc = _project(blockers.vertex, com, u)
-    inside = (vc >= lo[:, None] - 2.0 * tol) & (vc <= hi[:, None] + 2.0 * tol)
+    relv = blockers.vertex - com
+    vc_all = u[:, 1:2] * (-relv[..., 0]) + u[:, 0:1] * relv[..., 1]
+    inside = (vc_all >= lo[:, None] - 2.0 * tol) & (vc_all <= hi[:, None] + 2.0 * tol)
     inside &= ok_d[:, None] & keep_v
-    tp_v = a_t0[:, None] + a_slope[:, None] * vc
-    tq_v = b_t0[:, None] + b_slope[:, None] * vc
+    r, m = np.nonzero(inside)
+    ur = u[r]
+    pv = relv[m] if relv.ndim == 2 else relv[r, m]
+    vt = ur[:, 0] * pv[:, 0] + ur[:, 1] * pv[:, 1]
+    vc = vc_all[r, m]
+    tp_v = a_t0[r] + a_slope[r] * vc
+    tq_v = b_t0[r] + b_slope[r] * vc
     on_path = np.where(
-        squeeze, (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
+        squeeze[r], (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
     )
     ws = blockers.wedge_start_rad
     ww = blockers.wedge_width_rad
-    rel_f = (psi[:, None] - ws) % TWO_PI
-    rel_b = (psi[:, None] + np.pi - ws) % TWO_PI
-    into_f = (rel_f > ang_tol) & (rel_f < ww - ang_tol)
-    into = into_f | ((rel_b > ang_tol) & (rel_b < ww - ang_tol))
-    v_block = inside & on_path & into
-    blo_v = np.where(v_block, vc - 2.0 * tol, np.inf)
-    bhi_v = np.where(v_block, vc + 2.0 * tol, np.inf)
-    return np.concatenate([blo_e, blo_v], axis=1), np.concatenate([bhi_e, bhi_v], axis=1)
+    ws, ww = (ws[m], ww[m]) if ws.ndim == 1 else (ws[r, m], ww[r, m])
+    rel_f = (psi[r] - ws) % TWO_PI
+    rel_b = (psi[r] + np.pi - ws) % TWO_PI
+    into = ((rel_f > ang_tol) & (rel_f < ww - ang_tol)) | (
+        (rel_b > ang_tol) & (rel_b < ww - ang_tol)
+    )
+    v_block = on_path & into
+    vr = r[v_block]
+    return _by_row(
+        len(psi),
+        np.concatenate([er, vr]),
+        np.concatenate([e_blo, vc[v_block] - 2.0 * tol]),
+        np.concatenate([e_bhi, vc[v_block] + 2.0 * tol]),
+    )
+
+
+def _by_row(
+    n_rows: int, row: npt.NDArray[np.int64], blo: FloatArray, bhi: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Intervals given as (row, lo, hi) laid out as ``(R, K)`` matrices padded with inf."""
+    order = np.argsort(row, kind="stable")
+    row, blo, bhi = row[order], blo[order], bhi[order]
+    counts = np.bincount(row, minlength=n_rows)
+    width = max(1, int(counts.max(initial=0)))
+    first = np.cumsum(counts) - counts
+    pos = np.arange(len(row)) - first[row]
+    out_lo = np.full((n_rows, width), np.inf)
+    out_hi = np.full((n_rows, width), np.inf)
+    out_lo[row, pos] = blo
+    out_hi[row, pos] = bhi
+    return out_lo, out_hi
 
 
 def _covered(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
