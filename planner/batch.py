@@ -18,7 +18,7 @@ import numpy.typing as npt
 from planner.directions import width_active
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
-from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows
+from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
 from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
 from planner.ranked_rows import first_per_group
 
@@ -147,21 +147,12 @@ def _solve_some(
     )
     n_pp, k = psi.shape
     flat_pp = np.repeat(np.arange(n_pp), k)
-    ev = evaluate_rows(
-        psi.ravel(),
-        rows_a.take(flat_pp),
-        rows_b.take(flat_pp),
-        sign=sign[flat_pp],
-        min_width=min_width,
-        max_width=max_width,
-        com=com,
-        tol=tol,
-        blockers=None,
+    ok_grid, c_grid = free_offsets(
+        psi, rows_a, rows_b, sign=sign, min_width=min_width, max_width=max_width, com=com, tol=tol
     )
-    theta = wrap_pi(psi.ravel() - nu[flat_pp])
-    phi = np.abs(theta - gamma[flat_pp])
-    delta = np.abs(ev.c_best)
-    ok = ev.ok
+    ok, c_best = ok_grid.ravel(), c_grid.ravel()
+    phi = np.abs(wrap_pi(psi - nu[:, None]) - gamma[:, None]).ravel()
+    delta = np.abs(c_best)
     row_job = job_idx[flat_pp]
     best_phi = first_per_group(row_job, ok, (delta, np.round(phi / 1e-12)))
     best_delta = first_per_group(row_job, ok, (phi, np.round(delta / max(tol, 1e-300))))
@@ -171,19 +162,18 @@ def _solve_some(
     if unsettled:
         # no unconstrained grip: "opening" if one exists without the opening bounds
         # (lines through two pieces' ends or the cones' edges suffice to find one)
-        lost = np.isin(row_job, unsettled)
-        ev_free = evaluate_rows(
-            psi.ravel()[lost],
-            rows_a.take(flat_pp[lost]),
-            rows_b.take(flat_pp[lost]),
-            sign=sign[flat_pp[lost]],
+        lost = np.flatnonzero(np.isin(job_idx, unsettled))
+        ok_free, _ = free_offsets(
+            psi[lost],
+            rows_a.take(lost),
+            rows_b.take(lost),
+            sign=sign[lost],
             min_width=0.0,
             max_width=math.inf,
             com=com,
             tol=tol,
-            blockers=None,
         )
-        opening = set(row_job[lost][ev_free.ok].tolist())
+        opening = set(job_idx[lost][ok_free.any(axis=1)].tolist())
         for j in unsettled:
             reason = "opening" if j in opening else "friction"
             out[j] = PairSolution(None, None, False, False, reason, ())
@@ -204,7 +194,7 @@ def _solve_some(
     if len(rest) and index is not None:
         # paths that meet no edge at all are clear; only the others need the exact test
         r, pr = check_rows[rest], pp_of_row[rest]
-        psi_r, c_r = psi.ravel()[r], ev.c_best[r]
+        psi_r, c_r = psi.ravel()[r], c_best[r]
         p = contact_points(psi_r, c_r, rows_a.take(pr), com)
         q = contact_points(psi_r, c_r, rows_b.take(pr), com)
         free[rest] = surely_clear(index, p, q, psi_r, sign[pr])
@@ -225,7 +215,7 @@ def _solve_some(
             com=com,
             tol=tol,
             blockers=blockers,
-            queries=ev.c_best[r][:, None],
+            queries=c_best[r][:, None],
             queries_only=True,
         )
         free[sel] = e2.query_free[:, 0]
@@ -237,7 +227,7 @@ def _solve_some(
             choices.append(
                 AxisChoice(
                     float(psi.ravel()[row]),
-                    float(ev.c_best[row]),
+                    float(c_best[row]),
                     float(phi[row]),
                     pp_a[pp],
                     pp_b[pp],

@@ -29,6 +29,7 @@ __all__ = [
     "Evaluation",
     "evaluate_directions",
     "evaluate_rows",
+    "free_offsets",
 ]
 
 BoolArray = npt.NDArray[np.bool_]
@@ -85,6 +86,18 @@ class ContactRows:
             is_point=np.array([pc.is_point for pc in pieces], dtype=bool),
             edge=np.array([pc.edge for pc in pieces], dtype=np.int64),
             vertices=verts,
+        )
+
+    def expand(self) -> ContactRows:
+        """The rows with an axis inserted after the first, to broadcast against ``(R, K)``."""
+        return ContactRows(
+            self.start[:, None, :],
+            self.end[:, None, :],
+            self.line_start[:, None, :],
+            self.line_end[:, None, :],
+            self.is_point[:, None],
+            self.edge[:, None],
+            self.vertices[:, None, :],
         )
 
     def take(self, idx: npt.NDArray[np.int64]) -> ContactRows:
@@ -164,10 +177,11 @@ class Evaluation:
 def _project_rows(
     points: FloatArray, com: FloatArray, u: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Axial ``t`` and offset ``c`` of one point per row ``(R, 2)`` for directions ``(R, 2)``."""
+    """Axial ``t`` and offset ``c`` of one point per row ``(R, 2)`` for directions ``(R, 2)``
+    (or any shapes that broadcast, such as ``(P, 1, 2)`` against ``(P, K, 2)``)."""
     rel = points - com
-    t = np.einsum("ij,ij->i", rel, u)
-    c = u[:, 0] * rel[:, 1] - u[:, 1] * rel[:, 0]
+    t = rel[..., 0] * u[..., 0] + rel[..., 1] * u[..., 1]
+    c = u[..., 0] * rel[..., 1] - u[..., 1] * rel[..., 0]
     return t, c
 
 
@@ -231,30 +245,19 @@ def evaluate_directions(
     )
 
 
-def evaluate_rows(
-    psi_rad: FloatArray,
+def _valid_range(
+    psi: FloatArray,
+    u: FloatArray,
     a: ContactRows,
     b: ContactRows,
-    *,
     sign: npt.NDArray[np.int64],
     min_width: float,
     max_width: float,
     com: FloatArray,
     tol: float,
-    blockers: Blockers | None,
-    queries: FloatArray | None = None,
-    ang_tol: float = 1e-9,
-    queries_only: bool = False,
-) -> Evaluation:
-    """Valid offsets for each row: force direction ``psi_rad[r]`` on pair ``(a[r], b[r])``.
-
-    ``blockers`` None ignores accessibility (the unconstrained problem).
-    ``queries`` ``(R, Q)`` are extra offsets whose validity is returned; with
-    ``queries_only`` nothing else is computed (``ok`` and ``c_best`` are then not set).
-    """
-    psi = np.asarray(psi_rad, dtype=np.float64)
-    k = len(psi)
-    u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
+) -> tuple[FloatArray, FloatArray, BoolArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The offsets ``[lo, hi]`` where the line meets both pieces within the opening bounds
+    (``ok_d``: not empty), and each contact's ``t(c) = t0 + slope * c``."""
     a_lo, a_hi, a_t0, a_slope = _contact_line(a, com, u)
     b_lo, b_hi, b_t0, b_slope = _contact_line(b, com, u)
     lo = np.maximum(a_lo, b_lo)
@@ -281,7 +284,57 @@ def evaluate_rows(
     lo = np.where(near, mid, lo)
     hi = np.where(near, mid, hi)
     ok_d = (hi >= lo) & np.isfinite(psi)
+    return lo, hi, ok_d, a_t0, a_slope, b_t0, b_slope
 
+
+def free_offsets(
+    psi_rad: FloatArray,
+    a: ContactRows,
+    b: ContactRows,
+    *,
+    sign: npt.NDArray[np.int64],
+    min_width: float,
+    max_width: float,
+    com: FloatArray,
+    tol: float,
+) -> tuple[BoolArray, FloatArray]:
+    """Accessibility ignored, for directions ``psi_rad`` ``(P, K)`` on pairs ``(a[p], b[p])``:
+    is any offset valid, and the valid offset nearest the com (NaN where none)."""
+    psi = np.asarray(psi_rad, dtype=np.float64)
+    u = np.stack([np.cos(psi), np.sin(psi)], axis=-1)
+    lo, hi, ok_d, *_ = _valid_range(
+        psi, u, a.expand(), b.expand(), sign[:, None], min_width, max_width, com, tol
+    )
+    with np.errstate(invalid="ignore"):
+        return ok_d, np.where(ok_d, np.clip(0.0, lo, hi), np.nan)
+
+
+def evaluate_rows(
+    psi_rad: FloatArray,
+    a: ContactRows,
+    b: ContactRows,
+    *,
+    sign: npt.NDArray[np.int64],
+    min_width: float,
+    max_width: float,
+    com: FloatArray,
+    tol: float,
+    blockers: Blockers | None,
+    queries: FloatArray | None = None,
+    ang_tol: float = 1e-9,
+    queries_only: bool = False,
+) -> Evaluation:
+    """Valid offsets for each row: force direction ``psi_rad[r]`` on pair ``(a[r], b[r])``.
+
+    ``blockers`` None ignores accessibility (the unconstrained problem).
+    ``queries`` ``(R, Q)`` are extra offsets whose validity is returned; with
+    ``queries_only`` nothing else is computed (``ok`` and ``c_best`` are then not set).
+    """
+    psi = np.asarray(psi_rad, dtype=np.float64)
+    k = len(psi)
+    u = np.stack([np.cos(psi), np.sin(psi)], axis=-1)
+    rng = _valid_range(psi, u, a, b, sign, min_width, max_width, com, tol)
+    lo, hi, ok_d, a_t0, a_slope, b_t0, b_slope = rng
     if queries is None:
         queries = np.zeros((k, 0))
     if blockers is None:
