@@ -18,10 +18,11 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.access_batch import PiecePairs, padded, piece_pairs, relevant_blockers
-from planner.directions import opening_directions, width_bounds_matter
+from planner.directions import width_active
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
 from planner.lines import evaluate_rows
+from planner.opening import chord_directions
 from planner.pair_solver import AxisChoice, PairProblem
 
 __all__ = ["Cone", "accessibility_cones", "cones_of"]
@@ -100,32 +101,43 @@ def _tasks(
 
 
 def _test_directions(
-    tasks: list[_Task], items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]]
+    tasks: list[_Task],
+    items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
+    pp: PiecePairs,
 ) -> FloatArray:
     """Per task ``(T, L)``: the events along its pencil in its arc, sorted, with the
     midpoints between them interleaved (NaN pads the end)."""
-    rows: list[FloatArray] = []
-    for t in tasks:
-        prob, choice, _ = items[t.item]
+    first = items[0][0]
+    rows = np.array([t.row for t in tasks], dtype=np.int64)
+    a, b = pp.a.take(rows), pp.b.take(rows)
+    apex = np.array([t.apex for t in tasks]).reshape(-1, 2)
+    # opening-bound events through each apex, for the pairs whose bounds can bind
+    opening = np.full((len(tasks), 8), np.nan)
+    active = np.flatnonzero(width_active(a, b, first.min_width, first.max_width))
+    if len(active):
+        sub_a, sub_b, sign = a.take(active), b.take(active), pp.sign[rows][active]
+        found = [
+            chord_directions(apex[active][:, None, :], sub_a, sub_b, sign, w)
+            for w in (first.max_width, first.min_width)
+        ]
+        opening[active] = np.concatenate(found, axis=1)
+    tests: list[FloatArray] = []
+    for k, t in enumerate(tasks):
+        choice = items[t.item][1]
         lo, hi = t.arc
         rel = t.others - t.apex
         through = np.arctan2(rel[:, 1], rel[:, 0])
-        events = [np.array([lo, hi, choice.psi_rad]), through, through + math.pi]
-        widths = (prob.max_width, prob.min_width)
-        for w in widths if width_bounds_matter(choice.a, choice.b, *widths[::-1]) else ():
-            events.append(
-                opening_directions(t.apex[None, :], choice.a, choice.b, sign=prob.sign, width=w)
-            )
-        ev = np.concatenate(events)
+        ev = np.concatenate([[lo, hi, choice.psi_rad], through, through + math.pi, opening[k]])
+        ev = ev[np.isfinite(ev)]
         ev = lo + (ev - lo) % (2.0 * math.pi)  # unwrap into the arc
         ev = np.unique(np.concatenate([ev[(ev >= lo) & (ev <= hi)], [choice.psi_rad]]))
         test = np.empty(2 * len(ev) - 1)
         test[0::2] = ev
         test[1::2] = 0.5 * (ev[1:] + ev[:-1])
-        rows.append(test)
-    width = max((len(r) for r in rows), default=0)
-    out = np.full((len(rows), width), np.nan)
-    for k, r in enumerate(rows):
+        tests.append(test)
+    width = max((len(r) for r in tests), default=0)
+    out = np.full((len(tests), width), np.nan)
+    for k, r in enumerate(tests):
         out[k, : len(r)] = r
     return out
 
@@ -140,7 +152,7 @@ def cones_of(
     if not tasks:
         return out
     first = items[0][0]
-    test = _test_directions(tasks, items)
+    test = _test_directions(tasks, items, pp)
     n_t, width = test.shape
     ok = np.zeros((n_t, width), dtype=bool)
     step = max(1, 1_500_000 // max(1, width * (1 + len(first.blockers.vertex))))
