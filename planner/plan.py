@@ -191,6 +191,25 @@ def _perturbed_cones(
     return out
 
 
+def _context(model: SliceModel, params: PlanParams, torque_per_delta: float | None) -> _Context:
+    return _Context(
+        model=model,
+        params=params,
+        alpha=params.alpha_rad,
+        pieces=_contact_pieces(model, params.epsilon),
+        blockers=Blockers(
+            model.edge_start,
+            model.edge_end,
+            model.edge_start,
+            model.wedge_start_rad,
+            model.wedge_width_rad,
+        ),
+        tol=max(REL_TOL * model.diag, 1e-12),
+        min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),
+        torque_per_delta=torque_per_delta,
+    )
+
+
 def _features_on_hull(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
     """Edge features lying on the convex hull of the whole slice (ends and middle on it)."""
     hull = shapely.MultiPoint(model.edge_start).convex_hull.boundary
@@ -272,22 +291,7 @@ def plan(
         corner_angle_rad=math.radians(params.corner_angle_deg),
         collinear_tol=params.collinear_tol,
     )
-    ctx = _Context(
-        model=model,
-        params=params,
-        alpha=params.alpha_rad,
-        pieces=_contact_pieces(model, params.epsilon),
-        blockers=Blockers(
-            model.edge_start,
-            model.edge_end,
-            model.edge_start,
-            model.wedge_start_rad,
-            model.wedge_width_rad,
-        ),
-        tol=max(REL_TOL * model.diag, 1e-12),
-        min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),
-        torque_per_delta=torque_per_delta,
-    )
+    ctx = _context(model, params, torque_per_delta)
     n_f = model.n_features
     ia, ib = np.triu_indices(n_f, k=1)
     half = ctx.alpha + model.feat_half_fan_rad
