@@ -115,12 +115,18 @@ def relevant_blockers(
             x1 = blockers.vertex if kind == "vertex" else blockers.edge_end
             gi, k = np.nonzero(near_matrix(x0, x1, *ends, *arcs, slack=slack))
             r = rows[gi]
-            args = (pp.a.start[r], pp.a.end[r], pp.b.start[r], pp.b.end[r])
-            r_arcs = (pp.arc_lo[r], pp.arc_hi[r], pp.arc_ok[r])
-            if kind == "vertex":
-                keep = vertex_rows(x0[k], *args, *r_arcs, pp.sign[r].astype(np.float64))
-            else:
-                keep = edge_rows(x0[k], x1[k], *args, *r_arcs)
+            keep = np.zeros(len(r), dtype=bool)
+            # the exact tests hold some tens of numbers per cell: smaller pieces
+            for c0 in range(0, len(r), _CELLS // 32):
+                c = slice(c0, c0 + _CELLS // 32)
+                rc, kc = r[c], k[c]
+                args = (pp.a.start[rc], pp.a.end[rc], pp.b.start[rc], pp.b.end[rc])
+                r_arcs = (pp.arc_lo[rc], pp.arc_hi[rc], pp.arc_ok[rc])
+                if kind == "vertex":
+                    sign = pp.sign[rc].astype(np.float64)
+                    keep[c] = vertex_rows(x0[kc], *args, *r_arcs, sign)
+                else:
+                    keep[c] = edge_rows(x0[kc], x1[kc], *args, *r_arcs)
             r, k = r[keep], k[keep]
             split = np.searchsorted(r, rows, side="left")
             for row, part in zip(rows.tolist(), np.split(k, split[1:]), strict=True):
