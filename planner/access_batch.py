@@ -15,7 +15,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from planner.directions import width_active
+from planner.directions import onto_arcs, width_active
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows, evaluate_rows
 from planner.opening import chord_directions, chord_offset_minima
@@ -183,20 +183,7 @@ def _candidates(
             full[active] = np.concatenate([np.where(pad, np.nan, found), minima], axis=1)
             cols.append(full)
     theta = wrap_pi(np.concatenate(cols, axis=1) - nu)
-    rel_lo, rel_hi = lo - nu, hi - nu
-    keep = np.zeros(theta.shape, dtype=bool)
-    for k in range(lo.shape[1]):
-        keep |= (
-            ok[:, k : k + 1]
-            & (theta >= rel_lo[:, k : k + 1] - 1e-12)
-            & (theta <= rel_hi[:, k : k + 1] + 1e-12)
-        )
-    # clamp the slack-admitted directions onto the arcs so friction holds exactly
-    for k in range(lo.shape[1]):
-        lo_t, hi_t = rel_lo[:, k : k + 1], rel_hi[:, k : k + 1]
-        near = ok[:, k : k + 1] & (theta >= lo_t - 1e-12) & (theta <= hi_t + 1e-12)
-        theta = np.where(near, np.clip(theta, lo_t, hi_t), theta)
-    return np.where(keep, theta, np.nan)
+    return onto_arcs(theta, lo - nu, hi - nu, ok)
 
 
 class _Shared:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.directions import width_active
+from planner.directions import onto_arcs, width_active
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
@@ -306,12 +306,4 @@ def _candidate_psi(
             extra.append(full)
         if extra:
             theta = np.concatenate([theta, *extra], axis=1)
-    inside = np.zeros(theta.shape, dtype=bool)
-    clamped = theta.copy()
-    for c in range(arc_lo.shape[1]):
-        lo = arc_lo[:, c : c + 1]
-        hi = arc_hi[:, c : c + 1]
-        within = arc_ok[:, c : c + 1] & (theta >= lo - 1e-12) & (theta <= hi + 1e-12)
-        clamped = np.where(within, np.clip(theta, lo, hi), clamped)
-        inside |= within
-    return np.where(inside, clamped + nu[:, None], np.nan)
+    return onto_arcs(theta, arc_lo, arc_hi, arc_ok) + nu[:, None]

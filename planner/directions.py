@@ -28,7 +28,7 @@ from planner.lines import BoolArray, ContactPiece, ContactRows
 from planner.relevance import edge_rows, vertex_rows
 
 __all__ = [
-    "in_arcs",
+    "onto_arcs",
     "point_pair_directions",
     "opening_directions",
     "opening_delta_directions",
@@ -39,12 +39,18 @@ __all__ = [
 ]
 
 
-def in_arcs(theta: FloatArray, arcs: list[tuple[float, float]], slack: float = 1e-12) -> FloatArray:
-    """Mask of ``theta`` values inside any closed arc ``[lo, hi]`` (radians, no wrap)."""
-    m = np.zeros(len(theta), dtype=bool)
-    for lo, hi in arcs:
-        m |= (theta >= lo - slack) & (theta <= hi + slack)
-    return m
+def onto_arcs(theta: FloatArray, lo: FloatArray, hi: FloatArray, ok: BoolArray) -> FloatArray:
+    """Directions ``theta`` ``(R, K)`` inside one of their row's arcs ``lo, hi, ok``
+    ``(R, A)`` (closed, with 1e-12 rad slack), clamped onto it so that friction holds
+    exactly; NaN for the others."""
+    inside = np.zeros(theta.shape, dtype=bool)
+    clamped = theta.copy()
+    for k in range(lo.shape[1]):
+        lo_k, hi_k = lo[:, k : k + 1], hi[:, k : k + 1]
+        within = ok[:, k : k + 1] & (theta >= lo_k - 1e-12) & (theta <= hi_k + 1e-12)
+        clamped = np.where(within, np.clip(theta, lo_k, hi_k), clamped)
+        inside |= within
+    return np.where(inside, clamped, np.nan)
 
 
 def point_pair_directions(points: FloatArray) -> FloatArray:

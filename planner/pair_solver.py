@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.directions import (
-    in_arcs,
+    onto_arcs,
     opening_delta_directions,
     opening_directions,
     point_pair_directions,
@@ -114,13 +114,10 @@ def _candidates(
             psi.append(opening_delta_directions(arcs, a, b, prob.com, sign=prob.sign, width=w))
     all_psi = np.concatenate(psi)
     theta = wrap_pi(all_psi - prob.angles.nu_a)
-    keep = in_arcs(theta, [(lo - prob.angles.nu_a, hi - prob.angles.nu_a) for lo, hi in arcs])
-    # clamp the slack-admitted directions onto the arcs so friction holds exactly
-    theta = theta[keep]
-    for lo, hi in arcs:
-        lo_t, hi_t = lo - prob.angles.nu_a, hi - prob.angles.nu_a
-        near = (theta >= lo_t - 1e-12) & (theta <= hi_t + 1e-12)
-        theta = np.where(near, np.clip(theta, lo_t, hi_t), theta)
+    lo = np.array([[x - prob.angles.nu_a for x, _ in arcs]])
+    hi = np.array([[y - prob.angles.nu_a for _, y in arcs]])
+    theta = onto_arcs(theta[None, :], lo, hi, np.ones(lo.shape, dtype=bool))[0]
+    theta = theta[np.isfinite(theta)]
     return np.unique(theta) + prob.angles.nu_a
 
 
