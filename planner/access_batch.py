@@ -11,6 +11,7 @@ than per pair.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -30,7 +31,14 @@ from planner.pair_solver import (
 from planner.ranked_rows import first_per_group
 from planner.relevance import edge_rows, near_matrix, vertex_rows
 
-__all__ = ["search_accessible", "PiecePairs", "piece_pairs", "relevant_blockers"]
+__all__ = [
+    "PiecePairs",
+    "Relevance",
+    "piece_pairs",
+    "relevance",
+    "relevant_blockers",
+    "search_accessible",
+]
 
 IntArray = npt.NDArray[np.int64]
 
@@ -132,6 +140,31 @@ def relevant_blockers(
             for row, part in zip(rows.tolist(), np.split(k, split[1:]), strict=True):
                 out[row] = part
     return verts, edges
+
+
+@dataclass(frozen=True, slots=True)
+class Relevance:
+    """The contact pairs of some problems with their relevant blockers (see
+    ``relevant_blockers``), shared by the accessible search and the cones."""
+
+    pp: PiecePairs
+    verts: list[IntArray]
+    edges: list[IntArray]
+    rows: dict[tuple[int, int, int], int]  # (problem, id(piece a), id(piece b)) -> row
+
+    def row_of(self, problem: int, choice: AxisChoice) -> int | None:
+        """The row of a choice found for ``problem`` (None: not one of its pairs)."""
+        return self.rows.get((problem, id(choice.a), id(choice.b)))
+
+
+def relevance(probs: list[PairProblem]) -> Relevance:
+    """The contact pairs of ``probs`` (sharing their blockers) and their relevant blockers."""
+    pp = piece_pairs(probs)
+    if not len(pp):
+        return Relevance(pp, [], [], {})
+    verts, edges = relevant_blockers(pp, probs[0].blockers, slack=10.0 * probs[0].tol)
+    rows = {(int(pp.owner[k]), id(pp.pieces_a[k]), id(pp.pieces_b[k])): k for k in range(len(pp))}
+    return Relevance(pp, verts, edges, rows)
 
 
 def padded(lists: list[IntArray], rows: IntArray) -> IntArray:
@@ -286,20 +319,21 @@ def _search_rows(
 
 
 def search_accessible(
-    probs: list[PairProblem],
+    probs: list[PairProblem], known: Relevance | None = None
 ) -> list[tuple[AxisChoice | None, AxisChoice | None]]:
     """``pair_solver``'s accessible search (least phi, least delta) for every problem.
 
     All problems must share their blockers, com, tolerance and opening bounds.
+    ``known`` is ``relevance(probs)`` when the caller has it already.
     """
     out: list[tuple[AxisChoice | None, AxisChoice | None]] = [(None, None)] * len(probs)
     if not probs:
         return out
     sh = _Shared(probs[0])
-    pp = piece_pairs(probs)
+    rel = known if known is not None else relevance(probs)
+    pp, verts, edges = rel.pp, rel.verts, rel.edges
     if not len(pp):
         return out
-    verts, edges = relevant_blockers(pp, sh.blockers, slack=10.0 * sh.tol)
     found_pp, found_theta, found_c = [], [], []
     # rows grouped by their count of relevant vertices and ordered by their count of
     # edges, so that padding stays small

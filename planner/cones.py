@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from planner.access_batch import PiecePairs, padded, piece_pairs, relevant_blockers
+from planner.access_batch import PiecePairs, Relevance, padded, relevance
 from planner.directions import width_active
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
@@ -60,17 +60,16 @@ class _Task:
 
 def _tasks(
     items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
-) -> tuple[list[_Task], PiecePairs, list[npt.NDArray[np.int64]], list[npt.NDArray[np.int64]]]:
-    """The pencils to test: one per point binding each optimum (see module docstring)."""
-    probs = [replace(prob, pieces_a=(ch.a,), pieces_b=(ch.b,)) for prob, ch, _ in items]
-    pp = piece_pairs(probs)
-    if not len(pp):
-        return [], pp, [], []
-    first = probs[0]
-    verts, edges = relevant_blockers(pp, first.blockers, slack=10.0 * first.tol)
+    rel: Relevance,
+    rows: list[int],
+) -> list[_Task]:
+    """The pencils to test: one per point binding each optimum (see module docstring);
+    ``rows[i]`` is item i's contact pair in ``rel`` (-1: none)."""
+    pp, verts = rel.pp, rel.verts
     tasks: list[_Task] = []
-    for row in range(len(pp)):
-        i = int(pp.owner[row])
+    for i, row in enumerate(rows):
+        if row < 0:
+            continue
         prob, choice, _ = items[i]
         arcs = [
             (float(lo), float(hi))
@@ -97,7 +96,7 @@ def _tasks(
             seen.add(key)
             others = points[np.hypot(*(points - apex).T) > prob.tol]
             tasks.append(_Task(i, row, np.asarray(apex, dtype=np.float64), others, arc))
-    return tasks, pp, verts, edges
+    return tasks
 
 
 def _test_directions(
@@ -144,13 +143,27 @@ def _test_directions(
 
 def cones_of(
     items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
+    known: tuple[Relevance, list[int]] | None = None,
 ) -> list[list[Cone]]:
     """The cones of every perturbed optimum ``(problem, choice, friction arcs)``; all
-    problems share their blockers, com, tolerance and opening bounds."""
+    problems share their blockers, com, tolerance and opening bounds.
+
+    ``known``: the accessible search's ``Relevance`` and each item's problem index in it,
+    so that its contact pairs and relevant blockers are not worked out again.
+    """
     out: list[list[Cone]] = [[] for _ in items]
-    tasks, pp, verts, edges = _tasks(items)
+    if known is None:
+        probs = [replace(prob, pieces_a=(ch.a,), pieces_b=(ch.b,)) for prob, ch, _ in items]
+        rel = relevance(probs)
+        owners = list(range(len(items)))
+    else:
+        rel, owners = known
+    found = [rel.row_of(j, choice) for j, (_, choice, _) in zip(owners, items, strict=True)]
+    rows = [-1 if r is None else r for r in found]
+    tasks = _tasks(items, rel, rows)
     if not tasks:
         return out
+    pp, verts, edges = rel.pp, rel.verts, rel.edges
     first = items[0][0]
     test = _test_directions(tasks, items, pp)
     n_t, width = test.shape

@@ -11,7 +11,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
-from planner.access_batch import search_accessible
+from planner.access_batch import Relevance, relevance, search_accessible
 from planner.batch import Job, solve_batch
 from planner.cones import Cone, cones_of
 from planner.errors import InvalidParameterError
@@ -171,12 +171,14 @@ def _solve(
 
 
 def _perturbed_cones(
-    solutions: list[PairSolution], probs: dict[int, PairProblem]
+    solutions: list[PairSolution], probs: dict[int, PairProblem], rel: Relevance
 ) -> dict[int, list[Cone]]:
-    """The accessibility cones of every perturbed optimum, all at once, by pair."""
+    """The accessibility cones of every perturbed optimum, all at once, by pair; ``rel``
+    is the accessible search's relevance of ``probs`` (in their order)."""
     items = []
     owners = []
-    for i, prob in probs.items():
+    positions = []
+    for position, (i, prob) in enumerate(probs.items()):
         sol = solutions[i]
         for choice, flag in (
             (sol.best_phi, sol.phi_perturbed),
@@ -185,8 +187,9 @@ def _perturbed_cones(
             if flag and choice is not None:
                 items.append((prob, choice, sol.arcs_psi))
                 owners.append(i)
+                positions.append(position)
     out: dict[int, list[Cone]] = {}
-    for i, found in zip(owners, cones_of(items), strict=True):
+    for i, found in zip(owners, cones_of(items, (rel, positions)), strict=True):
         out.setdefault(i, []).extend(found)
     return out
 
@@ -339,7 +342,8 @@ def plan(
             probs[i] = _problem(ctx, *keys[i][:2], keys[i][2], angles_of[keys[i][:2]])
         elif sol is None:  # never: the batch settles or hands over every job
             raise AssertionError(f"pair {keys[i]} left unsolved")
-    searched = dict(zip(probs, search_accessible(list(probs.values())), strict=True))
+    rel = relevance(list(probs.values()))
+    searched = dict(zip(probs, search_accessible(list(probs.values()), rel), strict=True))
     for i, sol in enumerate(known):
         if isinstance(sol, Unconstrained):
             acc_phi, acc_delta = searched[i]
@@ -348,7 +352,7 @@ def plan(
         else:
             assert sol is not None
             solutions.append(sol)
-    cones = _perturbed_cones(solutions, probs)
+    cones = _perturbed_cones(solutions, probs, rel)
     pairs = [
         _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)], cones.get(i, []))
         for i, ((fa, fb, mode), sol) in enumerate(zip(keys, solutions, strict=True))

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle_shapes import Case, cases
 
 import planner
-from planner.access_batch import search_accessible
+from planner.access_batch import relevance, search_accessible
 from planner.cones import accessibility_cones
 from planner.friction import friction_ok
 from planner.geometry import wrap_pi
@@ -75,21 +75,27 @@ def test_batched_search_finds_the_per_pair_optima(case: Case) -> None:
 @SETTINGS
 @given(cases())
 def test_batched_cones_are_the_per_pair_cones(case: Case) -> None:
-    """Cones of one optimum alone equal the cones computed with all the plan's others."""
+    """Cones of one optimum alone equal the cones computed with all the plan's others,
+    with or without the search's relevance."""
     note(case.describe())
     probs, _ = _problems(case)
-    items = []
-    for prob in probs:
+    rel = relevance(probs)
+    items, positions = [], []
+    for position, prob in enumerate(probs):
         sol = solve_pair(prob)
         for choice, flag in ((sol.best_phi, sol.phi_perturbed),
                              (sol.best_delta, sol.delta_perturbed)):
             if flag and choice is not None:
                 items.append((prob, choice, sol.arcs_psi))
+                positions.append(position)
     together = planner.cones.cones_of(items)
-    for (prob, choice, arcs), cones in zip(items, together, strict=True):
+    # the plan's way: the pairs and relevant blockers of the search, not worked out again
+    # (the per-pair search's choices hold the problems' own pieces, as the batched ones do)
+    shared = planner.cones.cones_of(items, (rel, positions))
+    for (prob, choice, arcs), cones, reused in zip(items, together, shared, strict=True):
         alone = accessibility_cones(prob, choice, arcs)
-        assert len(alone) == len(cones)
-        for x, y in zip(alone, cones, strict=True):
+        assert len(alone) == len(cones) == len(reused)
+        for x, y in [*zip(alone, cones, strict=True), *zip(alone, reused, strict=True)]:
             assert np.allclose(x.apex, y.apex, rtol=0, atol=1e-12)
             assert abs(x.theta_min_rad - y.theta_min_rad) <= 1e-12
             assert abs(x.theta_max_rad - y.theta_max_rad) <= 1e-12
