@@ -1,10 +1,11 @@
 """The common case for many pairs at once: unconstrained optima and their accessibility.
 
-For every (feature pair, mode) job whose opening bounds cannot bind, the unconstrained
-optimum's candidate directions are few and fixed (the friction cones' edges, the balanced
-axis, and the lines through two of the pieces' ends and the com), so all jobs are
-evaluated together as rows of one array. When both optima of a job turn out accessible
-they are the job's answer; every other job goes to ``planner.pair_solver.solve_pair``.
+For every (feature pair, mode) job the unconstrained optimum's candidate directions are
+few and fixed (the friction cones' edges, the balanced axis, the lines through two of the
+pieces' ends and the com, and the opening-bound events where those can bind), so all jobs
+are evaluated together as rows of one array. When both optima of a job turn out
+accessible they are the job's answer; the others go on to the accessible search of
+``planner.access_batch``.
 """
 
 from __future__ import annotations
@@ -76,8 +77,8 @@ def solve_batch(
     tol: float,
     blockers: Blockers,
     index: EdgeIndex | None = None,
-) -> list[PairSolution | Unconstrained | None]:
-    """Solutions for the jobs settled by the common case; None for the others.
+) -> list[PairSolution | Unconstrained]:
+    """Per job its solution, or its unconstrained optima when one of them is blocked.
 
     ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test.
     """
@@ -92,7 +93,10 @@ def solve_batch(
             blockers=blockers,
             index=index,
         )
-    return out
+    solved = [x for x in out if x is not None]
+    if len(solved) != len(out):  # never: every job is settled or handed over
+        raise AssertionError("a job was left unsolved")
+    return solved
 
 
 def _solve_some(

@@ -335,23 +335,19 @@ def plan(
         index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
     )
     # pairs whose unconstrained optimum is blocked: the accessible search, all at once
-    solutions: list[PairSolution] = []
-    probs: dict[int, PairProblem] = {}
-    for i, sol in enumerate(known):
-        if isinstance(sol, Unconstrained):
-            probs[i] = _problem(ctx, *keys[i][:2], keys[i][2], angles_of[keys[i][:2]])
-        elif sol is None:  # never: the batch settles or hands over every job
-            raise AssertionError(f"pair {keys[i]} left unsolved")
+    probs = {
+        i: _problem(ctx, *keys[i][:2], keys[i][2], angles_of[keys[i][:2]])
+        for i, sol in enumerate(known)
+        if isinstance(sol, Unconstrained)
+    }
     rel = relevance(list(probs.values()))
     searched = dict(zip(probs, search_accessible(list(probs.values()), rel), strict=True))
-    for i, sol in enumerate(known):
-        if isinstance(sol, Unconstrained):
-            acc_phi, acc_delta = searched[i]
-            arcs = tuple(arcs_psi(probs[i].angles))
-            solutions.append(blocked_solution(sol, acc_phi, acc_delta, arcs))
-        else:
-            assert sol is not None
-            solutions.append(sol)
+    solutions = [
+        blocked_solution(sol, *searched[i], tuple(arcs_psi(probs[i].angles)))
+        if isinstance(sol, Unconstrained)
+        else sol
+        for i, sol in enumerate(known)
+    ]
     cones = _perturbed_cones(solutions, probs, rel)
     pairs = [
         _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)], cones.get(i, []))
