@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from planner.blocked_arcs import PairGeometry, blocked_pieces, in_blocked_piece
 from planner.directions import onto_arcs, width_active
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows, evaluate_rows
@@ -276,6 +277,24 @@ def _search_rows(
     theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
     nu = pp.nu[rows][:, None]
     gi, ci = np.nonzero(np.isfinite(theta))
+    # candidates in pieces of the arcs certified to hold no accessible axis need no test
+    geo = PairGeometry(
+        pp.a.start[rows],
+        pp.a.end[rows],
+        pp.b.start[rows],
+        pp.b.end[rows],
+        pp.sign[rows],
+        pp.arc_lo[rows],
+        pp.arc_hi[rows],
+        pp.arc_ok[rows],
+        e_idx,
+        pp.a.edge[rows],
+        pp.b.edge[rows],
+    )
+    b = sh.blockers
+    blocked = blocked_pieces(geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol)
+    skip = in_blocked_piece((theta + nu)[gi, ci], gi, geo, blocked)
+    gi, ci = gi[~skip], ci[~skip]
     ok0, c0 = _evaluate(sh, pp, rows, (theta + nu)[gi, ci], e_idx, v_idx, gi, False)
     free = np.zeros(theta.shape, dtype=bool)
     free[gi, ci] = ok0

@@ -30,6 +30,8 @@ __all__ = [
     "evaluate_directions",
     "evaluate_rows",
     "free_offsets",
+    "intervals_by_row",
+    "nearest_free",
 ]
 
 BoolArray = npt.NDArray[np.bool_]
@@ -127,6 +129,8 @@ class Blockers:
     # the slice's indices of these edges and vertices (None: all of them, in order)
     edge_id: npt.NDArray[np.int64] | None = None
     vertex_id: npt.NDArray[np.int64] | None = None
+    # the next edge along its ring (of the full set; None: not known)
+    edge_next: npt.NDArray[np.int64] | None = None
 
     def for_rows(
         self, edge_rows: npt.NDArray[np.int64], vertex_rows: npt.NDArray[np.int64]
@@ -366,7 +370,7 @@ def evaluate_rows(
         return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~_covered(queries, blo, bhi))
     inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
     q_free = inside_d & ~_covered(queries, blo, bhi)
-    ok, c_best = _nearest_free(lo, hi, ok_d, blo, bhi)
+    ok, c_best = nearest_free(lo, hi, ok_d, blo, bhi)
     return Evaluation(ok, c_best, q_free)
 
 
@@ -463,7 +467,7 @@ def _blocked_intervals(
     )
     v_block = on_path & into
     vr = r[v_block]
-    return _by_row(
+    return intervals_by_row(
         len(psi),
         np.concatenate([er, vr]),
         np.concatenate([e_blo, vc[v_block] - 2.0 * tol]),
@@ -471,7 +475,7 @@ def _blocked_intervals(
     )
 
 
-def _by_row(
+def intervals_by_row(
     n_rows: int, row: npt.NDArray[np.int64], blo: FloatArray, bhi: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """Intervals given as (row, lo, hi) laid out as ``(R, K)`` matrices padded with inf."""
@@ -497,7 +501,7 @@ def _covered(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
     return out
 
 
-def _nearest_free(
+def nearest_free(
     lo: FloatArray, hi: FloatArray, ok_d: BoolArray, blo: FloatArray, bhi: FloatArray
 ) -> tuple[BoolArray, FloatArray]:
     """Per row, the point of ``[lo, hi]`` outside all open intervals that is nearest 0.

@@ -57,9 +57,14 @@ class _Context:
     torque_per_delta: float | None
 
 
-def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiece, ...]]:
+def _next_edge(model: SliceModel) -> npt.NDArray[np.int64]:
     next_edge = np.empty_like(model.prev_edge)
     next_edge[model.prev_edge] = np.arange(len(model.prev_edge))
+    return next_edge
+
+
+def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiece, ...]]:
+    next_edge = _next_edge(model)
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
         e = int(model.feat_edge[f])
@@ -206,6 +211,7 @@ def _context(model: SliceModel, params: PlanParams, torque_per_delta: float | No
             model.edge_start,
             model.wedge_start_rad,
             model.wedge_width_rad,
+            edge_next=_next_edge(model),
         ),
         tol=max(REL_TOL * model.diag, 1e-12),
         min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),

@@ -1,0 +1,275 @@
+"""Sub-arcs of force directions on which no axis of a contact pair can be accessible.
+
+A cheap, sound certificate that lets the accessible search skip candidate directions
+without evaluating them. It rests on one fact: if a connected run of boundary edges lies
+entirely on the jaw path's side of the contacts (for squeeze: strictly before every point
+of piece a, or strictly after every point of piece b, along the axis), then every line
+whose offset lies strictly between the run's least and greatest offset is blocked. Such a
+line has run points strictly on both of its sides, so the run crosses it, transversally
+through an edge or a vertex or along a stretch of the line, and at that crossing the line
+enters the material on one side. The crossing lies beyond the contacts, on the jaw path.
+
+For a closed sub-arc of directions the run's offsets and the axial order are bounded
+exactly enough by sinusoid bounds, so the certificate holds for every direction in it:
+when the runs' open offset intervals cover every offset where a line meets both pieces,
+no direction of the sub-arc has an accessible axis. Margins of a few ``tol`` keep the
+certificate on the safe side of the exact evaluation's touching rules.
+
+The arcs are split in a few rounds: pieces that are not certified are halved, down to
+``FINEST`` pieces per arc; only the candidates in pieces left uncertified need evaluating.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from planner.geometry import FloatArray, wrap_pi
+from planner.lines import BoolArray, intervals_by_row, nearest_free
+
+__all__ = ["FINEST", "PairGeometry", "blocked_pieces", "in_blocked_piece"]
+
+IntArray = npt.NDArray[np.int64]
+
+FIRST = 4  # pieces per arc in the first round
+FINEST = 128  # pieces per arc in the last round
+_MARGIN_TOLS = 4.0  # safety margin, in units of the touching slack
+_CELLS = 1_500_000  # (piece x edge) cells per array operation
+_ANGLE_MARGIN_RAD = 1e-9
+
+
+class PairGeometry:
+    """The rows' contact pieces, arcs and relevant edges, as arrays.
+
+    ``a_start``.. ``(G, 2)`` piece ends; ``sign`` ``(G,)`` +1 squeeze, -1 expand;
+    ``arc_lo``, ``arc_hi``, ``arc_ok`` ``(G, A)`` force-direction arcs (radians);
+    ``edges`` ``(G, M)`` relevant edge indices (-1 pads, ascending) with the pieces' own
+    edges ``own_a``, ``own_b`` ``(G,)`` (-1 for a vertex contact).
+    """
+
+    def __init__(
+        self,
+        a_start: FloatArray,
+        a_end: FloatArray,
+        b_start: FloatArray,
+        b_end: FloatArray,
+        sign: IntArray,
+        arc_lo: FloatArray,
+        arc_hi: FloatArray,
+        arc_ok: BoolArray,
+        edges: IntArray,
+        own_a: IntArray,
+        own_b: IntArray,
+    ) -> None:
+        self.a = np.stack([a_start, a_end], axis=1)  # (G, 2, 2)
+        self.b = np.stack([b_start, b_end], axis=1)
+        self.sign = sign
+        self.arc_lo, self.arc_hi, self.arc_ok = arc_lo, arc_hi, arc_ok
+        self.edges = np.where((edges == own_a[:, None]) | (edges == own_b[:, None]), -1, edges)
+
+
+def _offset_bounds(
+    pts: FloatArray, u: FloatArray, n: FloatArray, ch: FloatArray, sh: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Axial ``t`` and offset ``c`` at the mid direction, and bounds of ``c`` over the
+    sub-arc, of points ``(..., 2)`` (relative to the com) against per-cell frames."""
+    t = pts[..., 0] * u[..., 0] + pts[..., 1] * u[..., 1]
+    c = pts[..., 0] * n[..., 0] + pts[..., 1] * n[..., 1]
+    # c(mid + d) = c cos d - t sin d for |d| <= h
+    c_hi = np.maximum(c, c * ch) + np.abs(t) * sh
+    c_lo = np.minimum(c, c * ch) - np.abs(t) * sh
+    return t, c, c_lo, c_hi
+
+
+def _runs(
+    flagged: BoolArray,
+    linked: BoolArray,
+    s_lo: FloatArray,
+    s_hi: FloatArray,
+) -> tuple[IntArray, FloatArray, FloatArray]:
+    """Maximal runs of flagged, linked edges per row of ``(N, M)`` matrices: the row and
+    the least upper / greatest lower offset bound of each run."""
+    n, m = flagged.shape
+    cont = flagged[:, :-1] & flagged[:, 1:] & linked
+    starts = flagged.copy()
+    starts[:, 1:] &= ~cont
+    flat = np.flatnonzero(flagged.ravel())
+    if not len(flat):
+        return np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)
+    first = np.flatnonzero(starts.ravel()[flat])
+    run_lo = np.minimum.reduceat(s_lo.ravel()[flat], first)
+    run_hi = np.maximum.reduceat(s_hi.ravel()[flat], first)
+    return flat[first] // m, run_lo, run_hi
+
+
+def _point_segment_distance(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    d = s1 - s0
+    dd = d[..., 0] ** 2 + d[..., 1] ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.where(dd > 0, ((p - s0) * d).sum(axis=-1) / dd, 0.0)
+    x = s0 + np.clip(f, 0.0, 1.0)[..., None] * d - p
+    return np.asarray(np.hypot(x[..., 0], x[..., 1]))
+
+
+class _Order:
+    """For each row's relevant edges, against each contact piece: is the edge farther
+    from the piece than the margin, and the arc ``mid +- half`` of axis directions along
+    which a line meeting both would cross the edge on the wrong side of the contact.
+
+    The differences ``x - y`` of edge points and piece points form a parallelogram that
+    misses the origin when the two are apart; a line with direction u meets both with the
+    edge ahead of the piece exactly when u points along one of them, so the edge is ahead
+    (behind) on every line meeting both for every direction outside the arc of
+    ``y - x`` (``x - y``), and the order cannot flip inside a piece of directions that
+    misses that arc.
+    """
+
+    def __init__(self, geo: PairGeometry, walls: _Walls) -> None:
+        e = geo.edges
+        valid = e >= 0
+        x = [
+            np.where(valid[..., None], w[np.maximum(e, 0)], np.nan)
+            for w in (walls.start, walls.end)
+        ]
+        margin = _MARGIN_TOLS * walls.tol
+        # before a: wrong when the edge comes after a, along x - y
+        self.a_far, self.a_mid, self.a_half = self._arc(x, geo.a, +1.0, margin)
+        # after b: wrong when the edge comes before b, along y - x
+        self.b_far, self.b_mid, self.b_half = self._arc(x, geo.b, -1.0, margin)
+
+    @staticmethod
+    def _arc(
+        x: list[FloatArray], piece: FloatArray, sign: float, margin: float
+    ) -> tuple[BoolArray, FloatArray, FloatArray]:
+        y = [piece[:, None, 0, :], piece[:, None, 1, :]]
+        dist = np.minimum.reduce([
+            _point_segment_distance(x[0], y[0], y[1]),
+            _point_segment_distance(x[1], y[0], y[1]),
+            _point_segment_distance(y[0], x[0], x[1]),
+            _point_segment_distance(y[1], x[0], x[1]),
+        ])
+        w = np.stack([sign * (xi - yj) for xi in x for yj in y], axis=-2)  # (G, M, 4, 2)
+        ang = np.arctan2(w[..., 1], w[..., 0])
+        rel = wrap_pi(ang - ang[..., :1])
+        lo, hi = rel.min(axis=-1), rel.max(axis=-1)
+        far = np.asarray(dist > margin)
+        return far, ang[..., 0] + 0.5 * (lo + hi), 0.5 * (hi - lo)
+
+
+def _certify(
+    geo: PairGeometry,
+    order: _Order,
+    g: IntArray,
+    psi0: FloatArray,
+    psi1: FloatArray,
+    walls: _Walls,
+) -> BoolArray:
+    """For each piece (row ``g``, directions ``[psi0, psi1]``): is it certified blocked?"""
+    mid = 0.5 * (psi0 + psi1)
+    h = 0.5 * (psi1 - psi0)
+    u = np.stack([np.cos(mid), np.sin(mid)], axis=-1)[:, None, :]  # (N, 1, 2)
+    nrm = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+    ch, sh = np.cos(h)[:, None], np.sin(h)[:, None]
+    margin = _MARGIN_TOLS * walls.tol
+    a, b = geo.a[g] - walls.com, geo.b[g] - walls.com
+    _, _, a_lo, a_hi = _offset_bounds(a, u, nrm, ch, sh)
+    _, _, b_lo, b_hi = _offset_bounds(b, u, nrm, ch, sh)
+    # every offset where some line of the piece meets both contact pieces
+    lo = np.maximum(a_lo.min(axis=1), b_lo.min(axis=1)) - margin
+    hi = np.minimum(a_hi.max(axis=1), b_hi.max(axis=1)) + margin
+
+    e = geo.edges[g]  # (N, M)
+    valid = e >= 0
+    e0 = np.where(valid[..., None], walls.start[np.maximum(e, 0)], np.nan) - walls.com
+    e1 = np.where(valid[..., None], walls.end[np.maximum(e, 0)], np.nan) - walls.com
+    _, _, lo0, hi0 = _offset_bounds(e0, u, nrm, ch, sh)
+    _, _, lo1, hi1 = _offset_bounds(e1, u, nrm, ch, sh)
+    # a run's blocked offsets: above every point's greatest, below every point's least
+    s_lo = np.minimum(hi0, hi1) + margin
+    s_hi = np.maximum(lo0, lo1) - margin
+    # the edge's order against each piece holds on every line of the piece of directions
+    hh = h[:, None] + _ANGLE_MARGIN_RAD
+    off_a = np.abs(wrap_pi(mid[:, None] - order.a_mid[g]))
+    before = order.a_far[g] & (off_a > hh + order.a_half[g])
+    off_b = np.abs(wrap_pi(mid[:, None] - order.b_mid[g]))
+    after = order.b_far[g] & (off_b > hh + order.b_half[g])
+    n_cells, m = e.shape
+    if walls.next_edge is None:
+        linked = np.zeros((n_cells, max(m - 1, 0)), dtype=bool)
+    else:
+        linked = (e[:, 1:] >= 0) & (e[:, 1:] == walls.next_edge[np.maximum(e[:, :-1], 0)])
+    squeeze = (geo.sign[g] > 0)[:, None]
+    # squeeze: a run may mix edges behind p and ahead of q; expand: between them
+    flagged = np.where(squeeze, before | after, before & after)
+    r, run_lo, run_hi = _runs(flagged, linked, s_lo, s_hi)
+    keep = run_lo < run_hi
+    ilo, ihi = intervals_by_row(n_cells, r[keep], run_lo[keep], run_hi[keep])
+    free, _ = nearest_free(lo, hi, hi >= lo, ilo, ihi)
+    return np.asarray(~free)
+
+
+class _Walls:
+    """The slice's edges (ends, next edge along the ring or None), com and tolerance."""
+
+    def __init__(
+        self,
+        start: FloatArray,
+        end: FloatArray,
+        next_edge: IntArray | None,
+        com: FloatArray,
+        tol: float,
+    ) -> None:
+        self.start, self.end, self.next_edge = start, end, next_edge
+        self.com, self.tol = com, tol
+
+
+def blocked_pieces(
+    geo: PairGeometry,
+    edge_start: FloatArray,
+    edge_end: FloatArray,
+    edge_next: IntArray | None,
+    com: FloatArray,
+    tol: float,
+) -> BoolArray:
+    """``(G, A, FINEST)``: is piece j of arc k of row g certified to hold no accessible
+    axis? Each arc is cut into ``FINEST`` equal closed pieces."""
+    walls = _Walls(edge_start, edge_end, edge_next, com, tol)
+    order = _Order(geo, walls)
+    n_rows, n_arcs = geo.arc_lo.shape
+    out = np.zeros((n_rows, n_arcs, FINEST), dtype=bool)
+    g, k = np.nonzero(geo.arc_ok)
+    span = FINEST // FIRST
+    g, k = np.repeat(g, FIRST), np.repeat(k, FIRST)
+    j = np.tile(np.arange(FIRST) * span, len(g) // FIRST)
+    width = (geo.arc_hi - geo.arc_lo) / FINEST
+    while len(g):
+        cert = np.zeros(len(g), dtype=bool)
+        step = max(1, _CELLS // max(1, geo.edges.shape[1]))
+        for s in range(0, len(g), step):
+            part = slice(s, s + step)
+            w = width[g[part], k[part]]
+            psi0 = geo.arc_lo[g[part], k[part]] + j[part] * w
+            cert[part] = _certify(geo, order, g[part], psi0, psi0 + span * w, walls)
+        cols = j[cert][:, None] + np.arange(span)
+        out[g[cert][:, None], k[cert][:, None], cols] = True
+        if span == 1:
+            break
+        span //= 2
+        g, k, j = np.repeat(g[~cert], 2), np.repeat(k[~cert], 2), np.repeat(j[~cert], 2)
+        j[1::2] += span
+    return out
+
+
+def in_blocked_piece(
+    psi: FloatArray, rows: IntArray, geo: PairGeometry, blocked: BoolArray
+) -> BoolArray:
+    """Is force direction ``psi[i]`` of row ``rows[i]`` inside a certified piece?"""
+    out = np.zeros(len(psi), dtype=bool)
+    for k in range(geo.arc_lo.shape[1]):
+        lo, hi = geo.arc_lo[rows, k], geo.arc_hi[rows, k]
+        within = geo.arc_ok[rows, k] & (psi >= lo - 1e-12) & (psi <= hi + 1e-12)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            pos = np.where(hi > lo, (psi - lo) / (hi - lo) * FINEST, 0.0)
+        j = np.clip(np.floor(np.nan_to_num(pos)), 0, FINEST - 1).astype(np.int64)
+        out |= within & blocked[rows, k, j]
+    return out
