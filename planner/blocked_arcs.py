@@ -21,6 +21,8 @@ The arcs are split in a few rounds: pieces that are not certified are halved, do
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import numpy.typing as npt
 
@@ -32,10 +34,10 @@ __all__ = ["FINEST", "PairGeometry", "blocked_pieces", "in_blocked_piece"]
 IntArray = npt.NDArray[np.int64]
 
 FIRST = 4  # pieces per arc in the first round
-FINEST = 128  # pieces per arc in the last round
+FINEST = 64  # pieces per arc in the last round
 _MARGIN_TOLS = 4.0  # safety margin, in units of the touching slack
 _CELLS = 1_500_000  # (piece x edge) cells per array operation
-_ANGLE_MARGIN_RAD = 1e-9
+_ANGLE_MARGIN_RAD = 1e-7  # well above the rounding of the cosine test below
 
 
 class PairGeometry:
@@ -111,6 +113,19 @@ def _point_segment_distance(p: FloatArray, s0: FloatArray, s1: FloatArray) -> Fl
     return np.asarray(np.hypot(x[..., 0], x[..., 1]))
 
 
+@dataclass(frozen=True, slots=True)
+class _Arc:
+    """Per (row, edge): farther from the piece than the margin; the wrong-order arc's
+    middle and half-width (with their cosines and sines)."""
+
+    far: BoolArray
+    cos_mid: FloatArray
+    sin_mid: FloatArray
+    cos_half: FloatArray
+    sin_half: FloatArray
+    half: FloatArray
+
+
 class _Order:
     """For each row's relevant edges, against each contact piece: is the edge farther
     from the piece than the margin, and the arc ``mid +- half`` of axis directions along
@@ -133,14 +148,14 @@ class _Order:
         ]
         margin = _MARGIN_TOLS * walls.tol
         # before a: wrong when the edge comes after a, along x - y
-        self.a_far, self.a_mid, self.a_half = self._arc(x, geo.a, +1.0, margin)
+        self.arc_a = self._arc(x, geo.a, +1.0, margin)
         # after b: wrong when the edge comes before b, along y - x
-        self.b_far, self.b_mid, self.b_half = self._arc(x, geo.b, -1.0, margin)
+        self.arc_b = self._arc(x, geo.b, -1.0, margin)
 
     @staticmethod
     def _arc(
         x: list[FloatArray], piece: FloatArray, sign: float, margin: float
-    ) -> tuple[BoolArray, FloatArray, FloatArray]:
+    ) -> _Arc:
         y = [piece[:, None, 0, :], piece[:, None, 1, :]]
         dist = np.minimum.reduce([
             _point_segment_distance(x[0], y[0], y[1]),
@@ -153,7 +168,8 @@ class _Order:
         rel = wrap_pi(ang - ang[..., :1])
         lo, hi = rel.min(axis=-1), rel.max(axis=-1)
         far = np.asarray(dist > margin)
-        return far, ang[..., 0] + 0.5 * (lo + hi), 0.5 * (hi - lo)
+        mid, half = ang[..., 0] + 0.5 * (lo + hi), 0.5 * (hi - lo)
+        return _Arc(far, np.cos(mid), np.sin(mid), np.cos(half), np.sin(half), half)
 
 
 def _certify(
@@ -188,11 +204,16 @@ def _certify(
     s_lo = np.minimum(hi0, hi1) + margin
     s_hi = np.maximum(lo0, lo1) - margin
     # the edge's order against each piece holds on every line of the piece of directions
+    # when the piece stays off the wrong-order arc: |mid - arc mid| > h + arc half-width,
+    # compared through cosines (the margin keeps rounding below it)
     hh = h[:, None] + _ANGLE_MARGIN_RAD
-    off_a = np.abs(wrap_pi(mid[:, None] - order.a_mid[g]))
-    before = order.a_far[g] & (off_a > hh + order.a_half[g])
-    off_b = np.abs(wrap_pi(mid[:, None] - order.b_mid[g]))
-    after = order.b_far[g] & (off_b > hh + order.b_half[g])
+    c_hh, s_hh = np.cos(hh), np.sin(hh)
+    c_mid, s_mid = np.cos(mid)[:, None], np.sin(mid)[:, None]
+    before, after = valid.copy(), valid.copy()
+    for ok, arc in ((before, order.arc_a), (after, order.arc_b)):
+        cos_off = c_mid * arc.cos_mid[g] + s_mid * arc.sin_mid[g]
+        cos_reach = c_hh * arc.cos_half[g] - s_hh * arc.sin_half[g]
+        ok &= arc.far[g] & (arc.half[g] + hh < np.pi) & (cos_off < cos_reach)
     n_cells, m = e.shape
     if walls.next_edge is None:
         linked = np.zeros((n_cells, max(m - 1, 0)), dtype=bool)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray, wrap_pi_float
 
 __all__ = [
     "PairAngles",
@@ -46,7 +46,7 @@ def pair_angles(
     nu_a: float, nu_b: float, alpha_a: float, alpha_b: float, half_fan_a: float, half_fan_b: float
 ) -> PairAngles:
     """Angles of the pair (a, b) from the normals' directions and the cones' half-angles."""
-    beta = float(wrap_pi(nu_b + math.pi - nu_a))
+    beta = wrap_pi_float(nu_b + math.pi - nu_a)
     total = alpha_a + alpha_b
     gamma = beta * alpha_a / total if total > 0 else 0.0
     return PairAngles(nu_a, alpha_a, alpha_b, beta, gamma, half_fan_a, half_fan_b)
@@ -89,7 +89,7 @@ def _share(x: float, alpha: float) -> float:
 def friction_measures(theta: float, angles: PairAngles) -> FrictionMeasures:
     """phi, friction_use and mu_required of a grip whose force at p is at ``theta``."""
     dev_a_axis = abs(theta)
-    dev_b_axis = abs(float(wrap_pi(theta - angles.beta)))
+    dev_b_axis = abs(wrap_pi_float(theta - angles.beta))
     friction_use = max(_share(dev_a_axis, angles.alpha_a), _share(dev_b_axis, angles.alpha_b))
     # deviation from the fan of normals: 0 inside a reflex vertex's fan
     dev = max(dev_a_axis - angles.half_fan_a, dev_b_axis - angles.half_fan_b, 0.0)

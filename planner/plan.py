@@ -16,7 +16,7 @@ from planner.batch import Job, solve_batch
 from planner.cones import Cone, cones_of
 from planner.errors import InvalidParameterError
 from planner.friction import PairAngles, friction_measures, friction_ok, pair_angles
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray, wrap_pi, wrap_pi_float
 from planner.grip_geometry import point_on_piece
 from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
@@ -95,7 +95,7 @@ def _grip(
     d = q - p
     width = float(math.hypot(d[0], d[1]))
     delta = abs(float(d[0] * (com[1] - p[1]) - d[1] * (com[0] - p[0]))) / width
-    theta_force = float(wrap_pi(choice.psi_rad - angles.nu_a))
+    theta_force = wrap_pi_float(choice.psi_rad - angles.nu_a)
     m = friction_measures(theta_force, angles)
     return Grip(
         features=names,
@@ -130,6 +130,33 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
         float(m.feat_half_fan_rad[fa]),
         float(m.feat_half_fan_rad[fb]),
     )
+
+
+def _all_angles(
+    ctx: _Context, ia: npt.NDArray[np.int64], ib: npt.NDArray[np.int64], beta: FloatArray
+) -> dict[tuple[int, int], PairAngles]:
+    """``_angles`` of many pairs at once (the same numbers: elementwise the same steps),
+    with ``beta`` as the friction test computed it."""
+    m = ctx.model
+    alpha_a = ctx.alpha + m.feat_half_fan_rad[ia]
+    alpha_b = ctx.alpha + m.feat_half_fan_rad[ib]
+    total = alpha_a + alpha_b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gamma = np.where(total > 0, beta * alpha_a / total, 0.0)
+    columns = (
+        m.feat_normal_rad[ia],
+        alpha_a,
+        alpha_b,
+        beta,
+        gamma,
+        m.feat_half_fan_rad[ia],
+        m.feat_half_fan_rad[ib],
+    )
+    rows = zip(*(c.tolist() for c in columns), strict=True)
+    return {
+        (fa, fb): PairAngles(*row)
+        for fa, fb, row in zip(ia.tolist(), ib.tolist(), rows, strict=True)
+    }
 
 
 def _problem(ctx: _Context, fa: int, fb: int, mode: str, angles: PairAngles) -> PairProblem:
@@ -313,10 +340,9 @@ def plan(
     on_hull = _features_on_hull(model, ctx.tol)
     enclosed = _features_enclosed(model)
     jobs = []
-    angles_of: dict[tuple[int, int], PairAngles] = {}
+    angles_of = _all_angles(ctx, ia[ok], ib[ok], beta[ok])
     for fa, fb, mode in keys:
-        ang = angles_of.get((fa, fb)) or _angles(ctx, fa, fb)
-        angles_of[(fa, fb)] = ang
+        ang = angles_of[(fa, fb)]
         jobs.append(
             Job(
                 ctx.pieces[fa],
