@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.blocked_arcs import PairGeometry, blocked_pieces, in_blocked_piece
-from planner.directions import onto_arcs, width_active
+from planner.directions import bounds_active, onto_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows, evaluate_rows
 from planner.opening import chord_directions, chord_offset_minima
@@ -201,21 +201,21 @@ def _candidates(
     with np.errstate(invalid="ignore"):
         ang = np.where(np.hypot(d[..., 0], d[..., 1]) > 0, np.arctan2(d[..., 1], d[..., 0]), np.nan)
     cols += [ang, ang + math.pi]
-    active = np.flatnonzero(width_active(a, b, min_width, max_width))
-    if len(active):
+    binds_both = bounds_active(a, b, min_width, max_width)
+    for w, binds in zip((max_width, min_width), binds_both, strict=True):
+        active = np.flatnonzero(binds)
+        if not len(active):
+            continue
         sub_a, sub_b = a.take(active), b.take(active)
         sign = pp.sign[rows][active]
         # padding points stand at the com for the root finder; their roots are dropped
         pts = np.where(np.isnan(points[active]), com, points[active])
         pad = np.repeat(np.isnan(points[active, :, 0]), 4, axis=1)
-        for w in (max_width, min_width):
-            full = np.full((g, 4 * points.shape[1] + 4 * lo.shape[1]), np.nan)
-            found = chord_directions(pts, sub_a, sub_b, sign, w)
-            minima = chord_offset_minima(
-                lo[active], hi[active], ok[active], sub_a, sub_b, com, sign, w
-            )
-            full[active] = np.concatenate([np.where(pad, np.nan, found), minima], axis=1)
-            cols.append(full)
+        full = np.full((g, 4 * points.shape[1] + 4 * lo.shape[1]), np.nan)
+        found = chord_directions(pts, sub_a, sub_b, sign, w)
+        minima = chord_offset_minima(lo[active], hi[active], ok[active], sub_a, sub_b, com, sign, w)
+        full[active] = np.concatenate([np.where(pad, np.nan, found), minima], axis=1)
+        cols.append(full)
     theta = wrap_pi(np.concatenate(cols, axis=1) - nu)
     return onto_arcs(theta, lo - nu, hi - nu, ok)
 

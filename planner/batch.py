@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.directions import onto_arcs, width_active
+from planner.directions import bounds_active, onto_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
@@ -134,7 +134,7 @@ def _solve_some(
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
 
-    active = width_active(rows_a, rows_b, min_width, max_width)
+    active = bounds_active(rows_a, rows_b, min_width, max_width)
     psi = _candidate_psi(
         rows_a,
         rows_b,
@@ -256,13 +256,14 @@ def _candidate_psi(
     arc_ok: npt.NDArray[np.bool_],
     *,
     sign: IntArray,
-    active: npt.NDArray[np.bool_],
+    active: tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]],
     min_width: float,
     max_width: float,
 ) -> FloatArray:
     """Candidate force directions per piece pair ``(P, K)``; NaN outside the cones.
 
-    Rows whose opening bounds can bind (``active``) also get the opening-bound events.
+    Rows whose maximum or minimum opening can bind (``active``, as ``bounds_active``
+    gives them) also get that bound's events.
     """
     n = len(nu)
     pts = np.stack([a.start, a.end, b.start, b.end, np.broadcast_to(com, (n, 2))], axis=1)
@@ -280,13 +281,13 @@ def _candidate_psi(
         ],
         axis=1,
     )
-    if active.any():
+    if active[0].any() or active[1].any():
         from planner.opening import chord_directions, chord_offset_minima
 
         extra = []
-        sub = np.flatnonzero(active)
-        for w in (max_width, min_width):
-            if not (math.isfinite(w) and w > 0):
+        for w, binds in zip((max_width, min_width), active, strict=True):
+            sub = np.flatnonzero(binds)
+            if not (math.isfinite(w) and w > 0 and len(sub)):
                 continue
             ra, rb = a.take(sub), b.take(sub)
             cols = np.concatenate(

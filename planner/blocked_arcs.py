@@ -153,16 +153,16 @@ class _Order:
         self.arc_b = self._arc(x, geo.b, -1.0, margin)
 
     @staticmethod
-    def _arc(
-        x: list[FloatArray], piece: FloatArray, sign: float, margin: float
-    ) -> _Arc:
+    def _arc(x: list[FloatArray], piece: FloatArray, sign: float, margin: float) -> _Arc:
         y = [piece[:, None, 0, :], piece[:, None, 1, :]]
-        dist = np.minimum.reduce([
-            _point_segment_distance(x[0], y[0], y[1]),
-            _point_segment_distance(x[1], y[0], y[1]),
-            _point_segment_distance(y[0], x[0], x[1]),
-            _point_segment_distance(y[1], x[0], x[1]),
-        ])
+        dist = np.minimum.reduce(
+            [
+                _point_segment_distance(x[0], y[0], y[1]),
+                _point_segment_distance(x[1], y[0], y[1]),
+                _point_segment_distance(y[0], x[0], x[1]),
+                _point_segment_distance(y[1], x[0], x[1]),
+            ]
+        )
         w = np.stack([sign * (xi - yj) for xi in x for yj in y], axis=-2)  # (G, M, 4, 2)
         ang = np.arctan2(w[..., 1], w[..., 0])
         rel = wrap_pi(ang - ang[..., :1])

@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.access_batch import PiecePairs, Relevance, padded, relevance
-from planner.directions import width_active
+from planner.directions import bounds_active
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
 from planner.lines import evaluate_rows
@@ -112,14 +112,13 @@ def _test_directions(
     apex = np.array([t.apex for t in tasks]).reshape(-1, 2)
     # opening-bound events through each apex, for the pairs whose bounds can bind
     opening = np.full((len(tasks), 8), np.nan)
-    active = np.flatnonzero(width_active(a, b, first.min_width, first.max_width))
-    if len(active):
-        sub_a, sub_b, sign = a.take(active), b.take(active), pp.sign[rows][active]
-        found = [
-            chord_directions(apex[active][:, None, :], sub_a, sub_b, sign, w)
-            for w in (first.max_width, first.min_width)
-        ]
-        opening[active] = np.concatenate(found, axis=1)
+    binds = bounds_active(a, b, first.min_width, first.max_width)
+    for col, w, rows_w in ((0, first.max_width, binds[0]), (4, first.min_width, binds[1])):
+        active = np.flatnonzero(rows_w)
+        if len(active):
+            sub_a, sub_b, sign = a.take(active), b.take(active), pp.sign[rows][active]
+            found = chord_directions(apex[active][:, None, :], sub_a, sub_b, sign, w)
+            opening[active, col : col + 4] = found
     tests: list[FloatArray] = []
     for k, t in enumerate(tasks):
         choice = items[t.item][1]

@@ -34,6 +34,7 @@ __all__ = [
     "opening_delta_directions",
     "relevant_vertices",
     "relevant_edges",
+    "bounds_active",
     "width_active",
     "width_bounds_matter",
 ]
@@ -130,8 +131,17 @@ def width_bounds_matter(
 
 
 def width_active(a: ContactRows, b: ContactRows, min_width: float, max_width: float) -> BoolArray:
-    """Rows whose opening bounds can bind: some chord is longer than the stroke (the
-    farthest ends), or the pieces come closer than the minimum opening."""
+    """Rows whose opening bounds can bind (either of ``bounds_active``)."""
+    binds_max, binds_min = bounds_active(a, b, min_width, max_width)
+    return np.asarray(binds_max | binds_min)
+
+
+def bounds_active(
+    a: ContactRows, b: ContactRows, min_width: float, max_width: float
+) -> tuple[BoolArray, BoolArray]:
+    """Rows whose maximum opening can bind (some chord is longer than the stroke: the
+    farthest ends are), and rows whose minimum can (the pieces come closer than it).
+    A bound that cannot bind adds no candidate directions."""
     ends_a = np.stack([a.start, a.end], axis=1)
     ends_b = np.stack([b.start, b.end], axis=1)
     d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
@@ -145,7 +155,7 @@ def width_active(a: ContactRows, b: ContactRows, min_width: float, max_width: fl
             _point_segment(b.end, a.start, a.end),
         ]
     )
-    return np.asarray((far > max_width) | (near < min_width))
+    return np.asarray(far > max_width), np.asarray(near < min_width)
 
 
 def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
