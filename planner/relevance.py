@@ -158,20 +158,21 @@ def near_matrix(
     Each arc is cut into pieces; over a piece of half-width h around psi_m, the offset of a
     point x moves by at most ``|x| * h`` from its value at psi_m (coordinates relative to
     any fixed origin), so intervals widened by that much at psi_m overlap wherever the
-    true ones do anywhere in the piece. ``slack`` (a length) covers rounding.
+    true ones do anywhere in the piece (any origin will do; each pair's middle keeps the
+    widening small near the pair). ``slack`` (a length) covers rounding.
     """
     n_p, n_m = len(a_start), len(x_start)
     hit = np.zeros((n_p, n_m), dtype=bool)
     if n_p == 0 or n_m == 0:
         return hit
     ends = np.stack([a_start, a_end, b_start, b_end], axis=1)  # (P, 4, 2)
-    everything = np.concatenate([ends.reshape(-1, 2), x_start, x_end])
-    origin = 0.5 * (everything.min(axis=0) + everything.max(axis=0))
-    rel = ends - origin
+    # offsets are measured from each pair's own middle: the widening of the segments
+    # near the pair, the ones that matter, is then small
+    origin = 0.5 * (ends.min(axis=1) + ends.max(axis=1))  # (P, 2)
+    rel = ends - origin[:, None, :]
     rad = np.hypot(rel[..., 0], rel[..., 1])  # (P, 4)
-    rel0, rel1 = x_start - origin, x_end - origin
-    rad0, rad1 = np.hypot(rel0[:, 0], rel0[:, 1]), np.hypot(rel1[:, 0], rel1[:, 1])
-    same = x_start is x_end
+    xs = [x_start] if x_start is x_end else [x_start, x_end]
+    x_rad = [np.hypot(x[:, 0] - origin[:, 0:1], x[:, 1] - origin[:, 1:2]) for x in xs]
     for k in range(arc_lo.shape[1]):
         width = np.where(arc_ok[:, k], arc_hi[:, k] - arc_lo[:, k], 0.0)
         # pieces of 1/8 rad: the widening stays within a few percent of the part's size
@@ -191,15 +192,15 @@ def near_matrix(
                 np.maximum(off[:, 2] + grow[:, 2], off[:, 3] + grow[:, 3]),
             )
             s2, c2, h2 = s[:, None], c[:, None], h[:, None]
-            x0 = -s2 * rel0[:, 0] + c2 * rel0[:, 1]  # (P, M)
-            g0 = rad0 * h2 + slack
-            if same:
-                lo_x, hi_x = x0 - g0, x0 + g0
-            else:
-                x1 = -s2 * rel1[:, 0] + c2 * rel1[:, 1]
-                g1 = rad1 * h2 + slack
-                lo_x, hi_x = np.minimum(x0 - g0, x1 - g1), np.maximum(x0 + g0, x1 + g1)
-            lo_all = np.maximum(lo_x, lo_ab[:, None])
-            hi_all = np.minimum(hi_x, hi_ab[:, None])
-            hit |= arc_ok[:, k : k + 1] & (hi_all >= lo_all)
+            o_off = -s2 * origin[:, 0:1] + c2 * origin[:, 1:2]  # (P, 1)
+            lo_x: FloatArray | None = None
+            hi_x: FloatArray | None = None
+            for x, xr in zip(xs, x_rad, strict=True):
+                x_off = -s2 * x[:, 0] + c2 * x[:, 1] - o_off  # (P, M)
+                grow_x = xr * h2 + slack
+                lo_i, hi_i = x_off - grow_x, x_off + grow_x
+                lo_x = lo_i if lo_x is None else np.minimum(lo_x, lo_i)
+                hi_x = hi_i if hi_x is None else np.maximum(hi_x, hi_i)
+            meet = (lo_x <= hi_ab[:, None]) & (hi_x >= lo_ab[:, None])
+            hit |= arc_ok[:, k : k + 1] & (hi_ab >= lo_ab)[:, None] & meet
     return hit

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 from planner.geometry import FloatArray
@@ -43,7 +43,23 @@ class Grip:
     rank: int | None = None
 
     def with_rank(self, rank: int | None) -> Grip:
-        return replace(self, rank=rank)
+        # spelled out: ``dataclasses.replace`` costs several times more, per grip
+        return Grip(
+            self.features,
+            self.mode,
+            self.p,
+            self.q,
+            self.theta_rad,
+            self.objective,
+            self.perturbed,
+            self.phi_rad,
+            self.friction_use,
+            self.mu_required,
+            self.delta,
+            self.torque_nm,
+            self.width,
+            rank,
+        )
 
     def to_json(self) -> dict[str, Any]:
         return {
