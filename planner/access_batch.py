@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.blocked_arcs import PairGeometry, blocked_pieces, in_blocked_piece
+from planner.blocked_arcs import PairGeometry, bound_at, piece_bounds
 from planner.directions import bounds_active, onto_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows, evaluate_rows
@@ -292,15 +292,18 @@ def _search_rows(
         pp.b.edge[rows],
     )
     b = sh.blockers
-    blocked = blocked_pieces(geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol)
-    skip = in_blocked_piece((theta + nu)[gi, ci], gi, geo, blocked)
-    gi, ci = gi[~skip], ci[~skip]
+    bounds = piece_bounds(geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol)
+    bound = bound_at((theta + nu)[gi, ci], gi, geo, bounds)
+    skip = np.isinf(bound)
+    gi, ci, bound = gi[~skip], ci[~skip], bound[~skip]
     ok0, c0 = _evaluate(sh, pp, rows, (theta + nu)[gi, ci], e_idx, v_idx, gi, False)
     free = np.zeros(theta.shape, dtype=bool)
     free[gi, ci] = ok0
     phi = np.where(free, np.abs(theta - pp.gamma[rows][:, None]), np.inf)
+    # a lower bound on the delta of an accessible axis at each candidate: the unconstrained
+    # offset nearest the com, or the piece's bound when that is higher
     lower = np.full(theta.shape, np.inf)
-    lower[gi, ci] = np.where(ok0, np.abs(c0), np.inf)
+    lower[gi, ci] = np.where(ok0, np.maximum(np.abs(c0), bound), np.inf)
     n_free = free.sum(axis=1)
     by_phi = np.argsort(phi, axis=1, kind="stable")
     by_low = np.argsort(lower, axis=1, kind="stable")

@@ -29,7 +29,7 @@ import numpy.typing as npt
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import BoolArray, intervals_by_row, nearest_free
 
-__all__ = ["FINEST", "PairGeometry", "blocked_pieces", "in_blocked_piece"]
+__all__ = ["FINEST", "PairGeometry", "bound_at", "piece_bounds"]
 
 IntArray = npt.NDArray[np.int64]
 
@@ -179,8 +179,10 @@ def _certify(
     psi0: FloatArray,
     psi1: FloatArray,
     walls: _Walls,
-) -> BoolArray:
-    """For each piece (row ``g``, directions ``[psi0, psi1]``): is it certified blocked?"""
+) -> FloatArray:
+    """For each piece (row ``g``, directions ``[psi0, psi1]``): the least ``|c|`` of an
+    offset that no run certifies blocked (a lower bound on the delta of its accessible
+    axes), inf when there is none (the piece is certified blocked)."""
     mid = 0.5 * (psi0 + psi1)
     h = 0.5 * (psi1 - psi0)
     u = np.stack([np.cos(mid), np.sin(mid)], axis=-1)[:, None, :]  # (N, 1, 2)
@@ -225,8 +227,8 @@ def _certify(
     r, run_lo, run_hi = _runs(flagged, linked, s_lo, s_hi)
     keep = run_lo < run_hi
     ilo, ihi = intervals_by_row(n_cells, r[keep], run_lo[keep], run_hi[keep])
-    free, _ = nearest_free(lo, hi, hi >= lo, ilo, ihi)
-    return np.asarray(~free)
+    free, c_near = nearest_free(lo, hi, hi >= lo, ilo, ihi)
+    return np.where(free, np.abs(c_near), np.inf)
 
 
 class _Walls:
@@ -244,53 +246,55 @@ class _Walls:
         self.com, self.tol = com, tol
 
 
-def blocked_pieces(
+def piece_bounds(
     geo: PairGeometry,
     edge_start: FloatArray,
     edge_end: FloatArray,
     edge_next: IntArray | None,
     com: FloatArray,
     tol: float,
-) -> BoolArray:
-    """``(G, A, FINEST)``: is piece j of arc k of row g certified to hold no accessible
-    axis? Each arc is cut into ``FINEST`` equal closed pieces."""
+) -> FloatArray:
+    """``(G, A, FINEST)``: for piece j of arc k of row g (each arc cut into ``FINEST``
+    equal closed pieces), a lower bound on the delta of every accessible axis whose force
+    direction lies in it; inf where the piece is certified to hold none."""
     walls = _Walls(edge_start, edge_end, edge_next, com, tol)
     order = _Order(geo, walls)
     n_rows, n_arcs = geo.arc_lo.shape
-    out = np.zeros((n_rows, n_arcs, FINEST), dtype=bool)
+    out = np.zeros((n_rows, n_arcs, FINEST))
     g, k = np.nonzero(geo.arc_ok)
     span = FINEST // FIRST
     g, k = np.repeat(g, FIRST), np.repeat(k, FIRST)
     j = np.tile(np.arange(FIRST) * span, len(g) // FIRST)
     width = (geo.arc_hi - geo.arc_lo) / FINEST
     while len(g):
-        cert = np.zeros(len(g), dtype=bool)
+        bound = np.zeros(len(g))
         step = max(1, _CELLS // max(1, geo.edges.shape[1]))
         for s in range(0, len(g), step):
             part = slice(s, s + step)
             w = width[g[part], k[part]]
             psi0 = geo.arc_lo[g[part], k[part]] + j[part] * w
-            cert[part] = _certify(geo, order, g[part], psi0, psi0 + span * w, walls)
-        cols = j[cert][:, None] + np.arange(span)
-        out[g[cert][:, None], k[cert][:, None], cols] = True
+            bound[part] = _certify(geo, order, g[part], psi0, psi0 + span * w, walls)
+        # certified pieces are settled; the others are halved until the finest round
+        done = np.isinf(bound) | (span == 1)
+        cols = j[done][:, None] + np.arange(span)
+        out[g[done][:, None], k[done][:, None], cols] = bound[done][:, None]
         if span == 1:
             break
         span //= 2
-        g, k, j = np.repeat(g[~cert], 2), np.repeat(k[~cert], 2), np.repeat(j[~cert], 2)
+        g, k, j = np.repeat(g[~done], 2), np.repeat(k[~done], 2), np.repeat(j[~done], 2)
         j[1::2] += span
     return out
 
 
-def in_blocked_piece(
-    psi: FloatArray, rows: IntArray, geo: PairGeometry, blocked: BoolArray
-) -> BoolArray:
-    """Is force direction ``psi[i]`` of row ``rows[i]`` inside a certified piece?"""
-    out = np.zeros(len(psi), dtype=bool)
+def bound_at(psi: FloatArray, rows: IntArray, geo: PairGeometry, bounds: FloatArray) -> FloatArray:
+    """``piece_bounds`` at force direction ``psi[i]`` of row ``rows[i]`` (0 outside the
+    arcs). A direction on the border of two pieces takes one of them: both bounds hold."""
+    out = np.zeros(len(psi))
     for k in range(geo.arc_lo.shape[1]):
         lo, hi = geo.arc_lo[rows, k], geo.arc_hi[rows, k]
         within = geo.arc_ok[rows, k] & (psi >= lo - 1e-12) & (psi <= hi + 1e-12)
         with np.errstate(divide="ignore", invalid="ignore"):
             pos = np.where(hi > lo, (psi - lo) / (hi - lo) * FINEST, 0.0)
         j = np.clip(np.floor(np.nan_to_num(pos)), 0, FINEST - 1).astype(np.int64)
-        out |= within & blocked[rows, k, j]
+        out = np.where(within, np.maximum(out, bounds[rows, k, j]), out)
     return out

@@ -1,9 +1,12 @@
-"""The certificate that whole pieces of a pair's arcs hold no accessible axis.
+"""The certificate that whole pieces of a pair's arcs hold no accessible axis, and the
+bound it gives on the delta of the accessible axes in the other pieces.
 
-The accessible search skips every candidate direction inside a certified piece, so a
-certificate that is wrong even once loses an optimum. These tests sample every certified
-piece densely and evaluate the sampled directions exactly against all of the slice's
-edges and vertices (not only the ones the search thinks relevant): none may be valid.
+The accessible search skips every candidate direction inside a certified piece and uses
+the bound to stop its delta search, so a certificate or bound that is wrong even once
+loses an optimum. These tests sample every piece densely and evaluate the sampled
+directions exactly against all of the slice's edges and vertices (not only the ones the
+search thinks relevant): in a certified piece none may be valid, in the others none may
+be nearer the com than the bound.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from test_planner_batched import _problems
 import planner
 from gripwatch.bench import shapes
 from planner.access_batch import padded, relevance
-from planner.blocked_arcs import FINEST, PairGeometry, _runs, blocked_pieces, in_blocked_piece
+from planner.blocked_arcs import FINEST, PairGeometry, _runs, bound_at, piece_bounds
 from planner.lines import evaluate_rows
 from planner.pair_solver import PairProblem
 
@@ -34,31 +37,33 @@ def _certified(probs: list[PairProblem]) -> tuple[planner.access_batch.PiecePair
     geo = PairGeometry(pp.a.start, pp.a.end, pp.b.start, pp.b.end, pp.sign, pp.arc_lo,
                        pp.arc_hi, pp.arc_ok, padded(rel.edges, rows), pp.a.edge, pp.b.edge)
     b = probs[0].blockers
-    blocked = blocked_pieces(geo, b.edge_start, b.edge_end, b.edge_next, probs[0].com,
-                             probs[0].tol)
-    return pp, geo, blocked
+    bounds = piece_bounds(geo, b.edge_start, b.edge_end, b.edge_next, probs[0].com,
+                          probs[0].tol)
+    return pp, geo, bounds
 
 
 def _valid_in_certified(probs: list[PairProblem]) -> tuple[int, int]:
-    """(certified pieces, sampled directions in them that have a valid axis)."""
+    """(certified pieces, sampled directions whose valid axis the bound misses).
+
+    Directions are sampled in every piece, its ends included, and evaluated exactly
+    against all edges and vertices; the bound the search would use at each direction
+    (``bound_at``; inf: skipped) must not exceed the valid offset nearest the com."""
     if not probs:
         return 0, 0
-    pp, geo, blocked = _certified(probs)
-    g, k, j = np.nonzero(blocked)
-    if not len(g):
-        return 0, 0
+    pp, geo, bounds = _certified(probs)
+    g, k, j = np.nonzero(np.isfinite(bounds) | np.isinf(bounds))
+    g, k, j = g[geo.arc_ok[g, k]], k[geo.arc_ok[g, k]], j[geo.arc_ok[g, k]]
     frac = (j[:, None] + np.linspace(0.0, 1.0, SAMPLES)) / FINEST
     lo, hi = geo.arc_lo[g, k][:, None], geo.arc_hi[g, k][:, None]
     psi = (lo + frac * (hi - lo)).ravel()
     rows = np.repeat(g, SAMPLES)
-    # a piece's end may be looked up in its neighbour, which need not be certified
-    inner = np.tile(np.r_[False, np.ones(SAMPLES - 2, dtype=bool), False], len(g))
-    assert in_blocked_piece(psi[inner], rows[inner], geo, blocked).all()
+    bound = bound_at(psi, rows, geo, bounds)
     prob = probs[0]
     ev = evaluate_rows(psi, pp.a.take(rows), pp.b.take(rows), sign=pp.sign[rows],
                        min_width=prob.min_width, max_width=prob.max_width, com=prob.com,
                        tol=prob.tol, blockers=prob.blockers)
-    return len(g), int(ev.ok.sum())
+    missed = ev.ok & (np.abs(ev.c_best) < bound - 10 * prob.tol)
+    return int(np.isinf(bounds[g, k, j]).sum()), int(missed.sum())
 
 
 @SETTINGS
@@ -91,10 +96,10 @@ def test_certificate_is_sound_and_useful_on_spiky_parts() -> None:
         assert n_pieces > 0
         if least_share is None:
             continue
-        pp, geo, blocked = _certified(probs)
+        pp, geo, bounds = _certified(probs)
         dead = np.array([planner.pair_solver.solve_pair(probs[i]).best_phi is None
                          for i in pp.owner.tolist()])
-        share = blocked[dead].sum() / (FINEST * geo.arc_ok[dead].sum())
+        share = np.isinf(bounds[dead]).sum() / (FINEST * geo.arc_ok[dead].sum())
         assert share >= least_share, (mode, share)
 
 
@@ -127,8 +132,8 @@ def test_a_pair_under_an_overhang_is_certified_everywhere() -> None:
     pair = [p for p in probs if {_edge_y(p.pieces_a[0]), _edge_y(p.pieces_b[0])} == {0.0, 3.0}]
     assert len(pair) == 1
     assert planner.pair_solver.solve_pair(pair[0]).best_phi is None  # the exact search agrees
-    pp, geo, blocked = _certified(pair)
-    assert blocked[geo.arc_ok].all()
+    pp, geo, bounds = _certified(pair)
+    assert np.isinf(bounds[geo.arc_ok]).all()
 
 
 def _edge_y(piece: planner.lines.ContactPiece) -> float | None:
