@@ -149,6 +149,11 @@ def _solve_some(
         min_width=min_width,
         max_width=max_width,
     )
+    # most candidates fall outside the friction arcs (NaN): keep only the finite ones,
+    # in their order, so that the evaluation grid stays narrow
+    finite = np.isfinite(psi)
+    order = np.argsort(~finite, axis=1, kind="stable")[:, : max(1, int(finite.sum(axis=1).max()))]
+    psi = np.take_along_axis(psi, order, axis=1)
     n_pp, k = psi.shape
     flat_pp = np.repeat(np.arange(n_pp), k)
     ok_grid, c_grid = free_offsets(
