@@ -22,8 +22,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, wrap_pi
 from planner.lines import BoolArray, ContactPiece, ContactRows
 from planner.relevance import edge_rows, vertex_rows
 
@@ -35,6 +36,7 @@ __all__ = [
     "relevant_vertices",
     "relevant_edges",
     "bounds_active",
+    "lines_can_meet",
     "width_active",
     "width_bounds_matter",
 ]
@@ -120,6 +122,52 @@ def opening_delta_directions(
         samples=samples,
     )[0]
     return np.asarray(res[np.isfinite(res)], dtype=np.float64)
+
+
+def lines_can_meet(
+    a: ContactRows,
+    b: ContactRows,
+    sign: npt.NDArray[np.int64],
+    arc_lo: FloatArray,
+    arc_hi: FloatArray,
+    arc_ok: BoolArray,
+    tol: float,
+) -> BoolArray:
+    """Rows where some axis with its force direction in the arcs ``(R, A)`` (absolute,
+    radians) meets both pieces in the right order; opening bounds and blockers ignored.
+
+    The axis runs from p to q along ``sign * u``, so ``u`` is the direction of some
+    ``sign * (q - p)``: of a point of the parallelogram of differences of the pieces'
+    points. When the pieces are apart that set of directions is the arc spanned by the
+    four corner differences, narrower than pi; a row is ruled out only when that arc
+    misses every friction arc by more than a margin that covers the touching slack.
+    """
+    ends_a = np.stack([a.start, a.end], axis=1)  # (R, 2, 2)
+    ends_b = np.stack([b.start, b.end], axis=1)
+    d = sign[:, None, None, None] * (ends_b[:, None, :, :] - ends_a[:, :, None, :])
+    d = d.reshape(len(sign), 4, 2)
+    ang = np.arctan2(d[..., 1], d[..., 0])
+    rel = wrap_pi(ang - ang[:, :1])
+    lo, hi = rel.min(axis=1), rel.max(axis=1)
+    mid, half = ang[:, 0] + 0.5 * (lo + hi), 0.5 * (hi - lo)
+    # the nearest the pieces come: below it, any direction may work
+    near = np.minimum.reduce(
+        [
+            _point_segment(a.start, b.start, b.end),
+            _point_segment(a.end, b.start, b.end),
+            _point_segment(b.start, a.start, a.end),
+            _point_segment(b.end, a.start, a.end),
+        ]
+    )
+    with np.errstate(divide="ignore"):
+        margin = 1e-9 + 10.0 * tol / near  # rad: a tol-wide slack seen from the other piece
+    can = (near <= 10.0 * tol) | (half + margin >= 0.5 * math.pi)
+    for k in range(arc_lo.shape[1]):
+        a_mid = 0.5 * (arc_lo[:, k] + arc_hi[:, k])
+        a_half = 0.5 * (arc_hi[:, k] - arc_lo[:, k])
+        gap = np.abs(wrap_pi(mid - a_mid)) - half - a_half
+        can |= arc_ok[:, k] & (gap <= margin)
+    return np.asarray(can)
 
 
 def width_bounds_matter(
