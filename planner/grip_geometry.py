@@ -16,13 +16,14 @@ def point_on_piece(piece: ContactPiece, psi_rad: float, c: float, com: FloatArra
     """The point of ``piece`` on the line with direction ``psi_rad`` and offset ``c``."""
     if piece.is_point:
         return np.asarray(piece.start, dtype=np.float64)
+    # Python floats: the same arithmetic as on the arrays, without numpy's per-call cost
     s, co = math.sin(psi_rad), math.cos(psi_rad)
-
-    def offset(x: FloatArray) -> float:
-        return float(-s * (x[0] - com[0]) + co * (x[1] - com[1]))
-
-    c0, c1 = offset(piece.start), offset(piece.end)
+    sx, sy = float(piece.start[0]), float(piece.start[1])
+    ex, ey = float(piece.end[0]), float(piece.end[1])
+    cx, cy = float(com[0]), float(com[1])
+    c0 = -s * (sx - cx) + co * (sy - cy)
+    c1 = -s * (ex - cx) + co * (ey - cy)
     if c1 == c0:
-        return np.asarray(piece.start, dtype=np.float64)
+        return np.array([sx, sy])
     lam = min(1.0, max(0.0, (c - c0) / (c1 - c0)))
-    return np.asarray(piece.start + lam * (piece.end - piece.start), dtype=np.float64)
+    return np.array([sx + lam * (ex - sx), sy + lam * (ey - sy)])

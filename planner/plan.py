@@ -29,7 +29,7 @@ from planner.pair_solver import (
     blocked_solution,
 )
 from planner.params import PlanParams
-from planner.ranking import rank_grips
+from planner.ranking import rank_indices
 from planner.result import ConeResult, Grip, PairResult, PlanResult
 from planner.slice_model import SliceModel, build_slice_model
 from planner.stayout import contact_pieces
@@ -92,9 +92,10 @@ def _grip(
     com = ctx.model.com
     p = point_on_piece(choice.a, choice.psi_rad, choice.c, com)
     q = point_on_piece(choice.b, choice.psi_rad, choice.c, com)
-    d = q - p
-    width = float(math.hypot(d[0], d[1]))
-    delta = abs(float(d[0] * (com[1] - p[1]) - d[1] * (com[0] - p[0]))) / width
+    px, py, qx, qy = float(p[0]), float(p[1]), float(q[0]), float(q[1])
+    dx, dy = qx - px, qy - py
+    width = math.hypot(dx, dy)
+    delta = abs(dx * (float(com[1]) - py) - dy * (float(com[0]) - px)) / width
     theta_force = wrap_pi_float(choice.psi_rad - angles.nu_a)
     m = friction_measures(theta_force, angles)
     return Grip(
@@ -102,7 +103,7 @@ def _grip(
         mode=mode,
         p=p,
         q=q,
-        theta_rad=float(math.atan2(d[1], d[0])),
+        theta_rad=math.atan2(dy, dx),
         objective=objective,
         perturbed=perturbed,
         phi_rad=m.phi_rad,
@@ -386,20 +387,22 @@ def plan(
         for i, ((fa, fb, mode), sol) in enumerate(zip(keys, solutions, strict=True))
     ]
     all_grips = [g for p in pairs for g in p.grips]
-    ranked = rank_grips(all_grips, rank_by=params.rank_by, epsilon=params.epsilon)
-    rank_of = {id_key(g): g.rank for g in ranked}
+    ranks = iter(rank_indices(all_grips, rank_by=params.rank_by, epsilon=params.epsilon))
     pairs = [
         PairResult(
             p.features,
             p.mode,
             p.beta_rad,
             p.gamma_rad,
-            tuple(g.with_rank(rank_of.get(id_key(g))) for g in p.grips),
+            tuple(g.with_rank(next(ranks)) for g in p.grips),
             p.reason,
             p.cones,
         )
+        if p.grips
+        else p
         for p in pairs
     ]
+    ranked = sorted((g for p in pairs for g in p.grips if g.rank is not None), key=_rank_of)
     return PlanResult(
         params=params,
         model=model,
@@ -412,13 +415,5 @@ def plan(
     )
 
 
-def id_key(g: Grip) -> tuple[object, ...]:
-    return (
-        g.features,
-        g.mode,
-        g.objective,
-        float(g.p[0]),
-        float(g.p[1]),
-        float(g.q[0]),
-        float(g.q[1]),
-    )
+def _rank_of(g: Grip) -> int:
+    return g.rank if g.rank is not None else 0
