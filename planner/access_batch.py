@@ -30,7 +30,7 @@ from planner.pair_solver import (
     leaving_vertex_contacts,
 )
 from planner.ranked_rows import first_per_group
-from planner.relevance import edge_rows, near_matrix, vertex_rows
+from planner.relevance import near_matrix, vertex_rows
 
 __all__ = [
     "PiecePairs",
@@ -109,8 +109,10 @@ def piece_pairs(probs: list[PairProblem]) -> PiecePairs:
 def relevant_blockers(
     pp: PiecePairs, blockers: Blockers, slack: float
 ) -> tuple[list[IntArray], list[IntArray]]:
-    """Per row, the vertices that can bound its grips (exact) and the edges that can block
-    them (those some line of its grips meets), as index arrays into ``blockers``."""
+    """Per row, the vertices that can bound its grips (exact: each one adds candidate
+    directions) and the edges that may block them (those the cheap test of
+    ``near_matrix`` keeps: a superset of the edges some line of its grips meets, which
+    costs less to evaluate than to narrow down), as index arrays into ``blockers``."""
     verts: list[IntArray] = [np.zeros(0, dtype=np.int64)] * len(pp)
     edges: list[IntArray] = [np.zeros(0, dtype=np.int64)] * len(pp)
     n_v, n_e = len(blockers.vertex), len(blockers.edge_start)
@@ -124,19 +126,17 @@ def relevant_blockers(
             x1 = blockers.vertex if kind == "vertex" else blockers.edge_end
             gi, k = np.nonzero(near_matrix(x0, x1, *ends, *arcs, slack=slack))
             r = rows[gi]
-            keep = np.zeros(len(r), dtype=bool)
-            # the exact tests hold some tens of numbers per cell: smaller pieces
-            for c0 in range(0, len(r), _CELLS // 32):
-                c = slice(c0, c0 + _CELLS // 32)
-                rc, kc = r[c], k[c]
-                args = (pp.a.start[rc], pp.a.end[rc], pp.b.start[rc], pp.b.end[rc])
-                r_arcs = (pp.arc_lo[rc], pp.arc_hi[rc], pp.arc_ok[rc])
-                if kind == "vertex":
+            if kind == "vertex":
+                keep = np.zeros(len(r), dtype=bool)
+                # the exact test holds some tens of numbers per cell: smaller pieces
+                for c0 in range(0, len(r), _CELLS // 32):
+                    c = slice(c0, c0 + _CELLS // 32)
+                    rc, kc = r[c], k[c]
+                    args = (pp.a.start[rc], pp.a.end[rc], pp.b.start[rc], pp.b.end[rc])
+                    r_arcs = (pp.arc_lo[rc], pp.arc_hi[rc], pp.arc_ok[rc])
                     sign = pp.sign[rc].astype(np.float64)
                     keep[c] = vertex_rows(x0[kc], *args, *r_arcs, sign)
-                else:
-                    keep[c] = edge_rows(x0[kc], x1[kc], *args, *r_arcs)
-            r, k = r[keep], k[keep]
+                r, k = r[keep], k[keep]
             split = np.searchsorted(r, rows, side="left")
             for row, part in zip(rows.tolist(), np.split(k, split[1:]), strict=True):
                 out[row] = part
