@@ -1,22 +1,25 @@
-"""Sub-arcs of force directions on which no axis of a contact pair can be accessible.
+"""Pieces of a pair's arcs of force directions that hold no accessible axis, and a lower
+bound on the delta of the accessible axes of the other pieces.
 
 A cheap, sound certificate that lets the accessible search skip candidate directions
-without evaluating them. It rests on one fact: if a connected run of boundary edges lies
-entirely on the jaw path's side of the contacts (for squeeze: strictly before every point
-of piece a, or strictly after every point of piece b, along the axis), then every line
-whose offset lies strictly between the run's least and greatest offset is blocked. Such a
-line has run points strictly on both of its sides, so the run crosses it, transversally
-through an edge or a vertex or along a stretch of the line, and at that crossing the line
-enters the material on one side. The crossing lies beyond the contacts, on the jaw path.
+without evaluating them. It rests on one fact: take a run of consecutive ring edges each of
+which, on every line of the pair with a direction in the piece, is crossed behind p or
+ahead of q (in expand mode: between them). A line whose offset lies strictly between the
+run's least and greatest offset has run points on both of its sides, so the run crosses it
+(through an edge, through a vertex or along a stretch of the line), and at that crossing
+the line enters the material, on the jaw path: it is blocked.
 
-For a closed sub-arc of directions the run's offsets and the axial order are bounded
-exactly enough by sinusoid bounds, so the certificate holds for every direction in it:
-when the runs' open offset intervals cover every offset where a line meets both pieces,
-no direction of the sub-arc has an accessible axis. Margins of a few ``tol`` keep the
-certificate on the safe side of the exact evaluation's touching rules.
+An edge's order against a contact piece along the lines meeting both cannot change while
+the direction stays off the arc of directions of the differences of their points (see
+``_Order``). Over a closed piece of directions the offsets are bounded with sinusoid
+bounds, so the runs' open offset intervals hold for every direction in it; where they cover
+every offset at which a line of the piece meets both contact pieces, the piece holds no
+accessible axis, and otherwise the free offset nearest the com bounds the delta of those
+it holds. Margins of a few ``tol`` keep both on the safe side of the exact evaluation's
+touching rules.
 
 The arcs are split in a few rounds: pieces that are not certified are halved, down to
-``FINEST`` pieces per arc; only the candidates in pieces left uncertified need evaluating.
+``FINEST`` pieces per arc (docs/grip-model.md).
 """
 
 from __future__ import annotations
@@ -72,15 +75,16 @@ class PairGeometry:
 
 def _offset_bounds(
     pts: FloatArray, u: FloatArray, n: FloatArray, ch: FloatArray, sh: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Axial ``t`` and offset ``c`` at the mid direction, and bounds of ``c`` over the
-    sub-arc, of points ``(..., 2)`` (relative to the com) against per-cell frames."""
+) -> tuple[FloatArray, FloatArray]:
+    """Bounds of the offset of points ``(..., 2)`` (relative to the com) over a piece of
+    directions with middle frame ``u``, ``n`` and half-width h (``ch``, ``sh``: its cosine
+    and sine)."""
     t = pts[..., 0] * u[..., 0] + pts[..., 1] * u[..., 1]
     c = pts[..., 0] * n[..., 0] + pts[..., 1] * n[..., 1]
     # c(mid + d) = c cos d - t sin d for |d| <= h
     c_hi = np.maximum(c, c * ch) + np.abs(t) * sh
     c_lo = np.minimum(c, c * ch) - np.abs(t) * sh
-    return t, c, c_lo, c_hi
+    return c_lo, c_hi
 
 
 def _runs(
@@ -190,8 +194,8 @@ def _certify(
     ch, sh = np.cos(h)[:, None], np.sin(h)[:, None]
     margin = _MARGIN_TOLS * walls.tol
     a, b = geo.a[g] - walls.com, geo.b[g] - walls.com
-    _, _, a_lo, a_hi = _offset_bounds(a, u, nrm, ch, sh)
-    _, _, b_lo, b_hi = _offset_bounds(b, u, nrm, ch, sh)
+    a_lo, a_hi = _offset_bounds(a, u, nrm, ch, sh)
+    b_lo, b_hi = _offset_bounds(b, u, nrm, ch, sh)
     # every offset where some line of the piece meets both contact pieces
     lo = np.maximum(a_lo.min(axis=1), b_lo.min(axis=1)) - margin
     hi = np.minimum(a_hi.max(axis=1), b_hi.max(axis=1)) + margin
@@ -200,8 +204,8 @@ def _certify(
     valid = e >= 0
     e0 = np.where(valid[..., None], walls.start[np.maximum(e, 0)], np.nan) - walls.com
     e1 = np.where(valid[..., None], walls.end[np.maximum(e, 0)], np.nan) - walls.com
-    _, _, lo0, hi0 = _offset_bounds(e0, u, nrm, ch, sh)
-    _, _, lo1, hi1 = _offset_bounds(e1, u, nrm, ch, sh)
+    lo0, hi0 = _offset_bounds(e0, u, nrm, ch, sh)
+    lo1, hi1 = _offset_bounds(e1, u, nrm, ch, sh)
     # a run's blocked offsets: above every point's greatest, below every point's least
     s_lo = np.minimum(hi0, hi1) + margin
     s_hi = np.maximum(lo0, lo1) - margin
