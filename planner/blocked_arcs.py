@@ -39,7 +39,7 @@ IntArray = npt.NDArray[np.int64]
 FIRST = 4  # pieces per arc in the first round
 FINEST = 64  # pieces per arc in the last round
 _MARGIN_TOLS = 4.0  # safety margin, in units of the touching slack
-_CELLS = 1_500_000  # (piece x edge) cells per array operation
+_CELLS = 500_000  # (piece x edge) cells per array operation
 _ANGLE_MARGIN_RAD = 1e-7  # well above the rounding of the cosine test below
 
 
@@ -71,6 +71,14 @@ class PairGeometry:
         self.sign = sign
         self.arc_lo, self.arc_hi, self.arc_ok = arc_lo, arc_hi, arc_ok
         self.edges = np.where((edges == own_a[:, None]) | (edges == own_b[:, None]), -1, edges)
+
+    def take(self, rows: slice) -> PairGeometry:
+        """The geometry of some rows (own edges already masked)."""
+        out = object.__new__(PairGeometry)
+        out.a, out.b, out.sign = self.a[rows], self.b[rows], self.sign[rows]
+        out.arc_lo, out.arc_hi = self.arc_lo[rows], self.arc_hi[rows]
+        out.arc_ok, out.edges = self.arc_ok[rows], self.edges[rows]
+        return out
 
 
 def _offset_bounds(
@@ -262,6 +270,19 @@ def piece_bounds(
     equal closed pieces), a lower bound on the delta of every accessible axis whose force
     direction lies in it; inf where the piece is certified to hold none."""
     walls = _Walls(edge_start, edge_end, edge_next, com, tol)
+    # the edge orders hold some tens of numbers per (row, edge): rows in pieces
+    step = max(1, _CELLS // (16 * max(1, geo.edges.shape[1])))
+    if len(geo.arc_lo) > step:
+        return np.concatenate(
+            [
+                _bounds(geo.take(slice(s, s + step)), walls)
+                for s in range(0, len(geo.arc_lo), step)
+            ]
+        )
+    return _bounds(geo, walls)
+
+
+def _bounds(geo: PairGeometry, walls: _Walls) -> FloatArray:
     order = _Order(geo, walls)
     n_rows, n_arcs = geo.arc_lo.shape
     out = np.zeros((n_rows, n_arcs, FINEST))
