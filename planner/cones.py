@@ -166,30 +166,51 @@ def cones_of(
     first = items[0][0]
     test = _test_directions(tasks, items, pp)
     n_t, width = test.shape
+    n_test = np.isfinite(test).sum(axis=1)
+    psi_opt = np.array([items[t.item][1].psi_rad for t in tasks])
+    at = np.argmin(np.where(np.isfinite(test), np.abs(test - psi_opt[:, None]), np.inf), axis=1)
+    task_rows = np.array([t.row for t in tasks], dtype=np.int64)
+    apex = np.array([t.apex for t in tasks]).reshape(-1, 2)
+    e_idx, v_idx = padded(edges, task_rows), padded(verts, task_rows)
     ok = np.zeros((n_t, width), dtype=bool)
-    step = max(1, 1_500_000 // max(1, width * (1 + len(first.blockers.vertex))))
-    for s in range(0, n_t, step):
-        sub = np.arange(s, min(n_t, s + step))
-        ti, col = np.nonzero(np.isfinite(test[sub]))
-        task_rows = np.array([tasks[k].row for k in sub.tolist()], dtype=np.int64)
-        apex = np.array([tasks[k].apex for k in sub.tolist()])
-        r = task_rows[ti]
-        psi = test[sub][ti, col]
-        e_idx, v_idx = padded(edges, task_rows), padded(verts, task_rows)
-        res = evaluate_rows(
-            psi,
-            pp.a.take(r),
-            pp.b.take(r),
-            sign=pp.sign[r],
-            min_width=first.min_width,
-            max_width=first.max_width,
-            com=first.com,
-            tol=first.tol,
-            blockers=first.blockers.for_rows(e_idx[ti], v_idx[ti]),
-            queries=_offset(apex[ti], first.com, psi)[:, None],
-            queries_only=True,
-        )
-        ok[sub[ti], col] = res.query_free[:, 0]
+    tested = np.zeros((n_t, width), dtype=bool)
+    cols = np.arange(width)
+    # only the run of valid directions around the optimum matters: test outwards from it
+    # in growing windows until an invalid direction (or the arc's end) closes each side
+    active = np.ones(n_t, dtype=bool)
+    reach = 4
+    while active.any():
+        lo = np.maximum(at - reach, 0)
+        hi = np.minimum(at + reach, n_test - 1)
+        want = active[:, None] & (cols >= lo[:, None]) & (cols <= hi[:, None]) & ~tested
+        ti, col = np.nonzero(want)
+        step = max(1, 1_500_000 // (1 + e_idx.shape[1] + v_idx.shape[1]))
+        for s in range(0, len(ti), step):
+            t_s, c_s = ti[s : s + step], col[s : s + step]
+            r = task_rows[t_s]
+            psi = test[t_s, c_s]
+            res = evaluate_rows(
+                psi,
+                pp.a.take(r),
+                pp.b.take(r),
+                sign=pp.sign[r],
+                min_width=first.min_width,
+                max_width=first.max_width,
+                com=first.com,
+                tol=first.tol,
+                blockers=first.blockers.for_rows(e_idx[t_s], v_idx[t_s]),
+                queries=_offset(apex[t_s], first.com, psi)[:, None],
+                queries_only=True,
+            )
+            ok[t_s, c_s] = res.query_free[:, 0]
+        tested |= want
+        # a side stays open while the run fills the window up to an untested direction
+        valid_before = np.concatenate([np.zeros((n_t, 1), dtype=np.int64), np.cumsum(ok, 1)], 1)
+        rows_t = np.arange(n_t)
+        left_full = valid_before[rows_t, at + 1] - valid_before[rows_t, lo] == at - lo + 1
+        right_full = valid_before[rows_t, hi + 1] - valid_before[rows_t, at] == hi - at + 1
+        active &= ok[rows_t, at] & ((left_full & (lo > 0)) | (right_full & (hi < n_test - 1)))
+        reach *= 4
     for k, t in enumerate(tasks):
         prob, choice, _ = items[t.item]
         run = _run(test[k], ok[k], choice.psi_rad)
@@ -202,7 +223,8 @@ def cones_of(
 
 
 def _run(test: FloatArray, ok: npt.NDArray[np.bool_], psi: float) -> tuple[float, float] | None:
-    """The run of valid test directions around ``psi``, pulled in by the margin."""
+    """The run of valid directions around ``psi`` from the tests (events interleaved with
+    the midpoints between them), pulled in by the margin."""
     n = int(np.isfinite(test).sum())
     at = int(np.argmin(np.abs(test[:n] - psi)))
     if not ok[at]:
@@ -213,7 +235,11 @@ def _run(test: FloatArray, ok: npt.NDArray[np.bool_], psi: float) -> tuple[float
     j = at
     while j < n - 1 and ok[j + 1]:
         j += 1
-    a_lo, a_hi = float(test[i]), float(test[j])
+    # events sit at even places, midpoints at odd ones; validity is the same all along the
+    # open stretch between two events, so a run ending at a midpoint reaches on to the
+    # next event (excluded: rounding can put a closed end's own test just outside)
+    a_lo = float(test[i - 1] if i % 2 else test[i])
+    a_hi = float(test[j + 1] if j % 2 else test[j])
     if a_hi - a_lo > 2 * _MARGIN_RAD:
         a_lo, a_hi = a_lo + _MARGIN_RAD, a_hi - _MARGIN_RAD
     return a_lo, a_hi

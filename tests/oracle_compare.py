@@ -131,6 +131,30 @@ def cone_problems(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int, 
     return []
 
 
+def _axis_valid(model: SliceModel, apex: np.ndarray, psi_deg: float, ia: int, ib: int,
+                params: Any, mode: str) -> bool:
+    d = np.array([math.cos(math.radians(psi_deg)), math.sin(math.radians(psi_deg))])
+    p = _line_meets(model, apex, d, ia)
+    q = _line_meets(model, apex, d, ib)
+    if p is None or q is None or float((q - p) @ d) <= 0:
+        return False
+    return check_grip(model, (p, q), model.features[ia], model.features[ib], params,
+                      mode) is None
+
+
+def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int,
+                     params: Any, mode: str, where: str, step_deg: float = 1e-3) -> list[str]:
+    """A cone is the whole run of valid axes through its apex: just beyond either end of
+    its range (``step_deg`` out) the axis must not be a valid grip."""
+    apex = np.asarray(cone["apex"], float)
+    out = []
+    for end, sign in ((float(cone["theta_min_deg"]), -1.0), (float(cone["theta_max_deg"]), 1.0)):
+        if _axis_valid(model, apex, end + sign * step_deg, ia, ib, params, mode):
+            out.append(f"{where}: cone apex {list(apex)} ends at {end} deg, but the axis "
+                       f"{step_deg} deg beyond is valid: the range is not the whole run")
+    return out
+
+
 def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
                 where: str) -> list[str]:
     out = []
@@ -279,6 +303,7 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
         out += _optimality(model, truth, pr["grips"], where)
         for cone in pr["cones"]:
             out += cone_problems(model, cone, ia, ib, params, mode, where)
+            out += cone_not_maximal(model, cone, ia, ib, params, mode, where)
     for mode in modes:
         for (ia, ib) in truths[mode]:
             if pair_key(ia, ib, mode) not in seen:
