@@ -394,7 +394,7 @@ def plan(
             p.mode,
             p.beta_rad,
             p.gamma_rad,
-            tuple(g.with_rank(next(ranks)) for g in p.grips),
+            tuple(_ranked(g, next(ranks)) for g in p.grips),
             p.reason,
             p.cones,
         )
@@ -413,6 +413,11 @@ def plan(
         grips=tuple(ranked),
         alpha_rad=ctx.alpha,
     )
+
+
+def _ranked(g: Grip, rank: int | None) -> Grip:
+    # a dropped grip keeps its rank None: no new object
+    return g if rank is None else g.with_rank(rank)
 
 
 def _rank_of(g: Grip) -> int:

@@ -32,48 +32,58 @@ def rank_grips(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[G
 
 def rank_indices(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[int | None]:
     """The rank of each grip of ``grips`` in the ranked list (None: dropped as a
-    near-duplicate), as ``rank_grips`` ranks them. A spatial hash of cell ``epsilon``
-    keeps this near-linear for thousands of grips."""
+    near-duplicate), as ``rank_grips`` ranks them.
+
+    Kept grips are hashed by the cells (of size ``epsilon``) of both their contacts, in
+    both orders, so that a grip is only compared with kept grips whose two contacts both
+    lie in cells next to its own: near-linear even when thousands of grips crowd one spot.
+    """
     order = sorted(range(len(grips)), key=lambda i: rank_key(grips[i], rank_by))
     radius = max(epsilon, 0.0)
     r2 = radius * radius
     cell = radius if radius > 0 else 1.0
-    # kept grips by the cell of each contact: (px, py, qx, qy) of the kept grip
-    buckets: dict[tuple[int, int], list[tuple[float, float, float, float]]] = defaultdict(list)
+    buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]] = (
+        defaultdict(list)
+    )
     ranks: list[int | None] = [None] * len(grips)
     n_kept = 0
     for i in order:
         g = grips[i]
         px, py, qx, qy = float(g.p[0]), float(g.p[1]), float(g.q[0]), float(g.q[1])
-        kx, ky = math.floor(px / cell), math.floor(py / cell)
-        if not _near_kept(buckets, kx, ky, px, py, qx, qy, r2):
+        pk = (math.floor(px / cell), math.floor(py / cell))
+        qk = (math.floor(qx / cell), math.floor(qy / cell))
+        if not _near_kept(buckets, pk, qk, px, py, qx, qy, r2):
             n_kept += 1
             ranks[i] = n_kept
-            entry = (px, py, qx, qy)
-            # index by both contacts so a crossed duplicate is found from either end
-            buckets[(kx, ky)].append(entry)
-            qk = (math.floor(qx / cell), math.floor(qy / cell))
-            if qk != (kx, ky):
-                buckets[qk].append(entry)
+            # filed under (cell of p, cell of q) and the crossed order, so that a
+            # duplicate with its contacts swapped is found by the same lookups
+            buckets[(*pk, *qk)].append((px, py, qx, qy))
+            buckets[(*qk, *pk)].append((qx, qy, px, py))
     return ranks
 
 
+_NEIGHBOURS = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
+
+
 def _near_kept(
-    buckets: dict[tuple[int, int], list[tuple[float, float, float, float]]],
-    kx: int,
-    ky: int,
+    buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]],
+    pk: tuple[int, int],
+    qk: tuple[int, int],
     px: float,
     py: float,
     qx: float,
     qy: float,
     r2: float,
 ) -> bool:
-    """Whether a kept grip has both contacts within the radius of (p, q), in either order."""
-    for dx in (-1, 0, 1):
-        for dy in (-1, 0, 1):
-            for hx, hy, jx, jy in buckets.get((kx + dx, ky + dy), ()):
+    """Whether a kept grip has both contacts within the radius of (p, q), in either order
+    (each kept grip is filed in both orders)."""
+    for dpx, dpy in _NEIGHBOURS:
+        kx, ky = pk[0] + dpx, pk[1] + dpy
+        for dqx, dqy in _NEIGHBOURS:
+            entries = buckets.get((kx, ky, qk[0] + dqx, qk[1] + dqy))
+            if not entries:
+                continue
+            for hx, hy, jx, jy in entries:
                 if (px - hx) ** 2 + (py - hy) ** 2 <= r2 and (qx - jx) ** 2 + (qy - jy) ** 2 <= r2:
-                    return True
-                if (px - jx) ** 2 + (py - jy) ** 2 <= r2 and (qx - hx) ** 2 + (qy - hy) ** 2 <= r2:
                     return True
     return False
