@@ -34,27 +34,28 @@ def rank_indices(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list
     """The rank of each grip of ``grips`` in the ranked list (None: dropped as a
     near-duplicate), as ``rank_grips`` ranks them.
 
-    Kept grips are hashed by the cells (of size ``epsilon``) of both their contacts, in
-    both orders, so that a grip is only compared with kept grips whose two contacts both
-    lie in cells next to its own: near-linear even when thousands of grips crowd one spot.
+    Kept grips are hashed by the cells (of size ``2 * epsilon``) of both their contacts,
+    in both orders; a grip looks only in the cells its contacts' epsilon-disks touch (at
+    most 2 x 2 each), so it meets only kept grips whose two contacts are both close:
+    near-linear even when thousands of grips crowd one spot.
     """
     order = sorted(range(len(grips)), key=lambda i: rank_key(grips[i], rank_by))
     radius = max(epsilon, 0.0)
     r2 = radius * radius
-    cell = radius if radius > 0 else 1.0
-    buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]] = (
-        defaultdict(list)
+    cell = 2.0 * radius if radius > 0 else 1.0
+    buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]] = defaultdict(
+        list
     )
     ranks: list[int | None] = [None] * len(grips)
     n_kept = 0
     for i in order:
         g = grips[i]
         px, py, qx, qy = float(g.p[0]), float(g.p[1]), float(g.q[0]), float(g.q[1])
-        pk = (math.floor(px / cell), math.floor(py / cell))
-        qk = (math.floor(qx / cell), math.floor(qy / cell))
-        if not _near_kept(buckets, pk, qk, px, py, qx, qy, r2):
+        if not _near_kept(buckets, cell, radius, px, py, qx, qy, r2):
             n_kept += 1
             ranks[i] = n_kept
+            pk = (math.floor(px / cell), math.floor(py / cell))
+            qk = (math.floor(qx / cell), math.floor(qy / cell))
             # filed under (cell of p, cell of q) and the crossed order, so that a
             # duplicate with its contacts swapped is found by the same lookups
             buckets[(*pk, *qk)].append((px, py, qx, qy))
@@ -62,13 +63,15 @@ def rank_indices(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list
     return ranks
 
 
-_NEIGHBOURS = [(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)]
+def _cells(x: float, radius: float, cell: float) -> range:
+    """The cells along one axis that the interval ``x +- radius`` touches."""
+    return range(math.floor((x - radius) / cell), math.floor((x + radius) / cell) + 1)
 
 
 def _near_kept(
     buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]],
-    pk: tuple[int, int],
-    qk: tuple[int, int],
+    cell: float,
+    radius: float,
     px: float,
     py: float,
     qx: float,
@@ -77,13 +80,16 @@ def _near_kept(
 ) -> bool:
     """Whether a kept grip has both contacts within the radius of (p, q), in either order
     (each kept grip is filed in both orders)."""
-    for dpx, dpy in _NEIGHBOURS:
-        kx, ky = pk[0] + dpx, pk[1] + dpy
-        for dqx, dqy in _NEIGHBOURS:
-            entries = buckets.get((kx, ky, qk[0] + dqx, qk[1] + dqy))
-            if not entries:
-                continue
-            for hx, hy, jx, jy in entries:
-                if (px - hx) ** 2 + (py - hy) ** 2 <= r2 and (qx - jx) ** 2 + (qy - jy) ** 2 <= r2:
-                    return True
+    q_cells = [(cx, cy) for cx in _cells(qx, radius, cell) for cy in _cells(qy, radius, cell)]
+    for kx in _cells(px, radius, cell):
+        for ky in _cells(py, radius, cell):
+            for cx, cy in q_cells:
+                entries = buckets.get((kx, ky, cx, cy))
+                if not entries:
+                    continue
+                for hx, hy, jx, jy in entries:
+                    if (px - hx) ** 2 + (py - hy) ** 2 <= r2 and (qx - jx) ** 2 + (
+                        qy - jy
+                    ) ** 2 <= r2:
+                        return True
     return False
