@@ -11,7 +11,7 @@ accessible they are the job's answer; the others go on to the accessible search 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -31,9 +31,9 @@ IntArray = npt.NDArray[np.int64]
 _CELLS_PER_CHUNK = 1_000_000
 
 
-@dataclass(frozen=True, slots=True)
-class Job:
-    """One feature pair in one mode, with its pair angles (radians)."""
+class Job(NamedTuple):
+    """One feature pair in one mode, with its pair angles (radians). (A named tuple: a
+    plan makes one per pair, and a frozen dataclass costs several times more to build.)"""
 
     pieces_a: tuple[ContactPiece, ...]
     pieces_b: tuple[ContactPiece, ...]

@@ -133,31 +133,42 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
     )
 
 
-def _all_angles(
-    ctx: _Context, ia: npt.NDArray[np.int64], ib: npt.NDArray[np.int64], beta: FloatArray
-) -> dict[tuple[int, int], PairAngles]:
+class _AngleTable:
     """``_angles`` of many pairs at once (the same numbers: elementwise the same steps),
-    with ``beta`` as the friction test computed it."""
-    m = ctx.model
-    alpha_a = ctx.alpha + m.feat_half_fan_rad[ia]
-    alpha_b = ctx.alpha + m.feat_half_fan_rad[ib]
-    total = alpha_a + alpha_b
-    with np.errstate(divide="ignore", invalid="ignore"):
-        gamma = np.where(total > 0, beta * alpha_a / total, 0.0)
-    columns = (
-        m.feat_normal_rad[ia],
-        alpha_a,
-        alpha_b,
-        beta,
-        gamma,
-        m.feat_half_fan_rad[ia],
-        m.feat_half_fan_rad[ib],
-    )
-    rows = zip(*(c.tolist() for c in columns), strict=True)
-    return {
-        (fa, fb): PairAngles(*row)
-        for fa, fb, row in zip(ia.tolist(), ib.tolist(), rows, strict=True)
-    }
+    with ``beta`` as the friction test computed it; ``at(k)`` makes pair k's PairAngles
+    (only the pairs that need one get it)."""
+
+    def __init__(
+        self,
+        ctx: _Context,
+        ia: npt.NDArray[np.int64],
+        ib: npt.NDArray[np.int64],
+        beta: FloatArray,
+    ) -> None:
+        m = ctx.model
+        alpha_a = ctx.alpha + m.feat_half_fan_rad[ia]
+        alpha_b = ctx.alpha + m.feat_half_fan_rad[ib]
+        total = alpha_a + alpha_b
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gamma = np.where(total > 0, beta * alpha_a / total, 0.0)
+        self.nu_a: list[float] = m.feat_normal_rad[ia].tolist()
+        self.alpha_a: list[float] = alpha_a.tolist()
+        self.alpha_b: list[float] = alpha_b.tolist()
+        self.beta: list[float] = beta.tolist()
+        self.gamma: list[float] = gamma.tolist()
+        self.fan_a: list[float] = m.feat_half_fan_rad[ia].tolist()
+        self.fan_b: list[float] = m.feat_half_fan_rad[ib].tolist()
+
+    def at(self, k: int) -> PairAngles:
+        return PairAngles(
+            self.nu_a[k],
+            self.alpha_a[k],
+            self.alpha_b[k],
+            self.beta[k],
+            self.gamma[k],
+            self.fan_a[k],
+            self.fan_b[k],
+        )
 
 
 def _problem(ctx: _Context, fa: int, fb: int, mode: str, angles: PairAngles) -> PairProblem:
@@ -180,12 +191,14 @@ def _solve(
     fb: int,
     mode: str,
     sol: PairSolution,
-    angles: PairAngles,
+    table: _AngleTable,
+    k: int,
     cones_found: list[Cone],
 ) -> PairResult:
     names = (ctx.model.feat_ids[fa], ctx.model.feat_ids[fb])
     if sol.best_phi is None or sol.best_delta is None:
-        return PairResult(names, mode, angles.beta, angles.gamma, (), sol.reason, ())
+        return PairResult(names, mode, table.beta[k], table.gamma[k], (), sol.reason, ())
+    angles = table.at(k)
     g_phi = _grip(ctx, sol.best_phi, names, mode, "friction", sol.phi_perturbed, angles)
     g_del = _grip(ctx, sol.best_delta, names, mode, "torque", sol.delta_perturbed, angles)
     if _same_axis(g_phi, g_del, 10 * ctx.tol):
@@ -335,29 +348,30 @@ def plan(
     beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
     ok = friction_ok(beta, half[ia], half[ib])
     modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
-    keys = [
-        (int(fa), int(fb), mode) for mode in modes for fa, fb in zip(ia[ok], ib[ok], strict=True)
-    ]
-    on_hull = _features_on_hull(model, ctx.tol)
-    enclosed = _features_enclosed(model)
-    jobs = []
-    angles_of = _all_angles(ctx, ia[ok], ib[ok], beta[ok])
-    for fa, fb, mode in keys:
-        ang = angles_of[(fa, fb)]
-        jobs.append(
-            Job(
-                ctx.pieces[fa],
-                ctx.pieces[fb],
-                1 if mode == "squeeze" else -1,
-                ang.nu_a,
-                ang.alpha_a,
-                ang.alpha_b,
-                ang.beta,
-                ang.gamma,
-                bool(on_hull[fa] and on_hull[fb]),
-                bool(enclosed[fa] or enclosed[fb]),
-            )
+    pair_a, pair_b = ia[ok].tolist(), ib[ok].tolist()
+    keys = [(fa, fb, mode) for mode in modes for fa, fb in zip(pair_a, pair_b, strict=True)]
+    # key i is pair i % n_pairs of the angle table
+    n_pairs = len(pair_a)
+    table = _AngleTable(ctx, ia[ok], ib[ok], beta[ok])
+    on_hull = _features_on_hull(model, ctx.tol).tolist()
+    enclosed = _features_enclosed(model).tolist()
+    pieces = ctx.pieces
+    jobs = [
+        Job(
+            pieces[fa],
+            pieces[fb],
+            1 if mode == "squeeze" else -1,
+            table.nu_a[k],
+            table.alpha_a[k],
+            table.alpha_b[k],
+            table.beta[k],
+            table.gamma[k],
+            on_hull[fa] and on_hull[fb],
+            enclosed[fa] or enclosed[fb],
         )
+        for mode in modes
+        for k, (fa, fb) in enumerate(zip(pair_a, pair_b, strict=True))
+    ]
     known = solve_batch(
         jobs,
         min_width=ctx.min_width,
@@ -369,7 +383,7 @@ def plan(
     )
     # pairs whose unconstrained optimum is blocked: the accessible search, all at once
     probs = {
-        i: _problem(ctx, *keys[i][:2], keys[i][2], angles_of[keys[i][:2]])
+        i: _problem(ctx, *keys[i][:2], keys[i][2], table.at(i % n_pairs))
         for i, sol in enumerate(known)
         if isinstance(sol, Unconstrained)
     }
@@ -383,7 +397,7 @@ def plan(
     ]
     cones = _perturbed_cones(solutions, probs, rel)
     pairs = [
-        _solve(ctx, fa, fb, mode, sol, angles_of[(fa, fb)], cones.get(i, []))
+        _solve(ctx, fa, fb, mode, sol, table, i % n_pairs, cones.get(i, []))
         for i, ((fa, fb, mode), sol) in enumerate(zip(keys, solutions, strict=True))
     ]
     all_grips = [g for p in pairs for g in p.grips]
