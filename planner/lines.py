@@ -15,7 +15,7 @@ is the slack for touching.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -54,6 +54,22 @@ class ContactPiece:
     line_end: FloatArray
     edge: int
     vertices: tuple[int, ...]
+    # everything ContactRows needs, as one tuple of floats: stacking many pieces is then
+    # a single array conversion (a plan stacks hundreds of thousands)
+    packed: tuple[float, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        verts = (list(self.vertices) + [-1, -1])[:2]
+        packed = (
+            *(float(x) for x in self.start),
+            *(float(x) for x in self.end),
+            *(float(x) for x in self.line_start),
+            *(float(x) for x in self.line_end),
+            float(self.edge),
+            float(verts[0]),
+            float(verts[1]),
+        )
+        object.__setattr__(self, "packed", packed)
 
     @property
     def is_point(self) -> bool:
@@ -77,17 +93,16 @@ class ContactRows:
 
     @staticmethod
     def stack(pieces: list[ContactPiece]) -> ContactRows:
-        verts = np.full((len(pieces), 2), -1, dtype=np.int64)
-        for i, pc in enumerate(pieces):
-            verts[i, : len(pc.vertices)] = pc.vertices
+        table = np.array([pc.packed for pc in pieces], dtype=np.float64).reshape(-1, 11)
+        edge = table[:, 8].astype(np.int64)
         return ContactRows(
-            start=np.array([pc.start for pc in pieces], dtype=np.float64).reshape(-1, 2),
-            end=np.array([pc.end for pc in pieces], dtype=np.float64).reshape(-1, 2),
-            line_start=np.array([pc.line_start for pc in pieces], dtype=np.float64).reshape(-1, 2),
-            line_end=np.array([pc.line_end for pc in pieces], dtype=np.float64).reshape(-1, 2),
-            is_point=np.array([pc.is_point for pc in pieces], dtype=bool),
-            edge=np.array([pc.edge for pc in pieces], dtype=np.int64),
-            vertices=verts,
+            start=table[:, 0:2],
+            end=table[:, 2:4],
+            line_start=table[:, 4:6],
+            line_end=table[:, 6:8],
+            is_point=edge < 0,
+            edge=edge,
+            vertices=table[:, 9:11].astype(np.int64),
         )
 
     def expand(self) -> ContactRows:
