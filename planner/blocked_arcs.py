@@ -30,7 +30,8 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.geometry import FloatArray, wrap_pi
-from planner.lines import BoolArray, intervals_by_row, nearest_free
+from planner.intervals import intervals_by_row, nearest_free
+from planner.lines import BoolArray
 
 __all__ = ["FINEST", "PairGeometry", "bound_at", "piece_bounds"]
 
@@ -274,10 +275,7 @@ def piece_bounds(
     step = max(1, _CELLS // (16 * max(1, geo.edges.shape[1])))
     if len(geo.arc_lo) > step:
         return np.concatenate(
-            [
-                _bounds(geo.take(slice(s, s + step)), walls)
-                for s in range(0, len(geo.arc_lo), step)
-            ]
+            [_bounds(geo.take(slice(s, s + step)), walls) for s in range(0, len(geo.arc_lo), step)]
         )
     return _bounds(geo, walls)
 

@@ -21,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.geometry import TWO_PI, FloatArray
+from planner.intervals import covered, intervals_by_row, nearest_free
 
 __all__ = [
     "ContactPiece",
@@ -30,8 +31,6 @@ __all__ = [
     "evaluate_directions",
     "evaluate_rows",
     "free_offsets",
-    "intervals_by_row",
-    "nearest_free",
 ]
 
 BoolArray = npt.NDArray[np.bool_]
@@ -382,9 +381,9 @@ def evaluate_rows(
     if queries_only:
         inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
         nan = np.full(k, np.nan)
-        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~_covered(queries, blo, bhi))
+        return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~covered(queries, blo, bhi))
     inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
-    q_free = inside_d & ~_covered(queries, blo, bhi)
+    q_free = inside_d & ~covered(queries, blo, bhi)
     ok, c_best = nearest_free(lo, hi, ok_d, blo, bhi)
     return Evaluation(ok, c_best, q_free)
 
@@ -488,60 +487,3 @@ def _blocked_intervals(
         np.concatenate([e_blo, vc[v_block] - 2.0 * tol]),
         np.concatenate([e_bhi, vc[v_block] + 2.0 * tol]),
     )
-
-
-def intervals_by_row(
-    n_rows: int, row: npt.NDArray[np.int64], blo: FloatArray, bhi: FloatArray
-) -> tuple[FloatArray, FloatArray]:
-    """Intervals given as (row, lo, hi) laid out as ``(R, K)`` matrices padded with inf."""
-    order = np.argsort(row, kind="stable")
-    row, blo, bhi = row[order], blo[order], bhi[order]
-    counts = np.bincount(row, minlength=n_rows)
-    width = max(1, int(counts.max(initial=0)))
-    first = np.cumsum(counts) - counts
-    pos = np.arange(len(row)) - first[row]
-    out_lo = np.full((n_rows, width), np.inf)
-    out_hi = np.full((n_rows, width), np.inf)
-    out_lo[row, pos] = blo
-    out_hi[row, pos] = bhi
-    return out_lo, out_hi
-
-
-def _covered(x: FloatArray, blo: FloatArray, bhi: FloatArray) -> BoolArray:
-    """``covered[r, i]``: ``x[r, i]`` lies inside one of the open intervals of row r."""
-    out = np.zeros(x.shape, dtype=bool)
-    for col in range(x.shape[1]):
-        xc = x[:, col : col + 1]
-        out[:, col] = ((blo < xc) & (xc < bhi)).any(axis=1)
-    return out
-
-
-def nearest_free(
-    lo: FloatArray, hi: FloatArray, ok_d: BoolArray, blo: FloatArray, bhi: FloatArray
-) -> tuple[BoolArray, FloatArray]:
-    """Per row, the point of ``[lo, hi]`` outside all open intervals that is nearest 0.
-
-    Sorting the intervals by start and taking running maxima of their ends gives the
-    covered union; the free set is the closed gaps between its pieces (a gap may be a
-    single point where two intervals touch), before the first and after the last.
-    """
-    r, m = blo.shape
-    big = np.inf
-    order = np.argsort(blo, axis=1)
-    lo_s = np.take_along_axis(blo, order, axis=1)
-    hi_s = np.take_along_axis(bhi, order, axis=1)
-    finite = np.isfinite(lo_s)
-    reach = np.maximum.accumulate(np.where(finite, hi_s, -big), axis=1)
-    # gap k (k = 0..m) runs from the reach of intervals < k to the start of interval k
-    g_start = np.concatenate([np.full((r, 1), -big), reach], axis=1)
-    g_end = np.concatenate([np.where(finite, lo_s, big), np.full((r, 1), big)], axis=1)
-    s = np.maximum(g_start, lo[:, None])
-    e = np.minimum(g_end, hi[:, None])
-    nonempty = (e >= s) & ok_d[:, None]
-    with np.errstate(invalid="ignore"):
-        pick = np.clip(0.0, s, e)
-    dist = np.where(nonempty, np.abs(pick), np.inf)
-    best = np.argmin(dist, axis=1)
-    rows = np.arange(r)
-    ok = np.isfinite(dist[rows, best])
-    return ok, np.where(ok, pick[rows, best], np.nan)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -15,13 +15,12 @@ from planner.access_batch import Relevance, relevance, search_accessible
 from planner.batch import Job, solve_batch
 from planner.cones import Cone, cones_of
 from planner.errors import InvalidParameterError
-from planner.friction import PairAngles, friction_measures, friction_ok, pair_angles
-from planner.geometry import FloatArray, wrap_pi, wrap_pi_float
-from planner.grip_geometry import point_on_piece
+from planner.friction import PairAngles, friction_ok, pair_angles
+from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
+from planner.pair_results import AngleTable, PairContext, pair_result, ranked
 from planner.pair_solver import (
-    AxisChoice,
     PairProblem,
     PairSolution,
     Unconstrained,
@@ -30,7 +29,7 @@ from planner.pair_solver import (
 )
 from planner.params import PlanParams
 from planner.ranking import rank_indices
-from planner.result import ConeResult, Grip, PairResult, PlanResult
+from planner.result import PairResult, PlanResult
 from planner.slice_model import SliceModel, build_slice_model
 from planner.stayout import contact_pieces
 from planner.units import STANDARD_GRAVITY, metres_per_unit
@@ -80,45 +79,6 @@ def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiec
     return out
 
 
-def _grip(
-    ctx: _Context,
-    choice: AxisChoice,
-    names: tuple[str, str],
-    mode: str,
-    objective: str,
-    perturbed: bool,
-    angles: PairAngles,
-) -> Grip:
-    com = ctx.model.com
-    p = point_on_piece(choice.a, choice.psi_rad, choice.c, com)
-    q = point_on_piece(choice.b, choice.psi_rad, choice.c, com)
-    px, py, qx, qy = float(p[0]), float(p[1]), float(q[0]), float(q[1])
-    dx, dy = qx - px, qy - py
-    width = math.hypot(dx, dy)
-    delta = abs(dx * (float(com[1]) - py) - dy * (float(com[0]) - px)) / width
-    theta_force = wrap_pi_float(choice.psi_rad - angles.nu_a)
-    m = friction_measures(theta_force, angles)
-    return Grip(
-        features=names,
-        mode=mode,
-        p=p,
-        q=q,
-        theta_rad=math.atan2(dy, dx),
-        objective=objective,
-        perturbed=perturbed,
-        phi_rad=m.phi_rad,
-        friction_use=m.friction_use,
-        mu_required=m.mu_required,
-        delta=delta,
-        torque_nm=None if ctx.torque_per_delta is None else ctx.torque_per_delta * delta,
-        width=width,
-    )
-
-
-def _same_axis(g: Grip, h: Grip, tol: float) -> bool:
-    return bool(np.hypot(*(g.p - h.p)) <= tol and np.hypot(*(g.q - h.q)) <= tol)
-
-
 def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
     m = ctx.model
     alpha_a = ctx.alpha + float(m.feat_half_fan_rad[fa])
@@ -133,44 +93,6 @@ def _angles(ctx: _Context, fa: int, fb: int) -> PairAngles:
     )
 
 
-class _AngleTable:
-    """``_angles`` of many pairs at once (the same numbers: elementwise the same steps),
-    with ``beta`` as the friction test computed it; ``at(k)`` makes pair k's PairAngles
-    (only the pairs that need one get it)."""
-
-    def __init__(
-        self,
-        ctx: _Context,
-        ia: npt.NDArray[np.int64],
-        ib: npt.NDArray[np.int64],
-        beta: FloatArray,
-    ) -> None:
-        m = ctx.model
-        alpha_a = ctx.alpha + m.feat_half_fan_rad[ia]
-        alpha_b = ctx.alpha + m.feat_half_fan_rad[ib]
-        total = alpha_a + alpha_b
-        with np.errstate(divide="ignore", invalid="ignore"):
-            gamma = np.where(total > 0, beta * alpha_a / total, 0.0)
-        self.nu_a: list[float] = m.feat_normal_rad[ia].tolist()
-        self.alpha_a: list[float] = alpha_a.tolist()
-        self.alpha_b: list[float] = alpha_b.tolist()
-        self.beta: list[float] = beta.tolist()
-        self.gamma: list[float] = gamma.tolist()
-        self.fan_a: list[float] = m.feat_half_fan_rad[ia].tolist()
-        self.fan_b: list[float] = m.feat_half_fan_rad[ib].tolist()
-
-    def at(self, k: int) -> PairAngles:
-        return PairAngles(
-            self.nu_a[k],
-            self.alpha_a[k],
-            self.alpha_b[k],
-            self.beta[k],
-            self.gamma[k],
-            self.fan_a[k],
-            self.fan_b[k],
-        )
-
-
 def _problem(ctx: _Context, fa: int, fb: int, mode: str, angles: PairAngles) -> PairProblem:
     return PairProblem(
         pieces_a=ctx.pieces[fa],
@@ -182,37 +104,6 @@ def _problem(ctx: _Context, fa: int, fb: int, mode: str, angles: PairAngles) -> 
         com=ctx.model.com,
         tol=ctx.tol,
         blockers=ctx.blockers,
-    )
-
-
-def _solve(
-    ctx: _Context,
-    fa: int,
-    fb: int,
-    mode: str,
-    sol: PairSolution,
-    table: _AngleTable,
-    k: int,
-    cones_found: list[Cone],
-) -> PairResult:
-    names = (ctx.model.feat_ids[fa], ctx.model.feat_ids[fb])
-    if sol.best_phi is None or sol.best_delta is None:
-        return PairResult(names, mode, table.beta[k], table.gamma[k], (), sol.reason, ())
-    angles = table.at(k)
-    g_phi = _grip(ctx, sol.best_phi, names, mode, "friction", sol.phi_perturbed, angles)
-    g_del = _grip(ctx, sol.best_delta, names, mode, "torque", sol.delta_perturbed, angles)
-    if _same_axis(g_phi, g_del, 10 * ctx.tol):
-        perturbed = sol.phi_perturbed or sol.delta_perturbed
-        grips = [replace(g_phi, objective="both", perturbed=perturbed)]
-    else:
-        grips = [g_phi, g_del]
-    cones: list[ConeResult] = []
-    for cone in cones_found:
-        res = ConeResult(cone.apex, cone.theta_min_rad, cone.theta_max_rad)
-        if not any(_same_cone(res, c) for c in cones):
-            cones.append(res)
-    return PairResult(
-        names, mode, angles.beta, angles.gamma, tuple(grips), sol.reason, tuple(cones)
     )
 
 
@@ -292,14 +183,6 @@ def _features_enclosed(model: SliceModel) -> npt.NDArray[np.bool_]:
     return np.asarray(enclosed_ring[ring_of_feature])
 
 
-def _same_cone(a: ConeResult, b: ConeResult) -> bool:
-    return bool(
-        np.allclose(a.apex, b.apex, rtol=0, atol=1e-12)
-        and abs(a.theta_min_rad - b.theta_min_rad) < 1e-12
-        and abs(a.theta_max_rad - b.theta_max_rad) < 1e-12
-    )
-
-
 def plan(
     slice_: Polygon | MultiPolygon | Iterable[Polygon],
     /,
@@ -352,7 +235,8 @@ def plan(
     keys = [(fa, fb, mode) for mode in modes for fa, fb in zip(pair_a, pair_b, strict=True)]
     # key i is pair i % n_pairs of the angle table
     n_pairs = len(pair_a)
-    table = _AngleTable(ctx, ia[ok], ib[ok], beta[ok])
+    table = AngleTable(model, ctx.alpha, ia[ok], ib[ok], beta[ok])
+    results_ctx = PairContext(model.com, ctx.tol, ctx.torque_per_delta)
     on_hull = _features_on_hull(model, ctx.tol).tolist()
     enclosed = _features_enclosed(model).tolist()
     pieces = ctx.pieces
@@ -397,7 +281,15 @@ def plan(
     ]
     cones = _perturbed_cones(solutions, probs, rel)
     pairs = [
-        _solve(ctx, fa, fb, mode, sol, table, i % n_pairs, cones.get(i, []))
+        pair_result(
+            results_ctx,
+            (ctx.model.feat_ids[fa], ctx.model.feat_ids[fb]),
+            mode,
+            sol,
+            table,
+            i % n_pairs,
+            cones.get(i, []),
+        )
         for i, ((fa, fb, mode), sol) in enumerate(zip(keys, solutions, strict=True))
     ]
     all_grips = [g for p in pairs for g in p.grips]
@@ -408,7 +300,7 @@ def plan(
             p.mode,
             p.beta_rad,
             p.gamma_rad,
-            tuple(_ranked(g, next(ranks)) for g in p.grips),
+            tuple(ranked(g, next(ranks)) for g in p.grips),
             p.reason,
             p.cones,
         )
@@ -416,7 +308,9 @@ def plan(
         else p
         for p in pairs
     ]
-    ranked = sorted((g for p in pairs for g in p.grips if g.rank is not None), key=_rank_of)
+    ranked_grips = sorted(
+        (g for p in pairs for g in p.grips if g.rank is not None), key=lambda g: g.rank or 0
+    )
     return PlanResult(
         params=params,
         model=model,
@@ -424,15 +318,6 @@ def plan(
         mass_kg=mass_kg,
         pairs_total=len(ia) * len(modes),
         pairs=tuple(pairs),
-        grips=tuple(ranked),
+        grips=tuple(ranked_grips),
         alpha_rad=ctx.alpha,
     )
-
-
-def _ranked(g: Grip, rank: int | None) -> Grip:
-    # a dropped grip keeps its rank None: no new object
-    return g if rank is None else g.with_rank(rank)
-
-
-def _rank_of(g: Grip) -> int:
-    return g.rank if g.rank is not None else 0
