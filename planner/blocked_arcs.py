@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray
 from planner.intervals import intervals_by_row, nearest_free
 from planner.lines import BoolArray
 
@@ -177,11 +177,16 @@ class _Order:
             ]
         )
         w = np.stack([sign * (xi - yj) for xi in x for yj in y], axis=-2)  # (G, M, 4, 2)
-        ang = np.arctan2(w[..., 1], w[..., 0])
-        rel = wrap_pi(ang - ang[..., :1])
+        w0 = w[..., :1, :]
+        # the angle of each difference from the first one, in (-pi, pi]
+        rel = np.arctan2(
+            w0[..., 0] * w[..., 1] - w0[..., 1] * w[..., 0],
+            w0[..., 0] * w[..., 0] + w0[..., 1] * w[..., 1],
+        )
         lo, hi = rel.min(axis=-1), rel.max(axis=-1)
         far = np.asarray(dist > margin)
-        mid, half = ang[..., 0] + 0.5 * (lo + hi), 0.5 * (hi - lo)
+        mid = np.arctan2(w0[..., 0, 1], w0[..., 0, 0]) + 0.5 * (lo + hi)
+        half = 0.5 * (hi - lo)
         return _Arc(far, np.cos(mid), np.sin(mid), np.cos(half), np.sin(half), half)
 
 
