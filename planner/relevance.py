@@ -175,8 +175,9 @@ def near_matrix(
     x_rad = [np.hypot(x[:, 0] - origin[:, 0:1], x[:, 1] - origin[:, 1:2]) for x in xs]
     for k in range(arc_lo.shape[1]):
         width = np.where(arc_ok[:, k], arc_hi[:, k] - arc_lo[:, k], 0.0)
-        # pieces of 1/8 rad: the widening stays within a few percent of the part's size
-        pieces = int(min(64, max(1, math.ceil(float(width.max(initial=0.0)) * 8.0))))
+        # pieces of 1/4 rad: measured from each pair's middle, the widening of the segments
+        # near the pair stays small; finer pieces cost more than the extra blockers they drop
+        pieces = int(min(64, max(1, math.ceil(float(width.max(initial=0.0)) * 4.0))))
         h = width / (2.0 * pieces)
         for m in range(pieces):
             psi = arc_lo[:, k] + (2 * m + 1) * h
