@@ -19,7 +19,14 @@ import numpy.typing as npt
 from planner.blocked_arcs import PairGeometry, bound_at, piece_bounds
 from planner.directions import bounds_active, onto_arcs
 from planner.geometry import FloatArray, wrap_pi
-from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows, evaluate_rows
+from planner.lines import (
+    Blockers,
+    BoolArray,
+    ContactPiece,
+    ContactRows,
+    Evaluation,
+    evaluate_rows,
+)
 from planner.opening import chord_directions, chord_offset_minima
 from planner.pair_solver import (
     AxisChoice,
@@ -35,6 +42,8 @@ from planner.relevance import near_matrix, vertex_rows
 __all__ = [
     "PiecePairs",
     "Relevance",
+    "Shared",
+    "evaluate_pairs",
     "piece_pairs",
     "relevance",
     "relevant_blockers",
@@ -220,8 +229,8 @@ def _candidates(
     return onto_arcs(theta, lo - nu, hi - nu, ok)
 
 
-class _Shared:
-    """What every problem of one search shares."""
+class Shared:
+    """What every problem of one search (or one set of cones) shares."""
 
     def __init__(self, prob: PairProblem) -> None:
         self.blockers = prob.blockers
@@ -231,8 +240,33 @@ class _Shared:
         self.max_width = prob.max_width
 
 
+def evaluate_pairs(
+    sh: Shared,
+    pp: PiecePairs,
+    r: IntArray,
+    psi: FloatArray,
+    blockers: Blockers | None,
+    queries: FloatArray | None = None,
+) -> Evaluation:
+    """``lines.evaluate_rows`` of force direction ``psi[i]`` on contact pair ``r[i]``;
+    with ``queries`` only their validity is worked out."""
+    return evaluate_rows(
+        psi,
+        pp.a.take(r),
+        pp.b.take(r),
+        sign=pp.sign[r],
+        min_width=sh.min_width,
+        max_width=sh.max_width,
+        com=sh.com,
+        tol=sh.tol,
+        blockers=blockers,
+        queries=queries,
+        queries_only=queries is not None,
+    )
+
+
 def _evaluate(
-    sh: _Shared,
+    sh: Shared,
     pp: PiecePairs,
     rows: IntArray,
     psi: FloatArray,
@@ -250,23 +284,14 @@ def _evaluate(
     for s in range(0, len(psi), step):
         part = slice(s, s + step)
         r = rows[gi[part]]
-        ev = evaluate_rows(
-            psi[part],
-            pp.a.take(r),
-            pp.b.take(r),
-            sign=pp.sign[r],
-            min_width=sh.min_width,
-            max_width=sh.max_width,
-            com=sh.com,
-            tol=sh.tol,
-            blockers=sh.blockers.for_rows(e_idx[gi[part]], v_idx[gi[part]]) if accessible else None,
-        )
+        blockers = sh.blockers.for_rows(e_idx[gi[part]], v_idx[gi[part]]) if accessible else None
+        ev = evaluate_pairs(sh, pp, r, psi[part], blockers)
         ok[part], c_best[part] = ev.ok, ev.c_best
     return ok, c_best
 
 
 def _search_rows(
-    sh: _Shared, pp: PiecePairs, rows: IntArray, v_idx: IntArray, e_idx: IntArray
+    sh: Shared, pp: PiecePairs, rows: IntArray, v_idx: IntArray, e_idx: IntArray
 ) -> tuple[IntArray, FloatArray, FloatArray]:
     """The valid candidates ``(row, theta, c)`` of ``rows`` that can be optimal.
 
@@ -351,7 +376,7 @@ def search_accessible(
     out: list[tuple[AxisChoice | None, AxisChoice | None]] = [(None, None)] * len(probs)
     if not probs:
         return out
-    sh = _Shared(probs[0])
+    sh = Shared(probs[0])
     rel = known if known is not None else relevance(probs)
     pp, verts, edges = rel.pp, rel.verts, rel.edges
     if not len(pp):

@@ -17,11 +17,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from planner.access_batch import PiecePairs, Relevance, padded, relevance
+from planner.access_batch import PiecePairs, Relevance, Shared, evaluate_pairs, padded, relevance
 from planner.directions import bounds_active
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece
-from planner.lines import evaluate_rows
 from planner.opening import chord_directions
 from planner.pair_solver import AxisChoice, PairProblem
 
@@ -164,6 +163,7 @@ def cones_of(
         return out
     pp, verts, edges = rel.pp, rel.verts, rel.edges
     first = items[0][0]
+    shared = Shared(first)
     test = _test_directions(tasks, items, pp)
     n_t, width = test.shape
     n_test = np.isfinite(test).sum(axis=1)
@@ -187,21 +187,10 @@ def cones_of(
         step = max(1, 1_500_000 // (1 + e_idx.shape[1] + v_idx.shape[1]))
         for s in range(0, len(ti), step):
             t_s, c_s = ti[s : s + step], col[s : s + step]
-            r = task_rows[t_s]
             psi = test[t_s, c_s]
-            res = evaluate_rows(
-                psi,
-                pp.a.take(r),
-                pp.b.take(r),
-                sign=pp.sign[r],
-                min_width=first.min_width,
-                max_width=first.max_width,
-                com=first.com,
-                tol=first.tol,
-                blockers=first.blockers.for_rows(e_idx[t_s], v_idx[t_s]),
-                queries=_offset(apex[t_s], first.com, psi)[:, None],
-                queries_only=True,
-            )
+            blockers = first.blockers.for_rows(e_idx[t_s], v_idx[t_s])
+            apex_c = _offset(apex[t_s], first.com, psi)[:, None]
+            res = evaluate_pairs(shared, pp, task_rows[t_s], psi, blockers, apex_c)
             ok[t_s, c_s] = res.query_free[:, 0]
         tested |= want
         # a side stays open while the run fills the window up to an untested direction
