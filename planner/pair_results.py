@@ -137,8 +137,10 @@ def pair_result(
 
 
 def _same_cone(a: ConeResult, b: ConeResult) -> bool:
+    # plain floats: np.allclose costs tens of microseconds per call
     return bool(
-        np.allclose(a.apex, b.apex, rtol=0, atol=1e-12)
+        abs(float(a.apex[0]) - float(b.apex[0])) <= 1e-12
+        and abs(float(a.apex[1]) - float(b.apex[1])) <= 1e-12
         and abs(a.theta_min_rad - b.theta_min_rad) < 1e-12
         and abs(a.theta_max_rad - b.theta_max_rad) < 1e-12
     )
