@@ -118,12 +118,13 @@ def _runs(
 
 
 def _point_segment_distance(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
-    d = s1 - s0
-    dd = d[..., 0] ** 2 + d[..., 1] ** 2
+    """Distance from points ``p`` to segments ``[s0, s1]`` (all ``(..., 2)``, broadcast)."""
+    dx, dy = s1[..., 0] - s0[..., 0], s1[..., 1] - s0[..., 1]
+    rx, ry = p[..., 0] - s0[..., 0], p[..., 1] - s0[..., 1]
+    dd = dx * dx + dy * dy
     with np.errstate(divide="ignore", invalid="ignore"):
-        f = np.where(dd > 0, ((p - s0) * d).sum(axis=-1) / dd, 0.0)
-    x = s0 + np.clip(f, 0.0, 1.0)[..., None] * d - p
-    return np.asarray(np.hypot(x[..., 0], x[..., 1]))
+        f = np.clip(np.where(dd > 0, (rx * dx + ry * dy) / dd, 0.0), 0.0, 1.0)
+    return np.asarray(np.hypot(rx - f * dx, ry - f * dy))
 
 
 @dataclass(frozen=True, slots=True)
