@@ -177,16 +177,17 @@ class _Order:
                 _point_segment_distance(y[1], x[0], x[1]),
             ]
         )
-        w = np.stack([sign * (xi - yj) for xi in x for yj in y], axis=-2)  # (G, M, 4, 2)
-        w0 = w[..., :1, :]
+        w = [sign * (xi - yj) for xi in x for yj in y]  # four (G, M, 2) differences
+        w0x, w0y = w[0][..., 0], w[0][..., 1]
         # the angle of each difference from the first one, in (-pi, pi]
-        rel = np.arctan2(
-            w0[..., 0] * w[..., 1] - w0[..., 1] * w[..., 0],
-            w0[..., 0] * w[..., 0] + w0[..., 1] * w[..., 1],
-        )
-        lo, hi = rel.min(axis=-1), rel.max(axis=-1)
+        rel = [
+            np.arctan2(w0x * wk[..., 1] - w0y * wk[..., 0], w0x * wk[..., 0] + w0y * wk[..., 1])
+            for wk in w[1:]
+        ]
+        lo = np.minimum(np.minimum(rel[0], rel[1]), np.minimum(rel[2], 0.0))
+        hi = np.maximum(np.maximum(rel[0], rel[1]), np.maximum(rel[2], 0.0))
         far = np.asarray(dist > margin)
-        mid = np.arctan2(w0[..., 0, 1], w0[..., 0, 0]) + 0.5 * (lo + hi)
+        mid = np.arctan2(w0y, w0x) + 0.5 * (lo + hi)
         half = 0.5 * (hi - lo)
         return _Arc(far, np.cos(mid), np.sin(mid), np.cos(half), np.sin(half), half)
 
