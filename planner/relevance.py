@@ -179,11 +179,13 @@ def near_matrix(
         # near the pair stays small; finer pieces cost more than the extra blockers they drop
         pieces = int(min(64, max(1, math.ceil(float(width.max(initial=0.0)) * 4.0))))
         h = width / (2.0 * pieces)
+        h2 = h[:, None]
+        grow_x = [xr * h2 + slack for xr in x_rad]  # (P, M): the same for every piece
         for m in range(pieces):
             psi = arc_lo[:, k] + (2 * m + 1) * h
             s, c = np.sin(psi), np.cos(psi)
             off = -s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]  # (P, 4)
-            grow = rad * h[:, None] + slack
+            grow = rad * h2 + slack
             lo_ab = np.maximum(
                 np.minimum(off[:, 0] - grow[:, 0], off[:, 1] - grow[:, 1]),
                 np.minimum(off[:, 2] - grow[:, 2], off[:, 3] - grow[:, 3]),
@@ -192,16 +194,17 @@ def near_matrix(
                 np.maximum(off[:, 0] + grow[:, 0], off[:, 1] + grow[:, 1]),
                 np.maximum(off[:, 2] + grow[:, 2], off[:, 3] + grow[:, 3]),
             )
-            s2, c2, h2 = s[:, None], c[:, None], h[:, None]
+            s2, c2 = s[:, None], c[:, None]
+            # the pair's interval in offsets from the coordinates' origin, as the segments'
             o_off = -s2 * origin[:, 0:1] + c2 * origin[:, 1:2]  # (P, 1)
+            lo_g, hi_g = lo_ab[:, None] + o_off, hi_ab[:, None] + o_off
             lo_x: FloatArray | None = None
             hi_x: FloatArray | None = None
-            for x, xr in zip(xs, x_rad, strict=True):
-                x_off = -s2 * x[:, 0] + c2 * x[:, 1] - o_off  # (P, M)
-                grow_x = xr * h2 + slack
-                lo_i, hi_i = x_off - grow_x, x_off + grow_x
+            for x, g_x in zip(xs, grow_x, strict=True):
+                x_off = -s2 * x[:, 0] + c2 * x[:, 1]  # (P, M)
+                lo_i, hi_i = x_off - g_x, x_off + g_x
                 lo_x = lo_i if lo_x is None else np.minimum(lo_x, lo_i)
                 hi_x = hi_i if hi_x is None else np.maximum(hi_x, hi_i)
-            meet = (lo_x <= hi_ab[:, None]) & (hi_x >= lo_ab[:, None])
-            hit |= arc_ok[:, k : k + 1] & (hi_ab >= lo_ab)[:, None] & meet
+            meet = (lo_x <= hi_g) & (hi_x >= lo_g)
+            hit |= (arc_ok[:, k] & (hi_ab >= lo_ab))[:, None] & meet
     return hit
