@@ -299,10 +299,8 @@ def _search_rows(
     optimum and by a lower bound on delta (the unconstrained offset nearest the com) for
     the torque optimum; a row stops once its next candidate cannot beat its best.
     """
-    theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
-    nu = pp.nu[rows][:, None]
-    gi, ci = np.nonzero(np.isfinite(theta))
-    # candidates in pieces of the arcs certified to hold no accessible axis need no test
+    # candidates in pieces of the arcs certified to hold no accessible axis need no test,
+    # and rows certified everywhere need no candidates at all
     geo = PairGeometry(
         pp.a.start[rows],
         pp.a.end[rows],
@@ -318,6 +316,15 @@ def _search_rows(
     )
     b = sh.blockers
     bounds = piece_bounds(geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol)
+    alive = np.flatnonzero((np.isfinite(bounds) & geo.arc_ok[:, :, None]).any(axis=(1, 2)))
+    if not len(alive):
+        return rows[:0], np.zeros(0), np.zeros(0)
+    if len(alive) < len(rows):
+        rows, v_idx, e_idx, bounds = rows[alive], v_idx[alive], e_idx[alive], bounds[alive]
+        geo = geo.take(alive)
+    theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
+    nu = pp.nu[rows][:, None]
+    gi, ci = np.nonzero(np.isfinite(theta))
     bound = bound_at((theta + nu)[gi, ci], gi, geo, bounds)
     skip = np.isinf(bound)
     gi, ci, bound = gi[~skip], ci[~skip], bound[~skip]

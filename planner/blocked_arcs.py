@@ -73,7 +73,7 @@ class PairGeometry:
         self.arc_lo, self.arc_hi, self.arc_ok = arc_lo, arc_hi, arc_ok
         self.edges = np.where((edges == own_a[:, None]) | (edges == own_b[:, None]), -1, edges)
 
-    def take(self, rows: slice) -> PairGeometry:
+    def take(self, rows: slice | IntArray) -> PairGeometry:
         """The geometry of some rows (own edges already masked)."""
         out = object.__new__(PairGeometry)
         out.a, out.b, out.sign = self.a[rows], self.b[rows], self.sign[rows]
