@@ -30,6 +30,17 @@ class EdgeIndex:
         lo = np.minimum(starts.min(axis=0), ends.min(axis=0))
         hi = np.maximum(starts.max(axis=0), ends.max(axis=0))
         self.center = 0.5 * (lo + hi)
+        # the edges' bounding box, grown a little: no part of a path outside it meets one
+        self.lo, self.hi = lo - 1e-6 * diag, hi + 1e-6 * diag
+
+
+def _exit_distance(index: EdgeIndex, start: FloatArray, u: FloatArray) -> FloatArray:
+    """How far rays from points ``(n, 2)`` inside the box along ``u`` run before leaving it."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_hi = (index.hi - start) / u
+        t_lo = (index.lo - start) / u
+    t = np.where(u > 0, t_hi, np.where(u < 0, t_lo, np.inf))
+    return np.asarray(np.clip(t.min(axis=1), 0.0, 4.0 * index.diag))
 
 
 def contact_points(
@@ -55,20 +66,18 @@ def surely_clear(
     n = len(psi)
     u = np.stack([np.cos(psi), np.sin(psi)], axis=1)
     gap = 1e-7 * index.diag
-    far = (
-        2.0 * index.diag
-        + np.hypot(*(p - index.center).T)[:, None]
-        + np.hypot(*(q - index.center).T)[:, None]
-    )
+    # squeeze rays end where they leave the edges' box: beyond it they meet nothing
+    far_p = np.maximum(_exit_distance(index, p, -u), 2.0 * gap)[:, None]
+    far_q = np.maximum(_exit_distance(index, q, u), 2.0 * gap)[:, None]
     squeeze = sign > 0
-    # squeeze: p - far*u .. p - gap*u and q + gap*u .. q + far*u; expand: p .. q inside
+    # squeeze: p - far_p*u .. p - gap*u and q + gap*u .. q + far_q*u; expand: p .. q inside
     d_pq = q - p
     width = np.hypot(d_pq[:, 0], d_pq[:, 1])
     unit = d_pq / np.where(width > 0, width, 1.0)[:, None]
-    seg1_a = np.where(squeeze[:, None], p - far * u, p + gap * unit)
+    seg1_a = np.where(squeeze[:, None], p - far_p * u, p + gap * unit)
     seg1_b = np.where(squeeze[:, None], p - gap * u, q - gap * unit)
     seg2_a = np.where(squeeze[:, None], q + gap * u, q - gap * unit)
-    seg2_b = np.where(squeeze[:, None], q + far * u, q - gap * unit)
+    seg2_b = np.where(squeeze[:, None], q + far_q * u, q - gap * unit)
     paths = shapely.linestrings(
         np.concatenate([np.stack([seg1_a, seg1_b], axis=1), np.stack([seg2_a, seg2_b], axis=1)])
     )
