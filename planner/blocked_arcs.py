@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, difference_arc, segment_distance
 from planner.intervals import intervals_by_row, nearest_free
 from planner.lines import BoolArray
 
@@ -117,16 +117,6 @@ def _runs(
     return flat[first] // m, run_lo, run_hi
 
 
-def _point_segment_distance(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
-    """Distance from points ``p`` to segments ``[s0, s1]`` (all ``(..., 2)``, broadcast)."""
-    dx, dy = s1[..., 0] - s0[..., 0], s1[..., 1] - s0[..., 1]
-    rx, ry = p[..., 0] - s0[..., 0], p[..., 1] - s0[..., 1]
-    dd = dx * dx + dy * dy
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f = np.clip(np.where(dd > 0, (rx * dx + ry * dy) / dd, 0.0), 0.0, 1.0)
-    return np.asarray(np.hypot(rx - f * dx, ry - f * dy))
-
-
 @dataclass(frozen=True, slots=True)
 class _Arc:
     """Per (row, edge): farther from the piece than the margin; the wrong-order arc's
@@ -168,27 +158,9 @@ class _Order:
 
     @staticmethod
     def _arc(x: list[FloatArray], piece: FloatArray, sign: float, margin: float) -> _Arc:
-        y = [piece[:, None, 0, :], piece[:, None, 1, :]]
-        dist = np.minimum.reduce(
-            [
-                _point_segment_distance(x[0], y[0], y[1]),
-                _point_segment_distance(x[1], y[0], y[1]),
-                _point_segment_distance(y[0], x[0], x[1]),
-                _point_segment_distance(y[1], x[0], x[1]),
-            ]
-        )
-        w = [sign * (xi - yj) for xi in x for yj in y]  # four (G, M, 2) differences
-        w0x, w0y = w[0][..., 0], w[0][..., 1]
-        # the angle of each difference from the first one, in (-pi, pi]
-        rel = [
-            np.arctan2(w0x * wk[..., 1] - w0y * wk[..., 0], w0x * wk[..., 0] + w0y * wk[..., 1])
-            for wk in w[1:]
-        ]
-        lo = np.minimum(np.minimum(rel[0], rel[1]), np.minimum(rel[2], 0.0))
-        hi = np.maximum(np.maximum(rel[0], rel[1]), np.maximum(rel[2], 0.0))
-        far = np.asarray(dist > margin)
-        mid = np.arctan2(w0y, w0x) + 0.5 * (lo + hi)
-        half = 0.5 * (hi - lo)
+        y0, y1 = piece[:, None, 0, :], piece[:, None, 1, :]
+        far = np.asarray(segment_distance(x[0], x[1], y0, y1) > margin)
+        mid, half = difference_arc(x[0], x[1], y0, y1, sign)
         return _Arc(far, np.cos(mid), np.sin(mid), np.cos(half), np.sin(half), half)
 
 

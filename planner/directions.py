@@ -24,7 +24,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray, difference_arc, segment_distance, wrap_pi
 from planner.lines import BoolArray, ContactPiece, ContactRows
 from planner.relevance import edge_rows, vertex_rows
 
@@ -142,23 +142,10 @@ def lines_can_meet(
     four corner differences, narrower than pi; a row is ruled out only when that arc
     misses every friction arc by more than a margin that covers the touching slack.
     """
-    ends_a = np.stack([a.start, a.end], axis=1)  # (R, 2, 2)
-    ends_b = np.stack([b.start, b.end], axis=1)
-    d = sign[:, None, None, None] * (ends_b[:, None, :, :] - ends_a[:, :, None, :])
-    d = d.reshape(len(sign), 4, 2)
-    ang = np.arctan2(d[..., 1], d[..., 0])
-    rel = wrap_pi(ang - ang[:, :1])
-    lo, hi = rel.min(axis=1), rel.max(axis=1)
-    mid, half = ang[:, 0] + 0.5 * (lo + hi), 0.5 * (hi - lo)
-    # the nearest the pieces come: below it, any direction may work
-    near = np.minimum.reduce(
-        [
-            _point_segment(a.start, b.start, b.end),
-            _point_segment(a.end, b.start, b.end),
-            _point_segment(b.start, a.start, a.end),
-            _point_segment(b.end, a.start, a.end),
-        ]
-    )
+    # the directions of sign * (q - p), and the nearest the pieces come: below it, any
+    # direction may work
+    mid, half = difference_arc(b.start, b.end, a.start, a.end, sign)
+    near = segment_distance(a.start, a.end, b.start, b.end)
     with np.errstate(divide="ignore"):
         margin = 1e-9 + 10.0 * tol / near  # rad: a tol-wide slack seen from the other piece
     can = (near <= 10.0 * tol) | (half + margin >= 0.5 * math.pi)
@@ -195,24 +182,8 @@ def bounds_active(
     d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
     far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
     # pieces of a simple slice never cross, so their distance is an end-to-piece distance
-    near = np.minimum.reduce(
-        [
-            _point_segment(a.start, b.start, b.end),
-            _point_segment(a.end, b.start, b.end),
-            _point_segment(b.start, a.start, a.end),
-            _point_segment(b.end, a.start, a.end),
-        ]
-    )
+    near = segment_distance(a.start, a.end, b.start, b.end)
     return np.asarray(far > max_width), np.asarray(near < min_width)
-
-
-def _point_segment(x: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
-    """Distance from each point ``(R, 2)`` to each row's segment."""
-    d = s1 - s0
-    dd = np.einsum("ij,ij->i", d, d)
-    t = np.where(dd > 0, np.einsum("ij,ij->i", x - s0, d) / np.where(dd > 0, dd, 1.0), 0.0)
-    foot = s0 + np.clip(t, 0.0, 1.0)[:, None] * d
-    return np.asarray(np.hypot(*(x - foot).T))
 
 
 def _arc_rows(

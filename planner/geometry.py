@@ -7,7 +7,16 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["FloatArray", "wrap_pi", "wrap_pi_float", "unit", "angle_of", "TWO_PI"]
+__all__ = [
+    "FloatArray",
+    "wrap_pi",
+    "wrap_pi_float",
+    "unit",
+    "angle_of",
+    "segment_distance",
+    "difference_arc",
+    "TWO_PI",
+]
 
 FloatArray = npt.NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -34,3 +43,51 @@ def angle_of(vectors: npt.ArrayLike) -> FloatArray:
     """Direction angles of 2D vectors. ``(..., 2) -> (...)``, in (-pi, pi]."""
     v = np.asarray(vectors, dtype=np.float64)
     return np.asarray(np.arctan2(v[..., 1], v[..., 0]), dtype=np.float64)
+
+
+def _point_segment_distance(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    dx, dy = s1[..., 0] - s0[..., 0], s1[..., 1] - s0[..., 1]
+    rx, ry = p[..., 0] - s0[..., 0], p[..., 1] - s0[..., 1]
+    dd = dx * dx + dy * dy
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.clip(np.where(dd > 0, (rx * dx + ry * dy) / dd, 0.0), 0.0, 1.0)
+    return np.asarray(np.hypot(rx - f * dx, ry - f * dy))
+
+
+def segment_distance(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatArray) -> FloatArray:
+    """Distance between segments ``[a0, a1]`` and ``[b0, b1]`` (``(..., 2)``, broadcast)
+    that do not cross, as edges of a simple slice never do: the least of the four
+    end-to-segment distances."""
+    return np.asarray(
+        np.minimum(
+            np.minimum(_point_segment_distance(a0, b0, b1), _point_segment_distance(a1, b0, b1)),
+            np.minimum(_point_segment_distance(b0, a0, a1), _point_segment_distance(b1, a0, a1)),
+        )
+    )
+
+
+def difference_arc(
+    x0: FloatArray,
+    x1: FloatArray,
+    y0: FloatArray,
+    y1: FloatArray,
+    sign: npt.ArrayLike = 1.0,
+) -> tuple[FloatArray, FloatArray]:
+    """Middle and half-width (radians) of the arc of directions of ``sign * (x - y)`` for
+    x on ``[x0, x1]`` and y on ``[y0, y1]`` (``(..., 2)``, broadcast; ``sign`` broadcasts
+    against the leading shape).
+
+    When the segments are apart, the differences form a parallelogram that misses the
+    origin, so its directions span less than pi and are bounded by its four corners.
+    """
+    k = np.asarray(sign, dtype=np.float64)[..., None]
+    w = [k * (xi - yj) for xi in (x0, x1) for yj in (y0, y1)]
+    w0x, w0y = w[0][..., 0], w[0][..., 1]
+    # the angle of each corner from the first one, in (-pi, pi]
+    rel = [
+        np.arctan2(w0x * wk[..., 1] - w0y * wk[..., 0], w0x * wk[..., 0] + w0y * wk[..., 1])
+        for wk in w[1:]
+    ]
+    lo = np.minimum(np.minimum(rel[0], rel[1]), np.minimum(rel[2], 0.0))
+    hi = np.maximum(np.maximum(rel[0], rel[1]), np.maximum(rel[2], 0.0))
+    return np.arctan2(w0y, w0x) + 0.5 * (lo + hi), 0.5 * (hi - lo)
