@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from gripwatch.commands import add_config_argument
 from gripwatch.config import CheckSettings
 
 __all__ = ["add_arguments", "run", "Verdict", "evaluate", "thresholds_from"]
@@ -132,13 +133,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="grips needed within the thresholds (default: [check].min_grips)",
     )
-    parser.add_argument(
-        "--config",
-        type=Path,
-        metavar="FILE",
-        default=None,
-        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)",
-    )
+    add_config_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
 
 

@@ -21,6 +21,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from gripwatch.commands import add_config_argument
 from gripwatch.errors import GripwatchError
 from gripwatch.watch.records import ErrorRecord, EventRecord, Output, PlanRecord
 
@@ -124,13 +125,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="where the .mcap archive and the .rrd recording go (default: [archive].recordings)",
     )
-    parser.add_argument(
-        "--config",
-        type=Path,
-        metavar="FILE",
-        default=None,
-        help="a TOML config (default: built-in defaults)",
-    )
+    add_config_argument(parser)
     add_sink_arguments(parser)
 
 

@@ -6,6 +6,8 @@ import argparse
 import json
 import sys
 
+from gripwatch.commands import add_config_argument
+
 __all__ = ["add_archive_inputs", "add_arguments", "run"]
 
 
@@ -18,7 +20,7 @@ def add_archive_inputs(parser: argparse.ArgumentParser) -> None:
         help="archive files or folders of them (default: the config's [archive] recordings)",
     )
     parser.add_argument("--part", metavar="NAME", help="only this part")
-    parser.add_argument("--config", metavar="FILE", help="gripwatch TOML config")
+    add_config_argument(parser)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from gripwatch.commands import add_config_argument
 from gripwatch.errors import ConfigError, GripwatchError, PartError
 
 __all__ = ["add_arguments", "run", "add_planner_arguments", "planner_overrides"]
@@ -18,7 +19,7 @@ RESULT_SCHEMA_VERSION = "1"
 def add_planner_arguments(parser: argparse.ArgumentParser) -> None:
     """The planner flags shared by plan and check; each overrides the config file."""
     g = parser.add_argument_group("planner parameters (override the config)")
-    g.add_argument("--config", metavar="FILE", help="TOML config (default: packaged defaults)")
+    add_config_argument(g)
     g.add_argument("--mu", type=float, help="friction coefficient")
     g.add_argument("--epsilon", type=float, help="stay-out radius around corners (length)")
     g.add_argument("--max-opening", type=float, help="jaw stroke (length)")

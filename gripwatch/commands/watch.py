@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from gripwatch.commands import add_config_argument
+
 __all__ = ["add_arguments", "run"]
 
 
@@ -19,13 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="where the MCAP archive and the .rrd recording go (default: [archive].recordings)",
     )
-    parser.add_argument(
-        "--config",
-        type=Path,
-        metavar="FILE",
-        default=None,
-        help="a TOML config (default: $GRIPWATCH_CONFIG, else built-in defaults)",
-    )
+    add_config_argument(parser)
     parser.add_argument(
         "--polling",
         action=argparse.BooleanOptionalAction,
