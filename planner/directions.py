@@ -37,7 +37,6 @@ __all__ = [
     "relevant_edges",
     "bounds_active",
     "lines_can_meet",
-    "width_active",
     "width_bounds_matter",
 ]
 
@@ -162,13 +161,8 @@ def width_bounds_matter(
 ) -> bool:
     """False when every chord between the pieces satisfies the opening bounds anyway."""
     rows_a, rows_b = ContactRows.stack([a]), ContactRows.stack([b])
-    return bool(width_active(rows_a, rows_b, min_width, max_width)[0])
-
-
-def width_active(a: ContactRows, b: ContactRows, min_width: float, max_width: float) -> BoolArray:
-    """Rows whose opening bounds can bind (either of ``bounds_active``)."""
-    binds_max, binds_min = bounds_active(a, b, min_width, max_width)
-    return np.asarray(binds_max | binds_min)
+    binds_max, binds_min = bounds_active(rows_a, rows_b, min_width, max_width)
+    return bool(binds_max[0] or binds_min[0])
 
 
 def bounds_active(
