@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.directions import bounds_active, lines_can_meet, onto_arcs
+from planner.early import arc_rows
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
@@ -52,16 +53,12 @@ class Job(NamedTuple):
 
 
 def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
-    """Friction arcs in theta, ``(J, 3)`` lo/hi and validity (see friction.friction_arcs)."""
-    aa = np.array([j.alpha_a for j in jobs])
-    ab = np.array([j.alpha_b for j in jobs])
-    beta = np.array([j.beta for j in jobs])
-    shifts = np.array([-2.0 * math.pi, 0.0, 2.0 * math.pi])
-    lo = np.maximum(-aa[:, None], beta[:, None] - ab[:, None] + shifts)
-    hi = np.minimum(aa[:, None], beta[:, None] + ab[:, None] + shifts)
-    valid = hi >= lo - 1e-12
-    hi = np.maximum(hi, lo)
-    return lo, hi, valid
+    """Friction arcs in theta, ``(J, 3)`` lo/hi and validity (see early.arc_rows)."""
+    return arc_rows(
+        np.array([j.alpha_a for j in jobs]),
+        np.array([j.alpha_b for j in jobs]),
+        np.array([j.beta for j in jobs]),
+    )
 
 
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB

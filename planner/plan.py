@@ -14,12 +14,14 @@ from shapely.geometry import MultiPolygon, Polygon
 from planner.access_batch import Relevance, relevance, search_accessible
 from planner.batch import Job, solve_batch
 from planner.cones import Cone, cones_of
+from planner.early import PieceTable, early_reasons
 from planner.errors import InvalidParameterError
 from planner.friction import PairAngles, friction_ok, pair_angles
 from planner.geometry import FloatArray, wrap_pi
+from planner.grip_rows import Solved, grip_rows
 from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
-from planner.pair_results import AngleTable, PairContext, pair_result, ranked
+from planner.pair_results import AngleTable, distinct_cones
 from planner.pair_solver import (
     PairProblem,
     PairSolution,
@@ -28,8 +30,8 @@ from planner.pair_solver import (
     blocked_solution,
 )
 from planner.params import PlanParams
-from planner.ranking import rank_indices
-from planner.result import PairResult, PlanResult
+from planner.ranking import rank_rows
+from planner.result import Grip, PairResult, PlanResult
 from planner.slice_model import SliceModel, build_slice_model
 from planner.stayout import contact_pieces
 from planner.units import STANDARD_GRAVITY, metres_per_unit
@@ -108,7 +110,7 @@ def _problem(ctx: _Context, fa: int, fb: int, mode: str, angles: PairAngles) -> 
 
 
 def _perturbed_cones(
-    solutions: list[PairSolution], probs: dict[int, PairProblem], rel: Relevance
+    solutions: dict[int, PairSolution], probs: dict[int, PairProblem], rel: Relevance
 ) -> dict[int, list[Cone]]:
     """The accessibility cones of every perturbed optimum, all at once, by pair; ``rel``
     is the accessible search's relevance of ``probs`` (in their order)."""
@@ -183,6 +185,118 @@ def _features_enclosed(model: SliceModel) -> npt.NDArray[np.bool_]:
     return np.asarray(enclosed_ring[ring_of_feature])
 
 
+def _early(
+    ctx: _Context,
+    table: AngleTable,
+    fa: npt.NDArray[np.int64],
+    fb: npt.NDArray[np.int64],
+    modes: list[str],
+) -> list[str | None]:
+    """``early.early_reasons`` of every key (mode by mode, pairs in table order)."""
+    n_modes = len(modes)
+    k = np.tile(np.arange(len(fa)), n_modes)
+    sign = np.repeat([1 if mode == "squeeze" else -1 for mode in modes], len(fa))
+    lo, hi, arc_ok = table.arcs
+    return early_reasons(
+        PieceTable.of(ctx.pieces),
+        np.tile(fa, n_modes),
+        np.tile(fb, n_modes),
+        sign.astype(np.int64),
+        table.columns.nu_a[k],
+        (lo[k], hi[k], arc_ok[k]),
+        ctx.tol,
+    )
+
+
+def _solve(
+    ctx: _Context, keys: list[tuple[int, int, str]], table: AngleTable, todo: list[int]
+) -> dict[int, PairSolution | Unconstrained]:
+    """``batch.solve_batch`` of the keys ``todo``, by key."""
+    model, pieces, n_pairs = ctx.model, ctx.pieces, len(table.beta)
+    on_hull = _features_on_hull(model, ctx.tol).tolist()
+    enclosed = _features_enclosed(model).tolist()
+    jobs = []
+    for i in todo:
+        fa, fb, mode = keys[i]
+        k = i % n_pairs
+        jobs.append(
+            Job(
+                pieces[fa],
+                pieces[fb],
+                1 if mode == "squeeze" else -1,
+                table.nu_a[k],
+                table.alpha_a[k],
+                table.alpha_b[k],
+                table.beta[k],
+                table.gamma[k],
+                on_hull[fa] and on_hull[fb],
+                enclosed[fa] or enclosed[fb],
+            )
+        )
+    known = solve_batch(
+        jobs,
+        min_width=ctx.min_width,
+        max_width=ctx.params.max_opening,
+        com=model.com,
+        tol=ctx.tol,
+        blockers=ctx.blockers,
+        index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
+    )
+    return dict(zip(todo, known, strict=True))
+
+
+def _results(
+    ctx: _Context,
+    keys: list[tuple[int, int, str]],
+    table: AngleTable,
+    early: list[str | None],
+    solutions: dict[int, PairSolution],
+    cones: dict[int, list[Cone]],
+) -> tuple[tuple[PairResult, ...], tuple[Grip, ...]]:
+    """Every key's result entry, and the ranked list: the grips of all pairs are made and
+    ranked as columns, then each becomes one Grip with its rank."""
+    n_pairs = len(table.beta)
+    solved = [
+        Solved(i, i % n_pairs, sol.best_phi, sol.best_delta, sol.phi_perturbed, sol.delta_perturbed)
+        for i, sol in sorted(solutions.items())
+        if sol.best_phi is not None and sol.best_delta is not None
+    ]
+    rows = grip_rows(solved, table.columns, ctx.model.com, ctx.tol)
+    ranks = rank_rows(
+        rows.p,
+        rows.q,
+        rows.friction_use,
+        rows.delta,
+        rank_by=ctx.params.rank_by,
+        epsilon=ctx.params.epsilon,
+    )
+    names = ctx.model.feat_ids
+    made: list[Grip] = []  # in row order
+    grips_of: dict[int, list[Grip]] = {}
+    for g, (owner, rank) in enumerate(zip(rows.owner, ranks, strict=True)):
+        fa, fb, mode = keys[owner]
+        made.append(rows.grip(g, (names[fa], names[fb]), mode, ctx.torque_per_delta, rank))
+        grips_of.setdefault(owner, []).append(made[-1])
+    pairs = []
+    for i, (fa, fb, mode) in enumerate(keys):
+        k = i % n_pairs
+        grips = grips_of.get(i)
+        reason = early[i] if early[i] is not None else solutions[i].reason
+        pairs.append(
+            PairResult(
+                (names[fa], names[fb]),
+                mode,
+                table.beta[k],
+                table.gamma[k],
+                () if grips is None else tuple(grips),
+                reason,
+                () if grips is None else distinct_cones(cones.get(i, [])),
+            )
+        )
+    kept = sorted((rank, g) for g, rank in enumerate(ranks) if rank is not None)
+    return tuple(pairs), tuple(made[g] for _, g in kept)
+
+
 def plan(
     slice_: Polygon | MultiPolygon | Iterable[Polygon],
     /,
@@ -230,94 +344,37 @@ def plan(
     half = ctx.alpha + model.feat_half_fan_rad
     beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
     ok = friction_ok(beta, half[ia], half[ib])
-    modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
+    modes: list[str] = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
     pair_a, pair_b = ia[ok].tolist(), ib[ok].tolist()
     keys = [(fa, fb, mode) for mode in modes for fa, fb in zip(pair_a, pair_b, strict=True)]
     # key i is pair i % n_pairs of the angle table
     n_pairs = len(pair_a)
     table = AngleTable(model, ctx.alpha, ia[ok], ib[ok], beta[ok])
-    results_ctx = PairContext(model.com, ctx.tol, ctx.torque_per_delta)
-    on_hull = _features_on_hull(model, ctx.tol).tolist()
-    enclosed = _features_enclosed(model).tolist()
-    pieces = ctx.pieces
-    jobs = [
-        Job(
-            pieces[fa],
-            pieces[fb],
-            1 if mode == "squeeze" else -1,
-            table.nu_a[k],
-            table.alpha_a[k],
-            table.alpha_b[k],
-            table.beta[k],
-            table.gamma[k],
-            on_hull[fa] and on_hull[fb],
-            enclosed[fa] or enclosed[fb],
-        )
-        for mode in modes
-        for k, (fa, fb) in enumerate(zip(pair_a, pair_b, strict=True))
-    ]
-    known = solve_batch(
-        jobs,
-        min_width=ctx.min_width,
-        max_width=params.max_opening,
-        com=model.com,
-        tol=ctx.tol,
-        blockers=ctx.blockers,
-        index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
-    )
+    early = _early(ctx, table, ia[ok], ib[ok], modes)
+    known = _solve(ctx, keys, table, [i for i, reason in enumerate(early) if reason is None])
     # pairs whose unconstrained optimum is blocked: the accessible search, all at once
     probs = {
         i: _problem(ctx, *keys[i][:2], keys[i][2], table.at(i % n_pairs))
-        for i, sol in enumerate(known)
+        for i, sol in known.items()
         if isinstance(sol, Unconstrained)
     }
     rel = relevance(list(probs.values()))
     searched = dict(zip(probs, search_accessible(list(probs.values()), rel), strict=True))
-    solutions = [
-        blocked_solution(sol, *searched[i], tuple(arcs_psi(probs[i].angles)))
+    solutions = {
+        i: blocked_solution(sol, *searched[i], tuple(arcs_psi(probs[i].angles)))
         if isinstance(sol, Unconstrained)
         else sol
-        for i, sol in enumerate(known)
-    ]
+        for i, sol in known.items()
+    }
     cones = _perturbed_cones(solutions, probs, rel)
-    pairs = [
-        pair_result(
-            results_ctx,
-            (ctx.model.feat_ids[fa], ctx.model.feat_ids[fb]),
-            mode,
-            sol,
-            table,
-            i % n_pairs,
-            cones.get(i, []),
-        )
-        for i, ((fa, fb, mode), sol) in enumerate(zip(keys, solutions, strict=True))
-    ]
-    all_grips = [g for p in pairs for g in p.grips]
-    ranks = iter(rank_indices(all_grips, rank_by=params.rank_by, epsilon=params.epsilon))
-    pairs = [
-        PairResult(
-            p.features,
-            p.mode,
-            p.beta_rad,
-            p.gamma_rad,
-            tuple(ranked(g, next(ranks)) for g in p.grips),
-            p.reason,
-            p.cones,
-        )
-        if p.grips
-        else p
-        for p in pairs
-    ]
-    ranked_grips = sorted(
-        (g for p in pairs for g in p.grips if g.rank is not None), key=lambda g: g.rank or 0
-    )
+    pairs, ranked_grips = _results(ctx, keys, table, early, solutions, cones)
     return PlanResult(
         params=params,
         model=model,
         units=units,
         mass_kg=mass_kg,
         pairs_total=len(ia) * len(modes),
-        pairs=tuple(pairs),
-        grips=tuple(ranked_grips),
+        pairs=pairs,
+        grips=ranked_grips,
         alpha_rad=ctx.alpha,
     )

@@ -6,9 +6,12 @@ import math
 from collections import defaultdict
 from collections.abc import Sequence
 
+import numpy as np
+
+from planner.geometry import FloatArray
 from planner.result import Grip
 
-__all__ = ["rank_grips", "rank_indices", "rank_key"]
+__all__ = ["rank_grips", "rank_indices", "rank_key", "rank_rows"]
 
 
 def rank_key(grip: Grip, rank_by: str) -> tuple[float, float, float, float]:
@@ -32,25 +35,48 @@ def rank_grips(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[G
 
 def rank_indices(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[int | None]:
     """The rank of each grip of ``grips`` in the ranked list (None: dropped as a
-    near-duplicate), as ``rank_grips`` ranks them.
+    near-duplicate), as ``rank_grips`` ranks them."""
+    empty = np.zeros((0, 2))
+    return rank_rows(
+        np.array([g.p for g in grips]) if grips else empty,
+        np.array([g.q for g in grips]) if grips else empty,
+        np.array([g.friction_use for g in grips], dtype=np.float64),
+        np.array([g.delta for g in grips], dtype=np.float64),
+        rank_by=rank_by,
+        epsilon=epsilon,
+    )
 
+
+def rank_rows(
+    p: FloatArray,
+    q: FloatArray,
+    friction_use: FloatArray,
+    delta: FloatArray,
+    *,
+    rank_by: str,
+    epsilon: float,
+) -> list[int | None]:
+    """``rank_indices`` of grips given as columns: contacts ``(G, 2)`` and measures.
+
+    The order is ``rank_key``'s (a stable sort: exact ties keep their given order).
     Kept grips are hashed by the cells (of size ``2 * epsilon``) of both their contacts,
     in both orders; a grip looks only in the cells its contacts' epsilon-disks touch (at
     most 2 x 2 each), so it meets only kept grips whose two contacts are both close:
     near-linear even when thousands of grips crowd one spot.
     """
-    order = sorted(range(len(grips)), key=lambda i: rank_key(grips[i], rank_by))
+    first, second = (delta, friction_use) if rank_by == "torque" else (friction_use, delta)
+    order = np.lexsort((p[:, 1], p[:, 0], second, first)).tolist()
+    pxs, pys, qxs, qys = p[:, 0].tolist(), p[:, 1].tolist(), q[:, 0].tolist(), q[:, 1].tolist()
     radius = max(epsilon, 0.0)
     r2 = radius * radius
     cell = 2.0 * radius if radius > 0 else 1.0
     buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]] = defaultdict(
         list
     )
-    ranks: list[int | None] = [None] * len(grips)
+    ranks: list[int | None] = [None] * len(pxs)
     n_kept = 0
     for i in order:
-        g = grips[i]
-        px, py, qx, qy = float(g.p[0]), float(g.p[1]), float(g.q[0]), float(g.q[1])
+        px, py, qx, qy = pxs[i], pys[i], qxs[i], qys[i]
         if not _near_kept(buckets, cell, radius, px, py, qx, qy, r2):
             n_kept += 1
             ranks[i] = n_kept
