@@ -164,13 +164,21 @@ def chord_offset_minima(
         valid = np.isfinite(np.take_along_axis(score, pick, axis=1))
         x0 = np.take_along_axis(grid[:, :-2], pick, axis=1)
         x3 = np.take_along_axis(grid[:, 2:], pick, axis=1)
+        x1 = x3 - golden * (x3 - x0)
+        x2 = x0 + golden * (x3 - x0)
+        f1 = np.abs(chord_offset(x1, a, b, com, sign, width))
+        f2 = np.abs(chord_offset(x2, a, b, com, sign, width))
         for _ in range(60):
-            x1 = x3 - golden * (x3 - x0)
-            x2 = x0 + golden * (x3 - x0)
-            f1 = np.abs(chord_offset(x1, a, b, com, sign, width))
-            f2 = np.abs(chord_offset(x2, a, b, com, sign, width))
+            # the kept inner point is the next bracket's other inner point (the golden
+            # ratio's property), so each step evaluates one new point per row
             left = ~(f1 > f2)  # NaN-safe: keep the left part unless f1 is surely worse
             x3 = np.where(left, x2, x3)
             x0 = np.where(left, x0, x1)
+            x1, x2 = (
+                np.where(left, x3 - golden * (x3 - x0), x2),
+                np.where(left, x1, x0 + golden * (x3 - x0)),
+            )
+            f_new = np.abs(chord_offset(np.where(left, x1, x2), a, b, com, sign, width))
+            f1, f2 = np.where(left, f_new, f2), np.where(left, f1, f_new)
         out[:, k, :] = np.where(valid, 0.5 * (x0 + x3), np.nan)
     return out.reshape(r_n, -1)
