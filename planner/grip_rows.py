@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -65,6 +66,33 @@ class GripRows:
     mu_required: list[float]
     delta: FloatArray
     width: list[float]
+
+    @staticmethod
+    def concat(parts: list[GripRows]) -> GripRows:
+        """The rows of ``parts``, one after the other."""
+
+        def joined(name: str) -> list[Any]:
+            return [x for part in parts for x in getattr(part, name)]
+
+        def stacked(name: str) -> FloatArray:
+            arrays = [getattr(part, name) for part in parts]
+            return (
+                np.concatenate(arrays) if arrays else np.zeros((0, 2) if name in ("p", "q") else 0)
+            )
+
+        return GripRows(
+            owner=joined("owner"),
+            objective=joined("objective"),
+            perturbed=joined("perturbed"),
+            p=stacked("p"),
+            q=stacked("q"),
+            theta_rad=joined("theta_rad"),
+            phi_rad=stacked("phi_rad"),
+            friction_use=stacked("friction_use"),
+            mu_required=joined("mu_required"),
+            delta=stacked("delta"),
+            width=joined("width"),
+        )
 
     def grip(
         self,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -127,7 +128,7 @@ class PlanResult:
     units: str
     mass_kg: float | None
     pairs_total: int
-    pairs: tuple[PairResult, ...]
+    pairs: Sequence[PairResult]  # a planner.pair_table.PairTable from plan
     grips: tuple[Grip, ...]
     alpha_rad: float
     warnings: tuple[str, ...] = ()

@@ -20,7 +20,7 @@ from planner.cones import accessibility_cones
 from planner.friction import friction_ok
 from planner.geometry import wrap_pi
 from planner.pair_solver import arcs_psi, solve_pair
-from planner.plan import _angles, _context, _problem
+from planner.plan_context import pair_angles_of, pair_problem, plan_context
 from planner.slice_model import build_slice_model
 
 SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
@@ -33,13 +33,13 @@ def _problems(case: Case) -> tuple[list[planner.pair_solver.PairProblem], float]
     model = build_slice_model(case.geometry, com=case.com,
                               corner_angle_rad=math.radians(params.corner_angle_deg),
                               collinear_tol=params.collinear_tol)
-    ctx = _context(model, params, None)
+    ctx = plan_context(model, params, None)
     ia, ib = np.triu_indices(model.n_features, k=1)
     half = ctx.alpha + model.feat_half_fan_rad
     beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
     ok = friction_ok(beta, half[ia], half[ib])
     modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
-    probs = [_problem(ctx, int(a), int(b), mode, _angles(ctx, int(a), int(b)))
+    probs = [pair_problem(ctx, int(a), int(b), mode, pair_angles_of(ctx, int(a), int(b)))
              for mode in modes for a, b in zip(ia[ok], ib[ok], strict=True)]
     return probs, ctx.tol
 

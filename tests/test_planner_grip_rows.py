@@ -24,11 +24,12 @@ from planner.friction import friction_measures, pair_angles
 from planner.geometry import wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.grip_rows import AngleColumns, Solved, grip_rows
-from planner.early import PieceTable
+from planner.early import PieceTable, early_reasons
 from planner.lines import ContactPiece
 from planner.pair_results import AngleTable
 from planner.pair_solver import AxisChoice, PairSolution
-from planner.plan import _context, _early, _solve
+from planner.plan_chunk import _solve
+from planner.plan_context import plan_context
 from planner.slice_model import build_slice_model
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
@@ -44,23 +45,26 @@ def test_early_verdicts_are_the_batch_verdicts(case: Case) -> None:
     model = build_slice_model(case.geometry, com=case.com,
                               corner_angle_rad=math.radians(params.corner_angle_deg),
                               collinear_tol=params.collinear_tol)
-    ctx = _context(model, params, None)
+    ctx = plan_context(model, params, None)
     ia, ib = np.triu_indices(model.n_features, k=1)
     half = ctx.alpha + model.feat_half_fan_rad
     beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
     ok = np.abs(beta) <= half[ia] + half[ib] + 1e-12
     modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
-    keys = [(int(a), int(b), mode) for mode in modes for a, b in zip(ia[ok], ib[ok])]
-    table = AngleTable(model, ctx.alpha, ia[ok], ib[ok], beta[ok])
-    early = _early(ctx, table, ia[ok], ib[ok], modes)
-    every = _solve(ctx, keys, table, list(range(len(keys))))
+    fa = np.concatenate([ia[ok]] * len(modes))
+    fb = np.concatenate([ib[ok]] * len(modes))
+    sign = np.repeat([1 if m == "squeeze" else -1 for m in modes], int(ok.sum()))
+    table = AngleTable(model, ctx.alpha, fa, fb, np.concatenate([beta[ok]] * len(modes)))
+    early = early_reasons(ctx.piece_table, fa, fb, sign.astype(np.int64),
+                          table.columns.nu_a, table.arcs, ctx.tol)
+    every = _solve(ctx, table, fa.tolist(), fb.tolist(), sign.tolist(), list(range(len(fa))))
     settled = [i for i, reason in enumerate(early) if reason is not None]
-    note(f"{len(settled)} of {len(keys)} pairs settled early")
+    note(f"{len(settled)} of {len(fa)} pairs settled early")
     for i in settled:
         sol = every[i]
-        assert isinstance(sol, PairSolution), keys[i]
-        assert sol.best_phi is None and sol.best_delta is None, keys[i]
-        assert sol.reason == early[i], (keys[i], sol.reason, early[i])
+        assert isinstance(sol, PairSolution), (fa[i], fb[i])
+        assert sol.best_phi is None and sol.best_delta is None, (fa[i], fb[i])
+        assert sol.reason == early[i], (fa[i], fb[i], sol.reason, early[i])
 
 
 def test_piece_table_pairs_every_piece_of_a_with_every_piece_of_b() -> None:

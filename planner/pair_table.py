@@ -1,0 +1,90 @@
+"""Every pair entry of a plan, kept as columns and made into ``PairResult``s when asked.
+
+A finely tessellated slice has millions of feature pairs that pass the friction test, and
+most of them carry nothing but a reason. One Python object per pair would cost far more
+memory than the plan itself, so the table keeps per pair its two feature indices and its
+angles, per (pair, mode) a reason code, and the grips and cones of the few pairs that
+have them; ``table[i]`` builds entry ``i`` on the spot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from typing import overload
+
+import numpy as np
+import numpy.typing as npt
+
+from planner.geometry import FloatArray
+from planner.result import ConeResult, Grip, PairResult
+
+__all__ = ["REASONS", "PairTable"]
+
+# a pair's reason code indexes this tuple; -1 is no reason (the pair has grips)
+REASONS = ("epsilon", "friction", "opening", "accessibility")
+
+
+class PairTable(Sequence[PairResult]):
+    """Entries mode by mode (``modes``), each mode's in pair order: entry ``i`` is pair
+    ``i % n_pairs`` in mode ``modes[i // n_pairs]``."""
+
+    def __init__(
+        self,
+        names: Sequence[str],
+        feature_a: npt.NDArray[np.int32],
+        feature_b: npt.NDArray[np.int32],
+        beta_rad: FloatArray,
+        gamma_rad: FloatArray,
+        modes: tuple[str, ...],
+        reason: npt.NDArray[np.int8],
+        grips: dict[int, tuple[Grip, ...]],
+        cones: dict[int, tuple[ConeResult, ...]],
+    ) -> None:
+        if len(reason) != len(feature_a) * len(modes):
+            raise ValueError("one reason code per pair and mode is needed")
+        self._names = names
+        self._a, self._b = feature_a, feature_b
+        self._beta, self._gamma = beta_rad, gamma_rad
+        self._modes = modes
+        self._reason = reason
+        self._grips, self._cones = grips, cones
+
+    def __len__(self) -> int:
+        return len(self._reason)
+
+    @overload
+    def __getitem__(self, i: int) -> PairResult: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> tuple[PairResult, ...]: ...
+
+    def __getitem__(self, i: int | slice) -> PairResult | tuple[PairResult, ...]:
+        if isinstance(i, slice):
+            return tuple(self._entry(j) for j in range(*i.indices(len(self))))
+        n = len(self)
+        if not -n <= i < n:
+            raise IndexError(f"pair entry {i} of {n}")
+        return self._entry(i % n)
+
+    def __iter__(self) -> Iterator[PairResult]:
+        return (self._entry(i) for i in range(len(self)))
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, PairTable | tuple | list):
+            return len(self) == len(other) and all(x == y for x, y in zip(self, other, strict=True))
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def _entry(self, i: int) -> PairResult:
+        k = i % len(self._a)
+        code = int(self._reason[i])
+        return PairResult(
+            (self._names[int(self._a[k])], self._names[int(self._b[k])]),
+            self._modes[i // len(self._a)],
+            float(self._beta[k]),
+            float(self._gamma[k]),
+            self._grips.get(i, ()),
+            None if code < 0 else REASONS[code],
+            self._cones.get(i, ()),
+        )

@@ -1,0 +1,163 @@
+"""What every pair of one plan shares: the slice, the parameters, the contact pieces, the
+blockers and the slack for touching; and a pair's angles and problem from it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from planner.early import PieceTable
+from planner.friction import PairAngles, pair_angles
+from planner.jaw_paths import EdgeIndex
+from planner.lines import Blockers, ContactPiece
+from planner.pair_solver import PairProblem
+from planner.params import PlanParams
+from planner.slice_model import SliceModel
+from planner.stayout import contact_pieces
+
+__all__ = [
+    "MIN_WIDTH_REL",
+    "REL_TOL",
+    "PlanContext",
+    "pair_angles_of",
+    "pair_problem",
+    "plan_context",
+]
+
+# Length slack for "touching", relative to the slice's bounding-box diagonal.
+REL_TOL = 1e-9
+# Contacts closer than this (relative to the diagonal) are one point, not a grip: without
+# it, a corner with epsilon = 0 or a hole's corner in expand mode would have "grips" of
+# vanishing width whose measures only approach their best values.
+MIN_WIDTH_REL = 1e-6
+
+
+@dataclass(frozen=True, slots=True)
+class PlanContext:
+    model: SliceModel
+    params: PlanParams
+    alpha: float
+    pieces: list[tuple[ContactPiece, ...]]
+    piece_table: PieceTable
+    blockers: Blockers
+    edge_index: EdgeIndex
+    tol: float
+    min_width: float
+    torque_per_delta: float | None
+    # per feature: an edge on the slice's convex hull; on a ring a squeeze jaw cannot reach
+    on_hull: list[bool]
+    enclosed: list[bool]
+
+
+def _next_edge(model: SliceModel) -> npt.NDArray[np.int64]:
+    next_edge = np.empty_like(model.prev_edge)
+    next_edge[model.prev_edge] = np.arange(len(model.prev_edge))
+    return next_edge
+
+
+def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiece, ...]]:
+    next_edge = _next_edge(model)
+    out: list[tuple[ContactPiece, ...]] = []
+    for f, spans in enumerate(contact_pieces(model, epsilon)):
+        e = int(model.feat_edge[f])
+        owned: tuple[int, ...]
+        if e >= 0:
+            owned = (e, int(next_edge[e]))
+            line = (model.edge_start[e], model.edge_end[e])
+        else:
+            v = int(model.feat_vertex[f])
+            owned = (v,)
+            line = (model.edge_start[v], model.edge_start[v])
+        out.append(tuple(ContactPiece(f, s, t, line[0], line[1], e, owned) for s, t in spans))
+    return out
+
+
+def pair_angles_of(ctx: PlanContext, fa: int, fb: int) -> PairAngles:
+    m = ctx.model
+    alpha_a = ctx.alpha + float(m.feat_half_fan_rad[fa])
+    alpha_b = ctx.alpha + float(m.feat_half_fan_rad[fb])
+    return pair_angles(
+        float(m.feat_normal_rad[fa]),
+        float(m.feat_normal_rad[fb]),
+        alpha_a,
+        alpha_b,
+        float(m.feat_half_fan_rad[fa]),
+        float(m.feat_half_fan_rad[fb]),
+    )
+
+
+def pair_problem(ctx: PlanContext, fa: int, fb: int, mode: str, angles: PairAngles) -> PairProblem:
+    return PairProblem(
+        pieces_a=ctx.pieces[fa],
+        pieces_b=ctx.pieces[fb],
+        angles=angles,
+        sign=1 if mode == "squeeze" else -1,
+        min_width=ctx.min_width,
+        max_width=ctx.params.max_opening,
+        com=ctx.model.com,
+        tol=ctx.tol,
+        blockers=ctx.blockers,
+    )
+
+
+def plan_context(
+    model: SliceModel, params: PlanParams, torque_per_delta: float | None
+) -> PlanContext:
+    pieces = _contact_pieces(model, params.epsilon)
+    tol = max(REL_TOL * model.diag, 1e-12)
+    return PlanContext(
+        model=model,
+        params=params,
+        alpha=params.alpha_rad,
+        pieces=pieces,
+        piece_table=PieceTable.of(pieces),
+        blockers=Blockers(
+            model.edge_start,
+            model.edge_end,
+            model.edge_start,
+            model.wedge_start_rad,
+            model.wedge_width_rad,
+            edge_next=_next_edge(model),
+        ),
+        edge_index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
+        tol=tol,
+        min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),
+        torque_per_delta=torque_per_delta,
+        on_hull=_features_on_hull(model, tol).tolist(),
+        enclosed=_features_enclosed(model).tolist(),
+    )
+
+
+def _features_on_hull(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
+    """Edge features lying on the convex hull of the whole slice (ends and middle on it)."""
+    hull = shapely.MultiPoint(model.edge_start).convex_hull.boundary
+    is_edge = model.feat_edge >= 0
+    pts = np.concatenate(
+        [model.feat_start, model.feat_end, 0.5 * (model.feat_start + model.feat_end)]
+    )
+    dist = shapely.distance(shapely.points(pts), hull).reshape(3, -1)
+    return np.asarray(is_edge & (dist <= tol).all(axis=0))
+
+
+def _features_enclosed(model: SliceModel) -> npt.NDArray[np.bool_]:
+    """Features on a hole ring, or on an island lying inside a hole, whose ring touches no
+    other ring: a squeeze jaw cannot reach them (see ``batch.Job.enclosed``)."""
+    rings = [shapely.LinearRing(r.points) for r in model.rings]
+    holes = [i for i, r in enumerate(model.rings) if r.kind == "hole"]
+    hole_regions = [shapely.Polygon(model.rings[i].points) for i in holes]
+    enclosed_ring = np.zeros(len(rings), dtype=bool)
+    for i, ring in enumerate(rings):
+        touches = any(j != i and ring.intersects(other) for j, other in enumerate(rings))
+        if touches:
+            continue  # a pinch point could let a jaw through: decide by the full search
+        if model.rings[i].kind == "hole" or any(h.contains(ring) for h in hole_regions):
+            enclosed_ring[i] = True
+    ring_of_feature = np.where(
+        model.feat_edge >= 0,
+        model.edge_ring[np.maximum(model.feat_edge, 0)],
+        model.edge_ring[np.maximum(model.feat_vertex, 0)],
+    )
+    return np.asarray(enclosed_ring[ring_of_feature])

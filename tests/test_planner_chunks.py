@@ -1,0 +1,83 @@
+"""A plan in chunks, and its pair entries kept as columns.
+
+A plan solves its (pair, mode) entries in chunks of ``ENTRIES_PER_CHUNK`` so that its memory
+stays bounded; every entry depends on its own pair alone, so any chunk size must give the
+same plan, bit for bit. The entries come back as a ``PairTable`` that makes each
+``PairResult`` when asked; it must behave as the tuple of those results would.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+
+import numpy as np
+import pytest
+from shapely.geometry import Polygon
+
+import planner
+from gripwatch.bench import shapes
+from planner.pair_table import REASONS, PairTable
+from planner.result import ConeResult, Grip, PairResult
+
+# the module, not the function planner exports under the same name
+plan_module = importlib.import_module("planner.plan")
+
+
+@pytest.mark.parametrize("shape, mode", [
+    (shapes.star(23), "squeeze"),
+    (shapes.gear(40), "both"),
+    (Polygon([(0, 0), (40, 0), (40, 30), (25, 30), (25, 10), (15, 10), (15, 30), (0, 30)],
+             [[(3, 3), (8, 3), (8, 8), (3, 8)]]), "both"),
+])
+def test_any_chunk_size_gives_the_same_plan(shape: Polygon, mode: str,
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0, mode=mode)
+    whole = json.dumps(planner.plan(shape, params=params).to_json())
+    monkeypatch.setattr(plan_module, "ENTRIES_PER_CHUNK", 7)
+    chunked = json.dumps(planner.plan(shape, params=params).to_json())
+    assert chunked == whole
+    monkeypatch.setattr(plan_module, "_PAIRS_PER_BLOCK", 5)  # friction test, row by row
+    assert json.dumps(planner.plan(shape, params=params).to_json()) == whole
+
+
+def _grip(features: tuple[str, str]) -> Grip:
+    return Grip(features, "squeeze", np.array([0.0, 0.0]), np.array([1.0, 0.0]), 0.0, "both",
+                True, 0.0, 0.1, 0.0, 0.0, None, 1.0, 1)
+
+
+def test_pair_table_entries_are_the_results_they_stand_for() -> None:
+    names = ["r0e0", "r0e1", "r0e2", "r1v0"]
+    a, b = np.array([0, 0, 2], dtype=np.int32), np.array([1, 3, 3], dtype=np.int32)
+    beta, gamma = np.array([3.0, -2.5, 0.5]), np.array([1.5, -1.0, 0.25])
+    reason = np.array([-1, 1, 3, 0, 2, -1], dtype=np.int8)  # two modes of three pairs
+    grips = {0: (_grip(("r0e0", "r0e1")),), 5: (_grip(("r0e2", "r1v0")),)}
+    cones = {0: (ConeResult(np.array([1.0, 2.0]), -0.5, 0.5),)}
+    table = PairTable(names, a, b, beta, gamma, ("squeeze", "expand"), reason, grips, cones)
+    want = []
+    for i in range(6):
+        k, mode = i % 3, ("squeeze", "expand")[i // 3]
+        code = int(reason[i])
+        want.append(PairResult((names[a[k]], names[b[k]]), mode, float(beta[k]),
+                               float(gamma[k]), grips.get(i, ()),
+                               None if code < 0 else REASONS[code], cones.get(i, ())))
+    assert len(table) == 6
+    assert list(table) == want and table == tuple(want)
+    assert table[-1] == want[5] and table[1:4] == tuple(want[1:4])
+    assert table[4].reason == "opening" and table[4].mode == "expand"
+    assert table[4].features == ("r0e0", "r1v0") and table[4].gamma_rad == -1.0
+    with pytest.raises(IndexError):
+        table[6]
+    assert table != tuple(want[:5])
+
+
+def test_a_plan_counts_its_entries_as_the_pairs_and_modes() -> None:
+    square = Polygon([(0, 0), (10, 0), (10, 10), (0, 10)])
+    res = planner.plan(square, params=planner.PlanParams(mode="both"))
+    # 4 edges: 6 pairs, of which the 2 opposite pairs pass the friction test, in 2 modes
+    assert res.pairs_total == 12 and len(res.pairs) == 4
+    assert [p.mode for p in res.pairs] == ["squeeze", "squeeze", "expand", "expand"]
+    squeeze = [p for p in res.pairs if p.mode == "squeeze"]
+    assert all(len(p.grips) == 1 and p.reason is None for p in squeeze)
+    assert all(math.isclose(abs(p.beta_rad), 0.0, abs_tol=1e-12) for p in res.pairs)
