@@ -36,6 +36,7 @@ from planner.pair_solver import (
     better_phi,
     leaving_vertex_contacts,
 )
+from planner.pockets import can_leave_pockets
 from planner.ranked_rows import first_per_group
 from planner.relevance import near_matrix, vertex_rows
 
@@ -112,7 +113,33 @@ def piece_pairs(probs: list[PairProblem]) -> PiecePairs:
                 sign.append(prob.sign)
                 nu.append(prob.angles.nu_a)
                 gamma.append(prob.angles.gamma)
-    return PiecePairs(owner, pa, pb, arcs_of, sign, nu, gamma)
+    pp = PiecePairs(owner, pa, pb, arcs_of, sign, nu, gamma)
+    pockets = probs[0].pockets if probs else None
+    squeeze = np.flatnonzero(pp.sign > 0)
+    if pockets is None or not len(squeeze):
+        return pp
+    keep = np.ones(len(pp), dtype=bool)
+    keep[squeeze] = can_leave_pockets(
+        pockets,
+        pp.a.take(squeeze),
+        pp.b.take(squeeze),
+        pp.arc_lo[squeeze],
+        pp.arc_hi[squeeze],
+        pp.arc_ok[squeeze],
+        10.0 * probs[0].tol,
+    )
+    if keep.all():
+        return pp
+    kept = np.flatnonzero(keep).tolist()
+    return PiecePairs(
+        [owner[k] for k in kept],
+        [pa[k] for k in kept],
+        [pb[k] for k in kept],
+        [arcs_of[k] for k in kept],
+        [sign[k] for k in kept],
+        [nu[k] for k in kept],
+        [gamma[k] for k in kept],
+    )
 
 
 def relevant_blockers(

@@ -22,6 +22,7 @@ from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
 from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
+from planner.pockets import Pockets, can_leave_pockets
 from planner.ranked_rows import first_per_group
 
 __all__ = ["Job", "solve_batch"]
@@ -74,10 +75,12 @@ def solve_batch(
     tol: float,
     blockers: Blockers,
     index: EdgeIndex | None = None,
+    pockets: Pockets | None = None,
 ) -> list[PairSolution | Unconstrained]:
     """Per job its solution, or its unconstrained optima when one of them is blocked.
 
-    ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test.
+    ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test;
+    ``pockets`` settles squeeze jobs whose contacts cannot leave their pockets.
     """
     out: list[PairSolution | Unconstrained | None] = []
     for start in range(0, len(jobs), _JOBS_PER_BATCH):
@@ -89,6 +92,7 @@ def solve_batch(
             tol=tol,
             blockers=blockers,
             index=index,
+            pockets=pockets,
         )
     solved = [x for x in out if x is not None]
     if len(solved) != len(out):  # never: every job is settled or handed over
@@ -105,6 +109,7 @@ def _solve_some(
     tol: float,
     blockers: Blockers,
     index: EdgeIndex | None,
+    pockets: Pockets | None,
 ) -> list[PairSolution | Unconstrained | None]:
     out: list[PairSolution | Unconstrained | None] = [None] * len(jobs)
     if not jobs:
@@ -210,10 +215,27 @@ def _solve_some(
             out[j] = PairSolution(None, None, False, False, reason, ())
     if not settled:
         return out
-    blocked_for_sure = [j for j in settled if jobs[j].enclosed and jobs[j].sign > 0]
+    blocked_for_sure = {j for j in settled if jobs[j].enclosed and jobs[j].sign > 0}
+    if pockets is not None:
+        # squeeze jobs none of whose contact pairs the pockets let out (planner.pockets)
+        squeeze = [j for j in settled if jobs[j].sign > 0 and j not in blocked_for_sure]
+        rows = np.flatnonzero(np.isin(job_idx, squeeze))
+        if len(rows):
+            shift = nu[rows][:, None]
+            free_rows = can_leave_pockets(
+                pockets,
+                rows_a.take(rows),
+                rows_b.take(rows),
+                arc_lo[job_idx[rows]] + shift,
+                arc_hi[job_idx[rows]] + shift,
+                arc_ok[job_idx[rows]],
+                10.0 * tol,
+            )
+            can_leave = set(job_idx[rows[free_rows]].tolist())
+            blocked_for_sure |= {j for j in squeeze if j not in can_leave}
     for j in blocked_for_sure:
         out[j] = PairSolution(None, None, False, False, "accessibility", ())
-    settled = [j for j in settled if not (jobs[j].enclosed and jobs[j].sign > 0)]
+    settled = [j for j in settled if j not in blocked_for_sure]
     if not settled:
         return out
     # accessibility of both optima of every settled job, in chunks

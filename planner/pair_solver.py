@@ -28,6 +28,7 @@ from planner.directions import (
 from planner.friction import PairAngles, friction_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import Blockers, BoolArray, ContactPiece, evaluate_directions
+from planner.pockets import Pockets
 
 __all__ = [
     "AxisChoice",
@@ -73,6 +74,9 @@ class PairProblem:
     com: FloatArray
     tol: float
     blockers: Blockers
+    # the slice's pockets (None: not used): squeeze contact pairs they rule out are
+    # skipped by the batched accessible search
+    pockets: Pockets | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -137,6 +137,7 @@ def _solve(
         tol=ctx.tol,
         blockers=ctx.blockers,
         index=ctx.edge_index,
+        pockets=ctx.pockets,
     )
     return dict(zip(todo, known, strict=True))
 

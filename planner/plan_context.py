@@ -15,6 +15,7 @@ from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
 from planner.pair_solver import PairProblem
 from planner.params import PlanParams
+from planner.pockets import Pockets, pockets_of
 from planner.slice_model import SliceModel
 from planner.stayout import contact_pieces
 
@@ -50,6 +51,7 @@ class PlanContext:
     # per feature: an edge on the slice's convex hull; on a ring a squeeze jaw cannot reach
     on_hull: list[bool]
     enclosed: list[bool]
+    pockets: Pockets
 
 
 def _next_edge(model: SliceModel) -> npt.NDArray[np.int64]:
@@ -100,6 +102,7 @@ def pair_problem(ctx: PlanContext, fa: int, fb: int, mode: str, angles: PairAngl
         com=ctx.model.com,
         tol=ctx.tol,
         blockers=ctx.blockers,
+        pockets=ctx.pockets,
     )
 
 
@@ -128,6 +131,14 @@ def plan_context(
         torque_per_delta=torque_per_delta,
         on_hull=_features_on_hull(model, tol).tolist(),
         enclosed=_features_enclosed(model).tolist(),
+        pockets=pockets_of(
+            model.edge_start,
+            model.edge_ring,
+            _next_edge(model),
+            [i for i, ring in enumerate(model.rings) if ring.kind == "outer"],
+            model.diag,
+            tol,
+        ),
     )
 
 

@@ -20,11 +20,11 @@ from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle_shapes import Case, cases
 
 import planner
+from planner.early import PieceTable, early_reasons
 from planner.friction import friction_measures, pair_angles
 from planner.geometry import wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.grip_rows import AngleColumns, Solved, grip_rows
-from planner.early import PieceTable, early_reasons
 from planner.lines import ContactPiece
 from planner.pair_results import AngleTable
 from planner.pair_solver import AxisChoice, PairSolution
@@ -74,9 +74,9 @@ def test_piece_table_pairs_every_piece_of_a_with_every_piece_of_b() -> None:
     table = PieceTable.of(pieces)
     fa, fb = np.array([0, 2, 1, 4, 2, 3]), np.array([2, 4, 3, 0, 3, 2])
     owner, row_a, row_b = table.pairs(fa, fb)
-    got = list(zip(owner.tolist(), row_a.tolist(), row_b.tolist()))
+    got = list(zip(owner.tolist(), row_a.tolist(), row_b.tolist(), strict=True))
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    want = [(j, first[a] + i, first[b] + k) for j, (a, b) in enumerate(zip(fa, fb))
+    want = [(j, first[a] + i, first[b] + k) for j, (a, b) in enumerate(zip(fa, fb, strict=True))
             for i in range(counts[a]) for k in range(counts[b])]
     assert got == want
     for j, a, b in got:  # the rows hold the pieces' own numbers
