@@ -23,6 +23,7 @@ from planner.geometry import FloatArray
 from planner.grip_rows import GripRows, Solved, grip_rows
 from planner.pair_results import AngleTable
 from planner.pair_solver import (
+    AxisChoice,
     PairProblem,
     PairSolution,
     Unconstrained,
@@ -152,15 +153,25 @@ def _perturbed_cones(
     positions = []
     for position, (i, prob) in enumerate(probs.items()):
         sol = solutions[i]
-        for choice, flag in (
-            (sol.best_phi, sol.phi_perturbed),
-            (sol.best_delta, sol.delta_perturbed),
-        ):
-            if flag and choice is not None:
-                items.append((prob, choice, sol.arcs_psi))
-                owners.append(i)
-                positions.append(position)
+        perturbed = [
+            choice
+            for choice, flag in (
+                (sol.best_phi, sol.phi_perturbed),
+                (sol.best_delta, sol.delta_perturbed),
+            )
+            if flag and choice is not None
+        ]
+        if len(perturbed) == 2 and _same_choice(*perturbed):
+            perturbed = perturbed[:1]  # both optima on one axis: its cones once
+        for choice in perturbed:
+            items.append((prob, choice, sol.arcs_psi))
+            owners.append(i)
+            positions.append(position)
     out: dict[int, list[Cone]] = {}
     for i, found in zip(owners, cones_of(items, (rel, positions)), strict=True):
         out.setdefault(i, []).extend(found)
     return out
+
+
+def _same_choice(x: AxisChoice, y: AxisChoice) -> bool:
+    return x.psi_rad == y.psi_rad and x.c == y.c and x.a is y.a and x.b is y.b
