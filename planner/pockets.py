@@ -151,10 +151,12 @@ def lines_meet_all(
     """Rows where some line with its direction in the arcs meets every segment (closed;
     offsets compared with ``slack``). Exact: for a direction the lines meeting a segment
     are an interval of offsets between its ends' offsets, and the directions where all
-    the intervals overlap form closed sets whose ends are directions of lines through two
-    of the ends, or the arcs' ends; those are the directions tested."""
+    the intervals overlap form closed sets whose ends are directions of lines through
+    ends of two different segments, or the arcs' ends; those are the directions tested."""
     pts = np.stack([x for seg in segments for x in seg], axis=1)  # (n, 2k, 2)
     i, j = np.triu_indices(pts.shape[1], k=1)
+    # an overlap can only begin or end where one segment's end meets another's bound
+    i, j = i[i // 2 != j // 2], j[i // 2 != j // 2]
     d = pts[:, j] - pts[:, i]
     ang = np.arctan2(d[..., 1], d[..., 0])
     cand = [np.where(arc_ok, arc_lo, np.nan), np.where(arc_ok, arc_hi, np.nan)]
