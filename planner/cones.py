@@ -178,7 +178,7 @@ def cones_of(
     # only the run of valid directions around the optimum matters: test outwards from it
     # in growing windows until an invalid direction (or the arc's end) closes each side
     active = np.ones(n_t, dtype=bool)
-    reach = 4
+    reach = 1
     while active.any():
         lo = np.maximum(at - reach, 0)
         hi = np.minimum(at + reach, n_test - 1)
@@ -199,7 +199,7 @@ def cones_of(
         left_full = valid_before[rows_t, at + 1] - valid_before[rows_t, lo] == at - lo + 1
         right_full = valid_before[rows_t, hi + 1] - valid_before[rows_t, at] == hi - at + 1
         active &= ok[rows_t, at] & ((left_full & (lo > 0)) | (right_full & (hi < n_test - 1)))
-        reach *= 4
+        reach *= 2
     for k, t in enumerate(tasks):
         prob, choice, _ = items[t.item]
         run = _run(test[k], ok[k], choice.psi_rad)
