@@ -1,7 +1,9 @@
 """Planner speed: the paper's Table 1 sizes, then larger parts and the growth exponent.
 
 Each case is planned in a fresh subprocess (so peak memory is the case's own) a few times;
-the median wall time is reported with the counts. Cases whose predicted time exceeds the
+the median wall time is reported with the counts. Peak memory is the planning's: it is read
+before anything else is done with the result (rendering a large plan as JSON, with one
+entry per pair, takes more memory than the planning). Cases whose predicted time exceeds the
 budget are not run and say so.
 """
 
@@ -30,12 +32,11 @@ for _ in range(repeats):
     t = time.perf_counter()
     res = planner.plan(poly, params=planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0))
     times.append((time.perf_counter() - t) * 1000.0)
-doc = res.to_json()
+peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 print(json.dumps({
-    "vertices": len(poly.exterior.coords) - 1, "features": len(doc["features"]),
-    "pairs": doc["counts"]["pairs_total"], "friction_ok": doc["counts"]["pairs_friction_ok"],
-    "grips": doc["counts"]["grips"], "median_ms": statistics.median(times),
-    "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    "vertices": len(poly.exterior.coords) - 1, "features": len(res.model.feat_ids),
+    "pairs": res.pairs_total, "friction_ok": len(res.pairs),
+    "grips": len(res.grips), "median_ms": statistics.median(times), "peak_mb": peak_mb,
 }))
 """
 
