@@ -32,7 +32,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from planner.geometry import TWO_PI, FloatArray
+from planner.geometry import FloatArray
 from planner.lines import BoolArray, ContactRows
 
 __all__ = ["Pockets", "pockets_of", "can_leave_pockets"]
@@ -160,15 +160,16 @@ def lines_meet_all(
     d = pts[:, j] - pts[:, i]
     ang = np.arctan2(d[..., 1], d[..., 0])
     cand = [np.where(arc_ok, arc_lo, np.nan), np.where(arc_ok, arc_hi, np.nan)]
-    for shift in (0.0, math.pi):
-        t = ang + shift
-        found = np.full(t.shape, np.nan)
-        for k in range(arc_lo.shape[1]):
-            lo, hi = arc_lo[:, k : k + 1], arc_hi[:, k : k + 1]
-            u = lo + (t - lo) % TWO_PI  # the representative at or above lo
-            inside = (u <= hi + 1e-12) & arc_ok[:, k : k + 1] & np.isnan(found)
-            found = np.where(inside, np.minimum(u, hi), found)
-        cand.append(found)
+    # directions psi and psi + pi give the same lines (offsets change sign), so each line
+    # through two ends is tested at its one direction, modulo pi, at or above the arc's
+    # start
+    found = np.full(ang.shape, np.nan)
+    for k in range(arc_lo.shape[1]):
+        lo, hi = arc_lo[:, k : k + 1], arc_hi[:, k : k + 1]
+        u = lo + (ang - lo) % math.pi
+        inside = (u <= hi + 1e-12) & arc_ok[:, k : k + 1] & np.isnan(found)
+        found = np.where(inside, np.minimum(u, hi), found)
+    cand.append(found)
     psi = np.concatenate(cand, axis=1)  # (n, K)
     s, c = np.sin(psi)[..., None], np.cos(psi)[..., None]
     off = -s * pts[:, None, :, 0] + c * pts[:, None, :, 1]  # (n, K, 2k)
