@@ -20,7 +20,7 @@ from planner.cones import accessibility_cones
 from planner.friction import friction_ok
 from planner.geometry import wrap_pi
 from planner.pair_solver import arcs_psi, solve_pair
-from planner.plan_context import pair_angles_of, pair_problem, plan_context
+from planner.plan_context import PlanContext, pair_angles_of, pair_problem, plan_context
 from planner.slice_model import build_slice_model
 
 SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
@@ -28,7 +28,10 @@ SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
 
-def _problems(case: Case) -> tuple[list[planner.pair_solver.PairProblem], float]:
+def friction_pairs(case: Case) -> tuple[PlanContext, np.ndarray, np.ndarray, np.ndarray,
+                                         list[str]]:
+    """The case's plan context, its feature pairs (a, b) passing the friction test with
+    their beta, and its modes."""
     params = planner.PlanParams(**case.params)
     model = build_slice_model(case.geometry, com=case.com,
                               corner_angle_rad=math.radians(params.corner_angle_deg),
@@ -39,8 +42,13 @@ def _problems(case: Case) -> tuple[list[planner.pair_solver.PairProblem], float]
     beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
     ok = friction_ok(beta, half[ia], half[ib])
     modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
+    return ctx, ia[ok], ib[ok], beta[ok], modes
+
+
+def _problems(case: Case) -> tuple[list[planner.pair_solver.PairProblem], float]:
+    ctx, ia, ib, _, modes = friction_pairs(case)
     probs = [pair_problem(ctx, int(a), int(b), mode, pair_angles_of(ctx, int(a), int(b)))
-             for mode in modes for a, b in zip(ia[ok], ib[ok], strict=True)]
+             for mode in modes for a, b in zip(ia, ib, strict=True)]
     return probs, ctx.tol
 
 

@@ -18,8 +18,8 @@ import math
 import numpy as np
 from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle_shapes import Case, cases
+from test_planner_batched import friction_pairs
 
-import planner
 from planner.early import PieceTable, early_reasons
 from planner.friction import friction_measures, pair_angles
 from planner.geometry import wrap_pi
@@ -29,8 +29,6 @@ from planner.lines import ContactPiece
 from planner.pair_results import AngleTable
 from planner.pair_solver import AxisChoice, PairSolution
 from planner.plan_chunk import _solve
-from planner.plan_context import plan_context
-from planner.slice_model import build_slice_model
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     phases=(Phase.explicit, Phase.reuse, Phase.generate),
@@ -41,20 +39,12 @@ SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
 @given(cases())
 def test_early_verdicts_are_the_batch_verdicts(case: Case) -> None:
     note(case.describe())
-    params = planner.PlanParams(**case.params)
-    model = build_slice_model(case.geometry, com=case.com,
-                              corner_angle_rad=math.radians(params.corner_angle_deg),
-                              collinear_tol=params.collinear_tol)
-    ctx = plan_context(model, params, None)
-    ia, ib = np.triu_indices(model.n_features, k=1)
-    half = ctx.alpha + model.feat_half_fan_rad
-    beta = wrap_pi(model.feat_normal_rad[ib] + math.pi - model.feat_normal_rad[ia])
-    ok = np.abs(beta) <= half[ia] + half[ib] + 1e-12
-    modes = ["squeeze", "expand"] if params.mode == "both" else [params.mode]
-    fa = np.concatenate([ia[ok]] * len(modes))
-    fb = np.concatenate([ib[ok]] * len(modes))
-    sign = np.repeat([1 if m == "squeeze" else -1 for m in modes], int(ok.sum()))
-    table = AngleTable(model, ctx.alpha, fa, fb, np.concatenate([beta[ok]] * len(modes)))
+    ctx, ia, ib, beta, modes = friction_pairs(case)
+    model = ctx.model
+    fa = np.concatenate([ia] * len(modes))
+    fb = np.concatenate([ib] * len(modes))
+    sign = np.repeat([1 if m == "squeeze" else -1 for m in modes], len(ia))
+    table = AngleTable(model, ctx.alpha, fa, fb, np.concatenate([beta] * len(modes)))
     early = early_reasons(ctx.piece_table, fa, fb, sign.astype(np.int64),
                           table.columns.nu_a, table.arcs, ctx.tol)
     every = _solve(ctx, table, fa.tolist(), fb.tolist(), sign.tolist(), list(range(len(fa))))
