@@ -56,6 +56,14 @@ def _case(kind: str, n: int, repeats: int, timeout_s: float) -> dict[str, Any] |
     return row
 
 
+def _growth(points: list[tuple[int, float]]) -> float:
+    """The exponent between the last two measured sizes, kept within [2, 3]; 3 without."""
+    if len(points) < 2:
+        return 3.0
+    (n0, t0), (n1, t1) = points[-2], points[-1]
+    return min(3.0, max(2.0, math.log(t1 / t0) / math.log(n1 / n0)))
+
+
 def run(*, quick: bool = False, budget_s: float = 600.0) -> list[dict[str, Any]]:
     """Rows of the planner benchmark (see module docstring)."""
     rows: list[dict[str, Any]] = []
@@ -81,8 +89,9 @@ def run(*, quick: bool = False, budget_s: float = 600.0) -> list[dict[str, Any]]
         prev: tuple[int, float] | None = None
         for n in large:
             if prev is not None:
-                # predict with n^3 from the previous size; skip what cannot finish in time
-                predicted_s = prev[1] / 1000.0 * (n / prev[0]) ** 3
+                # predict from the previous size with the growth measured so far (n^3
+                # before there is any), and skip what cannot finish in time
+                predicted_s = prev[1] / 1000.0 * (n / prev[0]) ** _growth(fit.get(kind, []))
                 if predicted_s > budget_s:
                     rows.append(
                         {
@@ -108,7 +117,16 @@ def run(*, quick: bool = False, budget_s: float = 600.0) -> list[dict[str, Any]]
             prev = (n, float(r["median_ms"]))
             fit.setdefault(kind, []).append(prev)
             target = TARGETS["1024_ms"] if n == 1024 else None
-            rows.append({"section": "planner", "case": f"{kind}-{n}", **r, "target_ms": target})
+            peak_target = TARGETS["4096_peak_mb"] if n == 4096 else None
+            rows.append(
+                {
+                    "section": "planner",
+                    "case": f"{kind}-{n}",
+                    **r,
+                    "target_ms": target,
+                    "target_peak_mb": peak_target,
+                }
+            )
     for kind, pts in fit.items():
         if len(pts) >= 2:
             (n0, t0), (n1, t1) = pts[0], pts[-1]
