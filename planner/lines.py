@@ -388,6 +388,15 @@ def evaluate_rows(
     return Evaluation(ok, c_best, q_free)
 
 
+# above this fraction of busy (row, blocker) cells, the jaw-path test runs on the whole
+# matrix rather than gathering the cells: gathering costs several times more per cell
+_DENSE_FROM = 0.3
+
+
+def _sparse(mask: BoolArray) -> bool:
+    return mask.size == 0 or float(mask.mean()) < _DENSE_FROM
+
+
 def _blocked_intervals(
     u: FloatArray,
     psi: FloatArray,
@@ -427,20 +436,36 @@ def _blocked_intervals(
     # an edge can block where its offset range meets the valid range, even at one point
     # (a vertex contact has a one-point range); edges along the axis only touch it
     active = (o_hi >= o_lo) & (e_hi - e_lo > 2.0 * tol) & ok_d[:, None] & keep_e
-    r, m = np.nonzero(active)
-    ur = u[r]
-    p0 = rel0[m] if rel0.ndim == 2 else rel0[r, m]
-    p1 = rel1[m] if rel1.ndim == 2 else rel1[r, m]
-    t0 = ur[:, 0] * p0[:, 0] + ur[:, 1] * p0[:, 1]
-    t1 = ur[:, 0] * p1[:, 0] + ur[:, 1] * p1[:, 1]
-    c0a, c1a = c0[r, m], c1[r, m]
-    cm = 0.5 * (o_lo[r, m] + o_hi[r, m])
+    # where the jaw path meets each active edge: on the cells themselves when they are few,
+    # on the whole matrix (the same arithmetic, no gathering) when they are many
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_e = t0 + (cm - c0a) * (t1 - t0) / (c1a - c0a)
-    t_p = a_t0[r] + a_slope[r] * cm
-    t_q = b_t0[r] + b_slope[r] * cm
-    with np.errstate(invalid="ignore"):
-        blocking = np.where(squeeze[r], (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
+        if _sparse(active):
+            r, m = np.nonzero(active)
+            ur = u[r]
+            p0 = rel0[m] if rel0.ndim == 2 else rel0[r, m]
+            p1 = rel1[m] if rel1.ndim == 2 else rel1[r, m]
+            t0 = ur[:, 0] * p0[:, 0] + ur[:, 1] * p0[:, 1]
+            t1 = ur[:, 0] * p1[:, 0] + ur[:, 1] * p1[:, 1]
+            c0a, c1a = c0[r, m], c1[r, m]
+            cm = 0.5 * (o_lo[r, m] + o_hi[r, m])
+            t_e = t0 + (cm - c0a) * (t1 - t0) / (c1a - c0a)
+            t_p = a_t0[r] + a_slope[r] * cm
+            t_q = b_t0[r] + b_slope[r] * cm
+            sq = squeeze[r]
+        else:
+            ux, uy = u[:, 0:1], u[:, 1:2]
+            t0 = ux * rel0[..., 0] + uy * rel0[..., 1]
+            t1 = ux * rel1[..., 0] + uy * rel1[..., 1]
+            cm = 0.5 * (o_lo + o_hi)
+            t_e = t0 + (cm - c0) * (t1 - t0) / (c1 - c0)
+            t_p = a_t0[:, None] + a_slope[:, None] * cm
+            t_q = b_t0[:, None] + b_slope[:, None] * cm
+            sq = squeeze[:, None]
+        blocking = np.where(sq, (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
+        if blocking.ndim == 2:
+            blocking &= active
+            r, m = np.nonzero(blocking)
+            blocking = np.ones(len(r), dtype=bool)
     # open intervals: a line through an edge's end only touches it there. They are pulled
     # in by a rounding margin (far below ``tol``), since the same point projected along two
     # code paths, or a direction computed through two points, differs in the last bits;
@@ -461,15 +486,30 @@ def _blocked_intervals(
     vc_all = u[:, 1:2] * (-relv[..., 0]) + u[:, 0:1] * relv[..., 1]
     inside = (vc_all >= lo[:, None] - 2.0 * tol) & (vc_all <= hi[:, None] + 2.0 * tol)
     inside &= ok_d[:, None] & keep_v
-    r, m = np.nonzero(inside)
-    ur = u[r]
-    pv = relv[m] if relv.ndim == 2 else relv[r, m]
-    vt = ur[:, 0] * pv[:, 0] + ur[:, 1] * pv[:, 1]
-    vc = vc_all[r, m]
-    tp_v = a_t0[r] + a_slope[r] * vc
-    tq_v = b_t0[r] + b_slope[r] * vc
+    if _sparse(inside):
+        r, m = np.nonzero(inside)
+        ur = u[r]
+        pv = relv[m] if relv.ndim == 2 else relv[r, m]
+        vt = ur[:, 0] * pv[:, 0] + ur[:, 1] * pv[:, 1]
+        vc = vc_all[r, m]
+        tp_v = a_t0[r] + a_slope[r] * vc
+        tq_v = b_t0[r] + b_slope[r] * vc
+        sq = squeeze[r]
+    else:
+        vt_all = u[:, 0:1] * relv[..., 0] + u[:, 1:2] * relv[..., 1]
+        tp_all = a_t0[:, None] + a_slope[:, None] * vc_all
+        tq_all = b_t0[:, None] + b_slope[:, None] * vc_all
+        with np.errstate(invalid="ignore"):
+            # only the vertices on the jaw path go on to the wedge test
+            path_all = np.where(
+                squeeze[:, None],
+                (vt_all < tp_all - tol) | (vt_all > tq_all + tol),
+                (vt_all > tq_all + tol) & (vt_all < tp_all - tol),
+            )
+        r, m = np.nonzero(inside & path_all)
+        vt, vc, tp_v, tq_v, sq = vt_all[r, m], vc_all[r, m], tp_all[r, m], tq_all[r, m], squeeze[r]
     on_path = np.where(
-        squeeze[r], (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
+        sq, (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
     )
     ws = blockers.wedge_start_rad
     ww = blockers.wedge_width_rad
