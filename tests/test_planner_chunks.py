@@ -1,4 +1,4 @@
-"""A plan in chunks, and its pair entries kept as columns.
+"""A plan in chunks, its pair entries kept as columns, and other layouts of one computation.
 
 A plan solves its (pair, mode) entries in chunks of ``ENTRIES_PER_CHUNK`` so that its memory
 stays bounded; every entry depends on its own pair alone, so any chunk size must give the
@@ -40,6 +40,20 @@ def test_any_chunk_size_gives_the_same_plan(shape: Polygon, mode: str,
     assert chunked == whole
     monkeypatch.setattr(plan_module, "_PAIRS_PER_BLOCK", 5)  # friction test, row by row
     assert json.dumps(planner.plan(shape, params=params).to_json()) == whole
+
+
+@pytest.mark.parametrize("shape, mode", [(shapes.gear(40), "both"), (shapes.random_polygon(30),
+                                                                     "squeeze")])
+def test_the_jaw_path_test_on_the_whole_matrix_or_on_gathered_cells_agrees(
+        shape: Polygon, mode: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``lines._blocked_intervals`` switches between two layouts of one computation by how
+    busy its cells are; forced to either, a plan must come out the same, bit for bit."""
+    params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0, mode=mode)
+    lines_module = importlib.import_module("planner.lines")
+    monkeypatch.setattr(lines_module, "_DENSE_FROM", 0.0)
+    dense = json.dumps(planner.plan(shape, params=params).to_json())
+    monkeypatch.setattr(lines_module, "_DENSE_FROM", 2.0)
+    assert json.dumps(planner.plan(shape, params=params).to_json()) == dense
 
 
 def _grip(features: tuple[str, str]) -> Grip:
