@@ -36,6 +36,7 @@ __all__ = [
     "relevant_vertices",
     "relevant_edges",
     "bounds_active",
+    "bounds_unmet",
     "lines_can_meet",
     "width_bounds_matter",
 ]
@@ -171,13 +172,29 @@ def bounds_active(
     """Rows whose maximum opening can bind (some chord is longer than the stroke: the
     farthest ends are), and rows whose minimum can (the pieces come closer than it).
     A bound that cannot bind adds no candidate directions."""
+    near, far = _chord_range(a, b)
+    return np.asarray(far > max_width), np.asarray(near < min_width)
+
+
+def bounds_unmet(
+    a: ContactRows, b: ContactRows, min_width: float, max_width: float, slack: float
+) -> BoolArray:
+    """Rows where no chord between the pieces meets the opening bounds, by more than
+    ``slack`` (a length, beyond the evaluation's rounding slack): the pieces lie farther
+    apart than the stroke, or closer together everywhere than the minimum."""
+    near, far = _chord_range(a, b)
+    return np.asarray((near > max_width + slack) | (far < min_width - slack))
+
+
+def _chord_range(a: ContactRows, b: ContactRows) -> tuple[FloatArray, FloatArray]:
+    """The shortest and the longest chord between the pieces of each row."""
     ends_a = np.stack([a.start, a.end], axis=1)
     ends_b = np.stack([b.start, b.end], axis=1)
     d = ends_a[:, :, None, :] - ends_b[:, None, :, :]
     far = np.hypot(d[..., 0], d[..., 1]).reshape(len(a.start), -1).max(axis=1)
     # pieces of a simple slice never cross, so their distance is an end-to-piece distance
     near = segment_distance(a.start, a.end, b.start, b.end)
-    return np.asarray(far > max_width), np.asarray(near < min_width)
+    return near, far
 
 
 def _arc_rows(

@@ -14,6 +14,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, note, settings
+from oracle_shapes import Case, cases
 from shapely.geometry import Polygon
 
 import planner
@@ -54,6 +56,42 @@ def test_the_jaw_path_test_on_the_whole_matrix_or_on_gathered_cells_agrees(
     dense = json.dumps(planner.plan(shape, params=params).to_json())
     monkeypatch.setattr(lines_module, "_DENSE_FROM", 2.0)
     assert json.dumps(planner.plan(shape, params=params).to_json()) == dense
+
+
+@pytest.mark.parametrize("shape, max_opening, min_opening", [
+    (shapes.gear(48), 80.0, 0.0), (shapes.random_polygon(40), 70.0, 0.0),
+    (shapes.star(23), 150.0, 60.0)])
+def test_pieces_out_of_the_strokes_reach_get_the_same_verdicts_without_its_events(
+        shape: Polygon, max_opening: float, min_opening: float,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """Contact pairs no chord of which meets the opening bounds skip the bounds' events
+    (``directions.bounds_unmet``); with the shortcut turned off, the plan, reasons
+    included, must be the same. The strokes here leave many pairs out of reach."""
+    params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=max_opening,
+                                min_opening=min_opening, mode="both")
+    fast = planner.plan(shape, params=params).to_json()
+    reasons = [p["reason"] for p in fast["pairs"]]
+    assert reasons.count("opening") > 10 and fast["grips"]
+    batch_module = importlib.import_module("planner.batch")
+    monkeypatch.setattr(batch_module, "bounds_unmet",
+                        lambda a, *args: np.zeros(len(a.start), dtype=bool))
+    assert json.dumps(planner.plan(shape, params=params).to_json()) == json.dumps(fast)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(case=cases())
+def test_on_random_slices_the_out_of_reach_shortcut_changes_nothing(
+        case: Case, monkeypatch: pytest.MonkeyPatch) -> None:
+    note(case.describe())
+    params = planner.PlanParams(**case.params)
+    fast = json.dumps(planner.plan(case.geometry, params=params, com=case.com).to_json())
+    batch_module = importlib.import_module("planner.batch")
+    with monkeypatch.context() as m:
+        m.setattr(batch_module, "bounds_unmet",
+                  lambda a, *args: np.zeros(len(a.start), dtype=bool))
+        slow = json.dumps(planner.plan(case.geometry, params=params, com=case.com).to_json())
+    assert slow == fast
 
 
 def _grip(features: tuple[str, str]) -> Grip:
