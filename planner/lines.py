@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import TWO_PI, FloatArray
-from planner.intervals import covered, intervals_by_row, nearest_free
+from planner.geometry import FloatArray
+from planner.intervals import covered, nearest_free
+from planner.jaw_blocking import blocked_intervals
 
 __all__ = [
     "ContactPiece",
@@ -203,12 +204,6 @@ def _project_rows(
     return t, c
 
 
-def _ids(ids: npt.NDArray[np.int64] | None, count: int) -> npt.NDArray[np.int64]:
-    """Blocker ids as ``(1, M)`` (shared) or ``(R, M)`` (per row)."""
-    out = np.arange(count) if ids is None else ids
-    return out if out.ndim == 2 else out[None, :]
-
-
 def _contact_line(
     rows: ContactRows, com: FloatArray, u: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -360,7 +355,7 @@ def evaluate_rows(
         q_free = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
         return Evaluation(ok_d, c_best, q_free)
 
-    blo, bhi = _blocked_intervals(
+    blo, bhi = blocked_intervals(
         u,
         psi,
         a,
@@ -386,144 +381,3 @@ def evaluate_rows(
     q_free = inside_d & ~covered(queries, blo, bhi)
     ok, c_best = nearest_free(lo, hi, ok_d, blo, bhi)
     return Evaluation(ok, c_best, q_free)
-
-
-# above this fraction of busy (row, blocker) cells, the jaw-path test runs on the whole
-# matrix rather than gathering the cells: gathering costs several times more per cell
-_DENSE_FROM = 0.3
-
-
-def _sparse(mask: BoolArray) -> bool:
-    return mask.size == 0 or float(mask.mean()) < _DENSE_FROM
-
-
-def _blocked_intervals(
-    u: FloatArray,
-    psi: FloatArray,
-    a: ContactRows,
-    b: ContactRows,
-    a_t0: FloatArray,
-    a_slope: FloatArray,
-    b_t0: FloatArray,
-    b_slope: FloatArray,
-    lo: FloatArray,
-    hi: FloatArray,
-    ok_d: BoolArray,
-    *,
-    sign: npt.NDArray[np.int64],
-    com: FloatArray,
-    tol: float,
-    blockers: Blockers,
-    ang_tol: float,
-) -> tuple[FloatArray, FloatArray]:
-    """Open offset intervals ``(R, K)`` where the jaw path enters the material (inf pads).
-
-    Offsets alone decide which (row, blocker) cells can matter; the rest of the test runs
-    on those cells only.
-    """
-    squeeze = sign > 0
-    # edges
-    e_idx = _ids(blockers.edge_id, blockers.edge_start.shape[-2])
-    keep_e = (e_idx != a.edge[:, None]) & (e_idx != b.edge[:, None])
-    rel0 = blockers.edge_start - com
-    rel1 = blockers.edge_end - com
-    c0 = u[:, 1:2] * (-rel0[..., 0]) + u[:, 0:1] * rel0[..., 1]
-    c1 = u[:, 1:2] * (-rel1[..., 0]) + u[:, 0:1] * rel1[..., 1]
-    e_lo = np.minimum(c0, c1)
-    e_hi = np.maximum(c0, c1)
-    o_lo = np.maximum(e_lo, lo[:, None])
-    o_hi = np.minimum(e_hi, hi[:, None])
-    # an edge can block where its offset range meets the valid range, even at one point
-    # (a vertex contact has a one-point range); edges along the axis only touch it
-    active = (o_hi >= o_lo) & (e_hi - e_lo > 2.0 * tol) & ok_d[:, None] & keep_e
-    # where the jaw path meets each active edge: on the cells themselves when they are few,
-    # on the whole matrix (the same arithmetic, no gathering) when they are many
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if _sparse(active):
-            r, m = np.nonzero(active)
-            ur = u[r]
-            p0 = rel0[m] if rel0.ndim == 2 else rel0[r, m]
-            p1 = rel1[m] if rel1.ndim == 2 else rel1[r, m]
-            t0 = ur[:, 0] * p0[:, 0] + ur[:, 1] * p0[:, 1]
-            t1 = ur[:, 0] * p1[:, 0] + ur[:, 1] * p1[:, 1]
-            c0a, c1a = c0[r, m], c1[r, m]
-            cm = 0.5 * (o_lo[r, m] + o_hi[r, m])
-            t_e = t0 + (cm - c0a) * (t1 - t0) / (c1a - c0a)
-            t_p = a_t0[r] + a_slope[r] * cm
-            t_q = b_t0[r] + b_slope[r] * cm
-            sq = squeeze[r]
-        else:
-            ux, uy = u[:, 0:1], u[:, 1:2]
-            t0 = ux * rel0[..., 0] + uy * rel0[..., 1]
-            t1 = ux * rel1[..., 0] + uy * rel1[..., 1]
-            cm = 0.5 * (o_lo + o_hi)
-            t_e = t0 + (cm - c0) * (t1 - t0) / (c1 - c0)
-            t_p = a_t0[:, None] + a_slope[:, None] * cm
-            t_q = b_t0[:, None] + b_slope[:, None] * cm
-            sq = squeeze[:, None]
-        blocking = np.where(sq, (t_e < t_p) | (t_e > t_q), (t_e > t_q) & (t_e < t_p))
-        if blocking.ndim == 2:
-            blocking &= active
-            r, m = np.nonzero(blocking)
-            blocking = np.ones(len(r), dtype=bool)
-    # open intervals: a line through an edge's end only touches it there. They are pulled
-    # in by a rounding margin (far below ``tol``), since the same point projected along two
-    # code paths, or a direction computed through two points, differs in the last bits;
-    # where the boundary passes through a vertex transversally, the vertex rule below
-    # closes the gap
-    margin = 1e-3 * tol
-    er = r[blocking]
-    e_blo = e_lo[er, m[blocking]] + margin
-    e_bhi = e_hi[er, m[blocking]] - margin
-
-    # vertices
-    v_idx = _ids(blockers.vertex_id, blockers.vertex.shape[-2])
-    keep_v = np.ones((len(psi), v_idx.shape[1]), dtype=bool)
-    for col in range(a.vertices.shape[1]):
-        keep_v &= v_idx != a.vertices[:, col : col + 1]
-        keep_v &= v_idx != b.vertices[:, col : col + 1]
-    relv = blockers.vertex - com
-    vc_all = u[:, 1:2] * (-relv[..., 0]) + u[:, 0:1] * relv[..., 1]
-    inside = (vc_all >= lo[:, None] - 2.0 * tol) & (vc_all <= hi[:, None] + 2.0 * tol)
-    inside &= ok_d[:, None] & keep_v
-    if _sparse(inside):
-        r, m = np.nonzero(inside)
-        ur = u[r]
-        pv = relv[m] if relv.ndim == 2 else relv[r, m]
-        vt = ur[:, 0] * pv[:, 0] + ur[:, 1] * pv[:, 1]
-        vc = vc_all[r, m]
-        tp_v = a_t0[r] + a_slope[r] * vc
-        tq_v = b_t0[r] + b_slope[r] * vc
-        sq = squeeze[r]
-    else:
-        vt_all = u[:, 0:1] * relv[..., 0] + u[:, 1:2] * relv[..., 1]
-        tp_all = a_t0[:, None] + a_slope[:, None] * vc_all
-        tq_all = b_t0[:, None] + b_slope[:, None] * vc_all
-        with np.errstate(invalid="ignore"):
-            # only the vertices on the jaw path go on to the wedge test
-            path_all = np.where(
-                squeeze[:, None],
-                (vt_all < tp_all - tol) | (vt_all > tq_all + tol),
-                (vt_all > tq_all + tol) & (vt_all < tp_all - tol),
-            )
-        r, m = np.nonzero(inside & path_all)
-        vt, vc, tp_v, tq_v, sq = vt_all[r, m], vc_all[r, m], tp_all[r, m], tq_all[r, m], squeeze[r]
-    on_path = np.where(
-        sq, (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
-    )
-    ws = blockers.wedge_start_rad
-    ww = blockers.wedge_width_rad
-    ws, ww = (ws[m], ww[m]) if ws.ndim == 1 else (ws[r, m], ww[r, m])
-    rel_f = (psi[r] - ws) % TWO_PI
-    rel_b = (psi[r] + np.pi - ws) % TWO_PI
-    into = ((rel_f > ang_tol) & (rel_f < ww - ang_tol)) | (
-        (rel_b > ang_tol) & (rel_b < ww - ang_tol)
-    )
-    v_block = on_path & into
-    vr = r[v_block]
-    return intervals_by_row(
-        len(psi),
-        np.concatenate([er, vr]),
-        np.concatenate([e_blo, vc[v_block] - 2.0 * tol]),
-        np.concatenate([e_bhi, vc[v_block] + 2.0 * tol]),
-    )

@@ -48,10 +48,10 @@ def test_any_chunk_size_gives_the_same_plan(shape: Polygon, mode: str,
                                                                      "squeeze")])
 def test_the_jaw_path_test_on_the_whole_matrix_or_on_gathered_cells_agrees(
         shape: Polygon, mode: str, monkeypatch: pytest.MonkeyPatch) -> None:
-    """``lines._blocked_intervals`` switches between two layouts of one computation by how
+    """``jaw_blocking.blocked_intervals`` switches between two layouts of one computation by how
     busy its cells are; forced to either, a plan must come out the same, bit for bit."""
     params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0, mode=mode)
-    lines_module = importlib.import_module("planner.lines")
+    lines_module = importlib.import_module("planner.jaw_blocking")
     monkeypatch.setattr(lines_module, "_DENSE_FROM", 0.0)
     dense = json.dumps(planner.plan(shape, params=params).to_json())
     monkeypatch.setattr(lines_module, "_DENSE_FROM", 2.0)
