@@ -17,7 +17,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from planner.access_batch import PiecePairs, Relevance, Shared, evaluate_pairs, padded, relevance
+from planner.access_batch import Shared, evaluate_pairs
+from planner.contact_pairs import PiecePairs, Relevance, padded, relevance
 from planner.directions import bounds_active
 from planner.geometry import FloatArray
 from planner.grip_geometry import point_on_piece

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.access_batch import Relevance, relevance, search_accessible
+from planner.access_batch import search_accessible
 from planner.batch import Job, solve_batch
 from planner.cones import Cone, cones_of
+from planner.contact_pairs import Relevance, relevance
 from planner.early import early_reasons
 from planner.geometry import FloatArray
 from planner.grip_rows import GripRows, Solved, grip_rows

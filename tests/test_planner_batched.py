@@ -15,8 +15,9 @@ from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle_shapes import Case, cases
 
 import planner
-from planner.access_batch import relevance, search_accessible
+from planner.access_batch import search_accessible
 from planner.cones import accessibility_cones
+from planner.contact_pairs import relevance
 from planner.friction import friction_ok
 from planner.geometry import wrap_pi
 from planner.pair_solver import arcs_psi, solve_pair

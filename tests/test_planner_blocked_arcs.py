@@ -18,8 +18,8 @@ from test_planner_batched import _problems
 
 import planner
 from gripwatch.bench import shapes
-from planner.access_batch import padded, relevance
 from planner.blocked_arcs import FINEST, PairGeometry, _runs, bound_at, piece_bounds
+from planner.contact_pairs import padded, relevance
 from planner.lines import evaluate_rows
 from planner.pair_solver import PairProblem
 
@@ -29,7 +29,7 @@ SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
 SAMPLES = 9  # directions per certified piece, its two ends included
 
 
-def _certified(probs: list[PairProblem]) -> tuple[planner.access_batch.PiecePairs,
+def _certified(probs: list[PairProblem]) -> tuple[planner.contact_pairs.PiecePairs,
                                                    PairGeometry, np.ndarray]:
     rel = relevance(probs)
     pp = rel.pp
