@@ -200,7 +200,9 @@ def _search_rows(
     c_acc = np.full(theta.shape, np.nan)
     g_all = np.arange(len(rows))
     ptr = 0
-    size = 16
+    # candidates are taken in batches of 2, 4, 8, ...: a row's optimum is most often among
+    # its first few, and a row stops as soon as its next candidate cannot beat its best
+    size = 2
     want_phi = n_free > 0
     want_low = n_free > 0
     while want_phi.any() or want_low.any():
@@ -216,7 +218,7 @@ def _search_rows(
         o, c = _evaluate(sh, pp, rows, (theta + nu)[g, k], e_idx, v_idx, g, True)
         seen[g, k], ok[g, k], c_acc[g, k] = True, o, c
         ptr += len(cols)
-        size *= 4
+        size *= 2
         if ptr >= theta.shape[1]:
             break
         # the candidate at ptr bounds every unvisited one in that order
