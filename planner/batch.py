@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from planner.directions import bounds_active, bounds_unmet, lines_can_meet, onto_arcs
+from planner.directions import bounds_active, bounds_unmet, onto_arcs
 from planner.early import arc_rows
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
@@ -132,31 +132,6 @@ def _solve_some(
     job_idx = np.asarray(pp_job, dtype=np.int64)
     rows_a = ContactRows.stack(pp_a)
     rows_b = ContactRows.stack(pp_b)
-    # piece pairs that no axis within the cones can join are dropped, and a job left
-    # without any is a friction failure, as the full evaluation would find
-    nu_all = np.array([j.nu_a for j in jobs])
-    sign_all = np.array([j.sign for j in jobs], dtype=np.int64)
-    shift = nu_all[job_idx][:, None]
-    keep = np.flatnonzero(
-        lines_can_meet(
-            rows_a,
-            rows_b,
-            sign_all[job_idx],
-            arc_lo[job_idx] + shift,
-            arc_hi[job_idx] + shift,
-            arc_ok[job_idx],
-            tol,
-        )
-    )
-    for j in set(pp_job) - set(job_idx[keep].tolist()):
-        out[j] = PairSolution(None, None, False, False, "friction", ())
-    if not len(keep):
-        return out
-    job_idx = job_idx[keep]
-    rows_a, rows_b = rows_a.take(keep), rows_b.take(keep)
-    pp_job = job_idx.tolist()
-    pp_a = [pp_a[i] for i in keep.tolist()]
-    pp_b = [pp_b[i] for i in keep.tolist()]
     nu = np.array([j.nu_a for j in jobs])[job_idx]
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]

@@ -6,7 +6,8 @@ taken off ("epsilon"), or no axis with its force direction in the friction arcs 
 both pieces in the right order ("friction", ``directions.lines_can_meet``). On a
 finely tessellated slice these are most of the pairs (on a 600-vertex gear, 123k of
 158k), so they are found here with a few array operations, before any per-pair object
-is made; ``batch.solve_batch`` would reach the same verdicts one job at a time.
+is made. Only here: ``batch.solve_batch`` evaluates the other pairs, and given one of
+these it would reach the same verdict by full evaluation.
 """
 
 from __future__ import annotations
