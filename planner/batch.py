@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from planner.directions import bounds_active, bounds_unmet, onto_arcs
+from planner.directions import bounds_active, onto_arcs
 from planner.early import arc_rows
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
@@ -136,13 +136,11 @@ def _solve_some(
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
 
-    active = bounds_active(rows_a, rows_b, min_width, max_width)
     # rows no chord of which meets the opening bounds hold no grip: the bounds' events,
     # the costliest candidates, cannot change that (nor, with the pieces' ends' lines and
     # the cones' edges still tried, whether the reason is "opening" or "friction")
     stroke = max_width if math.isfinite(max_width) else 1.0
-    unmet = bounds_unmet(rows_a, rows_b, min_width, max_width, 1e-6 * stroke + 1e3 * tol)
-    active = (active[0] & ~unmet, active[1] & ~unmet)
+    active = bounds_active(rows_a, rows_b, min_width, max_width, 1e-6 * stroke + 1e3 * tol)
     psi = _candidate_psi(
         rows_a,
         rows_b,

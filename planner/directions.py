@@ -36,7 +36,6 @@ __all__ = [
     "relevant_vertices",
     "relevant_edges",
     "bounds_active",
-    "bounds_unmet",
     "lines_can_meet",
     "width_bounds_matter",
 ]
@@ -167,23 +166,27 @@ def width_bounds_matter(
 
 
 def bounds_active(
-    a: ContactRows, b: ContactRows, min_width: float, max_width: float
+    a: ContactRows,
+    b: ContactRows,
+    min_width: float,
+    max_width: float,
+    unmet_slack: float | None = None,
 ) -> tuple[BoolArray, BoolArray]:
     """Rows whose maximum opening can bind (some chord is longer than the stroke: the
     farthest ends are), and rows whose minimum can (the pieces come closer than it).
-    A bound that cannot bind adds no candidate directions."""
-    near, far = _chord_range(a, b)
-    return np.asarray(far > max_width), np.asarray(near < min_width)
+    A bound that cannot bind adds no candidate directions.
 
-
-def bounds_unmet(
-    a: ContactRows, b: ContactRows, min_width: float, max_width: float, slack: float
-) -> BoolArray:
-    """Rows where no chord between the pieces meets the opening bounds, by more than
-    ``slack`` (a length, beyond the evaluation's rounding slack): the pieces lie farther
-    apart than the stroke, or closer together everywhere than the minimum."""
+    With ``unmet_slack`` (a length, beyond the evaluation's rounding slack), rows where no
+    chord meets the bounds by more than that (the pieces lie farther apart than the
+    stroke, or closer together everywhere than the minimum) count as binding neither:
+    they hold no grip whatever the bounds' events.
+    """
     near, far = _chord_range(a, b)
-    return np.asarray((near > max_width + slack) | (far < min_width - slack))
+    binds_max, binds_min = far > max_width, near < min_width
+    if unmet_slack is not None:
+        unmet = (near > max_width + unmet_slack) | (far < min_width - unmet_slack)
+        binds_max, binds_min = binds_max & ~unmet, binds_min & ~unmet
+    return np.asarray(binds_max), np.asarray(binds_min)
 
 
 def _chord_range(a: ContactRows, b: ContactRows) -> tuple[FloatArray, FloatArray]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import json
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from shapely.geometry import Polygon
 
 import planner
 from gripwatch.bench import shapes
+from planner.directions import bounds_active
 from planner.pair_table import REASONS, PairTable
 from planner.result import ConeResult, Grip, PairResult
 
@@ -58,6 +60,11 @@ def test_the_jaw_path_test_on_the_whole_matrix_or_on_gathered_cells_agrees(
     assert json.dumps(planner.plan(shape, params=params).to_json()) == dense
 
 
+def _bounds_active_without_shortcut(a: Any, b: Any, min_width: float, max_width: float,
+                                    unmet_slack: float | None = None) -> Any:
+    return bounds_active(a, b, min_width, max_width)  # ignores the out-of-reach shortcut
+
+
 @pytest.mark.parametrize("shape, max_opening, min_opening", [
     (shapes.gear(48), 80.0, 0.0), (shapes.random_polygon(40), 70.0, 0.0),
     (shapes.star(23), 150.0, 60.0)])
@@ -65,16 +72,16 @@ def test_pieces_out_of_the_strokes_reach_get_the_same_verdicts_without_its_event
         shape: Polygon, max_opening: float, min_opening: float,
         monkeypatch: pytest.MonkeyPatch) -> None:
     """Contact pairs no chord of which meets the opening bounds skip the bounds' events
-    (``directions.bounds_unmet``); with the shortcut turned off, the plan, reasons
-    included, must be the same. The strokes here leave many pairs out of reach."""
+    (``directions.bounds_active`` with ``unmet_slack``); with the shortcut turned off,
+    the plan, reasons included, must be the same. The strokes here leave many pairs out
+    of reach."""
     params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=max_opening,
                                 min_opening=min_opening, mode="both")
     fast = planner.plan(shape, params=params).to_json()
     reasons = [p["reason"] for p in fast["pairs"]]
     assert reasons.count("opening") > 10 and fast["grips"]
     batch_module = importlib.import_module("planner.batch")
-    monkeypatch.setattr(batch_module, "bounds_unmet",
-                        lambda a, *args: np.zeros(len(a.start), dtype=bool))
+    monkeypatch.setattr(batch_module, "bounds_active", _bounds_active_without_shortcut)
     assert json.dumps(planner.plan(shape, params=params).to_json()) == json.dumps(fast)
 
 
@@ -88,8 +95,7 @@ def test_on_random_slices_the_out_of_reach_shortcut_changes_nothing(
     fast = json.dumps(planner.plan(case.geometry, params=params, com=case.com).to_json())
     batch_module = importlib.import_module("planner.batch")
     with monkeypatch.context() as m:
-        m.setattr(batch_module, "bounds_unmet",
-                  lambda a, *args: np.zeros(len(a.start), dtype=bool))
+        m.setattr(batch_module, "bounds_active", _bounds_active_without_shortcut)
         slow = json.dumps(planner.plan(case.geometry, params=params, com=case.com).to_json())
     assert slow == fast
 
