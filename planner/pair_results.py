@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -13,13 +15,30 @@ from planner.grip_rows import AngleColumns
 from planner.result import ConeResult
 from planner.slice_model import SliceModel
 
-__all__ = ["AngleTable", "distinct_cones"]
+__all__ = ["AngleTable", "cone_angles", "distinct_cones"]
+
+
+def cone_angles(
+    m: SliceModel,
+    alpha: float,
+    ia: npt.NDArray[np.integer[Any]],
+    ib: npt.NDArray[np.integer[Any]],
+    beta: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Per pair the two cones' half-angles and the balanced axis ``gamma`` (equation 1),
+    elementwise as ``friction.pair_angles`` computes them for one pair."""
+    alpha_a = alpha + m.feat_half_fan_rad[ia]
+    alpha_b = alpha + m.feat_half_fan_rad[ib]
+    total = alpha_a + alpha_b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gamma = np.where(total > 0, beta * alpha_a / total, 0.0)
+    return alpha_a, alpha_b, np.asarray(gamma)
 
 
 class AngleTable:
-    """``plan._angles`` of many pairs at once (the same numbers: elementwise the same steps),
-    with ``beta`` as the friction test computed it; ``at(k)`` makes pair k's PairAngles
-    (only the pairs that need one get it)."""
+    """``plan_context.pair_angles_of`` of many pairs at once (the same numbers: elementwise
+    the same steps), with ``beta`` as the friction test computed it; ``at(k)`` makes pair
+    k's PairAngles (only the pairs that need one get it)."""
 
     def __init__(
         self,
@@ -29,11 +48,7 @@ class AngleTable:
         ib: npt.NDArray[np.int64],
         beta: FloatArray,
     ) -> None:
-        alpha_a = alpha + m.feat_half_fan_rad[ia]
-        alpha_b = alpha + m.feat_half_fan_rad[ib]
-        total = alpha_a + alpha_b
-        with np.errstate(divide="ignore", invalid="ignore"):
-            gamma = np.where(total > 0, beta * alpha_a / total, 0.0)
+        alpha_a, alpha_b, gamma = cone_angles(m, alpha, ia, ib, beta)
         self.nu_a: list[float] = m.feat_normal_rad[ia].tolist()
         self.alpha_a: list[float] = alpha_a.tolist()
         self.alpha_b: list[float] = alpha_b.tolist()

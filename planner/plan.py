@@ -13,7 +13,7 @@ from planner.errors import InvalidParameterError
 from planner.friction import friction_ok
 from planner.geometry import FloatArray, wrap_pi
 from planner.grip_rows import GripRows
-from planner.pair_results import distinct_cones
+from planner.pair_results import cone_angles, distinct_cones
 from planner.pair_table import PairTable
 from planner.params import PlanParams
 from planner.plan_chunk import FrictionPairs, solve_chunk
@@ -55,15 +55,6 @@ def _friction_pairs(model: SliceModel, alpha: float) -> FrictionPairs:
     return FrictionPairs(
         np.concatenate(found_a), np.concatenate(found_b), np.concatenate(found_beta)
     )
-
-
-def _gamma(model: SliceModel, alpha: float, pairs: FrictionPairs) -> FloatArray:
-    """The balanced axis of every pair, as ``pair_results.AngleTable`` computes it."""
-    alpha_a = alpha + model.feat_half_fan_rad[pairs.a]
-    alpha_b = alpha + model.feat_half_fan_rad[pairs.b]
-    total = alpha_a + alpha_b
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.asarray(np.where(total > 0, pairs.beta * alpha_a / total, 0.0))
 
 
 def _ranked(
@@ -161,7 +152,7 @@ def plan(
         pairs.a,
         pairs.b,
         pairs.beta,
-        _gamma(model, ctx.alpha, pairs),
+        cone_angles(model, ctx.alpha, pairs.a, pairs.b, pairs.beta)[2],
         tuple(modes),
         reason,
         grips_of,

@@ -60,8 +60,9 @@ def _next_edge(model: SliceModel) -> npt.NDArray[np.int64]:
     return next_edge
 
 
-def _contact_pieces(model: SliceModel, epsilon: float) -> list[tuple[ContactPiece, ...]]:
-    next_edge = _next_edge(model)
+def _contact_pieces(
+    model: SliceModel, epsilon: float, next_edge: npt.NDArray[np.int64]
+) -> list[tuple[ContactPiece, ...]]:
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
         e = int(model.feat_edge[f])
@@ -109,7 +110,8 @@ def pair_problem(ctx: PlanContext, fa: int, fb: int, mode: str, angles: PairAngl
 def plan_context(
     model: SliceModel, params: PlanParams, torque_per_delta: float | None
 ) -> PlanContext:
-    pieces = _contact_pieces(model, params.epsilon)
+    next_edge = _next_edge(model)
+    pieces = _contact_pieces(model, params.epsilon, next_edge)
     tol = max(REL_TOL * model.diag, 1e-12)
     return PlanContext(
         model=model,
@@ -123,7 +125,7 @@ def plan_context(
             model.edge_start,
             model.wedge_start_rad,
             model.wedge_width_rad,
-            edge_next=_next_edge(model),
+            edge_next=next_edge,
         ),
         edge_index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
         tol=tol,
@@ -134,7 +136,7 @@ def plan_context(
         pockets=pockets_of(
             model.edge_start,
             model.edge_ring,
-            _next_edge(model),
+            next_edge,
             [i for i, ring in enumerate(model.rings) if ring.kind == "outer"],
             model.diag,
             tol,
