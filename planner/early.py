@@ -27,10 +27,6 @@ __all__ = ["PieceTable", "arc_rows", "early_reasons"]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
-# piece pairs per chunk: bounds the memory of the stacked rows to ~100 MB
-_PIECE_PAIRS_PER_CHUNK = 500_000
-
-
 def arc_rows(
     alpha_a: FloatArray, alpha_b: FloatArray, beta: FloatArray
 ) -> tuple[FloatArray, FloatArray, BoolArray]:
@@ -82,30 +78,25 @@ def early_reasons(
     tol: float,
 ) -> list[str | None]:
     """Per feature pair (in one mode each: ``sign``) "epsilon", "friction", or None when
-    only the search can tell; ``arcs`` as ``arc_rows`` gives them."""
+    only the search can tell; ``arcs`` as ``arc_rows`` gives them. (A plan asks for one
+    chunk of its pairs at a time, which bounds the rows stacked here.)"""
     reasons: list[str | None] = [None] * len(fa)
     no_piece = (table.count[fa] == 0) | (table.count[fb] == 0)
     for j in np.flatnonzero(no_piece).tolist():
         reasons[j] = "epsilon"
-    per_pair = table.count[fa] * table.count[fb]
+    owner, row_a, row_b = table.pairs(fa, fb)
+    shift = nu_a[owner][:, None]
+    meets = lines_can_meet(
+        table.rows.take(row_a),
+        table.rows.take(row_b),
+        sign[owner],
+        arcs[0][owner] + shift,
+        arcs[1][owner] + shift,
+        arcs[2][owner],
+        tol,
+    )
     can_meet = np.zeros(len(fa), dtype=bool)
-    marks = np.arange(0, per_pair.sum(), _PIECE_PAIRS_PER_CHUNK)
-    bounds = np.searchsorted(np.cumsum(per_pair), marks)
-    edges = [*bounds.tolist(), len(fa)]
-    for s, e in zip(edges[:-1], edges[1:], strict=True):
-        owner, row_a, row_b = table.pairs(fa[s:e], fb[s:e])
-        job = owner + s
-        shift = nu_a[job][:, None]
-        meets = lines_can_meet(
-            table.rows.take(row_a),
-            table.rows.take(row_b),
-            sign[job],
-            arcs[0][job] + shift,
-            arcs[1][job] + shift,
-            arcs[2][job],
-            tol,
-        )
-        can_meet[job[meets]] = True
+    can_meet[owner[meets]] = True
     for j in np.flatnonzero(~no_piece & ~can_meet).tolist():
         reasons[j] = "friction"
     return reasons
