@@ -29,6 +29,8 @@ __all__ = ["Cone", "accessibility_cones", "cones_of"]
 
 # Reported ranges are pulled in by this much so that rounding never puts an end outside.
 _MARGIN_RAD = 1e-9
+# events this close to the optimum are the optimum's own line, up to rounding
+_SAME_RAD = 1e-12
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,10 +127,13 @@ def _test_directions(
         lo, hi = t.arc
         rel = t.others - t.apex
         through = np.arctan2(rel[:, 1], rel[:, 0])
-        ev = np.concatenate([[lo, hi, choice.psi_rad], through, through + math.pi, opening[k]])
+        ev = np.concatenate([through, through + math.pi, opening[k]])
         ev = ev[np.isfinite(ev)]
         ev = lo + (ev - lo) % (2.0 * math.pi)  # unwrap into the arc
-        ev = np.unique(np.concatenate([ev[(ev >= lo) & (ev <= hi)], [choice.psi_rad]]))
+        # the arc's own ends go in as they are: unwrapped, hi can round one ulp above
+        # itself and drop out, and the run would then stop at the last event before it
+        inside = ev[(ev >= lo) & (ev <= hi)]
+        ev = _merged(np.unique(np.concatenate([[lo, hi], inside])), choice.psi_rad)
         test = np.empty(2 * len(ev) - 1)
         test[0::2] = ev
         test[1::2] = 0.5 * (ev[1:] + ev[:-1])
@@ -138,6 +143,17 @@ def _test_directions(
     for k, r in enumerate(tests):
         out[k, : len(r)] = r
     return out
+
+
+def _merged(events: FloatArray, psi: float) -> FloatArray:
+    """Sorted ``events`` with ``psi`` in place of those within ``_SAME_RAD`` of it.
+
+    The optimum often lies on an event (the line through the apex and a second binding
+    point), which then comes twice, as the optimum and as that line, a few ulps apart;
+    validity at the copy is decided by rounding, and an invalid copy would end the run at
+    the optimum although it goes on beyond."""
+    far = np.abs(events - psi) > _SAME_RAD
+    return np.sort(np.concatenate([events[far], [psi]]))
 
 
 def cones_of(

@@ -16,9 +16,10 @@ from typing import Any
 
 import numpy as np
 import pytest
+import shapely
 from oracle import build_model
 from oracle_compare import cone_problems, disagreements, index_features
-from shapely.geometry import Polygon, box
+from shapely.geometry import MultiPolygon, Polygon, box
 
 import planner
 from planner.errors import GripwatchError, InvalidGeometryError, InvalidParameterError
@@ -434,3 +435,62 @@ def test_geojson_com_nan_is_refused() -> None:
 def test_bad_parameters_are_refused(kw: dict[str, float], match: str) -> None:
     with pytest.raises(InvalidParameterError, match=match):
         planner.PlanParams(**kw)
+
+
+def test_a_cone_reaching_the_friction_arc_end_is_reported_whole() -> None:
+    """Found by a long random search: the pencil through F, the vertex binding a perturbed
+    optimum, is valid from the line through F and C (below it the line misses edge B->C)
+    up to the friction cone's edge at B->C. The arc's end was once lost to rounding when
+    the events were unwrapped into the arc, and the cone stopped at its first event."""
+    a, b = (0.1340286687606922, 0.6084259475791218), (-0.21498164366725, -0.9733715085041734)
+    c = (0.3367933454025147, -8.249057848426372e-17)
+    f = (1.1571530322158452, 0.1403127279458584)
+    island = [(0.5663043278162796, 0.5264551520558189), (0.834373809125806, 0.1145770980834567),
+              f, (1.0377944164736261, 0.7382008947497266)]
+    geom = MultiPolygon([Polygon([a, b, c]), Polygon(island)])
+    kw = {"mu": 1.0645712022294087, "epsilon": 0.0, "max_opening": 21.93680391565995,
+          "corner_angle_deg": 0.0, "mode": "squeeze"}
+    com = (1.0451978926593373, 0.16050880039427207)
+    doc = plan(geom, com=com, **kw)
+    # hand-derived: the line F-C, and the inward normal of B->C reversed, plus atan(mu)
+    line_fc = math.degrees(math.atan2(f[1] - c[1], f[0] - c[0]))
+    normal_bc = math.degrees(math.atan2(c[0] - b[0], -(c[1] - b[1])))
+    arc_end = normal_bc - 180.0 + math.degrees(math.atan(kw["mu"]))
+    cones = [cone for pr in doc["pairs"] if set(pr["features"]) == {"r0e0", "r0e1"}
+             for cone in pr["cones"] if np.allclose(cone["apex"], f)]
+    assert len(cones) == 1
+    assert cones[0]["theta_min_deg"] == pytest.approx(line_fc, abs=1e-6)
+    assert cones[0]["theta_max_deg"] == pytest.approx(arc_end, abs=1e-6)
+    params = planner.PlanParams(**kw)
+    model = build_model(geom, com=com, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, params)
+
+
+# Cases a long random search against the oracle once failed on, checked the same way.
+FOUND_CASES = {
+    # the optimum lies on the line through the apex and a contact piece's end, and that
+    # line came twice, one ulp apart; the copy, invalid by rounding, ended the cone there
+    "optimum on a doubled event": (
+        "MULTIPOLYGON (((84.22177263119062 73.48215639888893, -85.94162610681322 "
+        "138.78173127920465, -116.51470157582834 4.210839727852704, -11.925016075766479 "
+        "-184.62677554612736, 72.84746472623885 -219.01088299243503, 168.8983161514624 "
+        "-68.56108430437314, 114.42354066440416 -2.8025684564353912e-14, 84.22177263119062 "
+        "73.48215639888893)), ((416.88267532225984 4.817283619117369, 294.69972592887547 "
+        "5.525261188002617, 278.07729517250385 -75.96598079703239, 364.39817729171745 "
+        "-101.97794091346462, 416.88267532225984 4.817283619117369)))",
+        (-116.51470157582834, -219.01088299243503),
+        {"mu": 1.0, "epsilon": 12.845673458547754, "max_opening": 513.8269383419101,
+         "corner_angle_deg": 0.0, "mode": "both"},
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FOUND_CASES))
+def test_found_cases_agree_with_the_oracle(name: str) -> None:
+    text, com, kw = FOUND_CASES[name]
+    geom = shapely.from_wkt(text)
+    params = planner.PlanParams(**kw)
+    doc = planner.plan(geom, params=params, com=com).to_json()
+    model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
+    problems = disagreements(model, doc, params)
+    assert not problems, "\n".join(problems)
