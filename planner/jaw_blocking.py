@@ -17,7 +17,8 @@ from planner.geometry import TWO_PI, FloatArray
 from planner.intervals import intervals_by_row
 
 if TYPE_CHECKING:  # lines imports this module: its types are only named here
-    from planner.lines import Blockers, ContactRows
+    from planner.contact_rows import ContactRows
+    from planner.lines import Blockers
 
 __all__ = ["blocked_intervals"]
 
@@ -162,10 +163,57 @@ def blocked_intervals(
         (rel_b > ang_tol) & (rel_b < ww - ang_tol)
     )
     v_block = on_path & into
-    vr = r[v_block]
+    own_r, own_c = _reflex_ends_entered(
+        u, psi, a, b, (a_t0, a_slope, b_t0, b_slope), ok_d & ~squeeze, com=com, tol=tol
+    )
     return intervals_by_row(
         len(psi),
-        np.concatenate([er, vr]),
-        np.concatenate([e_blo, vc[v_block] - 2.0 * tol]),
-        np.concatenate([e_bhi, vc[v_block] + 2.0 * tol]),
+        np.concatenate([er, r[v_block], own_r]),
+        np.concatenate([e_blo, vc[v_block] - 2.0 * tol, own_c - 2.0 * tol]),
+        np.concatenate([e_bhi, vc[v_block] + 2.0 * tol, own_c + 2.0 * tol]),
     )
+
+
+def _reflex_ends_entered(
+    u: FloatArray,
+    psi: FloatArray,
+    a: ContactRows,
+    b: ContactRows,
+    chords: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+    rows_in: BoolArray,
+    *,
+    com: FloatArray,
+    tol: float,
+) -> tuple[npt.NDArray[np.int64], FloatArray]:
+    """Rows (among ``rows_in``, expand rows) and offsets of the lines through a contact's
+    reflex end whose jaw path leaves that end into its material wedge.
+
+    The edge and vertex rules above cannot see this: an expand path that leaves both its
+    contacts into the material can lie inside it from end to end, crossing no edge, and
+    the contacts' own vertices are not blockers (the part itself lies beyond them). A
+    squeeze ray that enters the material must leave it through the boundary, where those
+    rules see it. The path leaves p along ``-u`` and q along ``+u``. It only touches the
+    material when it runs within ``tol`` of the wedge's side over its whole length, so
+    the slack is ``tol / width`` radians.
+    """
+    a_t0, a_slope, b_t0, b_slope = chords
+    rows: list[npt.NDArray[np.int64]] = []
+    offsets: list[FloatArray] = []
+    for piece, leave in ((a, psi + np.pi), (b, psi)):
+        for col in range(piece.reflex_end.shape[1]):
+            end = piece.reflex_end[:, col]
+            idx = np.flatnonzero(np.isfinite(end[:, 3]) & rows_in)
+            if not len(idx):
+                continue
+            rel_x, rel_y = end[idx, 0] - com[0], end[idx, 1] - com[1]
+            c = u[idx, 1] * (-rel_x) + u[idx, 0] * rel_y
+            width = np.abs((b_t0[idx] + b_slope[idx] * c) - (a_t0[idx] + a_slope[idx] * c))
+            with np.errstate(divide="ignore"):
+                slack = tol / width
+            rel = (leave[idx] - end[idx, 2]) % TWO_PI
+            into = (rel > slack) & (rel < end[idx, 3] - slack)
+            rows.append(idx[into])
+            offsets.append(c[into])
+    if not rows:
+        return np.zeros(0, dtype=np.int64), np.zeros(0)
+    return np.concatenate(rows), np.concatenate(offsets)

@@ -15,11 +15,12 @@ is the slack for touching.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
+from planner.contact_rows import ContactPiece, ContactRows
 from planner.geometry import FloatArray
 from planner.intervals import covered, nearest_free
 from planner.jaw_blocking import blocked_intervals
@@ -35,98 +36,6 @@ __all__ = [
 ]
 
 BoolArray = npt.NDArray[np.bool_]
-
-
-@dataclass(frozen=True, slots=True)
-class ContactPiece:
-    """An allowed contact region: a sub-segment of an edge, or a reflex vertex.
-
-    ``line_start``/``line_end`` are the whole edge (for a stable slope); for a vertex all
-    four points coincide. ``feature`` is the feature index, ``edge`` the edge index (-1
-    for a vertex) and ``vertices`` the vertex indices the contact owns (ignored as
-    blockers).
-    """
-
-    feature: int
-    start: FloatArray
-    end: FloatArray
-    line_start: FloatArray
-    line_end: FloatArray
-    edge: int
-    vertices: tuple[int, ...]
-    # everything ContactRows needs, as one tuple of floats: stacking many pieces is then
-    # a single array conversion (a plan stacks hundreds of thousands)
-    packed: tuple[float, ...] = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        verts = (list(self.vertices) + [-1, -1])[:2]
-        packed = (
-            *(float(x) for x in self.start),
-            *(float(x) for x in self.end),
-            *(float(x) for x in self.line_start),
-            *(float(x) for x in self.line_end),
-            float(self.edge),
-            float(verts[0]),
-            float(verts[1]),
-        )
-        object.__setattr__(self, "packed", packed)
-
-    @property
-    def is_point(self) -> bool:
-        return self.edge < 0
-
-
-@dataclass(frozen=True, slots=True)
-class ContactRows:
-    """Contact pieces laid out by row, for evaluating many (pair, direction) rows at once.
-
-    ``vertices`` is ``(R, 2)`` with -1 padding; the other fields as in ContactPiece.
-    """
-
-    start: FloatArray  # (R, 2)
-    end: FloatArray
-    line_start: FloatArray
-    line_end: FloatArray
-    is_point: BoolArray  # (R,)
-    edge: npt.NDArray[np.int64]  # (R,)
-    vertices: npt.NDArray[np.int64]  # (R, 2)
-
-    @staticmethod
-    def stack(pieces: list[ContactPiece]) -> ContactRows:
-        table = np.array([pc.packed for pc in pieces], dtype=np.float64).reshape(-1, 11)
-        edge = table[:, 8].astype(np.int64)
-        return ContactRows(
-            start=table[:, 0:2],
-            end=table[:, 2:4],
-            line_start=table[:, 4:6],
-            line_end=table[:, 6:8],
-            is_point=edge < 0,
-            edge=edge,
-            vertices=table[:, 9:11].astype(np.int64),
-        )
-
-    def expand(self) -> ContactRows:
-        """The rows with an axis inserted after the first, to broadcast against ``(R, K)``."""
-        return ContactRows(
-            self.start[:, None, :],
-            self.end[:, None, :],
-            self.line_start[:, None, :],
-            self.line_end[:, None, :],
-            self.is_point[:, None],
-            self.edge[:, None],
-            self.vertices[:, None, :],
-        )
-
-    def take(self, idx: npt.NDArray[np.int64]) -> ContactRows:
-        return ContactRows(
-            self.start[idx],
-            self.end[idx],
-            self.line_start[idx],
-            self.line_end[idx],
-            self.is_point[idx],
-            self.edge[idx],
-            self.vertices[idx],
-        )
 
 
 @dataclass(frozen=True, slots=True)

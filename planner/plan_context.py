@@ -3,14 +3,17 @@ blockers and the slack for touching; and a pair's angles and problem from it."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 
+from planner.contact_rows import ReflexEnd
 from planner.early import PieceTable
 from planner.friction import PairAngles, pair_angles
+from planner.geometry import FloatArray
 from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
 from planner.pair_solver import PairProblem
@@ -74,8 +77,31 @@ def _contact_pieces(
             v = int(model.feat_vertex[f])
             owned = (v,)
             line = (model.edge_start[v], model.edge_start[v])
-        out.append(tuple(ContactPiece(f, s, t, line[0], line[1], e, owned) for s, t in spans))
+        out.append(
+            tuple(
+                ContactPiece(f, s, t, line[0], line[1], e, owned, _reflex_ends(model, owned, s, t))
+                for s, t in spans
+            )
+        )
     return out
+
+
+def _reflex_ends(
+    model: SliceModel, owned: tuple[int, ...], start: FloatArray, end: FloatArray
+) -> tuple[ReflexEnd, ...]:
+    """The owned reflex vertices the piece ``start..end`` reaches (its ends within a
+    rounding margin of the vertex: a piece's ends are computed along its edge)."""
+    span = float(np.hypot(*(end - start)))
+    out: list[ReflexEnd] = []
+    for v in owned:
+        if model.wedge_width_rad[v] <= math.pi:
+            continue
+        x = model.edge_start[v]
+        near = min(float(np.hypot(*(start - x))), float(np.hypot(*(end - x))))
+        if near <= 1e-12 * max(span, float(np.abs(x).max()), 1.0):
+            wedge = (float(model.wedge_start_rad[v]), float(model.wedge_width_rad[v]))
+            out.append((float(x[0]), float(x[1]), *wedge))
+    return tuple(out)
 
 
 def pair_angles_of(ctx: PlanContext, fa: int, fb: int) -> PairAngles:

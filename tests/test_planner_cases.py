@@ -482,6 +482,21 @@ FOUND_CASES = {
         {"mu": 1.0, "epsilon": 12.845673458547754, "max_opening": 513.8269383419101,
          "corner_angle_deg": 0.0, "mode": "both"},
     ),
+    # expand between two corners of a dented hole: the segment lies in the material from
+    # end to end and was reported as a valid grip
+    "expand segment inside the material": (
+        "POLYGON ((233.86066022535277 -76.82419314640053, 197.34365029789535 "
+        "38.240001161087356, 10.946635699791749 114.61661935688439, -74.81071312343052 "
+        "229.23552498264647, -208.54447672987578 23.39771991798402, -56.956145720634645 "
+        "-77.76741621823543, -10.134708408723311 -199.01323663684747, 233.86066022535277 "
+        "-76.82419314640053), (12.243786559921004 -78.45797867346029, 76.17466359960144 "
+        "4.451747494022333, 34.17450924295325 32.87294977498381, 7.967664089512965 "
+        "75.07412600395499, -89.97809595151092 1.9855097432879236, 12.243786559921004 "
+        "-78.45797867346029))",
+        None,
+        {"mu": 0.25, "epsilon": 0.0, "max_opening": 307.8633248021777, "corner_angle_deg": 0.0,
+         "mode": "expand"},
+    ),
 }
 
 
@@ -494,3 +509,43 @@ def test_found_cases_agree_with_the_oracle(name: str) -> None:
     model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
     problems = disagreements(model, doc, params)
     assert not problems, "\n".join(problems)
+
+
+def test_an_expand_path_that_starts_into_the_material_is_blocked() -> None:
+    """A hole with a dent: the segment between its two sharp corners (50, 0) and (0, 50),
+    reflex vertices of the material, runs through the material of the dent from end to
+    end. It crosses no edge and passes no other vertex, so only the rule on the contacts'
+    own reflex ends can refuse it: the jaw would leave each corner into the material."""
+    outer = [(-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-100.0, 100.0)]
+    hole = [(50.0, 0.0), (10.0, 10.0), (0.0, 50.0), (-50.0, -50.0)]
+    geom = Polygon(outer, [hole])
+    kw = {"mu": 0.25, "epsilon": 0.0, "max_opening": 300.0, "corner_angle_deg": 0.0,
+          "mode": "expand"}
+    doc = plan(geom, **kw)
+    ids = {tuple(f["start"]): f["id"] for f in doc["features"] if f["kind"] == "reflex"}
+    corners = {ids[(50.0, 0.0)], ids[(0.0, 50.0)]}
+    (pair,) = [pr for pr in doc["pairs"] if set(pr["features"]) == corners]
+    assert pair["grips"] == [] and pair["reason"] == "accessibility"
+    # the other corner pairs of the hole see each other through it
+    others = [pr for pr in doc["pairs"] if set(pr["features"]) <= set(ids.values())
+              and set(pr["features"]) != corners]
+    assert others and all(pr["grips"] for pr in others)
+    model = build_model(geom, com=None, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+def test_an_expand_path_across_a_convex_hole_is_clear() -> None:
+    """The same corners once the dent is pushed out to (30, 30): the hole is convex and the
+    segment between them runs through it."""
+    outer = [(-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-100.0, 100.0)]
+    geom = Polygon(outer, [[(50.0, 0.0), (30.0, 30.0), (0.0, 50.0), (-50.0, -50.0)]])
+    kw = {"mu": 0.25, "epsilon": 0.0, "max_opening": 300.0, "corner_angle_deg": 0.0,
+          "mode": "expand"}
+    doc = plan(geom, **kw)
+    ids = {tuple(f["start"]): f["id"] for f in doc["features"] if f["kind"] == "reflex"}
+    (pair,) = [pr for pr in doc["pairs"]
+               if set(pr["features"]) == {ids[(50.0, 0.0)], ids[(0.0, 50.0)]}]
+    grip = next(g for g in pair["grips"] if not g["perturbed"])
+    assert {tuple(grip["p"]), tuple(grip["q"])} == {(50.0, 0.0), (0.0, 50.0)}
+    model = build_model(geom, com=None, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))

@@ -1,0 +1,128 @@
+"""Contact pieces, one at a time (``ContactPiece``) and laid out by row (``ContactRows``).
+
+A piece also carries its reflex ends: the reflex vertices it reaches (a reflex vertex
+contact is its own reflex end). A jaw path leaving the contact there can enter the
+material at once, crossing no edge and passing no other vertex, so the exact evaluation
+(``planner.jaw_blocking``) tests those ends itself.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from planner.geometry import FloatArray
+
+__all__ = ["ContactPiece", "ContactRows", "ReflexEnd"]
+
+BoolArray = npt.NDArray[np.bool_]
+
+# (x, y, material wedge start, material wedge width), radians
+ReflexEnd = tuple[float, float, float, float]
+_NO_END: ReflexEnd = (math.nan, math.nan, math.nan, math.nan)
+_PACKED = 19
+
+
+@dataclass(frozen=True, slots=True)
+class ContactPiece:
+    """An allowed contact region: a sub-segment of an edge, or a reflex vertex.
+
+    ``line_start``/``line_end`` are the whole edge (for a stable slope); for a vertex all
+    four points coincide. ``feature`` is the feature index, ``edge`` the edge index (-1
+    for a vertex) and ``vertices`` the vertex indices the contact owns (ignored as
+    blockers). ``reflex_ends`` (at most two) are the reflex vertices the piece reaches,
+    with their material wedges.
+    """
+
+    feature: int
+    start: FloatArray
+    end: FloatArray
+    line_start: FloatArray
+    line_end: FloatArray
+    edge: int
+    vertices: tuple[int, ...]
+    reflex_ends: tuple[ReflexEnd, ...] = ()
+    # everything ContactRows needs, as one tuple of floats: stacking many pieces is then
+    # a single array conversion (a plan stacks hundreds of thousands)
+    packed: tuple[float, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        verts = (list(self.vertices) + [-1, -1])[:2]
+        ends = (list(self.reflex_ends) + [_NO_END, _NO_END])[:2]
+        packed = (
+            *(float(x) for x in self.start),
+            *(float(x) for x in self.end),
+            *(float(x) for x in self.line_start),
+            *(float(x) for x in self.line_end),
+            float(self.edge),
+            float(verts[0]),
+            float(verts[1]),
+            *ends[0],
+            *ends[1],
+        )
+        object.__setattr__(self, "packed", packed)
+
+    @property
+    def is_point(self) -> bool:
+        return self.edge < 0
+
+
+@dataclass(frozen=True, slots=True)
+class ContactRows:
+    """Contact pieces laid out by row, for evaluating many (pair, direction) rows at once.
+
+    ``vertices`` is ``(R, 2)`` with -1 padding; ``reflex_end`` ``(R, 2, 4)`` holds the
+    reflex ends as ``ReflexEnd`` rows, NaN where none; the other fields as in ContactPiece.
+    """
+
+    start: FloatArray  # (R, 2)
+    end: FloatArray
+    line_start: FloatArray
+    line_end: FloatArray
+    is_point: BoolArray  # (R,)
+    edge: npt.NDArray[np.int64]  # (R,)
+    vertices: npt.NDArray[np.int64]  # (R, 2)
+    reflex_end: FloatArray  # (R, 2, 4)
+
+    @staticmethod
+    def stack(pieces: list[ContactPiece]) -> ContactRows:
+        table = np.array([pc.packed for pc in pieces], dtype=np.float64).reshape(-1, _PACKED)
+        edge = table[:, 8].astype(np.int64)
+        return ContactRows(
+            start=table[:, 0:2],
+            end=table[:, 2:4],
+            line_start=table[:, 4:6],
+            line_end=table[:, 6:8],
+            is_point=edge < 0,
+            edge=edge,
+            vertices=table[:, 9:11].astype(np.int64),
+            reflex_end=table[:, 11:19].reshape(-1, 2, 4),
+        )
+
+    def expand(self) -> ContactRows:
+        """The rows with an axis inserted after the first, to broadcast against ``(R, K)``."""
+        return ContactRows(
+            self.start[:, None, :],
+            self.end[:, None, :],
+            self.line_start[:, None, :],
+            self.line_end[:, None, :],
+            self.is_point[:, None],
+            self.edge[:, None],
+            self.vertices[:, None, :],
+            self.reflex_end[:, None, :, :],
+        )
+
+    def take(self, idx: npt.NDArray[np.int64]) -> ContactRows:
+        return ContactRows(
+            self.start[idx],
+            self.end[idx],
+            self.line_start[idx],
+            self.line_end[idx],
+            self.is_point[idx],
+            self.edge[idx],
+            self.vertices[idx],
+            self.reflex_end[idx],
+        )
