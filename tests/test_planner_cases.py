@@ -497,6 +497,20 @@ FOUND_CASES = {
         {"mu": 0.25, "epsilon": 0.0, "max_opening": 307.8633248021777, "corner_angle_deg": 0.0,
          "mode": "expand"},
     ),
+    # expand chords of vanishing width at a triangular hole's sharp corner: the friction
+    # and torque optima shared their contacts within 10 tol and were merged into one
+    # grip, though the torque optimum had delta 0 and the merged grip 0.27
+    "two optima at a sharp corner": (
+        "POLYGON ((-61.11232528246389 52.09496366588411, -124.72728495099098 "
+        "-19.349696932781125, -170.679229393663 -157.2703222820902, -13.68169518886096 "
+        "-156.7561542263764, 74.18286205925718 -11.040968105072157, 1.6820449495356289 "
+        "100.91998235804506, -61.11232528246389 52.09496366588411), (39.13494982717766 "
+        "22.213862834371852, -21.772430132802146 52.40911646643446, -5.581891509414771 "
+        "-60.55854418432065, 39.13494982717766 22.213862834371852))",
+        None,
+        {"mu": 0.6676469857741967, "epsilon": 17.791829391666283,
+         "max_opening": 3558.3658783332567, "corner_angle_deg": 0.0, "mode": "both"},
+    ),
 }
 
 
