@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.geometry import FloatArray, wrap_pi_float
+from planner.geometry import FloatArray, signed_angle_float, wrap_pi_float
 
 __all__ = [
     "PairAngles",
@@ -46,7 +46,7 @@ def pair_angles(
     nu_a: float, nu_b: float, alpha_a: float, alpha_b: float, half_fan_a: float, half_fan_b: float
 ) -> PairAngles:
     """Angles of the pair (a, b) from the normals' directions and the cones' half-angles."""
-    beta = wrap_pi_float(nu_b + math.pi - nu_a)
+    beta = signed_angle_float(nu_b + math.pi - nu_a)
     total = alpha_a + alpha_b
     gamma = beta * alpha_a / total if total > 0 else 0.0
     return PairAngles(nu_a, alpha_a, alpha_b, beta, gamma, half_fan_a, half_fan_b)

@@ -11,6 +11,8 @@ __all__ = [
     "FloatArray",
     "wrap_pi",
     "wrap_pi_float",
+    "signed_angle",
+    "signed_angle_float",
     "unit",
     "angle_of",
     "segment_distance",
@@ -31,6 +33,19 @@ def wrap_pi(angle_rad: npt.ArrayLike) -> FloatArray:
 def wrap_pi_float(angle_rad: float) -> float:
     """``wrap_pi`` of one Python float, bit for bit, without numpy's per-call cost."""
     return (angle_rad + math.pi) % TWO_PI - math.pi
+
+
+def signed_angle(angle_rad: npt.ArrayLike) -> FloatArray:
+    """Wrap angles into (-pi, pi], the range of a signed angle between two directions:
+    ``wrap_pi`` with -pi taken as +pi. ``(n,) float -> (n,) float``."""
+    a = wrap_pi(angle_rad)
+    return np.asarray(np.where(a == -math.pi, math.pi, a), dtype=np.float64)
+
+
+def signed_angle_float(angle_rad: float) -> float:
+    """``signed_angle`` of one Python float, bit for bit."""
+    a = wrap_pi_float(angle_rad)
+    return math.pi if a == -math.pi else a
 
 
 def unit(angle_rad: npt.ArrayLike) -> FloatArray:

@@ -11,7 +11,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from planner.cones import Cone
 from planner.errors import InvalidParameterError
 from planner.friction import friction_ok
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray, signed_angle
 from planner.grip_rows import GripRows
 from planner.pair_results import cone_angles, distinct_cones
 from planner.pair_table import PairTable
@@ -44,7 +44,7 @@ def _friction_pairs(model: SliceModel, alpha: float) -> FrictionPairs:
         rows = np.arange(s, min(n_f, s + rows_per_block))
         ia, ib = np.nonzero(np.arange(n_f)[None, :] > rows[:, None])
         ia = ia + s
-        beta = wrap_pi(normal[ib] + math.pi - normal[ia])
+        beta = signed_angle(normal[ib] + math.pi - normal[ia])
         ok = friction_ok(beta, half[ia], half[ib])
         found_a.append(ia[ok].astype(np.int32))
         found_b.append(ib[ok].astype(np.int32))

@@ -290,8 +290,13 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
             out.append(f"{where}: listed, but it fails the friction test")
             continue
         beta, gamma = pair_angles(fa, fb, OracleParams.of(params).alpha_rad)
+        # beta = +-180 deg is one angle, but gamma, its share, then has two values
+        share = gamma / beta if beta else 0.0
+        gammas = [math.degrees(gamma) + turn * 360.0 * share for turn in (0, -1, 1)]
+        if not abs(abs(math.degrees(beta)) - 180.0) <= 1e-6:
+            gammas = gammas[:1]
         if not (_deg_close(pr["beta_deg"], math.degrees(beta))
-                and _deg_close(pr["gamma_deg"], math.degrees(gamma))):
+                and any(_deg_close(pr["gamma_deg"], g) for g in gammas)):
             out.append(f"{where}: beta/gamma {pr['beta_deg']}/{pr['gamma_deg']} != "
                        f"{math.degrees(beta)}/{math.degrees(gamma)}")
         for g in pr["grips"]:
