@@ -37,6 +37,10 @@ __all__ = [
 
 BoolArray = npt.NDArray[np.bool_]
 
+# how far outside the valid range, in units of tol, a query still counts as on its end:
+# well above the ulps of two offset formulas, far below the blocked intervals' margin
+_QUERY_SLACK_TOLS = 1e-4
+
 
 @dataclass(frozen=True, slots=True)
 class Blockers:
@@ -259,10 +263,13 @@ def evaluate_rows(
     lo, hi, ok_d, a_t0, a_slope, b_t0, b_slope = rng
     if queries is None:
         queries = np.zeros((k, 0))
+    # a query through a piece's end (a cone's apex, say) sits on the range's end, which
+    # its own offset formula can miss by a few ulps: the ends are closed, so take it in
+    slack = _QUERY_SLACK_TOLS * tol
+    inside_d = ok_d[:, None] & (queries >= lo[:, None] - slack) & (queries <= hi[:, None] + slack)
     if blockers is None:
         c_best = np.where(ok_d, np.clip(0.0, lo, hi), np.nan)
-        q_free = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
-        return Evaluation(ok_d, c_best, q_free)
+        return Evaluation(ok_d, c_best, inside_d)
 
     blo, bhi = blocked_intervals(
         u,
@@ -283,10 +290,8 @@ def evaluate_rows(
         ang_tol=ang_tol,
     )
     if queries_only:
-        inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
         nan = np.full(k, np.nan)
         return Evaluation(np.zeros(k, dtype=bool), nan, inside_d & ~covered(queries, blo, bhi))
-    inside_d = ok_d[:, None] & (queries >= lo[:, None]) & (queries <= hi[:, None])
     q_free = inside_d & ~covered(queries, blo, bhi)
     ok, c_best = nearest_free(lo, hi, ok_d, blo, bhi)
     return Evaluation(ok, c_best, q_free)

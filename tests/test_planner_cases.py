@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import shapely
 from oracle import build_model
-from oracle_compare import cone_problems, disagreements, index_features
+from oracle_compare import cone_not_maximal, cone_problems, disagreements, index_features
 from shapely.geometry import MultiPolygon, Polygon, box
 
 import planner
@@ -511,6 +511,22 @@ FOUND_CASES = {
         {"mu": 0.6676469857741967, "epsilon": 17.791829391666283,
          "max_opening": 3558.3658783332567, "corner_angle_deg": 0.0, "mode": "both"},
     ),
+    # the cone's apex is a contact piece's end, so the pencil's lines through it have
+    # their offset at the valid range's end; computed another way, it fell an ulp
+    # outside, and the cone stopped at the optimum
+    "apex at a piece's end": (
+        "MULTIPOLYGON (((-1.1171789078253718 4.864342461673388, -10.934432099075464 "
+        "1.067820220542766, -2.856020719799984 -3.258975824680349, -2.8726674004794237 "
+        "-9.365849637566036, 1.8063182300086504 -3.526730527264369, 8.815453971844732 "
+        "0.7935518390576818, 5.0942905207877605 9.67404727553577, -1.1171789078253718 "
+        "4.864342461673388)), ((17.787223932021057 6.383453994217568, 13.250588057385869 "
+        "0.8593309960944637, 21.17693915630675 2.8254200834379306, 17.787223932021057 "
+        "6.383453994217568)))",
+        None,
+        {"mu": 1.3598546393948379, "epsilon": 0.746634539346401,
+         "max_opening": 373.3172696732005, "min_opening": 5.599759045098008,
+         "corner_angle_deg": 0.0, "mode": "squeeze", "rank_by": "torque"},
+    ),
 }
 
 
@@ -563,3 +579,23 @@ def test_an_expand_path_across_a_convex_hole_is_clear() -> None:
     assert {tuple(grip["p"]), tuple(grip["q"])} == {(50.0, 0.0), (0.0, 50.0)}
     model = build_model(geom, com=None, corner_angle_deg=0.0)
     assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+def test_every_cone_of_a_star_is_valid_and_whole() -> None:
+    """Cones through a contact piece's end were once lost when the apex's offset missed the
+    valid range's end by an ulp: each sampled axis must be a grip, and one step beyond
+    either end must not be."""
+    from gripwatch.bench.shapes import star
+
+    geom = star(35)
+    params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0)
+    doc = planner.plan(geom, params=params).to_json()
+    model = build_model(geom, com=None, corner_angle_deg=params.corner_angle_deg)
+    ids, problems = index_features(model, doc)
+    cones = [(pr, cone) for pr in doc["pairs"] for cone in pr["cones"]]
+    assert len(cones) >= 90
+    for pr, cone in cones:
+        ia, ib = ids[pr["features"][0]], ids[pr["features"][1]]
+        problems += cone_problems(model, cone, ia, ib, params, pr["mode"], str(pr["features"]))
+        problems += cone_not_maximal(model, cone, ia, ib, params, pr["mode"], str(pr["features"]))
+    assert not problems, "\n".join(problems[:5])
