@@ -230,9 +230,9 @@ def _solve_some(
         p = contact_points(psi_r, c_r, rows_a.take(pr), com)
         q = contact_points(psi_r, c_r, rows_b.take(pr), com)
         # an expand path can also lie in the material from end to end, leaving both
-        # contacts at reflex ends and meeting no edge: such axes take the exact test (a
+        # contacts at corner wedges and meeting no edge: such axes take the exact test (a
         # squeeze ray that enters the material must leave it again, through an edge)
-        inner = _at_reflex_end(p, rows_a, pr, tol) & _at_reflex_end(q, rows_b, pr, tol)
+        inner = _at_wedge(p, rows_a, pr, tol) & _at_wedge(q, rows_b, pr, tol)
         inner &= sign[pr] < 0
         free[rest] = surely_clear(index, p, q, psi_r, sign[pr]) & ~inner
     to_check = np.flatnonzero(~free)
@@ -278,11 +278,11 @@ def _solve_some(
     return out
 
 
-def _at_reflex_end(
+def _at_wedge(
     point: FloatArray, rows: ContactRows, idx: IntArray, tol: float
 ) -> npt.NDArray[np.bool_]:
-    """Whether each contact ``point[i]`` lies at a reflex end of piece ``idx[i]``."""
-    ends = rows.reflex_end[idx]  # (n, 2, 4), NaN where none
+    """Whether each contact ``point[i]`` lies at a corner wedge of piece ``idx[i]``."""
+    ends = rows.wedge[idx]  # (n, 2, 4), NaN where none
     gap = np.hypot(ends[..., 0] - point[:, None, 0], ends[..., 1] - point[:, None, 1])
     with np.errstate(invalid="ignore"):
         return np.asarray((gap <= 10.0 * tol).any(axis=1))

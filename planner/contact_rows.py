@@ -1,9 +1,10 @@
 """Contact pieces, one at a time (``ContactPiece``) and laid out by row (``ContactRows``).
 
-A piece also carries its reflex ends: the reflex vertices it reaches (a reflex vertex
-contact is its own reflex end). A jaw path leaving the contact there can enter the
-material at once, crossing no edge and passing no other vertex, so the exact evaluation
-(``planner.jaw_blocking``) tests those ends itself.
+A piece also carries the corner wedges it reaches: the material wedges of its own reflex
+vertices (a reflex vertex contact is its own), and of other rings' vertices where their
+ring touches the piece. A jaw path leaving the contact there can enter the material at
+once, crossing no edge and passing no other vertex, so the exact evaluation
+(``planner.jaw_blocking``) tests those wedges itself.
 """
 
 from __future__ import annotations
@@ -16,14 +17,16 @@ import numpy.typing as npt
 
 from planner.geometry import FloatArray
 
-__all__ = ["ContactPiece", "ContactRows", "ReflexEnd"]
+__all__ = ["MAX_WEDGES", "ContactPiece", "ContactRows", "Wedge"]
 
 BoolArray = npt.NDArray[np.bool_]
 
 # (x, y, material wedge start, material wedge width), radians
-ReflexEnd = tuple[float, float, float, float]
-_NO_END: ReflexEnd = (math.nan, math.nan, math.nan, math.nan)
-_PACKED = 19
+Wedge = tuple[float, float, float, float]
+_NO_WEDGE: Wedge = (math.nan, math.nan, math.nan, math.nan)
+# wedges per piece: its two ends, each with its own vertex and one touching ring's
+MAX_WEDGES = 4
+_PACKED = 11 + 4 * MAX_WEDGES
 
 
 @dataclass(frozen=True, slots=True)
@@ -33,8 +36,8 @@ class ContactPiece:
     ``line_start``/``line_end`` are the whole edge (for a stable slope); for a vertex all
     four points coincide. ``feature`` is the feature index, ``edge`` the edge index (-1
     for a vertex) and ``vertices`` the vertex indices the contact owns (ignored as
-    blockers). ``reflex_ends`` (at most two) are the reflex vertices the piece reaches,
-    with their material wedges.
+    blockers). ``wedges`` (at most ``MAX_WEDGES``) are the corner wedges the piece
+    reaches (see the module docstring).
     """
 
     feature: int
@@ -44,14 +47,16 @@ class ContactPiece:
     line_end: FloatArray
     edge: int
     vertices: tuple[int, ...]
-    reflex_ends: tuple[ReflexEnd, ...] = ()
+    wedges: tuple[Wedge, ...] = ()
     # everything ContactRows needs, as one tuple of floats: stacking many pieces is then
     # a single array conversion (a plan stacks hundreds of thousands)
     packed: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         verts = (list(self.vertices) + [-1, -1])[:2]
-        ends = (list(self.reflex_ends) + [_NO_END, _NO_END])[:2]
+        if len(self.wedges) > MAX_WEDGES:
+            raise ValueError(f"a contact piece reaches {len(self.wedges)} corner wedges")
+        ends = list(self.wedges) + [_NO_WEDGE] * (MAX_WEDGES - len(self.wedges))
         packed = (
             *(float(x) for x in self.start),
             *(float(x) for x in self.end),
@@ -60,8 +65,7 @@ class ContactPiece:
             float(self.edge),
             float(verts[0]),
             float(verts[1]),
-            *ends[0],
-            *ends[1],
+            *(x for end in ends for x in end),
         )
         object.__setattr__(self, "packed", packed)
 
@@ -74,8 +78,9 @@ class ContactPiece:
 class ContactRows:
     """Contact pieces laid out by row, for evaluating many (pair, direction) rows at once.
 
-    ``vertices`` is ``(R, 2)`` with -1 padding; ``reflex_end`` ``(R, 2, 4)`` holds the
-    reflex ends as ``ReflexEnd`` rows, NaN where none; the other fields as in ContactPiece.
+    ``vertices`` is ``(R, 2)`` with -1 padding; ``wedge`` ``(R, MAX_WEDGES, 4)`` holds
+    the corner wedges as ``Wedge`` rows, NaN where none; the other fields as in
+    ContactPiece.
     """
 
     start: FloatArray  # (R, 2)
@@ -85,7 +90,7 @@ class ContactRows:
     is_point: BoolArray  # (R,)
     edge: npt.NDArray[np.int64]  # (R,)
     vertices: npt.NDArray[np.int64]  # (R, 2)
-    reflex_end: FloatArray  # (R, 2, 4)
+    wedge: FloatArray  # (R, MAX_WEDGES, 4)
 
     @staticmethod
     def stack(pieces: list[ContactPiece]) -> ContactRows:
@@ -99,7 +104,7 @@ class ContactRows:
             is_point=edge < 0,
             edge=edge,
             vertices=table[:, 9:11].astype(np.int64),
-            reflex_end=table[:, 11:19].reshape(-1, 2, 4),
+            wedge=table[:, 11:].reshape(-1, MAX_WEDGES, 4),
         )
 
     def expand(self) -> ContactRows:
@@ -112,7 +117,7 @@ class ContactRows:
             self.is_point[:, None],
             self.edge[:, None],
             self.vertices[:, None, :],
-            self.reflex_end[:, None, :, :],
+            self.wedge[:, None, :, :],
         )
 
     def take(self, idx: npt.NDArray[np.int64]) -> ContactRows:
@@ -124,5 +129,5 @@ class ContactRows:
             self.is_point[idx],
             self.edge[idx],
             self.vertices[idx],
-            self.reflex_end[idx],
+            self.wedge[idx],
         )

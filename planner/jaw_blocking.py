@@ -163,7 +163,7 @@ def blocked_intervals(
         (rel_b > ang_tol) & (rel_b < ww - ang_tol)
     )
     v_block = on_path & into
-    own_r, own_c = _reflex_ends_entered(
+    own_r, own_c = _wedges_entered(
         u, psi, a, b, (a_t0, a_slope, b_t0, b_slope), ok_d & ~squeeze, com=com, tol=tol
     )
     return intervals_by_row(
@@ -174,7 +174,7 @@ def blocked_intervals(
     )
 
 
-def _reflex_ends_entered(
+def _wedges_entered(
     u: FloatArray,
     psi: FloatArray,
     a: ContactRows,
@@ -185,23 +185,24 @@ def _reflex_ends_entered(
     com: FloatArray,
     tol: float,
 ) -> tuple[npt.NDArray[np.int64], FloatArray]:
-    """Rows (among ``rows_in``, expand rows) and offsets of the lines through a contact's
-    reflex end whose jaw path leaves that end into its material wedge.
+    """Rows (among ``rows_in``, expand rows) and offsets of the lines through a corner
+    wedge of a contact (``ContactRows.wedge``) whose jaw path leaves that corner into the
+    wedge.
 
     The edge and vertex rules above cannot see this: an expand path that leaves both its
     contacts into the material can lie inside it from end to end, crossing no edge, and
-    the contacts' own vertices are not blockers (the part itself lies beyond them). A
-    squeeze ray that enters the material must leave it through the boundary, where those
-    rules see it. The path leaves p along ``-u`` and q along ``+u``. It only touches the
-    material when it runs within ``tol`` of the wedge's side over its whole length, so
-    the slack is ``tol / width`` radians.
+    the contacts' own vertices, or another ring's vertex at the contact, are not on the
+    path beyond the contact. A squeeze ray that enters the material must leave it
+    through the boundary, where those rules see it. The path leaves p along ``-u`` and q
+    along ``+u``. It only touches the material when it runs within ``tol`` of the
+    wedge's side over its whole length, so the slack is ``tol / width`` radians.
     """
     a_t0, a_slope, b_t0, b_slope = chords
     rows: list[npt.NDArray[np.int64]] = []
     offsets: list[FloatArray] = []
     for piece, leave in ((a, psi + np.pi), (b, psi)):
-        for col in range(piece.reflex_end.shape[1]):
-            end = piece.reflex_end[:, col]
+        for col in range(piece.wedge.shape[1]):
+            end = piece.wedge[:, col]
             idx = np.flatnonzero(np.isfinite(end[:, 3]) & rows_in)
             if not len(idx):
                 continue

@@ -3,8 +3,8 @@
 The jaw path of an axis (the open rays beyond p and q in squeeze mode, the open segment
 between them in expand mode) can only enter the material by crossing the boundary, and
 any stretch of it inside the material ends at a boundary point well away from the
-contacts, unless it is an expand path that leaves both contacts at reflex ends into the
-material (``planner.contact_rows``; the caller sends those to the exact test). So a path
+contacts, unless it is an expand path that leaves both contacts into the material at
+corners (``planner.contact_rows``; the caller sends those to the exact test). So a path
 that, kept a hair's breadth away from its contacts, meets no edge is clear. Which paths
 meet an edge is asked of a spatial index of the edges in one call; only the paths that
 meet one need the exact test of ``planner.lines``.

@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from planner.contact_rows import ReflexEnd
+from planner.contact_rows import Wedge
 from planner.early import PieceTable
 from planner.friction import PairAngles, pair_angles
 from planner.geometry import FloatArray
@@ -21,6 +21,7 @@ from planner.params import PlanParams
 from planner.pockets import Pockets, pockets_of
 from planner.slice_model import SliceModel
 from planner.stayout import contact_pieces
+from planner.touching import touches_of, wedges_touching
 
 __all__ = [
     "MIN_WIDTH_REL",
@@ -64,8 +65,9 @@ def _next_edge(model: SliceModel) -> npt.NDArray[np.int64]:
 
 
 def _contact_pieces(
-    model: SliceModel, epsilon: float, next_edge: npt.NDArray[np.int64]
+    model: SliceModel, epsilon: float, next_edge: npt.NDArray[np.int64], tol: float
 ) -> list[tuple[ContactPiece, ...]]:
+    touches = touches_of(model, tol)
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
         e = int(model.feat_edge[f])
@@ -77,22 +79,32 @@ def _contact_pieces(
             v = int(model.feat_vertex[f])
             owned = (v,)
             line = (model.edge_start[v], model.edge_start[v])
+        ring = int(model.edge_ring[owned[0]])
         out.append(
             tuple(
-                ContactPiece(f, s, t, line[0], line[1], e, owned, _reflex_ends(model, owned, s, t))
+                ContactPiece(
+                    f,
+                    s,
+                    t,
+                    line[0],
+                    line[1],
+                    e,
+                    owned,
+                    _own_wedges(model, owned, s, t) + wedges_touching(touches, ring, s, t, tol),
+                )
                 for s, t in spans
             )
         )
     return out
 
 
-def _reflex_ends(
+def _own_wedges(
     model: SliceModel, owned: tuple[int, ...], start: FloatArray, end: FloatArray
-) -> tuple[ReflexEnd, ...]:
-    """The owned reflex vertices the piece ``start..end`` reaches (its ends within a
-    rounding margin of the vertex: a piece's ends are computed along its edge)."""
+) -> tuple[Wedge, ...]:
+    """The wedges of the owned reflex vertices the piece ``start..end`` reaches (its ends
+    within a rounding margin of the vertex: a piece's ends are computed along its edge)."""
     span = float(np.hypot(*(end - start)))
-    out: list[ReflexEnd] = []
+    out: list[Wedge] = []
     for v in owned:
         if model.wedge_width_rad[v] <= math.pi:
             continue
@@ -137,8 +149,8 @@ def plan_context(
     model: SliceModel, params: PlanParams, torque_per_delta: float | None
 ) -> PlanContext:
     next_edge = _next_edge(model)
-    pieces = _contact_pieces(model, params.epsilon, next_edge)
     tol = max(REL_TOL * model.diag, 1e-12)
+    pieces = _contact_pieces(model, params.epsilon, next_edge, tol)
     return PlanContext(
         model=model,
         params=params,

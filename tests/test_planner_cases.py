@@ -18,7 +18,12 @@ import numpy as np
 import pytest
 import shapely
 from oracle import build_model
-from oracle_compare import cone_not_maximal, cone_problems, disagreements, index_features
+from oracle_compare import (
+    cone_not_maximal,
+    cone_problems,
+    disagreements,
+    index_features,
+)
 from shapely.geometry import MultiPolygon, Polygon, box
 
 import planner
@@ -599,3 +604,24 @@ def test_every_cone_of_a_star_is_valid_and_whole() -> None:
         problems += cone_problems(model, cone, ia, ib, params, pr["mode"], str(pr["features"]))
         problems += cone_not_maximal(model, cone, ia, ib, params, pr["mode"], str(pr["features"]))
     assert not problems, "\n".join(problems[:5])
+
+
+def test_an_expand_path_from_where_two_rings_touch_is_blocked() -> None:
+    """An L and a diamond touch at X = (4, 0), a corner of the L's horizontal leg. With the
+    com on the segment from X to the L's reflex corner R = (1, 1), that segment would be
+    the torque optimum of the pair (diamond edge ending at X, R): delta 0. But it runs
+    through the leg from end to end: leaving X it enters the L's wedge there (90 to 180
+    degrees, at 161.6 degrees), which only the diamond's contact piece, carrying the L's
+    wedge at X, can see."""
+    l_shape = Polygon([(0, 0), (4, 0), (4, 1), (1, 1), (1, 4), (0, 4)])
+    diamond = Polygon([(4, 0), (5, -1), (6, 0), (5, 1)])
+    geom = MultiPolygon([l_shape, diamond])
+    com = (2.5, 0.5)
+    kw = {"mu": 1.0, "epsilon": 0.0, "corner_angle_deg": 0.0, "max_opening": 100.0,
+          "mode": "expand"}
+    doc = plan(geom, com=com, **kw)
+    through = [g for pr in doc["pairs"] for g in pr["grips"]
+               if {tuple(g["p"]), tuple(g["q"])} == {(4.0, 0.0), (1.0, 1.0)}]
+    assert through == []
+    model = build_model(geom, com=com, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))

@@ -70,10 +70,10 @@ def test_the_top_edge_reaches_the_reflex_corner() -> None:
     model = build_slice_model(L_SHAPE, com=None, corner_angle_rad=0.0, collinear_tol=1e-9)
     ctx = plan_context(model, planner.PlanParams(epsilon=0.0), None)
     (piece,) = ctx.pieces[_edge_from(model, (100.0, 40.0))]
-    assert len(piece.reflex_ends) == 1
-    assert piece.reflex_ends[0][:2] == (40.0, 40.0)
+    assert len(piece.wedges) == 1
+    assert piece.wedges[0][:2] == (40.0, 40.0)
     (bottom,) = ctx.pieces[_edge_from(model, (0.0, 0.0))]
-    assert bottom.reflex_ends == ()  # both its ends are convex
+    assert bottom.wedges == ()  # both its ends are convex
 
 
 @pytest.mark.parametrize("psi_deg", [95.0, 100.0, 120.0])

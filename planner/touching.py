@@ -1,0 +1,89 @@
+"""Where rings touch, and the material wedge each ring has there.
+
+Rings of a valid slice may touch at isolated points: two islands at a corner, a hole at the
+outer ring. A contact at such a point belongs to one ring, but the jaw path leaving it can
+enter the other ring's material at once, crossing no edge and passing no vertex on its
+way, so the contact piece carries that ring's wedge (``planner.contact_rows``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from planner.contact_rows import Wedge
+from planner.geometry import FloatArray, segment_distance
+from planner.slice_model import SliceModel
+
+__all__ = ["Touch", "touches_of", "wedges_touching"]
+
+# (ring, wedge) of one ring at one touching point
+Touch = tuple[int, Wedge]
+
+
+def touches_of(model: SliceModel, tol: float) -> list[Touch]:
+    """Every ring's wedge at every point where it touches another ring (within ``tol``):
+    a vertex's own wedge, or the half-plane behind an edge a vertex of the other ring
+    lies on."""
+    if len(model.rings) < 2:
+        return []
+    rings = [shapely.LinearRing(r.points) for r in model.rings]
+    tree = shapely.STRtree(rings)
+    points = shapely.points(model.edge_start)
+    vert, ring = tree.query(points, predicate="dwithin", distance=tol)
+    foreign = ring != model.edge_ring[vert]
+    out: list[Touch] = []
+    for v, r in zip(vert[foreign].tolist(), ring[foreign].tolist(), strict=True):
+        x = model.edge_start[v]
+        out.append((int(model.edge_ring[v]), _vertex_wedge(model, v)))
+        # the other ring there: its own vertex, or an edge the vertex lies on
+        edges = np.flatnonzero(model.edge_ring == r)
+        gap = np.hypot(*(model.edge_start[edges] - x).T)
+        if gap.min() <= tol:
+            out.append((r, _vertex_wedge(model, int(edges[np.argmin(gap)]))))
+            continue
+        d = np.asarray(segment_distance(model.edge_start[edges], model.edge_end[edges], x, x))
+        e = int(edges[np.argmin(d)])
+        along = model.edge_end[e] - model.edge_start[e]
+        # the material lies left of an edge: the half-plane from its direction, ccw
+        start = math.atan2(along[1], along[0])
+        out.append((r, (float(x[0]), float(x[1]), start, math.pi)))
+    return _distinct(out)
+
+
+def _vertex_wedge(model: SliceModel, v: int) -> Wedge:
+    x = model.edge_start[v]
+    return (
+        float(x[0]),
+        float(x[1]),
+        float(model.wedge_start_rad[v]),
+        float(model.wedge_width_rad[v]),
+    )
+
+
+def _distinct(touches: list[Touch]) -> list[Touch]:
+    seen: set[tuple[int, float, float]] = set()
+    out: list[Touch] = []
+    for r, w in touches:
+        key = (r, round(w[0], 9), round(w[1], 9))
+        if key not in seen:
+            seen.add(key)
+            out.append((r, w))
+    return out
+
+
+def wedges_touching(
+    touches: list[Touch], ring: int, start: FloatArray, end: FloatArray, tol: float
+) -> tuple[Wedge, ...]:
+    """The other rings' wedges at the touching points on the piece ``start..end`` of
+    ``ring``."""
+    out: list[Wedge] = []
+    for r, w in touches:
+        if r == ring:
+            continue
+        x = np.array(w[:2])
+        if float(np.asarray(segment_distance(start, end, x, x))) <= tol:
+            out.append(w)
+    return tuple(out)
