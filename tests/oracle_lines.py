@@ -80,15 +80,19 @@ class LineEvaluator:
         q, okq = self.contact(ib, n_f, c)
         d = f if mode == "squeeze" else -f
         w = np.sum(d * (q - p), axis=1)
-        ok = okp & okq & (w >= MIN_WIDTH_REL * self.model.diag) & (w >= prm.min_opening - self.tol)
-        ok &= w <= prm.max_opening + self.tol
+        # The search keeps to the bounds themselves, stricter than check_grip's
+        # tolerance: where the chord length is stationary in the direction (the axis
+        # square to a contact edge), a width slack s buys a phi gain of sqrt(2 s / w)
+        # radians, above the comparison's tolerance even for s = 1e-12 w.
+        ok = okp & okq & (w >= MIN_WIDTH_REL * self.model.diag)
+        ok &= (w >= prm.min_opening) & (w <= prm.max_opening)
         ok &= _angle(f, self.fn[ia]) <= self.fh[ia] + ANG_TOL
         ok &= _angle(-f, self.fn[ib]) <= self.fh[ib] + ANG_TOL
         corners = self.model.corners
         if len(corners) and prm.epsilon > 0:
             for x in (p, q):
                 dist = np.linalg.norm(x[:, None, :] - corners[None, :, :], axis=2).min(axis=1)
-                ok &= dist >= prm.epsilon - self.tol
+                ok &= dist >= prm.epsilon
         free = ok.copy()
         idx = np.nonzero(ok)[0]
         for chunk in np.array_split(idx, max(1, len(idx) // 4000)):
