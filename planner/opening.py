@@ -16,7 +16,10 @@ import numpy.typing as npt
 from planner.geometry import FloatArray
 from planner.lines import BoolArray, ContactRows
 
-__all__ = ["chord_directions", "chord_offset", "chord_offset_minima"]
+__all__ = ["MINIMA_PER_ARC", "chord_directions", "chord_offset", "chord_offset_minima"]
+
+# minima kept per arc: the interior ones a bound curve has, and the arc's two ends
+MINIMA_PER_ARC = 6
 
 
 def _normals(rows: ContactRows) -> tuple[FloatArray, FloatArray]:
@@ -138,12 +141,13 @@ def chord_offset_minima(
     width: float,
     *,
     samples: int = 64,
-    per_arc: int = 4,
+    per_arc: int = MINIMA_PER_ARC,
 ) -> FloatArray:
     """Directions of interior minima of ``|chord_offset|`` on each friction arc.
 
-    Bracketed on ``samples`` points per arc and refined by golden section to 1e-13 rad;
-    at most ``per_arc`` minima per arc (the smallest) are kept. ``(R, n_arcs * per_arc)``.
+    Bracketed on ``samples`` points per arc (its ends among them, so that a minimum next
+    to an end is bracketed too) and refined by golden section to 1e-13 rad; at most
+    ``per_arc`` minima per arc (the smallest) are kept. ``(R, n_arcs * per_arc)``.
     """
     r_n, n_arcs = arc_lo.shape
     out = np.full((r_n, n_arcs, per_arc), np.nan)
@@ -155,15 +159,20 @@ def chord_offset_minima(
         lo, hi = arc_lo[:, k : k + 1], arc_hi[:, k : k + 1]
         grid = lo + (hi - lo) * frac  # (R, S+1)
         vals = np.abs(chord_offset(grid, a, b, com, sign, width))
-        v0, v1, v2 = vals[:, :-2], vals[:, 1:-1], vals[:, 2:]
+        # the arc's ends count as samples with a worse neighbour outside: a minimum
+        # between an end and the first sample in from it shows as a dip at the end
+        pad = np.full((r_n, 1), np.inf)
+        v0 = np.concatenate([pad, vals[:, :-1]], axis=1)
+        v2 = np.concatenate([vals[:, 1:], pad], axis=1)
         with np.errstate(invalid="ignore"):
-            is_min = (v1 <= v0) & (v1 <= v2) & np.isfinite(v0 + v1 + v2)
+            is_min = (vals <= v0) & (vals <= v2) & np.isfinite(vals)
+            is_min &= np.isfinite(np.where(np.isinf(v0), 0.0, v0) + np.where(np.isinf(v2), 0.0, v2))
         is_min &= arc_ok[:, k : k + 1] & (hi > lo)
-        score = np.where(is_min, v1, np.inf)
-        pick = np.argsort(score, axis=1)[:, :per_arc]  # (R, per_arc) sample indices - 1
+        score = np.where(is_min, vals, np.inf)
+        pick = np.argsort(score, axis=1)[:, :per_arc]  # (R, per_arc) sample indices
         valid = np.isfinite(np.take_along_axis(score, pick, axis=1))
-        x0 = np.take_along_axis(grid[:, :-2], pick, axis=1)
-        x3 = np.take_along_axis(grid[:, 2:], pick, axis=1)
+        x0 = np.take_along_axis(grid, np.maximum(pick - 1, 0), axis=1)
+        x3 = np.take_along_axis(grid, np.minimum(pick + 1, samples), axis=1)
         x1 = x3 - golden * (x3 - x0)
         x2 = x0 + golden * (x3 - x0)
         f1 = np.abs(chord_offset(x1, a, b, com, sign, width))

@@ -532,6 +532,19 @@ FOUND_CASES = {
          "max_opening": 373.3172696732005, "min_opening": 5.599759045098008,
          "corner_angle_deg": 0.0, "mode": "squeeze", "rank_by": "torque"},
     ),
+    # the least delta on the max-opening curve lies 0.2 degrees inside the friction arc,
+    # within the last of the 64 sampled intervals: the samples showed no interior dip and
+    # the minimum was missed (48.55089 reported, 48.55015 exists)
+    "opening-curve minimum next to the arc's end": (
+        "POLYGON ((-41.34876543607017 198.5699300259865, -44.35698318985084 62.64715997487203, "
+        "-128.76171294110344 32.1209494536913, -133.29143162392972 -102.40296931458009, "
+        "-34.832782325277456 -106.47078728600836, 164.4194810975214 -143.7119672222826, "
+        "179.33769252752856 51.670427186441486, 59.067433883443066 48.81006196203705, "
+        "-41.34876543607017 198.5699300259865))",
+        (-133.29141298978183, -143.7119672222826),
+        {"mu": 1.0319952272503206, "epsilon": 9.271329277974816,
+         "max_opening": 231.78323194937042, "corner_angle_deg": 0.0, "mode": "squeeze"},
+    ),
 }
 
 
