@@ -17,6 +17,8 @@ from oracle_model import ANG_TOL, MIN_WIDTH_REL, OracleParams, SliceModel
 
 __all__ = ["LineEvaluator"]
 
+_BOUND_REL = 1e-13  # rounding slack of the search at the opening bounds
+
 
 def _perp(f: np.ndarray) -> np.ndarray:
     return np.stack([-f[:, 1], f[:, 0]], axis=1)
@@ -80,19 +82,22 @@ class LineEvaluator:
         q, okq = self.contact(ib, n_f, c)
         d = f if mode == "squeeze" else -f
         w = np.sum(d * (q - p), axis=1)
-        # The search keeps to the bounds themselves, stricter than check_grip's
-        # tolerance: where the chord length is stationary in the direction (the axis
-        # square to a contact edge), a width slack s buys a phi gain of sqrt(2 s / w)
-        # radians, above the comparison's tolerance even for s = 1e-12 w.
+        # The search keeps to the opening bounds up to rounding (its candidates on a
+        # bound are computed to a few ulps), far stricter than check_grip's tolerance:
+        # where the chord length is stationary in the direction (the axis square to a
+        # contact edge), a width slack s buys a phi gain of sqrt(2 s / w) radians, above
+        # the comparison's tolerance for s = tol, below it for s = 1e-13 w. The stay-out
+        # radius keeps tol: a slack there buys a gain only linear in it.
         ok = okp & okq & (w >= MIN_WIDTH_REL * self.model.diag)
-        ok &= (w >= prm.min_opening) & (w <= prm.max_opening)
+        ok &= w >= prm.min_opening * (1.0 - _BOUND_REL)
+        ok &= w <= prm.max_opening * (1.0 + _BOUND_REL)
         ok &= _angle(f, self.fn[ia]) <= self.fh[ia] + ANG_TOL
         ok &= _angle(-f, self.fn[ib]) <= self.fh[ib] + ANG_TOL
         corners = self.model.corners
         if len(corners) and prm.epsilon > 0:
             for x in (p, q):
                 dist = np.linalg.norm(x[:, None, :] - corners[None, :, :], axis=2).min(axis=1)
-                ok &= dist >= prm.epsilon
+                ok &= dist >= prm.epsilon - self.tol
         free = ok.copy()
         idx = np.nonzero(ok)[0]
         for chunk in np.array_split(idx, max(1, len(idx) // 4000)):
