@@ -12,7 +12,7 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle import build_model
 from oracle_compare import DELTA_TOL_REL, PHI_TOL_RAD, disagreements
-from oracle_shapes import Case, cases
+from oracle_shapes import Case, cases, rectilinear_cases
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -24,6 +24,8 @@ import planner
 NO_SHRINK = (Phase.explicit, Phase.reuse, Phase.generate)
 SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, phases=NO_SHRINK,
                     suppress_health_check=[HealthCheck.too_slow])
+RECTILINEAR = settings(max_examples=100, deadline=None, derandomize=True, phases=NO_SHRINK,
+                       suppress_health_check=[HealthCheck.too_slow])
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True, phases=NO_SHRINK,
                     suppress_health_check=[HealthCheck.too_slow])
 
@@ -37,6 +39,16 @@ def _plan(case: Case) -> tuple[Any, dict[str, Any]]:
 @SETTINGS
 @given(cases())
 def test_planner_agrees_with_the_oracle(case: Case) -> None:
+    params, doc = _plan(case)
+    model = build_model(case.geometry, com=case.com, corner_angle_deg=params.corner_angle_deg,
+                        collinear_tol=params.collinear_tol)
+    problems = disagreements(model, doc, params)
+    assert not problems, case.describe() + "\n" + "\n".join(problems)
+
+
+@RECTILINEAR
+@given(rectilinear_cases())
+def test_planner_agrees_with_the_oracle_on_rectilinear_parts(case: Case) -> None:
     params, doc = _plan(case)
     model = build_model(case.geometry, com=case.com, corner_angle_deg=params.corner_angle_deg,
                         collinear_tol=params.collinear_tol)
