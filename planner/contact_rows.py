@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from planner.errors import InvalidGeometryError
 from planner.geometry import FloatArray
 
 __all__ = ["MAX_WEDGES", "ContactPiece", "ContactRows", "Wedge"]
@@ -55,7 +56,12 @@ class ContactPiece:
     def __post_init__(self) -> None:
         verts = (list(self.vertices) + [-1, -1])[:2]
         if len(self.wedges) > MAX_WEDGES:
-            raise ValueError(f"a contact piece reaches {len(self.wedges)} corner wedges")
+            at = ", ".join(f"({w[0]:g}, {w[1]:g})" for w in self.wedges)
+            raise InvalidGeometryError(
+                f"more than {MAX_WEDGES} corners meet one contact (three or more rings "
+                "touch at one point)",
+                f"at {at}",
+            )
         ends = list(self.wedges) + [_NO_WEDGE] * (MAX_WEDGES - len(self.wedges))
         packed = (
             *(float(x) for x in self.start),

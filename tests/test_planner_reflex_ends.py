@@ -20,7 +20,8 @@ import pytest
 from shapely.geometry import Polygon
 
 import planner
-from planner.contact_rows import ContactRows
+from planner.contact_rows import MAX_WEDGES, ContactPiece, ContactRows
+from planner.errors import InvalidGeometryError
 from planner.lines import evaluate_rows
 from planner.plan_context import plan_context
 from planner.slice_model import build_slice_model
@@ -89,3 +90,10 @@ def test_leaving_the_corner_up_or_to_the_right_is_clear(psi_deg: float) -> None:
     # at 90 degrees the path runs along the vertical leg's edge: touching is allowed
     beside = V + np.array([0.5, 0.0])
     assert _evaluate(psi_deg, [_offset(V, psi_deg), _offset(beside, psi_deg)]) == [True, True]
+
+
+def test_a_piece_with_too_many_corner_wedges_is_refused_clearly() -> None:
+    wedge = (1.0, 2.0, 0.0, 4.0)
+    start, end = np.array([0.0, 0.0]), np.array([1.0, 0.0])
+    with pytest.raises(InvalidGeometryError, match=r"rings touch at one point"):
+        ContactPiece(0, start, end, start, end, 0, (0, 1), (wedge,) * (MAX_WEDGES + 1))
