@@ -25,7 +25,7 @@ from planner.lines import (
     Evaluation,
     evaluate_rows,
 )
-from planner.opening import MINIMA_PER_ARC, chord_directions, chord_offset_minima
+from planner.opening import EXTREMA_PER_ARC, chord_directions, chord_offset_extrema
 from planner.pair_solver import (
     AxisChoice,
     PairProblem,
@@ -76,10 +76,12 @@ def _candidates(
         # padding points stand at the com for the root finder; their roots are dropped
         pts = np.where(np.isnan(points[active]), com, points[active])
         pad = np.repeat(np.isnan(points[active, :, 0]), 4, axis=1)
-        full = np.full((g, 4 * points.shape[1] + MINIMA_PER_ARC * lo.shape[1]), np.nan)
+        full = np.full((g, 4 * points.shape[1] + EXTREMA_PER_ARC * lo.shape[1]), np.nan)
         found = chord_directions(pts, sub_a, sub_b, sign, w)
-        minima = chord_offset_minima(lo[active], hi[active], ok[active], sub_a, sub_b, com, sign, w)
-        full[active] = np.concatenate([np.where(pad, np.nan, found), minima], axis=1)
+        stationary = chord_offset_extrema(
+            lo[active], hi[active], ok[active], sub_a, sub_b, com, sign, w
+        )
+        full[active] = np.concatenate([np.where(pad, np.nan, found), stationary], axis=1)
         cols.append(full)
     theta = wrap_pi(np.concatenate(cols, axis=1) - nu)
     return onto_arcs(theta, lo - nu, hi - nu, ok)
@@ -257,7 +259,7 @@ def search_accessible(
         group = group[np.argsort(n_edge[group], kind="stable")]
         m = 5 + int(bsize)
         n_arcs = pp.arc_lo.shape[1]
-        n_cand = 3 + 2 * n_arcs + m * (m - 1) + 2 * (4 * m + MINIMA_PER_ARC * n_arcs)
+        n_cand = 3 + 2 * n_arcs + m * (m - 1) + 2 * (4 * m + EXTREMA_PER_ARC * n_arcs)
         step = max(1, _CELLS // n_cand)
         for s in range(0, len(group), step):
             rows = group[s : s + step]

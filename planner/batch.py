@@ -325,7 +325,7 @@ def _candidate_psi(
         axis=1,
     )
     if active[0].any() or active[1].any():
-        from planner.opening import chord_directions, chord_offset_minima
+        from planner.opening import chord_directions, chord_offset_extrema
 
         extra = []
         for w, binds in zip((max_width, min_width), active, strict=True):
@@ -336,7 +336,7 @@ def _candidate_psi(
             cols = np.concatenate(
                 [
                     chord_directions(pts[sub], ra, rb, sign[sub], w),
-                    chord_offset_minima(
+                    chord_offset_extrema(
                         arc_lo[sub] + nu[sub, None],
                         arc_hi[sub] + nu[sub, None],
                         arc_ok[sub],

@@ -14,7 +14,9 @@ lies unless phi = 0 is valid, are among:
 The least-delta grip lies at the com (delta = 0) or on a boundary: at one of the
 directions above, since the offset of a line through a fixed point has no interior
 minimum other than zero, or at an interior minimum of an opening-bound curve (the last
-item), found by bracketing and golden-section refinement to 1e-12 rad.
+item). Along such a curve the offset is a trigonometric polynomial of degree two, so its
+stationary directions are the roots of a quartic, found exactly
+(``planner.opening.chord_offset_extrema``).
 """
 
 from __future__ import annotations
@@ -100,16 +102,16 @@ def opening_delta_directions(
     *,
     sign: int,
     width: float,
-    samples: int = 64,
 ) -> FloatArray:
-    """Directions of interior minima of ``|offset|`` along an opening-bound curve."""
-    from planner.opening import chord_offset_minima
+    """Directions where the offset along an opening-bound curve is stationary (its
+    interior minima of ``|offset|`` among them)."""
+    from planner.opening import chord_offset_extrema
 
     if not arcs_psi:
         return np.zeros(0)
     lo = np.array([[x for x, _ in arcs_psi]])
     hi = np.array([[y for _, y in arcs_psi]])
-    res = chord_offset_minima(
+    res = chord_offset_extrema(
         lo,
         hi,
         np.ones_like(lo, dtype=bool),
@@ -118,7 +120,6 @@ def opening_delta_directions(
         com,
         np.array([sign], dtype=np.int64),
         width,
-        samples=samples,
     )[0]
     return np.asarray(res[np.isfinite(res)], dtype=np.float64)
 

@@ -1,5 +1,6 @@
 """Opening-bound events, vectorized over rows: where a chord between the contacts' lines
-has a given length (``width``), and where the offset of such chords from the com is least.
+has a given length (``width``), and where the offset of such chords from the com is
+stationary (its least values are there or at the lines through the com).
 
 Row ``r`` is a contact pair ``(a[r], b[r])`` in a mode (``sign[r]``: +1 squeeze, -1
 expand). Directions are of the force at p; the chord's width is
@@ -16,10 +17,11 @@ import numpy.typing as npt
 from planner.geometry import FloatArray
 from planner.lines import BoolArray, ContactRows
 
-__all__ = ["MINIMA_PER_ARC", "chord_directions", "chord_offset", "chord_offset_minima"]
+__all__ = ["EXTREMA_PER_ARC", "chord_directions", "chord_offset", "chord_offset_extrema"]
 
-# minima kept per arc: the interior ones a bound curve has, and the arc's two ends
-MINIMA_PER_ARC = 6
+# a bound curve's offset is a trigonometric polynomial of degree two: at most four
+# stationary directions per turn
+EXTREMA_PER_ARC = 4
 
 
 def _normals(rows: ContactRows) -> tuple[FloatArray, FloatArray]:
@@ -130,7 +132,7 @@ def chord_offset(
         return np.where(np.abs(w1) > 1e-15, (width - w0) / w1, np.nan)
 
 
-def chord_offset_minima(
+def chord_offset_extrema(
     arc_lo: FloatArray,
     arc_hi: FloatArray,
     arc_ok: BoolArray,
@@ -139,55 +141,81 @@ def chord_offset_minima(
     com: FloatArray,
     sign: npt.NDArray[np.int64],
     width: float,
-    *,
-    samples: int = 64,
-    per_arc: int = MINIMA_PER_ARC,
 ) -> FloatArray:
-    """Directions of interior minima of ``|chord_offset|`` on each friction arc.
+    """Directions on each friction arc where ``chord_offset`` is stationary: every
+    interior minimum of ``|chord_offset|`` other than a zero (the lines through the com,
+    which ``chord_directions`` finds) is one. ``(R, n_arcs * 4)``, NaN pads.
 
-    Bracketed on ``samples`` points per arc (its ends among them, so that a minimum next
-    to an end is bracketed too) and refined by golden section to 1e-13 rad; at most
-    ``per_arc`` minima per arc (the smallest) are kept. ``(R, n_arcs * per_arc)``.
+    Only two edges on lines that are not parallel have a curve of such chords. With
+    ``q - p = sign * width * u`` and ``p = a0 + s * da`` on a's line, Cramer's rule makes
+    ``s`` affine in ``u = (cos psi, sin psi)``, so the offset ``n(psi) . (p - com)`` is a
+    trigonometric polynomial of degree two, ``K0 + K1 cos + K2 sin + K3 cos 2psi + K4 sin
+    2psi``. Its derivative is ``Re(alpha1 z + alpha2 z^2)`` on ``z = exp(i psi)``: a
+    quartic, solved through companion-matrix eigenvalues and refined by Newton steps.
     """
     r_n, n_arcs = arc_lo.shape
-    out = np.full((r_n, n_arcs, per_arc), np.nan)
+    out = np.full((r_n, n_arcs, EXTREMA_PER_ARC), np.nan)
     if not math.isfinite(width) or width <= 0 or r_n == 0:
         return out.reshape(r_n, -1)
-    frac = np.linspace(0.0, 1.0, samples + 1)
-    golden = (math.sqrt(5.0) - 1.0) / 2.0
+    k1, k2, k3, k4, curve = _offset_harmonics(a, b, com, sign, width)
+    psi = np.full((r_n, 4), np.nan)
+    alpha1 = k2 + 1j * k1
+    alpha2 = 2.0 * k4 + 2.0j * k3
+    scale = np.abs(alpha1) + np.abs(alpha2)
+    quartic = curve & (np.abs(alpha2) > 1e-12 * scale)
+    if quartic.any():
+        lead = alpha2[quartic][:, None]
+        coeffs = np.stack(
+            [alpha1[quartic], np.zeros(int(quartic.sum())), np.conj(alpha1[quartic]),
+             np.conj(alpha2[quartic])], axis=1
+        ) / lead  # z^3 .. z^0 of the monic quartic
+        comp = np.zeros((len(lead), 4, 4), dtype=np.complex128)
+        comp[:, 0, :] = -coeffs
+        comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
+        roots = np.linalg.eigvals(comp)
+        psi[quartic] = np.where(np.abs(np.abs(roots) - 1.0) < 1e-6, np.angle(roots), np.nan)
+    # a first harmonic alone: K2 cos - K1 sin = 0
+    linear = curve & ~quartic & (scale > 0)
+    if linear.any():
+        root = np.arctan2(k2[linear], k1[linear])
+        psi[linear, 0], psi[linear, 1] = root, root + math.pi
+    for _ in range(4):  # Newton on the real derivative
+        d1 = -k1[:, None] * np.sin(psi) + k2[:, None] * np.cos(psi)
+        d1 += -2.0 * k3[:, None] * np.sin(2 * psi) + 2.0 * k4[:, None] * np.cos(2 * psi)
+        d2 = -k1[:, None] * np.cos(psi) - k2[:, None] * np.sin(psi)
+        d2 += -4.0 * k3[:, None] * np.cos(2 * psi) - 4.0 * k4[:, None] * np.sin(2 * psi)
+        with np.errstate(invalid="ignore"):
+            psi = psi - np.where(d2 != 0, d1 / np.where(d2 != 0, d2, 1.0), 0.0)
     for k in range(n_arcs):
         lo, hi = arc_lo[:, k : k + 1], arc_hi[:, k : k + 1]
-        grid = lo + (hi - lo) * frac  # (R, S+1)
-        vals = np.abs(chord_offset(grid, a, b, com, sign, width))
-        # the arc's ends count as samples with a worse neighbour outside: a minimum
-        # between an end and the first sample in from it shows as a dip at the end
-        pad = np.full((r_n, 1), np.inf)
-        v0 = np.concatenate([pad, vals[:, :-1]], axis=1)
-        v2 = np.concatenate([vals[:, 1:], pad], axis=1)
+        inside = lo + np.mod(psi - lo, 2.0 * math.pi)
         with np.errstate(invalid="ignore"):
-            is_min = (vals <= v0) & (vals <= v2) & np.isfinite(vals)
-            is_min &= np.isfinite(np.where(np.isinf(v0), 0.0, v0) + np.where(np.isinf(v2), 0.0, v2))
-        is_min &= arc_ok[:, k : k + 1] & (hi > lo)
-        score = np.where(is_min, vals, np.inf)
-        pick = np.argsort(score, axis=1)[:, :per_arc]  # (R, per_arc) sample indices
-        valid = np.isfinite(np.take_along_axis(score, pick, axis=1))
-        x0 = np.take_along_axis(grid, np.maximum(pick - 1, 0), axis=1)
-        x3 = np.take_along_axis(grid, np.minimum(pick + 1, samples), axis=1)
-        x1 = x3 - golden * (x3 - x0)
-        x2 = x0 + golden * (x3 - x0)
-        f1 = np.abs(chord_offset(x1, a, b, com, sign, width))
-        f2 = np.abs(chord_offset(x2, a, b, com, sign, width))
-        for _ in range(60):
-            # the kept inner point is the next bracket's other inner point (the golden
-            # ratio's property), so each step evaluates one new point per row
-            left = ~(f1 > f2)  # NaN-safe: keep the left part unless f1 is surely worse
-            x3 = np.where(left, x2, x3)
-            x0 = np.where(left, x0, x1)
-            x1, x2 = (
-                np.where(left, x3 - golden * (x3 - x0), x2),
-                np.where(left, x1, x0 + golden * (x3 - x0)),
-            )
-            f_new = np.abs(chord_offset(np.where(left, x1, x2), a, b, com, sign, width))
-            f1, f2 = np.where(left, f_new, f2), np.where(left, f1, f_new)
-        out[:, k, :] = np.where(valid, 0.5 * (x0 + x3), np.nan)
+            keep = (inside <= hi) & arc_ok[:, k : k + 1]
+        out[:, k, :] = np.where(keep, inside, np.nan)
     return out.reshape(r_n, -1)
+
+
+def _offset_harmonics(
+    a: ContactRows, b: ContactRows, com: FloatArray, sign: npt.NDArray[np.int64], width: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+    """``K1 .. K4`` of ``chord_offset`` per row (see ``chord_offset_extrema``), and which
+    rows have a curve at all (two edges on lines that are not parallel)."""
+    rel_a = a.line_start - com
+    rel_b = b.line_start - com
+    da = a.line_end - a.line_start
+    db = b.line_end - b.line_start
+    det = -da[:, 0] * db[:, 1] + da[:, 1] * db[:, 0]  # det([da, -db])
+    size = np.hypot(da[:, 0], da[:, 1]) * np.hypot(db[:, 0], db[:, 1])
+    curve = ~a.is_point & ~b.is_point & (np.abs(det) > 1e-12 * size)
+    det = np.where(curve, det, 1.0)
+    gap = rel_b - rel_a
+    w = sign.astype(np.float64) * width
+    # s = s0 + s1 cos + s2 sin: det([gap - w u, -db]) / det([da, -db])
+    s0 = (-gap[:, 0] * db[:, 1] + gap[:, 1] * db[:, 0]) / det
+    s1 = w * db[:, 1] / det
+    s2 = -w * db[:, 0] / det
+    k1 = rel_a[:, 1] + s0 * da[:, 1]
+    k2 = -rel_a[:, 0] - s0 * da[:, 0]
+    k3 = 0.5 * (s1 * da[:, 1] + s2 * da[:, 0])
+    k4 = 0.5 * (s2 * da[:, 1] - s1 * da[:, 0])
+    return k1, k2, k3, k4, curve
