@@ -147,14 +147,10 @@ class AngleColumns:
     half_fan_b: FloatArray
 
 
-# the friction optima of one axis found twice agree to rounding
-_SAME_PHI_RAD = 1e-9
-
-
 def grip_rows(solved: list[Solved], angles: AngleColumns, com: FloatArray, tol: float) -> GripRows:
     """The grips of the ``solved`` pairs, pair by pair: the friction optimum, then the
     torque optimum, or one grip marked "both" when their contacts coincide within
-    ``10 * tol`` and so do their phi and delta (the same axis, found twice). Each grip's
+    ``10 * tol`` and their deltas do too (the same axis, found twice). Each grip's
     points and measures are those ``grip_geometry.point_on_piece`` and
     ``friction.friction_measures`` give one grip."""
     choices = [c for s in solved for c in (s.best_phi, s.best_delta)]
@@ -166,12 +162,11 @@ def grip_rows(solved: list[Solved], angles: AngleColumns, com: FloatArray, tol: 
     gap_p = np.hypot(p[0::2, 0] - p[1::2, 0], p[0::2, 1] - p[1::2, 1])
     gap_q = np.hypot(q[0::2, 0] - q[1::2, 0], q[0::2, 1] - q[1::2, 1])
     # contacts alone do not make one axis: two chords of a vanishing width at a sharp
-    # corner can share their contacts within 10 tol and still differ in phi and delta
-    phi = np.array([c.phi_rad for c in choices], dtype=np.float64)
-    d_phi = np.abs(phi[0::2] - phi[1::2])
+    # corner can share their contacts within 10 tol and still differ in delta. When the
+    # deltas agree too, the friction optimum is the torque optimum up to tol
     d_delta = np.abs(np.abs(offset[0::2]) - np.abs(offset[1::2]))
     one_axis = (gap_p <= 10 * tol) & (gap_q <= 10 * tol)
-    same = (one_axis & (d_phi <= _SAME_PHI_RAD) & (d_delta <= 10 * tol)).tolist()
+    same = (one_axis & (d_delta <= 10 * tol)).tolist()
     keep = np.ones(len(choices), dtype=bool)
     keep[1::2] = ~np.asarray(same, dtype=bool)
     objective, perturbed, owner = [], [], []
