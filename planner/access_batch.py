@@ -17,6 +17,7 @@ import numpy.typing as npt
 
 from planner.blocked_arcs import PairGeometry, bound_at, piece_bounds
 from planner.contact_pairs import PiecePairs, Relevance, padded, relevance
+from planner.contact_rows import MAX_WEDGES, wedge_side_directions
 from planner.directions import bounds_active, onto_arcs
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import (
@@ -65,7 +66,7 @@ def _candidates(
     d = points[:, j] - points[:, i]
     with np.errstate(invalid="ignore"):
         ang = np.where(np.hypot(d[..., 0], d[..., 1]) > 0, np.arctan2(d[..., 1], d[..., 0]), np.nan)
-    cols += [ang, ang + math.pi]
+    cols += [ang, ang + math.pi, wedge_side_directions(a, b)]
     binds_both = bounds_active(a, b, min_width, max_width)
     for w, binds in zip((max_width, min_width), binds_both, strict=True):
         active = np.flatnonzero(binds)
@@ -259,7 +260,8 @@ def search_accessible(
         group = group[np.argsort(n_edge[group], kind="stable")]
         m = 5 + int(bsize)
         n_arcs = pp.arc_lo.shape[1]
-        n_cand = 3 + 2 * n_arcs + m * (m - 1) + 2 * (4 * m + EXTREMA_PER_ARC * n_arcs)
+        n_cand = 3 + 2 * n_arcs + m * (m - 1) + 4 * MAX_WEDGES
+        n_cand += 2 * (4 * m + EXTREMA_PER_ARC * n_arcs)
         step = max(1, _CELLS // n_cand)
         for s in range(0, len(group), step):
             rows = group[s : s + step]

@@ -18,7 +18,7 @@ import numpy.typing as npt
 from planner.errors import InvalidGeometryError
 from planner.geometry import FloatArray
 
-__all__ = ["MAX_WEDGES", "ContactPiece", "ContactRows", "Wedge"]
+__all__ = ["MAX_WEDGES", "ContactPiece", "ContactRows", "Wedge", "wedge_side_directions"]
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -137,3 +137,14 @@ class ContactRows:
             self.vertices[idx],
             self.wedge[idx],
         )
+
+
+def wedge_side_directions(a: ContactRows, b: ContactRows) -> FloatArray:
+    """Force directions at which a jaw path leaves a corner wedge of ``a`` (along ``-u``)
+    or of ``b`` (along ``+u``) exactly along one of the wedge's sides: where the rule on
+    the wedges starts or stops blocking. ``(R, 4 * MAX_WEDGES)``, NaN where none."""
+    sides = []
+    for rows, turn in ((a, -math.pi), (b, 0.0)):
+        start, width = rows.wedge[..., 2], rows.wedge[..., 3]
+        sides += [start + turn, start + width + turn]
+    return np.concatenate(sides, axis=-1)

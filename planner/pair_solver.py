@@ -16,6 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
+from planner.contact_rows import ContactRows, wedge_side_directions
 from planner.directions import (
     onto_arcs,
     opening_delta_directions,
@@ -112,6 +113,9 @@ def _candidates(
     psi = [np.array([lo for lo, _ in arcs] + [hi for _, hi in arcs])]
     psi.append(np.array([prob.angles.nu_a + prob.angles.gamma]))
     psi.append(point_pair_directions(points))
+    if extra_points is not None:  # the accessible search: the corner wedges' sides too
+        sides = wedge_side_directions(ContactRows.stack([a]), ContactRows.stack([b]))[0]
+        psi.append(sides[np.isfinite(sides)])
     if with_width and width_bounds_matter(a, b, prob.min_width, prob.max_width):
         for w in (prob.max_width, prob.min_width):
             psi.append(opening_directions(points, a, b, sign=prob.sign, width=w))
