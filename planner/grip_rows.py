@@ -149,24 +149,21 @@ class AngleColumns:
 
 def grip_rows(solved: list[Solved], angles: AngleColumns, com: FloatArray, tol: float) -> GripRows:
     """The grips of the ``solved`` pairs, pair by pair: the friction optimum, then the
-    torque optimum, or one grip marked "both" when their contacts coincide within
-    ``10 * tol`` and their deltas do too (the same axis, found twice). Each grip's
-    points and measures are those ``grip_geometry.point_on_piece`` and
-    ``friction.friction_measures`` give one grip."""
+    torque optimum, or one grip marked "both" when the friction optimum's delta is the
+    least within ``10 * tol``. Each grip's points and measures are those
+    ``grip_geometry.point_on_piece`` and ``friction.friction_measures`` give one grip."""
     choices = [c for s in solved for c in (s.best_phi, s.best_delta)]
     k = np.repeat(np.array([s.k for s in solved], dtype=np.int64), 2)
     psi = np.array([c.psi_rad for c in choices], dtype=np.float64)
     offset = np.array([c.c for c in choices], dtype=np.float64)
     p = point_on_rows(ContactRows.stack([c.a for c in choices]), psi, offset, com)
     q = point_on_rows(ContactRows.stack([c.b for c in choices]), psi, offset, com)
-    gap_p = np.hypot(p[0::2, 0] - p[1::2, 0], p[0::2, 1] - p[1::2, 1])
-    gap_q = np.hypot(q[0::2, 0] - q[1::2, 0], q[0::2, 1] - q[1::2, 1])
-    # contacts alone do not make one axis: two chords of a vanishing width at a sharp
-    # corner can share their contacts within 10 tol and still differ in delta. When the
-    # deltas agree too, the friction optimum is the torque optimum up to tol
+    # the friction optimum serves both objectives when its delta is the least within
+    # 10 tol: a torque optimum elsewhere is then no better in delta and worse in phi.
+    # (Shared contacts are not enough: two chords of a vanishing width at a sharp corner
+    # can share them within 10 tol and differ in delta.)
     d_delta = np.abs(np.abs(offset[0::2]) - np.abs(offset[1::2]))
-    one_axis = (gap_p <= 10 * tol) & (gap_q <= 10 * tol)
-    same = (one_axis & (d_delta <= 10 * tol)).tolist()
+    same = (d_delta <= 10 * tol).tolist()
     keep = np.ones(len(choices), dtype=bool)
     keep[1::2] = ~np.asarray(same, dtype=bool)
     objective, perturbed, owner = [], [], []

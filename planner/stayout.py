@@ -15,10 +15,11 @@ from planner.slice_model import SliceModel
 __all__ = ["contact_pieces"]
 
 _CHUNK = 256
+_MARGIN_REL = 1e-13
 
 
 def _removed_intervals(
-    start: FloatArray, direction: FloatArray, corners: FloatArray, epsilon: float
+    start: FloatArray, direction: FloatArray, corners: FloatArray, radius: float
 ) -> tuple[FloatArray, FloatArray]:
     """Parameter intervals ``(lo, hi)`` of each edge inside each corner's disk, ``(E, C)``.
 
@@ -27,9 +28,7 @@ def _removed_intervals(
     rel = start[:, None, :] - corners[None, :, :]  # (E, C, 2)
     a = np.einsum("ij,ij->i", direction, direction)[:, None]
     b = 2.0 * np.einsum("ecj,ej->ec", rel, direction)
-    # a contact exactly epsilon from a corner is allowed: shrink the disk by a rounding
-    # margin so that such a point is not lost to the quadratic's rounding
-    r = epsilon * (1.0 - 1e-15)
+    r = radius
     c = np.einsum("ecj,ecj->ec", rel, rel) - r * r
     disc = b * b - 4.0 * a * c
     root = np.sqrt(np.maximum(disc, 0.0))
@@ -46,6 +45,10 @@ def contact_pieces(model: SliceModel, epsilon: float) -> list[list[tuple[FloatAr
     """
     n_f = model.n_features
     pieces: list[list[tuple[FloatArray, FloatArray]]] = [[] for _ in range(n_f)]
+    # a contact exactly epsilon from a corner is allowed: the disks shrink by a rounding
+    # margin of the slice's scale, so that such a point (the middle of an edge 2 epsilon
+    # long, say) survives the coordinates' rounding in any frame
+    radius = max(epsilon - _MARGIN_REL * model.diag, 0.0)
     corners = model.corners
     edge_idx = np.flatnonzero(model.feat_edge >= 0)
     for lo_i in range(0, len(edge_idx), _CHUNK):
@@ -53,7 +56,7 @@ def contact_pieces(model: SliceModel, epsilon: float) -> list[list[tuple[FloatAr
         start = model.feat_start[chunk]
         direction = model.feat_end[chunk] - start
         if epsilon > 0 and len(corners):
-            lo, hi = _removed_intervals(start, direction, corners, epsilon)
+            lo, hi = _removed_intervals(start, direction, corners, radius)
         else:
             lo = np.ones((len(chunk), 0))
             hi = np.zeros((len(chunk), 0))
@@ -80,7 +83,7 @@ def contact_pieces(model: SliceModel, epsilon: float) -> list[list[tuple[FloatAr
         points = model.feat_start[vert_idx]
         if epsilon > 0 and len(corners):
             d2 = ((points[:, None, :] - corners[None, :, :]) ** 2).sum(axis=2)
-            ok = (d2 >= (epsilon * (1.0 - 1e-15)) ** 2).all(axis=1)
+            ok = (d2 >= radius**2).all(axis=1)
         else:
             ok = np.ones(len(vert_idx), dtype=bool)
         for f, allowed in zip(vert_idx, ok, strict=True):

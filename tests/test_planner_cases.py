@@ -24,6 +24,7 @@ from oracle_compare import (
     disagreements,
     index_features,
 )
+from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon, box
 
 import planner
@@ -638,3 +639,32 @@ def test_an_expand_path_from_where_two_rings_touch_is_blocked() -> None:
     assert through == []
     model = build_model(geom, com=com, corner_angle_deg=0.0)
     assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+def test_a_stationary_chord_at_the_max_opening_gives_one_grip_in_any_frame() -> None:
+    """Two ties that rounding decided differently once the part was rotated.
+
+    A step whose two facing edges meet the vertical chord x = 187.5 of exactly the max
+    opening, both ends at reflex corners. Tilting it lengthens the chord, so the opening
+    slack (1e-12 of the width) allows a tilt of about 1e-6 rad: in a rotated frame the
+    torque optimum found such a tilt, 1e-7 better in delta, and the pair listed two grips
+    where the unrotated frame listed one. Within 10 tol of the least delta the friction
+    optimum serves both, in every frame.
+
+    And the top edge, (187.5, 337.5) -> (150, 337.5), is exactly 2 epsilon long between two
+    corners: its one allowed contact, the middle, was lost to rounding in the rotated
+    frame. The stay-out disks now shrink by a margin of the slice's scale."""
+    geom = shapely.from_wkt(
+        "POLYGON ((375 37.5, 187.5 37.5, 187.5 150, 150 150, 150 187.5, 150 262.5, "
+        "150 337.5, 187.5 337.5, 187.5 262.5, 225 262.5, 225 225, 375 225, 375 37.5), "
+        "(215.625 178.125, 159.375 178.125, 159.375 159.375, 215.625 159.375, "
+        "215.625 178.125))")
+    kw = {"mu": 1.0, "epsilon": 18.75, "max_opening": 112.5, "corner_angle_deg": 0.0}
+    counts = []
+    for angle_rad in (0.0, 0.7371):
+        turned = affinity.rotate(geom, angle_rad, origin=(0, 0), use_radians=True)
+        doc = plan(turned, **kw)
+        counts.append(sorted(len(pr["grips"]) for pr in doc["pairs"]))
+        step = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r0e3", "r0e7"}]
+        assert len(step) == 1 and len(step[0]["grips"]) == 1
+    assert counts[0] == counts[1]
