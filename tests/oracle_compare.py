@@ -138,8 +138,10 @@ def _axis_valid(model: SliceModel, apex: np.ndarray, psi_deg: float, ia: int, ib
     q = _line_meets(model, apex, d, ib)
     if p is None or q is None or float((q - p) @ d) <= 0:
         return False
+    rounding = 1e-13 * max(1.0, float(params.max_opening) if math.isfinite(
+        float(params.max_opening)) else 1.0)
     return check_grip(model, (p, q), model.features[ia], model.features[ib], params,
-                      mode) is None
+                      mode, opening_slack=rounding) is None
 
 
 def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int,

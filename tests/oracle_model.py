@@ -329,7 +329,7 @@ def _on_feature(model: SliceModel, x: np.ndarray, f: Feature) -> bool:
 
 def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[float]],
                feature_a: Feature | Mapping[str, Any], feature_b: Feature | Mapping[str, Any],
-               params: Any, mode: Mode) -> str | None:
+               params: Any, mode: Mode, *, opening_slack: float | None = None) -> str | None:
     """Which rule of docs/grip-model.md the grip breaks, or None when it is valid.
 
     Parameters
@@ -340,6 +340,10 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
         geometry, so the normals used are the oracle's own).
     params : anything with ``mu``, ``epsilon``, ``min_opening``, ``max_opening``.
     mode : ``"squeeze"`` or ``"expand"``.
+    opening_slack : how far the width may pass the opening bounds (default: the model's
+        tol). A check that a cone cannot go on uses a rounding slack instead: where the
+        chord length is stationary in the direction, a slack of tol alone admits a tilt
+        of sqrt(2 tol / width) radians.
 
     Returns
     -------
@@ -375,7 +379,8 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
         paths = [LineString([p, q])]
     if any(model.eroded.intersects(path) for path in paths):
         return "accessibility"
-    if not (prm.min_opening - model.tol <= width <= prm.max_opening + model.tol):
+    slack = model.tol if opening_slack is None else opening_slack
+    if not (prm.min_opening - slack <= width <= prm.max_opening + slack):
         return "opening"
     if len(model.corners) and prm.epsilon > 0:
         for x in (p, q):
