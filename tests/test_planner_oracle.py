@@ -36,24 +36,24 @@ def _plan(case: Case) -> tuple[Any, dict[str, Any]]:
     return params, planner.plan(case.geometry, params=params, com=case.com).to_json()
 
 
-@SETTINGS
-@given(cases())
-def test_planner_agrees_with_the_oracle(case: Case) -> None:
+def _check_against_the_oracle(case: Case) -> None:
     params, doc = _plan(case)
     model = build_model(case.geometry, com=case.com, corner_angle_deg=params.corner_angle_deg,
                         collinear_tol=params.collinear_tol)
     problems = disagreements(model, doc, params)
     assert not problems, case.describe() + "\n" + "\n".join(problems)
+
+
+@SETTINGS
+@given(cases())
+def test_planner_agrees_with_the_oracle(case: Case) -> None:
+    _check_against_the_oracle(case)
 
 
 @RECTILINEAR
 @given(rectilinear_cases())
 def test_planner_agrees_with_the_oracle_on_rectilinear_parts(case: Case) -> None:
-    params, doc = _plan(case)
-    model = build_model(case.geometry, com=case.com, corner_angle_deg=params.corner_angle_deg,
-                        collinear_tol=params.collinear_tol)
-    problems = disagreements(model, doc, params)
-    assert not problems, case.describe() + "\n" + "\n".join(problems)
+    _check_against_the_oracle(case)
 
 
 # -- invariances ---------------------------------------------------------------------------
