@@ -42,7 +42,7 @@ def index_features(model: SliceModel, doc: Mapping[str, Any]) -> tuple[dict[str,
     problems: list[str] = []
     for f in doc["features"]:
         try:
-            of = model.match_feature(f["kind"], f["start"], f["end"])
+            of = model.match_feature(f["kind"], f["start"], f["end"], f["normal_deg"])
         except LookupError as exc:
             problems.append(f"feature {f['id']}: {exc}")
             continue

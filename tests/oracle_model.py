@@ -120,11 +120,15 @@ class SliceModel:
     eroded: PreparedGeometry
     corner_angle_deg: float
 
-    def match_feature(self, kind: str, start: Sequence[float], end: Sequence[float]) -> Feature:
-        """The feature with this kind and geometry (either direction for an edge)."""
+    def match_feature(self, kind: str, start: Sequence[float], end: Sequence[float],
+                      normal_deg: float | None = None) -> Feature:
+        """The feature with this kind and geometry (either direction for an edge). Where
+        two rings touch, two reflex vertices share a point: ``normal_deg`` then picks the
+        one whose normal is nearest."""
         s = np.asarray(start, float)
         e = np.asarray(end, float)
         tol = 1e-7 * self.diag
+        found = []
         for f in self.features:
             if f.kind != kind:
                 continue
@@ -132,14 +136,21 @@ class SliceModel:
             if (np.linalg.norm(fs - s) <= tol and np.linalg.norm(fe - e) <= tol) or (
                 np.linalg.norm(fs - e) <= tol and np.linalg.norm(fe - s) <= tol
             ):
-                return f
-        raise LookupError(f"no {kind} feature from {list(s)} to {list(e)} in the slice")
+                found.append(f)
+        if not found:
+            raise LookupError(f"no {kind} feature from {list(s)} to {list(e)} in the slice")
+        if normal_deg is None or len(found) == 1:
+            return found[0]
+        return min(found, key=lambda f: abs(math.remainder(
+            math.degrees(f.normal_rad) - normal_deg, 360.0)))
 
     def resolve(self, feature: Feature | Mapping[str, Any]) -> Feature:
         """An oracle feature from itself or from a result's feature dict (by geometry)."""
         if isinstance(feature, Feature):
             return feature
-        return self.match_feature(str(feature["kind"]), feature["start"], feature["end"])
+        normal = feature.get("normal_deg")
+        return self.match_feature(str(feature["kind"]), feature["start"], feature["end"],
+                                  None if normal is None else float(normal))
 
 
 def _signed_area(pts: np.ndarray) -> float:
