@@ -61,7 +61,9 @@ def chord_directions(
         other0, m_o, mu_o = (b0, mb, mu_b) if vertex_is_a else (a0, ma, mu_a)
         beta = np.einsum("rj,rj->r", m_o[sel], other0[sel] - vert)
         ratio = (1.0 if vertex_is_a else -1.0) * sign[sel] * beta / width
-        ok = np.abs(ratio) <= 1.0
+        # a chord square to the edge has the width at |ratio| = 1, which rounding can
+        # push an ulp beyond: take it as the (double) root it is
+        ok = np.abs(ratio) <= 1.0 + 1e-12
         dlt = np.arccos(np.clip(ratio, -1.0, 1.0))
         res = np.where(ok[:, None], np.stack([mu_o[sel] + dlt, mu_o[sel] - dlt], axis=1), np.nan)
         out[sel, 0, :2] = res

@@ -2,8 +2,10 @@
 
 Rings of a valid slice may touch at isolated points: two islands at a corner, a hole at the
 outer ring. A contact at such a point belongs to one ring, but the jaw path leaving it can
-enter the other ring's material at once, crossing no edge and passing no vertex on its
-way, so the contact piece carries that ring's wedge (``planner.contact_rows``).
+enter another island's material at once, crossing no edge and passing no vertex on its
+way, so the contact piece carries that island's wedge there (``planner.contact_rows``).
+Where a hole touches its own outer ring, the material is the outer ring's wedge minus the
+hole's: each ring's own vertex wedge bounds it, conservatively, and nothing is added.
 """
 
 from __future__ import annotations
@@ -33,7 +35,12 @@ def touches_of(model: SliceModel, tol: float) -> list[Touch]:
     tree = shapely.STRtree(rings)
     points = shapely.points(model.edge_start)
     vert, ring = tree.query(points, predicate="dwithin", distance=tol)
-    foreign = ring != model.edge_ring[vert]
+    # only rings of other polygons: a hole touching its own outer ring (or another hole
+    # of it) leaves the material there the outer ring's wedge minus the hole's, which
+    # each vertex's own wedge already bounds; adding the outer ring's whole wedge would
+    # block the paths into the hole
+    polygon = np.array([r.polygon_id for r in model.rings])
+    foreign = polygon[ring] != polygon[model.edge_ring[vert]]
     out: list[Touch] = []
     for v, r in zip(vert[foreign].tolist(), ring[foreign].tolist(), strict=True):
         x = model.edge_start[v]

@@ -546,6 +546,23 @@ FOUND_CASES = {
         {"mu": 1.0319952272503206, "epsilon": 9.271329277974816,
          "max_opening": 231.78323194937042, "corner_angle_deg": 0.0, "mode": "squeeze"},
     ),
+    # a hole touching its own outer ring at a corner: the hole's contacts there were
+    # given the outer ring's whole wedge, which holds the hole, and lost their grips
+    "hole touching the outer ring": (
+        "POLYGON ((-47.54809471616708 232.3557158514987, -15.072142074250634 "
+        "251.1057158514987, -90.07214207425062 381.0095264191645, 72.30762113533164 "
+        "474.7595264191645, 147.30762113533163 344.8557158514987, 212.25952641916453 "
+        "382.3557158514987, 231.00952641916453 349.8797632095822, 101.10571585149872 "
+        "274.8797632095822, 119.8557158514987 242.4038105676658, 87.37976320958226 "
+        "223.6538105676658, 143.62976320958225 126.22595264191644, 46.2019052838329 "
+        "69.97595264191645, -47.54809471616708 232.3557158514987), (82.35571585149872 "
+        "307.3557158514987, 49.87976320958228 288.6057158514987, 68.62976320958228 "
+        "256.1297632095822, 101.10571585149872 274.8797632095822, 82.35571585149872 "
+        "307.3557158514987))",
+        None,
+        {"mu": 0.6, "epsilon": 0.0, "max_opening": 258.3327212348429, "corner_angle_deg": 45.0,
+         "mode": "expand"},
+    ),
 }
 
 
@@ -668,3 +685,20 @@ def test_a_stationary_chord_at_the_max_opening_gives_one_grip_in_any_frame() -> 
         step = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r0e3", "r0e7"}]
         assert len(step) == 1 and len(step[0]["grips"]) == 1
     assert counts[0] == counts[1]
+
+
+def test_a_chord_square_to_an_edge_at_the_max_opening_is_kept_in_any_frame() -> None:
+    """From the edge x = 3 to the reflex corner (6, 7) the horizontal chord is exactly the
+    max opening: the cosine equation's ratio is 1, which rounding put an ulp above in a
+    rotated frame, and the pair lost its only grip there."""
+    geom = shapely.from_wkt("MULTIPOLYGON (((5 0, 5 5, 8 5, 8 0, 5 0)), "
+                            "((9 6, 6 6, 4 6, 3 6, 3 8, 6 8, 6 7, 9 7, 9 6)))")
+    kw = {"mu": 0.6, "epsilon": 0.0, "max_opening": 3.0, "corner_angle_deg": 20.0}
+    for angle_rad in (0.0, 0.7371):
+        turned = affinity.rotate(geom, angle_rad, origin=(0, 0), use_radians=True)
+        doc = plan(turned, **kw)
+        kinds = {f["id"]: f["kind"] for f in doc["features"]}
+        pairs = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r1v2", "r1e4"}]
+        assert {kinds[x] for x in pairs[0]["features"]} == {"edge", "reflex"}
+        assert len(pairs[0]["grips"]) == 1, angle_rad
+        assert pairs[0]["grips"][0]["width"] == pytest.approx(3.0, abs=1e-9)
