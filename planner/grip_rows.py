@@ -147,10 +147,13 @@ class AngleColumns:
     half_fan_b: FloatArray
 
 
+SAME_DELTA_TOLS = 1e3
+
+
 def grip_rows(solved: list[Solved], angles: AngleColumns, com: FloatArray, tol: float) -> GripRows:
     """The grips of the ``solved`` pairs, pair by pair: the friction optimum, then the
     torque optimum, or one grip marked "both" when the friction optimum's delta is the
-    least within ``10 * tol``. Each grip's points and measures are those
+    least within ``SAME_DELTA_TOLS * tol``. Each grip's points and measures are those
     ``grip_geometry.point_on_piece`` and ``friction.friction_measures`` give one grip."""
     choices = [c for s in solved for c in (s.best_phi, s.best_delta)]
     k = np.repeat(np.array([s.k for s in solved], dtype=np.int64), 2)
@@ -159,11 +162,14 @@ def grip_rows(solved: list[Solved], angles: AngleColumns, com: FloatArray, tol: 
     p = point_on_rows(ContactRows.stack([c.a for c in choices]), psi, offset, com)
     q = point_on_rows(ContactRows.stack([c.b for c in choices]), psi, offset, com)
     # the friction optimum serves both objectives when its delta is the least within
-    # 10 tol: a torque optimum elsewhere is then no better in delta and worse in phi.
-    # (Shared contacts are not enough: two chords of a vanishing width at a sharp corner
-    # can share them within 10 tol and differ in delta.)
+    # SAME_DELTA_TOLS tol (a millionth of the slice's size): a torque optimum elsewhere
+    # is then no better in delta, for any purpose, and worse in phi. Rounding alone can
+    # make such a one: where a chord of the max opening is square to both contacts, the
+    # opening's rounding slack admits tilts of sqrt(2 slack / width) radians. (Shared
+    # contacts are not the test: two chords of a vanishing width at a sharp corner can
+    # share them and differ in delta.)
     d_delta = np.abs(np.abs(offset[0::2]) - np.abs(offset[1::2]))
-    same = (d_delta <= 10 * tol).tolist()
+    same = (d_delta <= SAME_DELTA_TOLS * tol).tolist()
     keep = np.ones(len(choices), dtype=bool)
     keep[1::2] = ~np.asarray(same, dtype=bool)
     objective, perturbed, owner = [], [], []

@@ -702,3 +702,20 @@ def test_a_chord_square_to_an_edge_at_the_max_opening_is_kept_in_any_frame() -> 
         assert {kinds[x] for x in pairs[0]["features"]} == {"edge", "reflex"}
         assert len(pairs[0]["grips"]) == 1, angle_rad
         assert pairs[0]["grips"][0]["width"] == pytest.approx(3.0, abs=1e-9)
+
+
+def test_a_square_chord_between_two_edges_at_the_max_opening_is_one_grip_in_any_frame() -> None:
+    """The chord x = 2 from (2, 9) to the corner (2, 4) is exactly the max opening and
+    square to both edges; in a rotated frame the opening's rounding slack let the torque
+    optimum tilt by 1e-7 rad for a delta 2e-7 better, 20 tol, and the pair listed two
+    grips. A delta within 1e-6 of the diagonal is the same for any purpose."""
+    geom = shapely.from_wkt("POLYGON ((8 5, 8 3, 3 3, 3 4, 2 4, 2 5, 0 5, 0 9, 4 9, 4 7, "
+                            "5 7, 5 5, 8 5))")
+    kw = {"mu": 1.5, "epsilon": 0.0, "max_opening": 5.0, "min_opening": 1.0,
+          "corner_angle_deg": 100.0, "rank_by": "torque"}
+    for angle_rad in (0.0, 0.7371):
+        turned = affinity.rotate(geom, angle_rad, origin=(0, 0), use_radians=True)
+        com = (-6.0 * math.sin(angle_rad), 6.0 * math.cos(angle_rad))  # (0, 6), turned
+        doc = plan(turned, com=com, **kw)
+        (pair,) = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r0e8", "r0e4"}]
+        assert len(pair["grips"]) == 1 and pair["grips"][0]["objective"] == "both", angle_rad
