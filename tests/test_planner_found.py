@@ -1,0 +1,301 @@
+"""Cases that random searches against the oracle found the planner wrong on, and hand
+cases derived from them: cones cut short, blocked expand paths reported as valid, optima
+missed, and ties that rounding decided differently in a rotated frame. Each test failed
+before its fix."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+import shapely
+from oracle import build_model
+from oracle_compare import cone_not_maximal, cone_problems, disagreements, index_features
+from shapely import affinity
+from shapely.geometry import MultiPolygon, Polygon
+
+import planner
+
+
+def plan(geom: Any, com: tuple[float, float] | None = None, **kw: Any) -> dict[str, Any]:
+    return planner.plan(geom, params=planner.PlanParams(**kw), com=com).to_json()
+
+
+def test_a_cone_reaching_the_friction_arc_end_is_reported_whole() -> None:
+    """Found by a long random search: the pencil through F, the vertex binding a perturbed
+    optimum, is valid from the line through F and C (below it the line misses edge B->C)
+    up to the friction cone's edge at B->C. The arc's end was once lost to rounding when
+    the events were unwrapped into the arc, and the cone stopped at its first event."""
+    a, b = (0.1340286687606922, 0.6084259475791218), (-0.21498164366725, -0.9733715085041734)
+    c = (0.3367933454025147, -8.249057848426372e-17)
+    f = (1.1571530322158452, 0.1403127279458584)
+    island = [(0.5663043278162796, 0.5264551520558189), (0.834373809125806, 0.1145770980834567),
+              f, (1.0377944164736261, 0.7382008947497266)]
+    geom = MultiPolygon([Polygon([a, b, c]), Polygon(island)])
+    kw = {"mu": 1.0645712022294087, "epsilon": 0.0, "max_opening": 21.93680391565995,
+          "corner_angle_deg": 0.0, "mode": "squeeze"}
+    com = (1.0451978926593373, 0.16050880039427207)
+    doc = plan(geom, com=com, **kw)
+    # hand-derived: the line F-C, and the inward normal of B->C reversed, plus atan(mu)
+    line_fc = math.degrees(math.atan2(f[1] - c[1], f[0] - c[0]))
+    normal_bc = math.degrees(math.atan2(c[0] - b[0], -(c[1] - b[1])))
+    arc_end = normal_bc - 180.0 + math.degrees(math.atan(kw["mu"]))
+    cones = [cone for pr in doc["pairs"] if set(pr["features"]) == {"r0e0", "r0e1"}
+             for cone in pr["cones"] if np.allclose(cone["apex"], f)]
+    assert len(cones) == 1
+    assert cones[0]["theta_min_deg"] == pytest.approx(line_fc, abs=1e-6)
+    assert cones[0]["theta_max_deg"] == pytest.approx(arc_end, abs=1e-6)
+    params = planner.PlanParams(**kw)
+    model = build_model(geom, com=com, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, params)
+
+
+# Cases a long random search against the oracle once failed on, checked the same way.
+FOUND_CASES = {
+    # the optimum lies on the line through the apex and a contact piece's end, and that
+    # line came twice, one ulp apart; the copy, invalid by rounding, ended the cone there
+    "optimum on a doubled event": (
+        "MULTIPOLYGON (((84.22177263119062 73.48215639888893, -85.94162610681322 "
+        "138.78173127920465, -116.51470157582834 4.210839727852704, -11.925016075766479 "
+        "-184.62677554612736, 72.84746472623885 -219.01088299243503, 168.8983161514624 "
+        "-68.56108430437314, 114.42354066440416 -2.8025684564353912e-14, 84.22177263119062 "
+        "73.48215639888893)), ((416.88267532225984 4.817283619117369, 294.69972592887547 "
+        "5.525261188002617, 278.07729517250385 -75.96598079703239, 364.39817729171745 "
+        "-101.97794091346462, 416.88267532225984 4.817283619117369)))",
+        (-116.51470157582834, -219.01088299243503),
+        {"mu": 1.0, "epsilon": 12.845673458547754, "max_opening": 513.8269383419101,
+         "corner_angle_deg": 0.0, "mode": "both"},
+    ),
+    # expand between two corners of a dented hole: the segment lies in the material from
+    # end to end and was reported as a valid grip
+    "expand segment inside the material": (
+        "POLYGON ((233.86066022535277 -76.82419314640053, 197.34365029789535 "
+        "38.240001161087356, 10.946635699791749 114.61661935688439, -74.81071312343052 "
+        "229.23552498264647, -208.54447672987578 23.39771991798402, -56.956145720634645 "
+        "-77.76741621823543, -10.134708408723311 -199.01323663684747, 233.86066022535277 "
+        "-76.82419314640053), (12.243786559921004 -78.45797867346029, 76.17466359960144 "
+        "4.451747494022333, 34.17450924295325 32.87294977498381, 7.967664089512965 "
+        "75.07412600395499, -89.97809595151092 1.9855097432879236, 12.243786559921004 "
+        "-78.45797867346029))",
+        None,
+        {"mu": 0.25, "epsilon": 0.0, "max_opening": 307.8633248021777, "corner_angle_deg": 0.0,
+         "mode": "expand"},
+    ),
+    # expand chords of vanishing width at a triangular hole's sharp corner: the friction
+    # and torque optima shared their contacts within 10 tol and were merged into one
+    # grip, though the torque optimum had delta 0 and the merged grip 0.27
+    "two optima at a sharp corner": (
+        "POLYGON ((-61.11232528246389 52.09496366588411, -124.72728495099098 "
+        "-19.349696932781125, -170.679229393663 -157.2703222820902, -13.68169518886096 "
+        "-156.7561542263764, 74.18286205925718 -11.040968105072157, 1.6820449495356289 "
+        "100.91998235804506, -61.11232528246389 52.09496366588411), (39.13494982717766 "
+        "22.213862834371852, -21.772430132802146 52.40911646643446, -5.581891509414771 "
+        "-60.55854418432065, 39.13494982717766 22.213862834371852))",
+        None,
+        {"mu": 0.6676469857741967, "epsilon": 17.791829391666283,
+         "max_opening": 3558.3658783332567, "corner_angle_deg": 0.0, "mode": "both"},
+    ),
+    # the cone's apex is a contact piece's end, so the pencil's lines through it have
+    # their offset at the valid range's end; computed another way, it fell an ulp
+    # outside, and the cone stopped at the optimum
+    "apex at a piece's end": (
+        "MULTIPOLYGON (((-1.1171789078253718 4.864342461673388, -10.934432099075464 "
+        "1.067820220542766, -2.856020719799984 -3.258975824680349, -2.8726674004794237 "
+        "-9.365849637566036, 1.8063182300086504 -3.526730527264369, 8.815453971844732 "
+        "0.7935518390576818, 5.0942905207877605 9.67404727553577, -1.1171789078253718 "
+        "4.864342461673388)), ((17.787223932021057 6.383453994217568, 13.250588057385869 "
+        "0.8593309960944637, 21.17693915630675 2.8254200834379306, 17.787223932021057 "
+        "6.383453994217568)))",
+        None,
+        {"mu": 1.3598546393948379, "epsilon": 0.746634539346401,
+         "max_opening": 373.3172696732005, "min_opening": 5.599759045098008,
+         "corner_angle_deg": 0.0, "mode": "squeeze", "rank_by": "torque"},
+    ),
+    # the least delta on the max-opening curve lies 0.2 degrees inside the friction arc,
+    # within the last of the 64 sampled intervals: the samples showed no interior dip and
+    # the minimum was missed (48.55089 reported, 48.55015 exists)
+    "opening-curve minimum next to the arc's end": (
+        "POLYGON ((-41.34876543607017 198.5699300259865, -44.35698318985084 62.64715997487203, "
+        "-128.76171294110344 32.1209494536913, -133.29143162392972 -102.40296931458009, "
+        "-34.832782325277456 -106.47078728600836, 164.4194810975214 -143.7119672222826, "
+        "179.33769252752856 51.670427186441486, 59.067433883443066 48.81006196203705, "
+        "-41.34876543607017 198.5699300259865))",
+        (-133.29141298978183, -143.7119672222826),
+        {"mu": 1.0319952272503206, "epsilon": 9.271329277974816,
+         "max_opening": 231.78323194937042, "corner_angle_deg": 0.0, "mode": "squeeze"},
+    ),
+    # a hole touching its own outer ring at a corner: the hole's contacts there were
+    # given the outer ring's whole wedge, which holds the hole, and lost their grips
+    "hole touching the outer ring": (
+        "POLYGON ((-47.54809471616708 232.3557158514987, -15.072142074250634 "
+        "251.1057158514987, -90.07214207425062 381.0095264191645, 72.30762113533164 "
+        "474.7595264191645, 147.30762113533163 344.8557158514987, 212.25952641916453 "
+        "382.3557158514987, 231.00952641916453 349.8797632095822, 101.10571585149872 "
+        "274.8797632095822, 119.8557158514987 242.4038105676658, 87.37976320958226 "
+        "223.6538105676658, 143.62976320958225 126.22595264191644, 46.2019052838329 "
+        "69.97595264191645, -47.54809471616708 232.3557158514987), (82.35571585149872 "
+        "307.3557158514987, 49.87976320958228 288.6057158514987, 68.62976320958228 "
+        "256.1297632095822, 101.10571585149872 274.8797632095822, 82.35571585149872 "
+        "307.3557158514987))",
+        None,
+        {"mu": 0.6, "epsilon": 0.0, "max_opening": 258.3327212348429, "corner_angle_deg": 45.0,
+         "mode": "expand"},
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FOUND_CASES))
+def test_found_cases_agree_with_the_oracle(name: str) -> None:
+    text, com, kw = FOUND_CASES[name]
+    geom = shapely.from_wkt(text)
+    params = planner.PlanParams(**kw)
+    doc = planner.plan(geom, params=params, com=com).to_json()
+    model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
+    problems = disagreements(model, doc, params)
+    assert not problems, "\n".join(problems)
+
+
+def test_an_expand_path_that_starts_into_the_material_is_blocked() -> None:
+    """A hole with a dent: the segment between its two sharp corners (50, 0) and (0, 50),
+    reflex vertices of the material, runs through the material of the dent from end to
+    end. It crosses no edge and passes no other vertex, so only the rule on the contacts'
+    own reflex ends can refuse it: the jaw would leave each corner into the material."""
+    outer = [(-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-100.0, 100.0)]
+    hole = [(50.0, 0.0), (10.0, 10.0), (0.0, 50.0), (-50.0, -50.0)]
+    geom = Polygon(outer, [hole])
+    kw = {"mu": 0.25, "epsilon": 0.0, "max_opening": 300.0, "corner_angle_deg": 0.0,
+          "mode": "expand"}
+    doc = plan(geom, **kw)
+    ids = {tuple(f["start"]): f["id"] for f in doc["features"] if f["kind"] == "reflex"}
+    corners = {ids[(50.0, 0.0)], ids[(0.0, 50.0)]}
+    (pair,) = [pr for pr in doc["pairs"] if set(pr["features"]) == corners]
+    assert pair["grips"] == [] and pair["reason"] == "accessibility"
+    # the other corner pairs of the hole see each other through it
+    others = [pr for pr in doc["pairs"] if set(pr["features"]) <= set(ids.values())
+              and set(pr["features"]) != corners]
+    assert others and all(pr["grips"] for pr in others)
+    model = build_model(geom, com=None, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+def test_an_expand_path_across_a_convex_hole_is_clear() -> None:
+    """The same corners once the dent is pushed out to (30, 30): the hole is convex and the
+    segment between them runs through it."""
+    outer = [(-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-100.0, 100.0)]
+    geom = Polygon(outer, [[(50.0, 0.0), (30.0, 30.0), (0.0, 50.0), (-50.0, -50.0)]])
+    kw = {"mu": 0.25, "epsilon": 0.0, "max_opening": 300.0, "corner_angle_deg": 0.0,
+          "mode": "expand"}
+    doc = plan(geom, **kw)
+    ids = {tuple(f["start"]): f["id"] for f in doc["features"] if f["kind"] == "reflex"}
+    (pair,) = [pr for pr in doc["pairs"]
+               if set(pr["features"]) == {ids[(50.0, 0.0)], ids[(0.0, 50.0)]}]
+    grip = next(g for g in pair["grips"] if not g["perturbed"])
+    assert {tuple(grip["p"]), tuple(grip["q"])} == {(50.0, 0.0), (0.0, 50.0)}
+    model = build_model(geom, com=None, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+def test_every_cone_of_a_star_is_valid_and_whole() -> None:
+    """Cones through a contact piece's end were once lost when the apex's offset missed the
+    valid range's end by an ulp: each sampled axis must be a grip, and one step beyond
+    either end must not be."""
+    from gripwatch.bench.shapes import star
+
+    geom = star(35)
+    params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0)
+    doc = planner.plan(geom, params=params).to_json()
+    model = build_model(geom, com=None, corner_angle_deg=params.corner_angle_deg)
+    ids, problems = index_features(model, doc)
+    cones = [(pr, cone) for pr in doc["pairs"] for cone in pr["cones"]]
+    assert len(cones) >= 90
+    for pr, cone in cones:
+        ia, ib = ids[pr["features"][0]], ids[pr["features"][1]]
+        problems += cone_problems(model, cone, ia, ib, params, pr["mode"], str(pr["features"]))
+        problems += cone_not_maximal(model, cone, ia, ib, params, pr["mode"], str(pr["features"]))
+    assert not problems, "\n".join(problems[:5])
+
+
+def test_an_expand_path_from_where_two_rings_touch_is_blocked() -> None:
+    """An L and a diamond touch at X = (4, 0), a corner of the L's horizontal leg. With the
+    com on the segment from X to the L's reflex corner R = (1, 1), that segment would be
+    the torque optimum of the pair (diamond edge ending at X, R): delta 0. But it runs
+    through the leg from end to end: leaving X it enters the L's wedge there (90 to 180
+    degrees, at 161.6 degrees), which only the diamond's contact piece, carrying the L's
+    wedge at X, can see."""
+    l_shape = Polygon([(0, 0), (4, 0), (4, 1), (1, 1), (1, 4), (0, 4)])
+    diamond = Polygon([(4, 0), (5, -1), (6, 0), (5, 1)])
+    geom = MultiPolygon([l_shape, diamond])
+    com = (2.5, 0.5)
+    kw = {"mu": 1.0, "epsilon": 0.0, "corner_angle_deg": 0.0, "max_opening": 100.0,
+          "mode": "expand"}
+    doc = plan(geom, com=com, **kw)
+    through = [g for pr in doc["pairs"] for g in pr["grips"]
+               if {tuple(g["p"]), tuple(g["q"])} == {(4.0, 0.0), (1.0, 1.0)}]
+    assert through == []
+    model = build_model(geom, com=com, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+def test_a_stationary_chord_at_the_max_opening_gives_one_grip_in_any_frame() -> None:
+    """Two ties that rounding decided differently once the part was rotated.
+
+    A step whose two facing edges meet the vertical chord x = 187.5 of exactly the max
+    opening, both ends at reflex corners. Tilting it lengthens the chord, so the opening
+    slack (1e-12 of the width) allows a tilt of about 1e-6 rad: in a rotated frame the
+    torque optimum found such a tilt, 1e-7 better in delta, and the pair listed two grips
+    where the unrotated frame listed one. Within 10 tol of the least delta the friction
+    optimum serves both, in every frame.
+
+    And the top edge, (187.5, 337.5) -> (150, 337.5), is exactly 2 epsilon long between two
+    corners: its one allowed contact, the middle, was lost to rounding in the rotated
+    frame. The stay-out disks now shrink by a margin of the slice's scale."""
+    geom = shapely.from_wkt(
+        "POLYGON ((375 37.5, 187.5 37.5, 187.5 150, 150 150, 150 187.5, 150 262.5, "
+        "150 337.5, 187.5 337.5, 187.5 262.5, 225 262.5, 225 225, 375 225, 375 37.5), "
+        "(215.625 178.125, 159.375 178.125, 159.375 159.375, 215.625 159.375, "
+        "215.625 178.125))")
+    kw = {"mu": 1.0, "epsilon": 18.75, "max_opening": 112.5, "corner_angle_deg": 0.0}
+    counts = []
+    for angle_rad in (0.0, 0.7371):
+        turned = affinity.rotate(geom, angle_rad, origin=(0, 0), use_radians=True)
+        doc = plan(turned, **kw)
+        counts.append(sorted(len(pr["grips"]) for pr in doc["pairs"]))
+        step = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r0e3", "r0e7"}]
+        assert len(step) == 1 and len(step[0]["grips"]) == 1
+    assert counts[0] == counts[1]
+
+
+def test_a_chord_square_to_an_edge_at_the_max_opening_is_kept_in_any_frame() -> None:
+    """From the edge x = 3 to the reflex corner (6, 7) the horizontal chord is exactly the
+    max opening: the cosine equation's ratio is 1, which rounding put an ulp above in a
+    rotated frame, and the pair lost its only grip there."""
+    geom = shapely.from_wkt("MULTIPOLYGON (((5 0, 5 5, 8 5, 8 0, 5 0)), "
+                            "((9 6, 6 6, 4 6, 3 6, 3 8, 6 8, 6 7, 9 7, 9 6)))")
+    kw = {"mu": 0.6, "epsilon": 0.0, "max_opening": 3.0, "corner_angle_deg": 20.0}
+    for angle_rad in (0.0, 0.7371):
+        turned = affinity.rotate(geom, angle_rad, origin=(0, 0), use_radians=True)
+        doc = plan(turned, **kw)
+        kinds = {f["id"]: f["kind"] for f in doc["features"]}
+        pairs = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r1v2", "r1e4"}]
+        assert {kinds[x] for x in pairs[0]["features"]} == {"edge", "reflex"}
+        assert len(pairs[0]["grips"]) == 1, angle_rad
+        assert pairs[0]["grips"][0]["width"] == pytest.approx(3.0, abs=1e-9)
+
+
+def test_a_square_chord_between_two_edges_at_the_max_opening_is_one_grip_in_any_frame() -> None:
+    """The chord x = 2 from (2, 9) to the corner (2, 4) is exactly the max opening and
+    square to both edges; in a rotated frame the opening's rounding slack let the torque
+    optimum tilt by 1e-7 rad for a delta 2e-7 better, 20 tol, and the pair listed two
+    grips. A delta within 1e-6 of the diagonal is the same for any purpose."""
+    geom = shapely.from_wkt("POLYGON ((8 5, 8 3, 3 3, 3 4, 2 4, 2 5, 0 5, 0 9, 4 9, 4 7, "
+                            "5 7, 5 5, 8 5))")
+    kw = {"mu": 1.5, "epsilon": 0.0, "max_opening": 5.0, "min_opening": 1.0,
+          "corner_angle_deg": 100.0, "rank_by": "torque"}
+    for angle_rad in (0.0, 0.7371):
+        turned = affinity.rotate(geom, angle_rad, origin=(0, 0), use_radians=True)
+        com = (-6.0 * math.sin(angle_rad), 6.0 * math.cos(angle_rad))  # (0, 6), turned
+        doc = plan(turned, com=com, **kw)
+        (pair,) = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r0e8", "r0e4"}]
+        assert len(pair["grips"]) == 1 and pair["grips"][0]["objective"] == "both", angle_rad
