@@ -299,3 +299,16 @@ def test_a_square_chord_between_two_edges_at_the_max_opening_is_one_grip_in_any_
         doc = plan(turned, com=com, **kw)
         (pair,) = [pr for pr in doc["pairs"] if set(pr["features"]) == {"r0e8", "r0e4"}]
         assert len(pair["grips"]) == 1 and pair["grips"][0]["objective"] == "both", angle_rad
+
+
+@pytest.mark.parametrize("normal_rad", [0.0, 1.0, -2.5, math.pi])
+def test_beta_of_two_normals_pointing_the_same_way_is_plus_180(normal_rad: float) -> None:
+    """A signed angle lies in (-180, 180]: the tie at 180 takes the plus sign, in the
+    batched friction test and in the one-pair angles alike."""
+    from planner.friction import pair_angles
+    from planner.geometry import signed_angle
+
+    angles = pair_angles(normal_rad, normal_rad, 1.5, 1.5, 0.7, 0.7)
+    assert angles.beta == math.pi
+    assert angles.gamma == pytest.approx(math.pi / 2)
+    assert signed_angle(np.array([normal_rad + math.pi - normal_rad]))[0] == math.pi
