@@ -282,7 +282,7 @@ def _at_wedge(
     point: FloatArray, rows: ContactRows, idx: IntArray, tol: float
 ) -> npt.NDArray[np.bool_]:
     """Whether each contact ``point[i]`` lies at a corner wedge of piece ``idx[i]``."""
-    ends = rows.wedge[idx]  # (n, 2, 4), NaN where none
+    ends = rows.wedge[idx]  # (n, MAX_WEDGES, 4), NaN where none
     gap = np.hypot(ends[..., 0] - point[:, None, 0], ends[..., 1] - point[:, None, 1])
     with np.errstate(invalid="ignore"):
         return np.asarray((gap <= 10.0 * tol).any(axis=1))

@@ -68,6 +68,7 @@ def _contact_pieces(
     model: SliceModel, epsilon: float, next_edge: npt.NDArray[np.int64], tol: float
 ) -> list[tuple[ContactPiece, ...]]:
     touches = touches_of(model, tol)
+    reflex = _reflex_wedges(model)
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
         e = int(model.feat_edge[f])
@@ -90,7 +91,7 @@ def _contact_pieces(
                     line[1],
                     e,
                     owned,
-                    _own_wedges(model, owned, s, t) + wedges_touching(touches, ring, s, t, tol),
+                    _own_wedges(reflex, owned, s, t) + wedges_touching(touches, ring, s, t, tol),
                 )
                 for s, t in spans
             )
@@ -98,21 +99,36 @@ def _contact_pieces(
     return out
 
 
+def _reflex_wedges(model: SliceModel) -> dict[int, Wedge]:
+    """The wedge of every reflex vertex, by vertex index (plain floats: a plan asks for
+    them once per contact piece)."""
+    reflex = np.flatnonzero(model.wedge_width_rad > math.pi)
+    rows = zip(
+        model.edge_start[reflex, 0].tolist(),
+        model.edge_start[reflex, 1].tolist(),
+        model.wedge_start_rad[reflex].tolist(),
+        model.wedge_width_rad[reflex].tolist(),
+        strict=True,
+    )
+    return dict(zip(reflex.tolist(), rows, strict=True))
+
+
 def _own_wedges(
-    model: SliceModel, owned: tuple[int, ...], start: FloatArray, end: FloatArray
+    reflex: dict[int, Wedge], owned: tuple[int, ...], start: FloatArray, end: FloatArray
 ) -> tuple[Wedge, ...]:
     """The wedges of the owned reflex vertices the piece ``start..end`` reaches (its ends
     within a rounding margin of the vertex: a piece's ends are computed along its edge)."""
-    span = float(np.hypot(*(end - start)))
+    wedges = [reflex[v] for v in owned if v in reflex]
+    if not wedges:
+        return ()
+    (sx, sy), (ex, ey) = start.tolist(), end.tolist()
+    span = math.hypot(ex - sx, ey - sy)
     out: list[Wedge] = []
-    for v in owned:
-        if model.wedge_width_rad[v] <= math.pi:
-            continue
-        x = model.edge_start[v]
-        near = min(float(np.hypot(*(start - x))), float(np.hypot(*(end - x))))
-        if near <= 1e-12 * max(span, float(np.abs(x).max()), 1.0):
-            wedge = (float(model.wedge_start_rad[v]), float(model.wedge_width_rad[v]))
-            out.append((float(x[0]), float(x[1]), *wedge))
+    for w in wedges:
+        x, y = w[0], w[1]
+        near = min(math.hypot(sx - x, sy - y), math.hypot(ex - x, ey - y))
+        if near <= 1e-12 * max(span, abs(x), abs(y), 1.0):
+            out.append(w)
     return tuple(out)
 
 

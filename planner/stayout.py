@@ -28,8 +28,7 @@ def _removed_intervals(
     rel = start[:, None, :] - corners[None, :, :]  # (E, C, 2)
     a = np.einsum("ij,ij->i", direction, direction)[:, None]
     b = 2.0 * np.einsum("ecj,ej->ec", rel, direction)
-    r = radius
-    c = np.einsum("ecj,ecj->ec", rel, rel) - r * r
+    c = np.einsum("ecj,ecj->ec", rel, rel) - radius * radius
     disc = b * b - 4.0 * a * c
     root = np.sqrt(np.maximum(disc, 0.0))
     lo = np.where(disc > 0, (-b - root) / (2.0 * a), 1.0)
