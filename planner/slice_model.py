@@ -20,7 +20,11 @@ from shapely.geometry.polygon import orient
 from planner.errors import InvalidGeometryError
 from planner.geometry import FloatArray, angle_of, wrap_pi
 
-__all__ = ["Ring", "SliceModel", "build_slice_model", "as_polygons"]
+__all__ = ["Ring", "SliceModel", "build_slice_model", "as_polygons", "CORNER_SLACK_RAD"]
+
+# a turn this close below ``corner_angle_deg`` still makes a corner: a 45-degree chamfer
+# computes as 44.99999999999999 degrees as often as 45.00000000000001
+CORNER_SLACK_RAD = 1e-9
 
 IntArray = np.ndarray
 
@@ -248,7 +252,7 @@ def _assemble(
     wedge_width = math.pi - turn
 
     convex = turn > 0
-    corner_mask = convex & (turn >= corner_angle_rad)
+    corner_mask = convex & (turn >= corner_angle_rad - CORNER_SLACK_RAD)
     corners = edge_start[corner_mask]
 
     normal_rad = angle_of(edge_normal)

@@ -312,3 +312,18 @@ def test_beta_of_two_normals_pointing_the_same_way_is_plus_180(normal_rad: float
     assert angles.beta == math.pi
     assert angles.gamma == pytest.approx(math.pi / 2)
     assert signed_angle(np.array([normal_rad + math.pi - normal_rad]))[0] == math.pi
+
+
+@pytest.mark.parametrize("turn_deg", [0.0, 17.0, 30.0, 61.0, 90.0])
+def test_a_chamfer_of_exactly_the_corner_angle_is_a_corner_in_any_frame(turn_deg: float) -> None:
+    """Found by a random search on tessellated shapes: a rectangle with 45-degree
+    chamfers (a buffer with one segment per quarter) at ``corner_angle_deg = 45``. Each
+    chamfer vertex turns 45 degrees exactly; rounding made some of them 44.99999999999999
+    and not corners, depending on the frame and on who computed the turn."""
+    octagon = Polygon([(-8.0, -5.0), (8.0, -5.0), (10.0, -3.0), (10.0, 3.0), (8.0, 5.0),
+                       (-8.0, 5.0), (-10.0, 3.0), (-10.0, -3.0)])
+    geom = affinity.rotate(octagon, turn_deg, origin=(0.3, 0.1))
+    params = planner.PlanParams(mu=0.25, epsilon=1.0, corner_angle_deg=45.0)
+    assert len(planner.plan(geom, params=params).to_json()["corners"]) == 8
+    steeper = planner.PlanParams(mu=0.25, epsilon=1.0, corner_angle_deg=45.001)
+    assert len(planner.plan(geom, params=steeper).to_json()["corners"]) == 0
