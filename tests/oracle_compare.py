@@ -94,12 +94,15 @@ def grip_problems(model: SliceModel, g: Mapping[str, Any], ia: int, ib: int, par
     return out
 
 
-def _line_meets(model: SliceModel, apex: np.ndarray, d: np.ndarray, ia: int) -> np.ndarray | None:
+def _line_meets(model: SliceModel, apex: np.ndarray, d: np.ndarray, ia: int,
+                vertex_rel: float = 1e-7) -> np.ndarray | None:
+    """Where the line through ``apex`` along ``d`` meets feature ``ia`` (None: it misses);
+    a reflex vertex counts as met within ``vertex_rel`` of the diagonal."""
     f = model.features[ia]
     s, e = np.asarray(f.start), np.asarray(f.end)
     n = np.array([-d[1], d[0]])
     if f.kind == "reflex":
-        return s if abs(float(n @ (s - apex))) <= 1e-7 * model.diag else None
+        return s if abs(float(n @ (s - apex))) <= vertex_rel * model.diag else None
     den = float(n @ (e - s))
     if abs(den) < 1e-15:
         return None
@@ -134,8 +137,10 @@ def cone_problems(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int, 
 def _axis_valid(model: SliceModel, apex: np.ndarray, psi_deg: float, ia: int, ib: int,
                 params: Any, mode: str) -> bool:
     d = np.array([math.cos(math.radians(psi_deg)), math.sin(math.radians(psi_deg))])
-    p = _line_meets(model, apex, d, ia)
-    q = _line_meets(model, apex, d, ib)
+    # a step beyond the cone's end turns the line through a vertex contact near the apex
+    # by less than the usual slack for meeting it: only a line through it meets it
+    p = _line_meets(model, apex, d, ia, vertex_rel=1e-12)
+    q = _line_meets(model, apex, d, ib, vertex_rel=1e-12)
     if p is None or q is None or float((q - p) @ d) <= 0:
         return False
     rounding = 1e-13 * max(1.0, float(params.max_opening) if math.isfinite(
