@@ -9,8 +9,9 @@ have them; ``table[i]`` builds entry ``i`` on the spot.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
-from typing import overload
+from typing import Any, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -75,6 +76,36 @@ class PairTable(Sequence[PairResult]):
         return NotImplemented
 
     __hash__ = None  # type: ignore[assignment]
+
+    def entries_json(self) -> list[dict[str, Any]]:
+        """``[entry.to_json() for entry in self]``, equal to it value for value, without
+        building the entries: a fine tessellation has some 10^5 of them, nearly all
+        carrying nothing but a reason."""
+        names = self._names
+        a_names = [names[k] for k in self._a.tolist()]
+        b_names = [names[k] for k in self._b.tolist()]
+        beta_deg = [math.degrees(x) for x in self._beta.tolist()]
+        gamma_deg = [math.degrees(x) for x in self._gamma.tolist()]
+        reasons = [None if code < 0 else REASONS[code] for code in self._reason.tolist()]
+        n_pairs = len(self._a)
+        with_grips, with_cones = self._grips, self._cones
+        out: list[dict[str, Any]] = []
+        for m, mode in enumerate(self._modes):
+            for k in range(n_pairs):
+                i = m * n_pairs + k
+                grips, cones = with_grips.get(i), with_cones.get(i)
+                out.append(
+                    {
+                        "features": [a_names[k], b_names[k]],
+                        "mode": mode,
+                        "beta_deg": beta_deg[k],
+                        "gamma_deg": gamma_deg[k],
+                        "grips": [g.to_json() for g in grips] if grips else [],
+                        "reason": reasons[i],
+                        "cones": [c.to_json() for c in cones] if cones else [],
+                    }
+                )
+        return out
 
     def _entry(self, i: int) -> PairResult:
         k = i % len(self._a)

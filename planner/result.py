@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 from planner.geometry import FloatArray
 from planner.params import PlanParams
@@ -119,6 +119,19 @@ class PairResult:
         }
 
 
+@runtime_checkable
+class _EntriesJson(Protocol):
+    """A pair sequence that writes its own JSON (``planner.pair_table.PairTable``)."""
+
+    def entries_json(self) -> list[dict[str, Any]]: ...
+
+
+def _pairs_json(pairs: Sequence[PairResult]) -> list[dict[str, Any]]:
+    if isinstance(pairs, _EntriesJson):
+        return pairs.entries_json()
+    return [p.to_json() for p in pairs]
+
+
 @dataclass(frozen=True, slots=True)
 class PlanResult:
     """The whole plan of one slice. ``grips`` is the ranked list, rank 1 first."""
@@ -182,7 +195,7 @@ class PlanResult:
                 "pairs_friction_ok": len(self.pairs),
                 "grips": len(self.grips),
             },
-            "pairs": [p.to_json() for p in self.pairs],
+            "pairs": _pairs_json(self.pairs),
             "grips": [g.to_json() for g in self.grips],
             "grippable": self.grippable,
             "warnings": list(self.warnings),

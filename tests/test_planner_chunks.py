@@ -128,6 +128,11 @@ def test_pair_table_entries_are_the_results_they_stand_for() -> None:
     with pytest.raises(IndexError):
         table[6]
     assert table != tuple(want[:5])
+    # its JSON, written without building the entries, is theirs value for value
+    assert table.entries_json() == [w.to_json() for w in want]
+    assert table.entries_json()[0]["cones"] == [{"apex": [1.0, 2.0],
+                                                 "theta_min_deg": math.degrees(-0.5),
+                                                 "theta_max_deg": math.degrees(0.5)}]
 
 
 def test_a_plan_counts_its_entries_as_the_pairs_and_modes() -> None:
