@@ -31,6 +31,14 @@ single axis, or sits on a smooth curve where a delta within 1e-9 of the least ca
 an axis whose phi differs by much more, so a fuzzy tie would accuse a correct answer."""
 
 
+def _phi_slack(model: SliceModel, *widths: float) -> float:
+    """``PHI_TOL_RAD``, or more on narrow grips: the oracle's search lets a contact move by
+    its length slack ``tol``, which turns an axis of width ``w`` by up to ``2 tol / w``
+    radians (a grip across a hole a thousandth of the slice's size, say)."""
+    w = min(widths)
+    return PHI_TOL_RAD + (2.0 * model.tol / w if w > 0 else math.inf)
+
+
 def _deg_close(a: float, b: float, tol: float = 1e-6) -> bool:
     return abs(math.remainder(a - b, 360.0)) <= tol
 
@@ -180,7 +188,8 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
         out.append(f"{where}: objectives {[g['objective'] for g in grips]}")
         return out
     gp, gd = fric[0], torq[0]
-    if math.radians(gp["phi_deg"]) > o_phi.phi_rad + PHI_TOL_RAD:
+    phi_slack = _phi_slack(model, gp["width"], o_phi.width)
+    if math.radians(gp["phi_deg"]) > o_phi.phi_rad + phi_slack:
         out.append(f"{where}: best phi {gp['phi_deg']} deg > oracle "
                    f"{math.degrees(o_phi.phi_rad)} deg at p={list(truth.best_phi.p)} "
                    f"q={list(truth.best_phi.q)}")
@@ -196,14 +205,15 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
         out.append(f"{where}: best-delta grip ties delta but phi {gd['phi_deg']} deg > oracle "
                    f"{math.degrees(o_delta.phi_rad)} deg at p={list(truth.best_delta.p)} "
                    f"q={list(truth.best_delta.q)}")
-    if min(phis) > o_phi.phi_rad + PHI_TOL_RAD or min(deltas) > o_delta.delta + 1e-6 * diag:
+    if min(phis) > o_phi.phi_rad + phi_slack or min(deltas) > o_delta.delta + 1e-6 * diag:
         out.append(f"{where}: pair optimum worse than the oracle's")
     # Ignoring accessibility can only help; if that helps, the reported grip is perturbed.
     if truth.free_phi is not None and not gp["perturbed"]:
         f_phi, f_delta = truth.free_phi
         g_phi = math.radians(gp["phi_deg"])
-        if f_phi < g_phi - PHI_TOL_RAD or (f_phi <= TIE_PHI_RAD and g_phi <= TIE_PHI_RAD
-                                           and f_delta < gp["delta"] - DELTA_TOL_REL * diag):
+        if f_phi < g_phi - _phi_slack(model, gp["width"]) or (
+                f_phi <= TIE_PHI_RAD and g_phi <= TIE_PHI_RAD
+                and f_delta < gp["delta"] - DELTA_TOL_REL * diag):
             out.append(f"{where}: best-phi grip not flagged perturbed, but an inaccessible "
                        f"grip has phi {math.degrees(f_phi)} deg, delta {f_delta}")
     if truth.free_delta is not None and not gd["perturbed"]:
