@@ -25,8 +25,10 @@ __all__ = [
 ]
 
 # Angular slack for "within the cone" comparisons: far below anything physical, far
-# above the rounding of the atan2 calls that produce the angles.
-ANGLE_SLACK_RAD = 1e-12
+# above the rounding of the atan2 calls that produce the angles, and above the float
+# noise of exported coordinates (an edge meant square to another, off by 1e-11 rad);
+# the same as the collinear tolerance
+ANGLE_SLACK_RAD = 1e-9
 
 
 @dataclass(frozen=True, slots=True)

@@ -327,3 +327,17 @@ def test_a_chamfer_of_exactly_the_corner_angle_is_a_corner_in_any_frame(turn_deg
     assert len(planner.plan(geom, params=params).to_json()["corners"]) == 8
     steeper = planner.PlanParams(mu=0.25, epsilon=1.0, corner_angle_deg=45.001)
     assert len(planner.plan(geom, params=steeper).to_json()["corners"]) == 0
+
+
+def test_an_edge_meant_square_but_off_by_float_noise_still_passes_the_friction_test() -> None:
+    """Found by a random search on plates with slots: at ``mu = 1`` (cones of 45 degrees)
+    two square edges sit exactly on the friction test's boundary ``|beta| = 90 deg``. The
+    top edge here is off square by 1.7e-11 rad, the float noise of an exported part; the
+    test's slack was 1e-12 rad, so that noise alone dropped the pair (left, top)."""
+    square = Polygon([(0.0, 0.0), (10.0, 0.0), (10.0, 10.0 + 1.7e-10), (0.0, 10.0)])
+    doc = plan(square, mu=1.0, epsilon=0.0)
+    # every pair of the four edges: the adjacent ones at |beta| = 90, the opposite at 0
+    assert doc["counts"]["pairs_total"] == 6
+    assert doc["counts"]["pairs_friction_ok"] == 6
+    tilted = plan(square, mu=0.999, epsilon=0.0)
+    assert tilted["counts"]["pairs_friction_ok"] == 2
