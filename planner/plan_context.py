@@ -21,7 +21,7 @@ from planner.params import PlanParams
 from planner.pockets import Pockets, pockets_of
 from planner.slice_model import SliceModel
 from planner.stayout import contact_pieces
-from planner.touching import touches_of, wedges_touching
+from planner.touching import pinch_wedges, pinches, touches_of, wedges_touching
 
 __all__ = [
     "MIN_WIDTH_REL",
@@ -167,6 +167,13 @@ def plan_context(
     next_edge = _next_edge(model)
     tol = max(REL_TOL * model.diag, 1e-12)
     pieces = _contact_pieces(model, params.epsilon, next_edge, tol)
+    pinch_pairs = pinches(model, tol)
+    wedge_start, wedge_width = pinch_wedges(model, pinch_pairs)
+    # a line crossing a ring's chain at a pinch need not enter the material there, which
+    # the certificate of planner.blocked_arcs assumes of every crossing: its runs stop
+    run_next = next_edge.copy()
+    for v in (v for pair in pinch_pairs for v in pair):
+        run_next[model.prev_edge[v]] = -1
     return PlanContext(
         model=model,
         params=params,
@@ -177,9 +184,9 @@ def plan_context(
             model.edge_start,
             model.edge_end,
             model.edge_start,
-            model.wedge_start_rad,
-            model.wedge_width_rad,
-            edge_next=next_edge,
+            wedge_start,
+            wedge_width,
+            edge_next=run_next,
         ),
         edge_index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
         tol=tol,

@@ -341,3 +341,37 @@ def test_an_edge_meant_square_but_off_by_float_noise_still_passes_the_friction_t
     assert doc["counts"]["pairs_friction_ok"] == 6
     tilted = plan(square, mu=0.999, epsilon=0.0)
     assert tilted["counts"]["pairs_friction_ok"] == 2
+
+
+_PINCHED = Polygon(
+    [(2.2513916239357754, 3.224875414407907), (3.933742545184697, 4.3993110634292725),
+     (3.00001, 6.0), (6.226691085461621, 6.0), (6.5, 6.0), (6.5, 0.0),
+     (0.1120507978422656, 3.5)],
+    [[(6.5, 0.0), (4.167971992791326, 3.997773720282641), (2.39296612529865, 3.20666857913286),
+      (4.0, 3.0)]],
+)
+
+
+def test_a_jaw_path_through_the_point_where_a_hole_touches_its_outer_ring_is_clear() -> None:
+    """Found by a random search on unions of triangles: the hole touches its outer ring
+    at (6.5, 0), a vertex of both. A squeeze ray from the hole through that point to the
+    outside only touches the material there; each ring's own corner wedge says it enters
+    it, and the blocked-pieces certificate took the crossing of the hole's chain there for
+    an entry too. The pair (outer edge r0e5, hole edge r1e2) then had no grip."""
+    params = planner.PlanParams(mu=0.3, epsilon=0.0, max_opening=87.6, corner_angle_deg=10.0)
+    doc = planner.plan(_PINCHED, params=params).to_json()
+    model = build_model(_PINCHED, com=None, corner_angle_deg=params.corner_angle_deg)
+    problems = disagreements(model, doc, params)
+    assert not problems, "\n".join(problems)
+    entry = next(p for p in doc["pairs"] if p["features"] == ["r0e5", "r1e2"])
+    (grip,) = entry["grips"]
+    # the best axis runs from the outer ring's reflex corner along the hole's edge r1e3
+    # into the pinch: q is the hole's corner, and the axis points at (6.5, 0)
+    assert grip["p"] == pytest.approx([3.933742545184697, 4.3993110634292725], abs=1e-9)
+    assert grip["q"] == pytest.approx([4.167971992791326, 3.997773720282641], abs=1e-9)
+    to_pinch = math.degrees(math.atan2(0.0 - 3.997773720282641, 6.5 - 4.167971992791326))
+    assert grip["theta_deg"] == pytest.approx(to_pinch, abs=1e-7)
+    # and every axis through the pinch from the hole's corner round to the other contact
+    # piece's far end is valid: a cone with its apex at the pinch
+    assert any(c["apex"] == pytest.approx([6.5, 0.0]) and
+               c["theta_max_deg"] - c["theta_min_deg"] > 9.0 for c in entry["cones"])
