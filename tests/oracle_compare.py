@@ -13,7 +13,14 @@ from typing import Any
 
 import numpy as np
 from oracle import PairTruth, search
-from oracle_model import OracleParams, SliceModel, check_grip, measures, pair_angles
+from oracle_model import (
+    ANG_TOL,
+    OracleParams,
+    SliceModel,
+    check_grip,
+    measures,
+    pair_angles,
+)
 from shapely.geometry import Point
 
 __all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_problems", "disagreements", "grip_problems",
@@ -263,6 +270,16 @@ def _ranking(doc: Mapping[str, Any], params: Any) -> list[str]:
     return out
 
 
+def _on_friction_boundary(model: SliceModel, ia: int, ib: int, params: Any) -> bool:
+    """The pair's ``|beta|`` lies within rounding of the friction test's bound (with its
+    slack): both answers are right, and the two sides compute beta differently."""
+    fa, fb = model.features[ia], model.features[ib]
+    alpha = OracleParams.of(params).alpha_rad
+    beta, _ = pair_angles(fa, fb, alpha)
+    bound = fa.half_angle(alpha) + fb.half_angle(alpha) + ANG_TOL
+    return abs(abs(beta) - bound) <= 1e-12
+
+
 def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
                   truths: dict[str, dict[tuple[int, int], PairTruth]] | None = None
                   ) -> list[str]:
@@ -286,13 +303,8 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
             np.min(np.linalg.norm(model.corners - c, axis=1)) > 1e-9 * model.diag
             for c in corners):
         out.append(f"corners {corners.tolist()} != oracle {model.corners.tolist()}")
-    if len(modes) == 1:
-        want_ok = len(truths[modes[0]])
-        counts = doc["counts"]
-        if counts["pairs_total"] != n * (n - 1) // 2 or counts["pairs_friction_ok"] != want_ok:
-            out.append(f"counts {counts} != pairs_total {n * (n - 1) // 2}, "
-                       f"pairs_friction_ok {want_ok}")
     seen = set()
+    listed_on_boundary = 0
     for pr in doc["pairs"]:
         mode = pr.get("mode", params.mode)
         ia, ib = ids[pr["features"][0]], ids[pr["features"][1]]
@@ -303,6 +315,10 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
             out.append(f"{where}: listed twice")
         seen.add(key)
         truth = truths.get(mode, {}).get(key[:2])
+        if _on_friction_boundary(model, ia, ib, params):
+            listed_on_boundary += 1
+            if truth is None:
+                continue
         if truth is None:
             out.append(f"{where}: listed, but it fails the friction test")
             continue
@@ -326,8 +342,18 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
         for cone in pr["cones"]:
             out += cone_problems(model, cone, ia, ib, params, mode, where)
             out += cone_not_maximal(model, cone, ia, ib, params, mode, where)
+    if len(modes) == 1:
+        off_boundary = [k for k in truths[modes[0]]
+                        if not _on_friction_boundary(model, k[0], k[1], params)]
+        want_ok = len(off_boundary) + listed_on_boundary
+        counts = doc["counts"]
+        if counts["pairs_total"] != n * (n - 1) // 2 or counts["pairs_friction_ok"] != want_ok:
+            out.append(f"counts {counts} != pairs_total {n * (n - 1) // 2}, "
+                       f"pairs_friction_ok {want_ok}")
     for mode in modes:
         for (ia, ib) in truths[mode]:
+            if _on_friction_boundary(model, ia, ib, params):
+                continue
             if pair_key(ia, ib, mode) not in seen:
                 fa, fb = model.features[ia], model.features[ib]
                 out.append(f"{mode} pair {fa.kind} {fa.start}->{fa.end} / {fb.kind} "
