@@ -193,7 +193,7 @@ def plan_context(
         min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),
         torque_per_delta=torque_per_delta,
         on_hull=_features_on_hull(model, tol).tolist(),
-        enclosed=_features_enclosed(model).tolist(),
+        enclosed=_features_enclosed(model, tol).tolist(),
         pockets=pockets_of(
             model.edge_start,
             model.edge_ring,
@@ -216,15 +216,16 @@ def _features_on_hull(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
     return np.asarray(is_edge & (dist <= tol).all(axis=0))
 
 
-def _features_enclosed(model: SliceModel) -> npt.NDArray[np.bool_]:
+def _features_enclosed(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
     """Features on a hole ring, or on an island lying inside a hole, whose ring touches no
-    other ring: a squeeze jaw cannot reach them (see ``batch.Job.enclosed``)."""
+    other ring (within ``tol``): a squeeze jaw cannot reach them (see
+    ``batch.Job.enclosed``)."""
     rings = [shapely.LinearRing(r.points) for r in model.rings]
     holes = [i for i, r in enumerate(model.rings) if r.kind == "hole"]
     hole_regions = [shapely.Polygon(model.rings[i].points) for i in holes]
     enclosed_ring = np.zeros(len(rings), dtype=bool)
     for i, ring in enumerate(rings):
-        touches = any(j != i and ring.intersects(other) for j, other in enumerate(rings))
+        touches = any(j != i and ring.distance(other) <= tol for j, other in enumerate(rings))
         if touches:
             continue  # a pinch point could let a jaw through: decide by the full search
         if model.rings[i].kind == "hole" or any(h.contains(ring) for h in hole_regions):

@@ -20,11 +20,21 @@ from shapely.geometry.polygon import orient
 from planner.errors import InvalidGeometryError
 from planner.geometry import FloatArray, angle_of, wrap_pi
 
-__all__ = ["Ring", "SliceModel", "build_slice_model", "as_polygons", "CORNER_SLACK_RAD"]
+__all__ = [
+    "Ring",
+    "SliceModel",
+    "build_slice_model",
+    "as_polygons",
+    "CORNER_SLACK_RAD",
+    "MERGE_REL",
+]
 
 # a turn this close below ``corner_angle_deg`` still makes a corner: a 45-degree chamfer
 # computes as 44.99999999999999 degrees as often as 45.00000000000001
 CORNER_SLACK_RAD = 1e-9
+# points of a ring closer than this fraction of the bounding-box diagonal are one vertex:
+# the touching slack (planner.plan_context.REL_TOL)
+MERGE_REL = 1e-9
 
 IntArray = np.ndarray
 
@@ -148,14 +158,32 @@ def _check_polygons(polys: list[Polygon]) -> None:
             raise InvalidGeometryError("islands overlap each other")
 
 
-def _merge_ring(points: FloatArray, collinear_tol: float) -> FloatArray:
-    """Drop repeated points and vertices where the boundary turns less than the tolerance."""
+def _merge_close(pts: FloatArray, merge_len: float) -> FloatArray:
+    """Drop every point within ``merge_len`` of the last one kept (and the ring's last
+    points within it of its first): a cluster of points closer than the touching slack,
+    float noise of a boolean operation or an export, is one vertex."""
+    step = np.hypot(*np.diff(pts, axis=0, append=pts[:1]).T)
+    if not (step <= merge_len).any():
+        return pts
+    kept = [pts[0]]
+    for x in pts[1:]:
+        if math.hypot(x[0] - kept[-1][0], x[1] - kept[-1][1]) > merge_len:
+            kept.append(x)
+    while len(kept) > 1 and math.hypot(*(kept[-1] - kept[0])) <= merge_len:
+        kept.pop()
+    return np.array(kept)
+
+
+def _merge_ring(points: FloatArray, collinear_tol: float, merge_len: float) -> FloatArray:
+    """Drop repeated points, points closer than ``merge_len`` and vertices where the
+    boundary turns less than the tolerance."""
     pts = points
     keep = np.ones(len(pts), dtype=bool)
     keep[1:] = np.any(np.abs(np.diff(pts, axis=0)) > 0, axis=1)
     pts = pts[keep]
     if len(pts) > 1 and np.all(pts[0] == pts[-1]):
         pts = pts[:-1]
+    pts = _merge_close(pts, merge_len)
     changed = True
     while changed and len(pts) > 3:
         d_in = pts - np.roll(pts, 1, axis=0)
@@ -207,11 +235,13 @@ def build_slice_model(
         if com_arr.shape != (2,) or not np.all(np.isfinite(com_arr)):
             raise InvalidGeometryError(f"com must be two finite numbers, got {com!r}")
 
+    x0, y0, x1, y1 = shapely.total_bounds(oriented)
+    merge_len = MERGE_REL * math.hypot(x1 - x0, y1 - y0)
     rings: list[Ring] = []
     for pid, poly in enumerate(oriented):
         for k, ring in enumerate([poly.exterior, *poly.interiors]):
             pts = np.asarray(ring.coords, dtype=np.float64)
-            merged_pts = _merge_ring(pts, collinear_tol)
+            merged_pts = _merge_ring(pts, collinear_tol, merge_len)
             if len(merged_pts) < 3:
                 raise InvalidGeometryError(
                     "a ring collapses to fewer than 3 vertices", f"polygon {pid}, ring {k}"

@@ -168,7 +168,7 @@ def _turns(pts: np.ndarray) -> np.ndarray:
 
 
 def _clean_ring(coords: Sequence[Sequence[float]], *, outer: bool,
-                collinear_tol: float) -> np.ndarray:
+                collinear_tol: float, merge_len: float = 0.0) -> np.ndarray:
     pts = np.asarray(coords, dtype=float)
     if pts.ndim != 2 or pts.shape[1] < 2:
         raise ValueError("ring coordinates must be (n, 2)")
@@ -187,6 +187,17 @@ def _clean_ring(coords: Sequence[Sequence[float]], *, outer: bool,
     area = _signed_area(pts)
     if (area < 0) == outer:
         pts = pts[::-1].copy()
+    # points closer than the touching slack are one vertex (docs/grip-model.md): walk the
+    # ring as oriented, keeping a point only when it is farther than that from the last kept
+    kept = [pts[0]]
+    for x in pts[1:]:
+        if float(np.hypot(*(x - kept[-1]))) > merge_len:
+            kept.append(x)
+    while len(kept) > 1 and float(np.hypot(*(kept[-1] - kept[0]))) <= merge_len:
+        kept.pop()
+    pts = np.array(kept)
+    if len(pts) < 3:
+        raise ValueError("ring has fewer than 3 distinct vertices")
     # Merge collinear neighbours one vertex at a time, smallest turn first, so the result
     # does not depend on where the ring starts.
     while len(pts) > 3:
@@ -224,10 +235,13 @@ def build_model(geometry: BaseGeometry, *, com: Sequence[float] | None = None,
     rings: list[np.ndarray] = []
     outer_flags: list[bool] = []
     polys: list[Polygon] = []
+    x0, y0, x1, y1 = geometry.bounds
+    merge_len = REL_TOL * math.hypot(x1 - x0, y1 - y0)
     for poly in _polygons(geometry):
-        ext = _clean_ring(poly.exterior.coords, outer=True, collinear_tol=collinear_tol)
-        holes = [_clean_ring(r.coords, outer=False, collinear_tol=collinear_tol)
-                 for r in poly.interiors]
+        ext = _clean_ring(poly.exterior.coords, outer=True, collinear_tol=collinear_tol,
+                          merge_len=merge_len)
+        holes = [_clean_ring(r.coords, outer=False, collinear_tol=collinear_tol,
+                             merge_len=merge_len) for r in poly.interiors]
         rings.append(ext)
         outer_flags.append(True)
         rings.extend(holes)

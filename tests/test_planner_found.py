@@ -143,6 +143,20 @@ FOUND_CASES = {
         {"mu": 0.6, "epsilon": 0.0, "max_opening": 258.3327212348429, "corner_angle_deg": 45.0,
          "mode": "expand"},
     ),
+    # a union of triangles, as shapely left it: three outer-ring points and a hole's
+    # corner within 4e-15 of (6.5, 0), where the hole touches the outer ring. The points
+    # were three edges of 1e-15 with noise for normals; the hole, touching the outer ring
+    # only within the slack, was taken for enclosed, out of every squeeze jaw's reach
+    "a hole touching its outer ring through float noise": (
+        "POLYGON ((2.2513916239357754 3.224875414407907, 3.933742545184697 4.3993110634292725, "
+        "3.00001 6, 6.226691085461621 6, 6.5 6, 6.5 1e-15, 6.5 0, 6.499999999999999 "
+        "1.4697481299165543e-15, 0.1120507978422656 3.5, 2.2513916239357754 3.224875414407907), "
+        "(6.499999999999998 3.333311111259257e-15, 4.167971992791326 3.997773720282641, "
+        "2.39296612529865 3.20666857913286, 4 3, 6.499999999999998 3.333311111259257e-15))",
+        None,
+        {"mu": 0.3, "epsilon": 0.0, "max_opening": 87.63897250045075, "corner_angle_deg": 10.0,
+         "mode": "both", "rank_by": "torque"},
+    ),
 }
 
 
@@ -375,3 +389,17 @@ def test_a_jaw_path_through_the_point_where_a_hole_touches_its_outer_ring_is_cle
     # piece's far end is valid: a cone with its apex at the pinch
     assert any(c["apex"] == pytest.approx([6.5, 0.0]) and
                c["theta_max_deg"] - c["theta_min_deg"] > 9.0 for c in entry["cones"])
+
+
+@pytest.mark.parametrize("start", range(7))
+def test_points_closer_than_the_touching_slack_are_one_vertex(start: int) -> None:
+    """A square whose corner (10, 10) came out of a boolean operation as three points
+    1e-15 apart: they are one vertex, wherever the ring starts, and the square has its
+    four edges, four corners and its two opposite pairs."""
+    ring = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0 - 1e-15), (10.0, 10.0),
+            (10.0 - 1e-15, 10.0 + 1e-15), (0.0, 10.0)]
+    ring = ring[start % len(ring):] + ring[:start % len(ring)]
+    doc = plan(Polygon(ring), mu=0.2, epsilon=0.5)
+    assert [f["kind"] for f in doc["features"]] == ["edge"] * 4
+    assert len(doc["corners"]) == 4
+    assert doc["counts"]["pairs_total"] == 6 and doc["counts"]["pairs_friction_ok"] == 2
