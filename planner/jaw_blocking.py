@@ -166,11 +166,15 @@ def blocked_intervals(
     own_r, own_c = _wedges_entered(
         u, psi, a, b, (a_t0, a_slope, b_t0, b_slope), ok_d & ~squeeze, com=com, tol=tol
     )
+    # a line through a vertex into its wedge is blocked within a rounding band around the
+    # vertex's offset, just wider than the gap the edges' margins leave there: a line
+    # farther off does not pass through the vertex, and the edge rule judges it exactly
+    band = 2.0 * margin
     return intervals_by_row(
         len(psi),
         np.concatenate([er, r[v_block], own_r]),
-        np.concatenate([e_blo, vc[v_block] - 2.0 * tol, own_c - 2.0 * tol]),
-        np.concatenate([e_bhi, vc[v_block] + 2.0 * tol, own_c + 2.0 * tol]),
+        np.concatenate([e_blo, vc[v_block] - band, own_c - band]),
+        np.concatenate([e_bhi, vc[v_block] + band, own_c + band]),
     )
 
 

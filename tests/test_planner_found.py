@@ -157,6 +157,20 @@ FOUND_CASES = {
         {"mu": 0.3, "epsilon": 0.0, "max_opening": 87.63897250045075, "corner_angle_deg": 10.0,
          "mode": "both", "rank_by": "torque"},
     ),
+    # the best axis runs up from the spike's tip at (5.0000001, 0) through the reflex
+    # corner (5, 7) and on beside the edge x = 5 above it, passing its top vertex 1.3e-8
+    # outside. The vertex rule blocked every line within 2 tol of a vertex whose wedge
+    # its direction entered, so the valid directions began 1.6e-6 degrees later, at no
+    # event the search tries: phi 21.4 degrees reported where 17.29 exists
+    "a line passing a vertex just outside it": (
+        "POLYGON ((5.0000001192092896 1e-300, 1.6642564563414761 7.148021891256569, "
+        "0.8206162423328136 8, 5 7, 5 7.755645353141523, 7.5 6.565172866851316, "
+        "5.289246035726991 6.295148231499252, 7.257003908612254 1.5, 2.2750323781869706 "
+        "6.531209527266287, 3.5 5, 5.0000001192092896 1e-300))",
+        (2.5381286447697393, 2.8678264533681483),
+        {"mu": 1.3040001099991472, "epsilon": 0.0, "max_opening": 8.337449677485344,
+         "corner_angle_deg": 0.0, "mode": "squeeze", "rank_by": "torque"},
+    ),
 }
 
 
