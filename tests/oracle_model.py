@@ -366,9 +366,9 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
     params : anything with ``mu``, ``epsilon``, ``min_opening``, ``max_opening``.
     mode : ``"squeeze"`` or ``"expand"``.
     opening_slack : how far the width may pass the opening bounds (default: the model's
-        tol). A check that a cone cannot go on uses a rounding slack instead: where the
-        chord length is stationary in the direction, a slack of tol alone admits a tilt
-        of sqrt(2 tol / width) radians.
+        tol) and the least width (default: 1e-6 of it). A check that a cone cannot go on
+        uses a rounding slack instead: where the chord length is stationary in the
+        direction, a slack of tol alone admits a tilt of sqrt(2 tol / width) radians.
 
     Returns
     -------
@@ -388,7 +388,11 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
     if not (_on_feature(model, p, fa) and _on_feature(model, q, fb)):
         return "feature"
     # the planner's rule: contacts closer than MIN_WIDTH_REL of the diagonal are one point
-    if width < MIN_WIDTH_REL * model.diag * (1.0 - 1e-6):
+    # (with the opening's rounding slack where one is given: near a sharp corner the width
+    # changes by 1e-7 of itself over the 0.001 degrees a cone check steps)
+    min_width = MIN_WIDTH_REL * model.diag
+    if width < (min_width * (1.0 - 1e-6) if opening_slack is None
+                else min_width - opening_slack):
         return "degenerate"
     d = (q - p) / width
     force = d if mode == "squeeze" else -d
