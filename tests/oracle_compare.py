@@ -46,6 +46,15 @@ def _phi_slack(model: SliceModel, *widths: float) -> float:
     return PHI_TOL_RAD + (2.0 * model.tol / w if w > 0 else math.inf)
 
 
+def _delta_slack(model: SliceModel, grip: Mapping[str, Any], *widths: float) -> float:
+    """``DELTA_TOL_REL`` of the diagonal, plus what the turn of ``_phi_slack`` moves the
+    axis at the com: the distance from the com to the grip times that angle."""
+    p, q = np.asarray(grip["p"], float), np.asarray(grip["q"], float)
+    lever = float(np.linalg.norm(0.5 * (p + q) - model.com)) + 0.5 * float(grip["width"])
+    turn = _phi_slack(model, float(grip["width"]), *widths) - PHI_TOL_RAD
+    return DELTA_TOL_REL * model.diag + lever * turn
+
+
 def _deg_close(a: float, b: float, tol: float = 1e-6) -> bool:
     return abs(math.remainder(a - b, 360.0)) <= tol
 
@@ -204,7 +213,8 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
           and gp["delta"] > o_phi.delta + DELTA_TOL_REL * diag):
         out.append(f"{where}: best-phi grip ties phi but delta {gp['delta']} > oracle "
                    f"{o_phi.delta} at p={list(truth.best_phi.p)} q={list(truth.best_phi.q)}")
-    if gd["delta"] > o_delta.delta + DELTA_TOL_REL * diag:
+    delta_slack = _delta_slack(model, gd, o_delta.width)
+    if gd["delta"] > o_delta.delta + delta_slack:
         out.append(f"{where}: best delta {gd['delta']} > oracle {o_delta.delta} at "
                    f"p={list(truth.best_delta.p)} q={list(truth.best_delta.q)}")
     elif (o_delta.delta <= TIE_DELTA_REL * diag and gd["delta"] <= TIE_DELTA_REL * diag
@@ -212,7 +222,7 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
         out.append(f"{where}: best-delta grip ties delta but phi {gd['phi_deg']} deg > oracle "
                    f"{math.degrees(o_delta.phi_rad)} deg at p={list(truth.best_delta.p)} "
                    f"q={list(truth.best_delta.q)}")
-    if min(phis) > o_phi.phi_rad + phi_slack or min(deltas) > o_delta.delta + 1e-6 * diag:
+    if min(phis) > o_phi.phi_rad + phi_slack or min(deltas) > o_delta.delta + delta_slack:
         out.append(f"{where}: pair optimum worse than the oracle's")
     # Ignoring accessibility can only help; if that helps, the reported grip is perturbed.
     if truth.free_phi is not None and not gp["perturbed"]:
@@ -225,7 +235,7 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
                        f"grip has phi {math.degrees(f_phi)} deg, delta {f_delta}")
     if truth.free_delta is not None and not gd["perturbed"]:
         f_delta, f_phi = truth.free_delta
-        if f_delta < gd["delta"] - DELTA_TOL_REL * diag or (
+        if f_delta < gd["delta"] - _delta_slack(model, gd) or (
                 f_delta <= TIE_DELTA_REL * diag and gd["delta"] <= TIE_DELTA_REL * diag
                 and f_phi < math.radians(gd["phi_deg"]) - PHI_TOL_RAD):
             out.append(f"{where}: best-delta grip not flagged perturbed, but an inaccessible "
