@@ -224,9 +224,11 @@ def _features_enclosed(model: SliceModel, tol: float) -> npt.NDArray[np.bool_]:
     holes = [i for i, r in enumerate(model.rings) if r.kind == "hole"]
     hole_regions = [shapely.Polygon(model.rings[i].points) for i in holes]
     enclosed_ring = np.zeros(len(rings), dtype=bool)
+    near, other = shapely.STRtree(rings).query(rings, predicate="dwithin", distance=tol)
+    touching = np.zeros(len(rings), dtype=bool)
+    touching[near[near != other]] = True
     for i, ring in enumerate(rings):
-        touches = any(j != i and ring.distance(other) <= tol for j, other in enumerate(rings))
-        if touches:
+        if touching[i]:
             continue  # a pinch point could let a jaw through: decide by the full search
         if model.rings[i].kind == "hole" or any(h.contains(ring) for h in hole_regions):
             enclosed_ring[i] = True
