@@ -12,6 +12,7 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle import build_model
 from oracle_compare import DELTA_TOL_REL, PHI_TOL_RAD, disagreements
+from oracle_more_shapes import more_cases
 from oracle_shapes import Case, cases, rectilinear_cases
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
@@ -26,6 +27,8 @@ SETTINGS = settings(max_examples=200, deadline=None, derandomize=True, phases=NO
                     suppress_health_check=[HealthCheck.too_slow])
 RECTILINEAR = settings(max_examples=100, deadline=None, derandomize=True, phases=NO_SHRINK,
                        suppress_health_check=[HealthCheck.too_slow])
+MORE = settings(max_examples=100, deadline=None, derandomize=True, phases=NO_SHRINK,
+               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True, phases=NO_SHRINK,
                     suppress_health_check=[HealthCheck.too_slow])
 
@@ -53,6 +56,12 @@ def test_planner_agrees_with_the_oracle(case: Case) -> None:
 @RECTILINEAR
 @given(rectilinear_cases())
 def test_planner_agrees_with_the_oracle_on_rectilinear_parts(case: Case) -> None:
+    _check_against_the_oracle(case)
+
+
+@MORE
+@given(more_cases())
+def test_planner_agrees_with_the_oracle_on_general_tessellated_and_plate_parts(case: Case) -> None:
     _check_against_the_oracle(case)
 
 
