@@ -19,7 +19,7 @@ from planner.lines import Blockers, ContactPiece
 from planner.pair_solver import PairProblem
 from planner.params import PlanParams
 from planner.pockets import Pockets, pockets_of
-from planner.slice_model import SliceModel
+from planner.slice_model import REL_TOL, SliceModel
 from planner.stayout import contact_pieces
 from planner.touching import pinch_wedges, pinches, touches_of, wedges_touching
 
@@ -32,8 +32,6 @@ __all__ = [
     "plan_context",
 ]
 
-# Length slack for "touching", relative to the slice's bounding-box diagonal.
-REL_TOL = 1e-9
 # Contacts closer than this (relative to the diagonal) are one point, not a grip: without
 # it, a corner with epsilon = 0 or a hole's corner in expand mode would have "grips" of
 # vanishing width whose measures only approach their best values.

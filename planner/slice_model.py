@@ -26,15 +26,15 @@ __all__ = [
     "build_slice_model",
     "as_polygons",
     "CORNER_SLACK_RAD",
-    "MERGE_REL",
+    "REL_TOL",
 ]
 
 # a turn this close below ``corner_angle_deg`` still makes a corner: a 45-degree chamfer
 # computes as 44.99999999999999 degrees as often as 45.00000000000001
 CORNER_SLACK_RAD = 1e-9
-# points of a ring closer than this fraction of the bounding-box diagonal are one vertex:
-# the touching slack (planner.plan_context.REL_TOL)
-MERGE_REL = 1e-9
+# Length slack for "touching", relative to the slice's bounding-box diagonal; points of a
+# ring closer than it are one vertex
+REL_TOL = 1e-9
 
 IntArray = np.ndarray
 
@@ -236,7 +236,7 @@ def build_slice_model(
             raise InvalidGeometryError(f"com must be two finite numbers, got {com!r}")
 
     x0, y0, x1, y1 = shapely.total_bounds(oriented)
-    merge_len = MERGE_REL * math.hypot(x1 - x0, y1 - y0)
+    merge_len = REL_TOL * math.hypot(x1 - x0, y1 - y0)
     rings: list[Ring] = []
     for pid, poly in enumerate(oriented):
         for k, ring in enumerate([poly.exterior, *poly.interiors]):
