@@ -153,11 +153,13 @@ def lines_meet_all(
     are an interval of offsets between its ends' offsets, and the directions where all
     the intervals overlap form closed sets whose ends are directions of lines through
     ends of two different segments, or the arcs' ends; those are the directions tested."""
-    pts = np.stack([x for seg in segments for x in seg], axis=1)  # (n, 2k, 2)
-    i, j = np.triu_indices(pts.shape[1], k=1)
+    # ends first (2k, n, 2), and below (pair of ends, n) and one segment at a time: whole
+    # contiguous planes, several times faster than strided views of (n, ...) arrays
+    pts = np.stack([x for seg in segments for x in seg])
+    i, j = np.triu_indices(len(pts), k=1)
     # an overlap can only begin or end where one segment's end meets another's bound
     i, j = i[i // 2 != j // 2], j[i // 2 != j // 2]
-    d = pts[:, j] - pts[:, i]
+    d = pts[j] - pts[i]
     ang = np.arctan2(d[..., 1], d[..., 0])
     cand = [np.where(arc_ok, arc_lo, np.nan), np.where(arc_ok, arc_hi, np.nan)]
     # directions psi and psi + pi give the same lines (offsets change sign), so each line
@@ -165,14 +167,21 @@ def lines_meet_all(
     # start
     found = np.full(ang.shape, np.nan)
     for k in range(arc_lo.shape[1]):
-        lo, hi = arc_lo[:, k : k + 1], arc_hi[:, k : k + 1]
-        u = lo + (ang - lo) % math.pi
-        inside = (u <= hi + 1e-12) & arc_ok[:, k : k + 1] & np.isnan(found)
-        found = np.where(inside, np.minimum(u, hi), found)
-    cand.append(found)
+        sel = np.flatnonzero(arc_ok[:, k])  # (a float modulo is costly: only where used)
+        lo, hi = arc_lo[sel, k], arc_hi[sel, k]
+        u = lo + (ang[:, sel] - lo) % math.pi
+        inside = (u <= hi + 1e-12) & np.isnan(found[:, sel])
+        found[:, sel] = np.where(inside, np.minimum(u, hi), found[:, sel])
+    cand.append(found.T)
     psi = np.concatenate(cand, axis=1)  # (n, K)
-    s, c = np.sin(psi)[..., None], np.cos(psi)[..., None]
-    off = -s * pts[:, None, :, 0] + c * pts[:, None, :, 1]  # (n, K, 2k)
-    lo_all = np.minimum(off[..., 0::2], off[..., 1::2]).max(axis=-1)
-    hi_all = np.maximum(off[..., 0::2], off[..., 1::2]).min(axis=-1)
+    s, c = np.sin(psi), np.cos(psi)
+    lo_all = hi_all = None
+    for m in range(len(segments)):
+        start, end = pts[2 * m], pts[2 * m + 1]
+        o0 = -s * start[:, 0:1] + c * start[:, 1:2]
+        o1 = -s * end[:, 0:1] + c * end[:, 1:2]
+        seg_lo, seg_hi = np.minimum(o0, o1), np.maximum(o0, o1)
+        lo_all = seg_lo if lo_all is None else np.maximum(lo_all, seg_lo)
+        hi_all = seg_hi if hi_all is None else np.minimum(hi_all, seg_hi)
+    assert lo_all is not None and hi_all is not None
     return np.asarray((np.isfinite(psi) & (hi_all >= lo_all - slack)).any(axis=1))
