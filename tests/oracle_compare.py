@@ -55,6 +55,17 @@ def _delta_slack(model: SliceModel, grip: Mapping[str, Any], *widths: float) -> 
     return DELTA_TOL_REL * model.diag + lever * turn
 
 
+def _printed_turn(grip: Mapping[str, Any]) -> float:
+    """How far the axis of a grip can turn (radians) between its true contacts and ``p``,
+    ``q`` as printed: each coordinate is rounded to a double, by up to one unit in the
+    last place of its magnitude. Far from the origin a narrow grip's direction is only
+    known to that: 2e-12 of 1e4 across a jaw opening of 2e-5 is 1e-7 rad."""
+    p, q = np.asarray(grip["p"], float), np.asarray(grip["q"], float)
+    width = float(np.linalg.norm(q - p))
+    size = float(np.max(np.abs(np.concatenate([p, q]))))
+    return 4.0 * float(np.finfo(float).eps) * size / width if width > 0 else math.inf
+
+
 def _deg_close(a: float, b: float, tol: float = 1e-6) -> bool:
     return abs(math.remainder(a - b, 360.0)) <= tol
 
@@ -102,17 +113,24 @@ def grip_problems(model: SliceModel, g: Mapping[str, Any], ia: int, ib: int, par
         "friction_use": m.friction_use, "mu_required": m.mu_required, "delta": m.delta,
         "width": m.width,
     }
+    turn = _printed_turn(g)
+    slack = {
+        "theta_deg": math.degrees(turn),
+        "phi_deg": math.degrees(turn),
+        "friction_use": turn / prm.alpha_rad if prm.alpha_rad > 0 else 0.0,
+        "mu_required": turn * (1.0 + m.mu_required**2),
+    }
     for key, value in want.items():
         got = g.get(key)
         if got is None:
             out.append(f"{where}: {key} missing")
             continue
         if key == "theta_deg":
-            ok = _deg_close(got, value)
+            ok = _deg_close(got, value, 1e-6 + slack[key])
         elif key in ("delta", "width"):
             ok = abs(got - value) <= 1e-7 * model.diag
         else:
-            ok = math.isclose(got, value, rel_tol=1e-6, abs_tol=1e-6)
+            ok = math.isclose(got, value, rel_tol=1e-6, abs_tol=1e-6 + slack[key])
         if not ok:
             out.append(f"{where}: {key} reported {got!r}, recomputed {value!r}")
     return out

@@ -248,17 +248,19 @@ def build_model(geometry: BaseGeometry, *, com: Sequence[float] | None = None,
         outer_flags.extend([False] * len(holes))
         polys.append(Polygon(ext, holes))
     shape = MultiPolygon(polys)
-    area = sum(_signed_area(r) for r in rings)
+    # moments about a vertex of the slice: about the origin they cancel far from it
+    base = rings[0][0]
+    area = sum(_signed_area(r - base) for r in rings)
     if com is None:
         # Area centroid: sum over rings of the signed triangle-fan moments.
         cx = cy = 0.0
         for r in rings:
-            x, y = r[:, 0], r[:, 1]
+            x, y = r[:, 0] - base[0], r[:, 1] - base[1]
             xn, yn = np.roll(x, -1), np.roll(y, -1)
             cr = x * yn - xn * y
             cx += float(np.sum((x + xn) * cr)) / 6.0
             cy += float(np.sum((y + yn) * cr)) / 6.0
-        com_xy = np.array([cx / area, cy / area])
+        com_xy = base + np.array([cx / area, cy / area])
     else:
         com_xy = np.asarray(com, dtype=float)
     all_pts = np.concatenate(rings)
@@ -352,6 +354,20 @@ def _on_feature(model: SliceModel, x: np.ndarray, f: Feature) -> bool:
     return bool(np.linalg.norm(s + lam * u - x) <= 10 * model.tol)
 
 
+def _material_for(model: SliceModel, p: np.ndarray, q: np.ndarray,
+                  width: float) -> PreparedGeometry:
+    """The material a grip's jaw paths must not enter: eroded by ``tol``, and on a grip so
+    narrow that its contacts, rounded to doubles, only fix its axis to ``turn`` radians,
+    by what that turn moves a path across the slice as well (contacts 3e-8 apart near
+    coordinates of 10 turn the axis by 3e-7 rad, 2e-8 at a vertex 0.06 away)."""
+    size = float(np.max(np.abs(np.concatenate([p, q]))))
+    turn = 4.0 * float(np.finfo(float).eps) * size / width
+    extra = 2.0 * model.diag * turn
+    if extra <= 0.1 * model.tol:
+        return model.eroded
+    return prep(model.geometry.buffer(-(model.tol + extra), quad_segs=4))
+
+
 def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[float]],
                feature_a: Feature | Mapping[str, Any], feature_b: Feature | Mapping[str, Any],
                params: Any, mode: Mode, *, opening_slack: float | None = None) -> str | None:
@@ -406,7 +422,7 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
         paths = [LineString([p, p - far * d]), LineString([q, q + far * d])]
     else:
         paths = [LineString([p, q])]
-    if any(model.eroded.intersects(path) for path in paths):
+    if any(_material_for(model, p, q, width).intersects(path) for path in paths):
         return "accessibility"
     slack = model.tol if opening_slack is None else opening_slack
     if not (prm.min_opening - slack <= width <= prm.max_opening + slack):

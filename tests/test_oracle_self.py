@@ -47,6 +47,25 @@ def test_rectangle_truth() -> None:
                    ([(0.0, 10.0), (40.0, 10.0)], [(20.0, 0.0), (20.0, 20.0)])), got
 
 
+def test_area_and_centroid_are_exact_far_from_the_origin() -> None:
+    """Moments about the origin cancel for a part drawn at 1e6: the oracle's com was off by
+    1e-7 of a 25-unit part there, more than the planner's exact one."""
+    from fractions import Fraction
+
+    shift = (1e6, -5e5)
+    ring = [(x + shift[0], y + shift[1])
+            for x, y in [(6.0, 0.75), (-9.1, 3.7), (4.06, -8.03), (0.5, 0.1)]]
+    poly = Polygon(ring)
+    exact = [(Fraction(x), Fraction(y)) for x, y in ring]
+    edges = list(zip(exact, exact[1:] + exact[:1], strict=True))
+    area = sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in edges) / 2
+    cx = sum((x0 + x1) * (x0 * y1 - x1 * y0) for (x0, y0), (x1, y1) in edges) / (6 * area)
+    cy = sum((y0 + y1) * (x0 * y1 - x1 * y0) for (x0, y0), (x1, y1) in edges) / (6 * area)
+    model = build_model(poly, corner_angle_deg=20.0)
+    assert abs(model.area - abs(float(area))) <= 1e-12 * abs(float(area))
+    assert abs(model.com[0] - float(cx)) <= 1e-9 and abs(model.com[1] - float(cy)) <= 1e-9
+
+
 def test_collinear_points_merge_and_orientation_is_fixed() -> None:
     clockwise = Polygon([(0, 0), (0, 20), (20, 20), (40, 20), (40, 0), (20, 0)])
     model = build_model(clockwise)
