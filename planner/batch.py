@@ -39,6 +39,9 @@ class Job(NamedTuple):
 
     pieces_a: tuple[ContactPiece, ...]
     pieces_b: tuple[ContactPiece, ...]
+    # where the pieces' rows begin in the plan's table of every feature's pieces
+    first_a: int
+    first_b: int
     sign: int
     nu_a: float
     alpha_a: float
@@ -62,6 +65,13 @@ def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_
     )
 
 
+# the answer of every job without a grip, one per reason: frozen, so shared (most jobs of
+# a finely tessellated slice end so, and building 100k equal objects costs 0.2 s)
+_NO_GRIP = {
+    reason: PairSolution(None, None, False, False, reason, ())
+    for reason in ("epsilon", "friction", "opening", "accessibility")
+}
+
 # jobs per batch: bounds the memory of the (jobs x candidates) arrays to ~100 MB
 _JOBS_PER_BATCH = 4096
 
@@ -74,11 +84,13 @@ def solve_batch(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
+    piece_rows: ContactRows,
     index: EdgeIndex | None = None,
     pockets: Pockets | None = None,
 ) -> list[PairSolution | Unconstrained]:
     """Per job its solution, or its unconstrained optima when one of them is blocked.
 
+    ``piece_rows`` holds the jobs' pieces as rows (``Job.first_a``, ``Job.first_b``);
     ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test;
     ``pockets`` settles squeeze jobs whose contacts cannot leave their pockets.
     """
@@ -91,6 +103,7 @@ def solve_batch(
             com=com,
             tol=tol,
             blockers=blockers,
+            piece_rows=piece_rows,
             index=index,
             pockets=pockets,
         )
@@ -108,6 +121,7 @@ def _solve_some(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
+    piece_rows: ContactRows,
     index: EdgeIndex | None,
     pockets: Pockets | None,
 ) -> list[PairSolution | Unconstrained | None]:
@@ -115,23 +129,19 @@ def _solve_some(
     if not jobs:
         return out
     arc_lo, arc_hi, arc_ok = _arcs(jobs)
-    # piece pairs of the jobs whose opening bounds cannot bind
-    pp_job: list[int] = []
-    pp_a: list[ContactPiece] = []
-    pp_b: list[ContactPiece] = []
-    for j, job in enumerate(jobs):
-        if not job.pieces_a or not job.pieces_b:
-            out[j] = PairSolution(None, None, False, False, "epsilon", ())
-            continue
-        for a, b in ((a, b) for a in job.pieces_a for b in job.pieces_b):
-            pp_job.append(j)
-            pp_a.append(a)
-            pp_b.append(b)
-    if not pp_job:
+    # every job's piece pairs, job by job: (piece of a, piece of b) in row-major order
+    n_a = np.array([len(job.pieces_a) for job in jobs], dtype=np.int64)
+    n_b = np.array([len(job.pieces_b) for job in jobs], dtype=np.int64)
+    for j in np.flatnonzero(n_a * n_b == 0).tolist():
+        out[j] = _NO_GRIP["epsilon"]
+    job_idx, local_a, local_b = _piece_pairs(n_a, n_b)
+    if not len(job_idx):
         return out
-    job_idx = np.asarray(pp_job, dtype=np.int64)
-    rows_a = ContactRows.stack(pp_a)
-    rows_b = ContactRows.stack(pp_b)
+    pp_job = job_idx.tolist()
+    first_a = np.array([job.first_a for job in jobs], dtype=np.int64)
+    first_b = np.array([job.first_b for job in jobs], dtype=np.int64)
+    rows_a = piece_rows.take(first_a[job_idx] + local_a)
+    rows_b = piece_rows.take(first_b[job_idx] + local_b)
     nu = np.array([j.nu_a for j in jobs])[job_idx]
     gamma = np.array([j.gamma for j in jobs])[job_idx]
     sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
@@ -191,7 +201,7 @@ def _solve_some(
         opening = set(job_idx[lost][ok_free.any(axis=1)].tolist())
         for j in unsettled:
             reason = "opening" if j in opening else "friction"
-            out[j] = PairSolution(None, None, False, False, reason, ())
+            out[j] = _NO_GRIP[reason]
     if not settled:
         return out
     blocked_for_sure = {j for j in settled if jobs[j].enclosed and jobs[j].sign > 0}
@@ -213,7 +223,7 @@ def _solve_some(
             can_leave = set(job_idx[rows[free_rows]].tolist())
             blocked_for_sure |= {j for j in squeeze if j not in can_leave}
     for j in blocked_for_sure:
-        out[j] = PairSolution(None, None, False, False, "accessibility", ())
+        out[j] = _NO_GRIP["accessibility"]
     settled = [j for j in settled if j not in blocked_for_sure]
     if not settled:
         return out
@@ -266,8 +276,8 @@ def _solve_some(
                     float(psi.ravel()[row]),
                     float(c_best[row]),
                     float(phi[row]),
-                    pp_a[pp],
-                    pp_b[pp],
+                    jobs[j].pieces_a[int(local_a[pp])],
+                    jobs[j].pieces_b[int(local_b[pp])],
                 )
             )
         if free[i] and free[n + i]:
@@ -276,6 +286,16 @@ def _solve_some(
         else:  # a blocked optimum: the full search decides, starting from these
             out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
+
+
+def _piece_pairs(n_a: IntArray, n_b: IntArray) -> tuple[IntArray, IntArray, IntArray]:
+    """Per piece pair its job and the local indices of its two pieces, for jobs with
+    ``n_a`` and ``n_b`` pieces: job by job, ``a`` major."""
+    per_job = n_a * n_b
+    job_idx = np.repeat(np.arange(len(n_a)), per_job)
+    starts = np.concatenate([[0], np.cumsum(per_job)[:-1]]).astype(np.int64)
+    local = np.arange(len(job_idx)) - starts[job_idx]
+    return job_idx, local // n_b[job_idx], local % n_b[job_idx]
 
 
 def _at_wedge(

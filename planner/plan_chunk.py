@@ -116,10 +116,13 @@ def _solve(
 ) -> dict[int, PairSolution | Unconstrained]:
     """``batch.solve_batch`` of the table's rows ``todo``, by row."""
     pieces, on_hull, enclosed = ctx.pieces, ctx.on_hull, ctx.enclosed
+    first = ctx.piece_table.first.tolist()
     jobs = [
         Job(
             pieces[fa[j]],
             pieces[fb[j]],
+            first[fa[j]],
+            first[fb[j]],
             sign[j],
             table.nu_a[j],
             table.alpha_a[j],
@@ -138,6 +141,7 @@ def _solve(
         com=ctx.model.com,
         tol=ctx.tol,
         blockers=ctx.blockers,
+        piece_rows=ctx.piece_table.rows,
         index=ctx.edge_index,
         pockets=ctx.pockets,
     )
