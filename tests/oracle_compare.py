@@ -18,6 +18,7 @@ from oracle_model import (
     OracleParams,
     SliceModel,
     check_grip,
+    contact_rounding,
     measures,
     pair_angles,
 )
@@ -57,13 +58,11 @@ def _delta_slack(model: SliceModel, grip: Mapping[str, Any], *widths: float) -> 
 
 def _printed_turn(grip: Mapping[str, Any]) -> float:
     """How far the axis of a grip can turn (radians) between its true contacts and ``p``,
-    ``q`` as printed: each coordinate is rounded to a double, by up to one unit in the
-    last place of its magnitude. Far from the origin a narrow grip's direction is only
-    known to that: 2e-12 of 1e4 across a jaw opening of 2e-5 is 1e-7 rad."""
+    ``q`` as printed, each rounded to doubles: far from the origin a narrow grip's
+    direction is only known to that (2e-12 of 1e4 across 2e-5 is 1e-7 rad)."""
     p, q = np.asarray(grip["p"], float), np.asarray(grip["q"], float)
     width = float(np.linalg.norm(q - p))
-    size = float(np.max(np.abs(np.concatenate([p, q]))))
-    return 4.0 * float(np.finfo(float).eps) * size / width if width > 0 else math.inf
+    return 2.0 * contact_rounding(p, q) / width if width > 0 else math.inf
 
 
 def _deg_close(a: float, b: float, tol: float = 1e-6) -> bool:

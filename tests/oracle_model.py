@@ -21,7 +21,7 @@ from shapely.prepared import PreparedGeometry, prep
 __all__ = [
     "ANG_TOL", "MIN_WIDTH_REL", "REL_TOL", "Feature", "Measures", "OracleParams", "SliceModel",
     "build_model",
-    "check_grip", "measures", "wrap",
+    "check_grip", "contact_rounding", "measures", "wrap",
 ]
 
 Mode = Literal["squeeze", "expand"]
@@ -354,14 +354,17 @@ def _on_feature(model: SliceModel, x: np.ndarray, f: Feature) -> bool:
     return bool(np.linalg.norm(s + lam * u - x) <= 10 * model.tol)
 
 
-def _material_for(model: SliceModel, p: np.ndarray, q: np.ndarray,
-                  width: float) -> PreparedGeometry:
+def contact_rounding(p: np.ndarray, q: np.ndarray) -> float:
+    """How far contacts rounded to doubles can be from the true ones: a few units in the
+    last place of their coordinates' magnitude."""
+    return 2.0 * float(np.finfo(float).eps) * float(np.max(np.abs(np.concatenate([p, q]))))
+
+
+def _material_for(model: SliceModel, turn: float) -> PreparedGeometry:
     """The material a grip's jaw paths must not enter: eroded by ``tol``, and on a grip so
     narrow that its contacts, rounded to doubles, only fix its axis to ``turn`` radians,
     by what that turn moves a path across the slice as well (contacts 3e-8 apart near
     coordinates of 10 turn the axis by 3e-7 rad, 2e-8 at a vertex 0.06 away)."""
-    size = float(np.max(np.abs(np.concatenate([p, q]))))
-    turn = 4.0 * float(np.finfo(float).eps) * size / width
     extra = 2.0 * model.diag * turn
     if extra <= 0.1 * model.tol:
         return model.eroded
@@ -406,23 +409,27 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
     # the planner's rule: contacts closer than MIN_WIDTH_REL of the diagonal are one point
     # (with the opening's rounding slack where one is given: near a sharp corner the width
     # changes by 1e-7 of itself over the 0.001 degrees a cone check steps)
+    # (far from the origin, rounding the contacts to doubles moves them by ``rounding``
+    # and turns a narrow axis by ``turn``: 1e-7 and 1e-5 rad for a width of 0.02 at 1e9)
+    rounding = contact_rounding(p, q)
+    turn = 2.0 * rounding / width if width > 0 else math.inf
     min_width = MIN_WIDTH_REL * model.diag
     if width < (min_width * (1.0 - 1e-6) if opening_slack is None
-                else min_width - opening_slack):
+                else min_width - opening_slack) - 2.0 * rounding:
         return "degenerate"
     d = (q - p) / width
     force = d if mode == "squeeze" else -d
     alpha = prm.alpha_rad
-    if _angle_between(force, fa.normal) > fa.half_angle(alpha) + ANG_TOL:
+    if _angle_between(force, fa.normal) > fa.half_angle(alpha) + ANG_TOL + turn:
         return "friction"
-    if _angle_between(-force, fb.normal) > fb.half_angle(alpha) + ANG_TOL:
+    if _angle_between(-force, fb.normal) > fb.half_angle(alpha) + ANG_TOL + turn:
         return "friction"
     far = 4.0 * model.diag + float(np.linalg.norm(p - model.vertices[0]))
     if mode == "squeeze":
         paths = [LineString([p, p - far * d]), LineString([q, q + far * d])]
     else:
         paths = [LineString([p, q])]
-    if any(_material_for(model, p, q, width).intersects(path) for path in paths):
+    if any(_material_for(model, turn).intersects(path) for path in paths):
         return "accessibility"
     slack = model.tol if opening_slack is None else opening_slack
     if not (prm.min_opening - slack <= width <= prm.max_opening + slack):
