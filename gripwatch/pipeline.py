@@ -18,6 +18,7 @@ from shapely.geometry import MultiPolygon
 import planner
 from gripwatch.config import Config, load_config
 from gripwatch.errors import GripwatchError, PartError
+from planner.gc_pause import collector_paused
 
 __all__ = [
     "PlanOutput",
@@ -134,6 +135,7 @@ def _plan_mesh(path: Path, data: bytes, config: Config) -> PlanOutput:
     return PlanOutput(result, (np.asarray(part.vertices), np.asarray(part.faces)))
 
 
+@collector_paused()  # the result's dicts and lists: see planner.gc_pause
 def plan_bytes(path: Path, data: bytes, config: Config) -> PlanOutput:
     """Plan the given content of ``path`` (it is not read again).
 

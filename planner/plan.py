@@ -11,6 +11,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from planner.cones import Cone
 from planner.errors import InvalidParameterError
 from planner.friction import friction_ok
+from planner.gc_pause import collector_paused
 from planner.geometry import FloatArray, signed_angle
 from planner.grip_rows import GripRows
 from planner.pair_results import cone_angles, distinct_cones
@@ -91,6 +92,7 @@ def _ranked(
     )
 
 
+@collector_paused()
 def plan(
     slice_: Polygon | MultiPolygon | Iterable[Polygon],
     /,

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
+from planner.gc_pause import collector_paused
 from planner.geometry import FloatArray
 from planner.params import PlanParams
 from planner.slice_model import SliceModel
@@ -150,6 +151,7 @@ class PlanResult:
     def grippable(self) -> bool:
         return bool(self.grips)
 
+    @collector_paused()
     def to_json(self) -> dict[str, Any]:
         """The plan result as JSON (docs/result-format.md)."""
         m = self.model
