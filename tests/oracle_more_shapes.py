@@ -7,7 +7,10 @@ and machined plates (hypothesis strategies).
 - ``tessellated``: rings, stadiums, rounded rectangles and D-shafts as a mesh export
   tessellates them, with chamfers at exactly 45 degrees;
 - ``plates``: a plate with a step or notch and one to three holes and slots, for expand
-  mode above all.
+  mode above all;
+- ``nested_cases``: an island inside a hole, sometimes another beside the part, scaled
+  from 1e-3 to 1e3 and drawn up to 5e4 of its size away from the origin, as a CAD frame
+  may place a part.
 
 Slices whose rings of one polygon touch other than at a vertex of both are left out: the
 planner documents a path through such a point as refused, conservatively
@@ -21,13 +24,13 @@ import math
 import numpy as np
 from hypothesis import assume
 from hypothesis import strategies as st
-from oracle_shapes import Case
+from oracle_shapes import Case, star
 from shapely import affinity
 from shapely.geometry import LinearRing, LineString, MultiPolygon, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 
-__all__ = ["more_cases"]
+__all__ = ["more_cases", "nested_cases"]
 
 
 def _polygons(geom: BaseGeometry) -> list[Polygon]:
@@ -150,5 +153,62 @@ def more_cases(draw: st.DrawFn) -> Case:
               "min_opening": draw(st.sampled_from([0.0, 0.0, 0.05])) * diag,
               "corner_angle_deg": draw(st.sampled_from([0.0, 20.0, 45.0, 61.0])),
               "mode": draw(st.sampled_from(["squeeze", "expand", "expand", "both"])),
+              "rank_by": draw(st.sampled_from(["friction", "torque"]))}
+    return Case(geom, com, params)
+
+
+def _star_ring(draw: st.DrawFn, n_max: int, scale: float, centre: tuple[float, float],
+               r_min: float = 0.5) -> np.ndarray:
+    n = draw(st.integers(3, n_max))
+    gaps = draw(st.lists(st.floats(0.4, 1.0), min_size=n, max_size=n))
+    radii = draw(st.lists(st.floats(r_min, 1.0), min_size=n, max_size=n))
+    return star(gaps, radii, draw(st.floats(0.0, 2 * math.pi)), scale, centre)
+
+
+def _shrunk_into(ring: np.ndarray, room: BaseGeometry, centre: tuple[float, float]) -> Polygon:
+    """``ring`` shrunk about ``centre`` until it fits in ``room`` (or nothing: rejected)."""
+    c = np.asarray(centre)
+    for _ in range(12):
+        if room.contains(Polygon(ring)):
+            return Polygon(ring)
+        ring = (ring - c) * 0.7 + c
+    assume(False)
+    raise AssertionError  # not reached: assume(False) ends the example
+
+
+@st.composite
+def _nested(draw: st.DrawFn) -> BaseGeometry:
+    outer = _star_ring(draw, 7, 10.0, (0.0, 0.0), r_min=0.6)
+    hole_centre = (draw(st.floats(-1, 1)), draw(st.floats(-1, 1)))
+    hole = _shrunk_into(_star_ring(draw, 5, 5.0, hole_centre, r_min=0.6),
+                        Polygon(outer).buffer(-0.2), hole_centre)
+    inside = hole.representative_point()
+    island = _shrunk_into(_star_ring(draw, 5, draw(st.floats(0.3, 3.0)), (inside.x, inside.y)),
+                          hole.buffer(-0.05), (inside.x, inside.y))
+    parts = [Polygon(outer, [np.asarray(hole.exterior.coords)[:-1]]), island]
+    if draw(st.booleans()):
+        beside = (float(outer[:, 0].max()) + draw(st.floats(4.5, 9.0)), draw(st.floats(-5, 5)))
+        parts.append(Polygon(_star_ring(draw, 4, draw(st.floats(1.0, 4.0)), beside)))
+    geom = MultiPolygon(parts)
+    assume(geom.is_valid)
+    k = draw(st.sampled_from([1e-3, 1.0, 1.0, 37.0, 1e3]))
+    away = draw(st.sampled_from([0.0, 0.0, 1e3, 1e5])) * 10.0 * k
+    return affinity.translate(affinity.scale(geom, k, k, origin=(0, 0)), away, -0.5 * away)
+
+
+@st.composite
+def nested_cases(draw: st.DrawFn) -> Case:
+    """A nested slice (``_nested``) with parameters, expand mode weighted up."""
+    geom = draw(_nested())
+    minx, miny, maxx, maxy = geom.bounds
+    diag = math.hypot(maxx - minx, maxy - miny)
+    com = None if draw(st.booleans()) else (minx + draw(st.floats(-0.1, 1.1)) * (maxx - minx),
+                                            miny + draw(st.floats(-0.1, 1.1)) * (maxy - miny))
+    params = {"mu": draw(st.one_of(st.sampled_from([0.0, 0.25, 0.6, 1.0]), st.floats(0.05, 1.6))),
+              "epsilon": draw(st.sampled_from([0.0, 0.005, 0.02, 0.05])) * diag,
+              "max_opening": draw(st.sampled_from([10.0, 10.0, 0.8, 0.3])) * diag,
+              "min_opening": draw(st.sampled_from([0.0, 0.0, 0.15])) * diag,
+              "corner_angle_deg": draw(st.sampled_from([0.0, 10.0, 20.0, 45.0])),
+              "mode": draw(st.sampled_from(["squeeze", "expand", "both", "expand"])),
               "rank_by": draw(st.sampled_from(["friction", "torque"]))}
     return Case(geom, com, params)

@@ -12,7 +12,7 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle import build_model
 from oracle_compare import DELTA_TOL_REL, PHI_TOL_RAD, disagreements
-from oracle_more_shapes import more_cases
+from oracle_more_shapes import more_cases, nested_cases
 from oracle_shapes import Case, cases, rectilinear_cases
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
@@ -62,6 +62,13 @@ def test_planner_agrees_with_the_oracle_on_rectilinear_parts(case: Case) -> None
 @MORE
 @given(more_cases())
 def test_planner_agrees_with_the_oracle_on_general_tessellated_and_plate_parts(case: Case) -> None:
+    _check_against_the_oracle(case)
+
+
+@PROPERTY
+@given(nested_cases())
+def test_planner_agrees_with_the_oracle_on_islands_in_holes_at_any_scale_and_place(
+        case: Case) -> None:
     _check_against_the_oracle(case)
 
 
