@@ -11,13 +11,12 @@ accessible they are the job's answer; the others go on to the accessible search 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
 from planner.directions import bounds_active, onto_arcs
-from planner.early import arc_rows
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
@@ -25,44 +24,54 @@ from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
 from planner.pockets import Pockets, can_leave_pockets
 from planner.ranked_rows import first_per_group
 
-__all__ = ["Job", "solve_batch"]
+__all__ = ["Jobs", "solve_batch"]
 
 IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
 
 # rows x (edges + vertices) per accessibility chunk: bounds memory to ~50 MB
 _CELLS_PER_CHUNK = 1_000_000
 
 
-class Job(NamedTuple):
-    """One feature pair in one mode, with its pair angles (radians). (A named tuple: a
-    plan makes one per pair, and a frozen dataclass costs several times more to build.)"""
+@dataclass(frozen=True, slots=True)
+class Jobs:
+    """Feature pairs, each in one mode, as columns (one row per job). (Columns: a plan has
+    up to some 10^5 jobs, and an object per job cost a tenth of the batch's time.)"""
 
-    pieces_a: tuple[ContactPiece, ...]
-    pieces_b: tuple[ContactPiece, ...]
-    # where the pieces' rows begin in the plan's table of every feature's pieces
-    first_a: int
-    first_b: int
-    sign: int
-    nu_a: float
-    alpha_a: float
-    alpha_b: float
-    beta: float
-    gamma: float
+    # each job's features' contact pieces, and where their rows begin in the plan's table
+    # of every feature's pieces
+    pieces_a: list[tuple[ContactPiece, ...]]
+    pieces_b: list[tuple[ContactPiece, ...]]
+    first_a: IntArray
+    first_b: IntArray
+    sign: IntArray  # +1 squeeze, -1 expand
+    nu_a: FloatArray  # feature a's normal (radians)
+    gamma: FloatArray  # the balanced axis, relative to nu_a
+    # friction arcs in theta (relative to nu_a), (J, 3) lo/hi and validity (early.arc_rows)
+    arcs: tuple[FloatArray, FloatArray, BoolArray]
     # both features lie on the convex hull of the whole slice: a squeeze jaw leaving
     # a hull edge outward never meets material again, so accessibility holds
-    on_hull: bool = False
+    on_hull: BoolArray
     # a feature of a hole (or of an island inside a hole): in squeeze mode a jaw can never
     # reach it, since any ray into a bounded hole leaves it into the material
-    enclosed: bool = False
+    enclosed: BoolArray
 
+    def __len__(self) -> int:
+        return len(self.pieces_a)
 
-def _arcs(jobs: list[Job]) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
-    """Friction arcs in theta, ``(J, 3)`` lo/hi and validity (see early.arc_rows)."""
-    return arc_rows(
-        np.array([j.alpha_a for j in jobs]),
-        np.array([j.alpha_b for j in jobs]),
-        np.array([j.beta for j in jobs]),
-    )
+    def take(self, rows: slice) -> Jobs:
+        return Jobs(
+            self.pieces_a[rows],
+            self.pieces_b[rows],
+            self.first_a[rows],
+            self.first_b[rows],
+            self.sign[rows],
+            self.nu_a[rows],
+            self.gamma[rows],
+            (self.arcs[0][rows], self.arcs[1][rows], self.arcs[2][rows]),
+            self.on_hull[rows],
+            self.enclosed[rows],
+        )
 
 
 # the answer of every job without a grip, one per reason: frozen, so shared (most jobs of
@@ -77,7 +86,7 @@ _JOBS_PER_BATCH = 4096
 
 
 def solve_batch(
-    jobs: list[Job],
+    jobs: Jobs,
     *,
     min_width: float,
     max_width: float,
@@ -97,7 +106,7 @@ def solve_batch(
     out: list[PairSolution | Unconstrained | None] = []
     for start in range(0, len(jobs), _JOBS_PER_BATCH):
         out += _solve_some(
-            jobs[start : start + _JOBS_PER_BATCH],
+            jobs.take(slice(start, start + _JOBS_PER_BATCH)),
             min_width=min_width,
             max_width=max_width,
             com=com,
@@ -114,7 +123,7 @@ def solve_batch(
 
 
 def _solve_some(
-    jobs: list[Job],
+    jobs: Jobs,
     *,
     min_width: float,
     max_width: float,
@@ -128,23 +137,21 @@ def _solve_some(
     out: list[PairSolution | Unconstrained | None] = [None] * len(jobs)
     if not jobs:
         return out
-    arc_lo, arc_hi, arc_ok = _arcs(jobs)
+    arc_lo, arc_hi, arc_ok = jobs.arcs
     # every job's piece pairs, job by job: (piece of a, piece of b) in row-major order
-    n_a = np.array([len(job.pieces_a) for job in jobs], dtype=np.int64)
-    n_b = np.array([len(job.pieces_b) for job in jobs], dtype=np.int64)
+    n_a = np.array([len(pieces) for pieces in jobs.pieces_a], dtype=np.int64)
+    n_b = np.array([len(pieces) for pieces in jobs.pieces_b], dtype=np.int64)
     for j in np.flatnonzero(n_a * n_b == 0).tolist():
         out[j] = _NO_GRIP["epsilon"]
     job_idx, local_a, local_b = _piece_pairs(n_a, n_b)
     if not len(job_idx):
         return out
     pp_job = job_idx.tolist()
-    first_a = np.array([job.first_a for job in jobs], dtype=np.int64)
-    first_b = np.array([job.first_b for job in jobs], dtype=np.int64)
-    rows_a = piece_rows.take(first_a[job_idx] + local_a)
-    rows_b = piece_rows.take(first_b[job_idx] + local_b)
-    nu = np.array([j.nu_a for j in jobs])[job_idx]
-    gamma = np.array([j.gamma for j in jobs])[job_idx]
-    sign = np.array([j.sign for j in jobs], dtype=np.int64)[job_idx]
+    rows_a = piece_rows.take(jobs.first_a[job_idx] + local_a)
+    rows_b = piece_rows.take(jobs.first_b[job_idx] + local_b)
+    nu = jobs.nu_a[job_idx]
+    gamma = jobs.gamma[job_idx]
+    sign = jobs.sign[job_idx]
 
     # rows no chord of which meets the opening bounds hold no grip: the bounds' events,
     # the costliest candidates, cannot change that (nor, with the pieces' ends' lines and
@@ -204,10 +211,12 @@ def _solve_some(
             out[j] = _NO_GRIP[reason]
     if not settled:
         return out
-    blocked_for_sure = {j for j in settled if jobs[j].enclosed and jobs[j].sign > 0}
+    squeezes = (jobs.sign > 0).tolist()
+    enclosed = jobs.enclosed.tolist()
+    blocked_for_sure = {j for j in settled if enclosed[j] and squeezes[j]}
     if pockets is not None:
         # squeeze jobs none of whose contact pairs the pockets let out (planner.pockets)
-        squeeze = [j for j in settled if jobs[j].sign > 0 and j not in blocked_for_sure]
+        squeeze = [j for j in settled if squeezes[j] and j not in blocked_for_sure]
         rows = np.flatnonzero(np.isin(job_idx, squeeze))
         if len(rows):
             shift = nu[rows][:, None]
@@ -230,7 +239,7 @@ def _solve_some(
     # accessibility of both optima of every settled job, in chunks
     check_rows = np.array([best_phi[j] for j in settled] + [best_delta[j] for j in settled])
     pp_of_row = flat_pp[check_rows]
-    hull = np.array([jobs[j].on_hull and jobs[j].sign > 0 for j in job_idx[pp_of_row]], dtype=bool)
+    hull = (jobs.on_hull & (jobs.sign > 0))[job_idx[pp_of_row]]
     free = hull.copy()
     rest = np.flatnonzero(~hull)
     if len(rest) and index is not None:
@@ -276,8 +285,8 @@ def _solve_some(
                     float(psi.ravel()[row]),
                     float(c_best[row]),
                     float(phi[row]),
-                    jobs[j].pieces_a[int(local_a[pp])],
-                    jobs[j].pieces_b[int(local_b[pp])],
+                    jobs.pieces_a[j][int(local_a[pp])],
+                    jobs.pieces_b[j][int(local_b[pp])],
                 )
             )
         if free[i] and free[n + i]:

@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.access_batch import search_accessible
-from planner.batch import Job, solve_batch
+from planner.batch import Jobs, solve_batch
 from planner.cones import Cone, cones_of
 from planner.contact_pairs import Relevance, relevance
 from planner.early import early_reasons
@@ -75,7 +75,7 @@ def solve_chunk(
     reason = np.array([-1 if r is None else code[r] for r in early], dtype=np.int8)
     fa_list, fb_list = fa.tolist(), fb.tolist()
     todo = [j for j, r in enumerate(early) if r is None]
-    known = _solve(ctx, table, fa_list, fb_list, sign.tolist(), todo)
+    known = _solve(ctx, table, fa, fb, sign, todo)
     # rows whose unconstrained optimum is blocked: the accessible search, all at once
     probs = {
         j: pair_problem(ctx, fa_list[j], fb_list[j], mode_of[j], table.at(j))
@@ -109,31 +109,29 @@ def solve_chunk(
 def _solve(
     ctx: PlanContext,
     table: AngleTable,
-    fa: list[int],
-    fb: list[int],
-    sign: list[int],
+    fa: IntArray,
+    fb: IntArray,
+    sign: IntArray,
     todo: list[int],
 ) -> dict[int, PairSolution | Unconstrained]:
     """``batch.solve_batch`` of the table's rows ``todo``, by row."""
-    pieces, on_hull, enclosed = ctx.pieces, ctx.on_hull, ctx.enclosed
-    first = ctx.piece_table.first.tolist()
-    jobs = [
-        Job(
-            pieces[fa[j]],
-            pieces[fb[j]],
-            first[fa[j]],
-            first[fb[j]],
-            sign[j],
-            table.nu_a[j],
-            table.alpha_a[j],
-            table.alpha_b[j],
-            table.beta[j],
-            table.gamma[j],
-            on_hull[fa[j]] and on_hull[fb[j]],
-            enclosed[fa[j]] or enclosed[fb[j]],
-        )
-        for j in todo
-    ]
+    rows = np.asarray(todo, dtype=np.int64)
+    ta, tb = fa[rows], fb[rows]
+    on_hull, enclosed = np.asarray(ctx.on_hull), np.asarray(ctx.enclosed)
+    pieces = ctx.pieces
+    arc_lo, arc_hi, arc_ok = table.arcs
+    jobs = Jobs(
+        [pieces[f] for f in ta.tolist()],
+        [pieces[f] for f in tb.tolist()],
+        ctx.piece_table.first[ta],
+        ctx.piece_table.first[tb],
+        sign[rows],
+        table.columns.nu_a[rows],
+        table.columns.gamma[rows],
+        (arc_lo[rows], arc_hi[rows], arc_ok[rows]),
+        on_hull[ta] & on_hull[tb],
+        enclosed[ta] | enclosed[tb],
+    )
     known = solve_batch(
         jobs,
         min_width=ctx.min_width,

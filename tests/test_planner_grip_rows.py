@@ -47,7 +47,8 @@ def test_early_verdicts_are_the_batch_verdicts(case: Case) -> None:
     table = AngleTable(model, ctx.alpha, fa, fb, np.concatenate([beta] * len(modes)))
     early = early_reasons(ctx.piece_table, fa, fb, sign.astype(np.int64),
                           table.columns.nu_a, table.arcs, ctx.tol)
-    every = _solve(ctx, table, fa.tolist(), fb.tolist(), sign.tolist(), list(range(len(fa))))
+    every = _solve(ctx, table, fa.astype(np.int64), fb.astype(np.int64), sign.astype(np.int64),
+                   list(range(len(fa))))
     settled = [i for i, reason in enumerate(early) if reason is not None]
     note(f"{len(settled)} of {len(fa)} pairs settled early")
     for i in settled:
