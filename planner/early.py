@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.directions import lines_can_meet
+from planner.friction import ANGLE_SLACK_RAD
 from planner.geometry import FloatArray
 from planner.lines import ContactPiece, ContactRows
 
@@ -35,7 +36,7 @@ def arc_rows(
     shifts = np.array([-2.0 * math.pi, 0.0, 2.0 * math.pi])
     lo = np.maximum(-alpha_a[:, None], beta[:, None] - alpha_b[:, None] + shifts)
     hi = np.minimum(alpha_a[:, None], beta[:, None] + alpha_b[:, None] + shifts)
-    valid = hi >= lo - 1e-12
+    valid = hi >= lo - ANGLE_SLACK_RAD
     return lo, np.maximum(hi, lo), np.asarray(valid)
 
 

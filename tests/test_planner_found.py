@@ -191,6 +191,21 @@ FOUND_CASES = {
         {"mu": 1.0, "epsilon": 0.0, "max_opening": 0.3235971766353216,
          "corner_angle_deg": 20.0, "mode": "both"},
     ),
+    # a slice of a real part file, off its com and simplified: its top and left edges
+    # are square to 3e-10 rad past the friction bound at mu = 1,
+    # inside the friction test's 1e-9 slack, but the friction arcs of the early verdicts
+    # kept a slack of 1e-12, found no arc, and gave "friction" where a grip exists
+    "a pair within the friction slack of square": (
+        "POLYGON ((0.0343464221060276 1.8827978014945983, 0.0036375393276103 "
+        "10.043064079284669, 1.8827978014945983 11.965653638839722, 10.043064079284669 "
+        "11.996362524032593, 11.965653638839722 10.11720235824585, 11.996362524032593 "
+        "1.9569356036186218, 10.11720235824585 0.0343464221060276, 6.0546875 0, 6 "
+        "0.5546875, 5.9453125 -5.463696029013219e-16, 1.9569356036186218 "
+        "0.0036375393276103, 0.0343464221060276 1.8827978014945983))",
+        (6.000000004758689, 6.0024907321024665),
+        {"mu": 1.0, "epsilon": 0.33925693293831494, "max_opening": 6.785138658766299,
+         "corner_angle_deg": 0.0, "mode": "squeeze", "rank_by": "torque"},
+    ),
     # an expand grip of the least width, 2e-5 wide, at a part drawn at 1e4: its phi,
     # recomputed from its contacts as doubles, is 1e-6 degrees off (an oracle fault: the
     # measures now allow for the turn that rounding the contacts gives the axis)
