@@ -431,7 +431,9 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
         paths = [LineString([p, q])]
     if any(_material_for(model, turn).intersects(path) for path in paths):
         return "accessibility"
-    slack = model.tol if opening_slack is None else opening_slack
+    # (the planner allows tol too: a width at its very end, recomputed from the rounded
+    # contacts, can pass it by their rounding)
+    slack = (model.tol if opening_slack is None else opening_slack) + 2.0 * rounding
     if not (prm.min_opening - slack <= width <= prm.max_opening + slack):
         return "opening"
     if len(model.corners) and prm.epsilon > 0:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import shapely
 from hypothesis import strategies as st
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon, box
@@ -41,7 +42,10 @@ class Case:
     params: dict[str, Any]
 
     def describe(self) -> str:
-        return f"geometry={self.geometry.wkt} com={self.com} params={self.params}"
+        # WKT for reading; the hex WKB holds the coordinates exactly (GEOS prints WKT with
+        # at most 16 or 17 digits, which loses the last bit of some coordinates)
+        return (f"geometry={self.geometry.wkt} com={self.com} params={self.params} "
+                f"wkb={shapely.to_wkb(self.geometry, hex=True)}")
 
 
 @st.composite
