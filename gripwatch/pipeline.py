@@ -97,9 +97,16 @@ def _plan_geojson(path: Path, data: bytes, config: Config) -> PlanOutput:
     return PlanOutput(result, None)
 
 
-def _plane_to_part(matrix: np.ndarray, xy: list[float]) -> list[float]:
-    v = matrix @ np.array([xy[0], xy[1], 0.0, 1.0])
-    return [float(v[0]), float(v[1]), float(v[2])]
+def _set_part_points(matrix: np.ndarray, grips: list[dict[str, Any]]) -> None:
+    """Give every grip its contacts in part coordinates, ``p3`` and ``q3``: one matrix
+    product for all of them (a part of 100k faces has some 30k grips)."""
+    if not grips:
+        return
+    plane = np.array([[*g["p"], *g["q"]] for g in grips], dtype=np.float64).reshape(-1, 2)
+    homogeneous = np.column_stack([plane, np.zeros(len(plane)), np.ones(len(plane))])
+    part = (homogeneous @ matrix.T)[:, :3].tolist()
+    for g, p3, q3 in zip(grips, part[0::2], part[1::2], strict=True):
+        g["p3"], g["q3"] = p3, q3
 
 
 def _plan_mesh(path: Path, data: bytes, config: Config) -> PlanOutput:
@@ -120,9 +127,7 @@ def _plan_mesh(path: Path, data: bytes, config: Config) -> PlanOutput:
     m = np.asarray(part.part_from_plane, dtype=np.float64)
     result["slice"]["part_from_plane"] = [[float(v) for v in row] for row in m]
     result["params"]["simplify_tolerance"] = part.simplify_tolerance
-    for grip in [*result["grips"], *(g for p in result["pairs"] for g in p["grips"])]:
-        grip["p3"] = _plane_to_part(m, grip["p"])
-        grip["q3"] = _plane_to_part(m, grip["q"])
+    _set_part_points(m, [*result["grips"], *(g for p in result["pairs"] for g in p["grips"])])
     result["warnings"] = [*part.warnings, *result["warnings"]]
     result["part"] = _part_info(
         path,
