@@ -274,15 +274,22 @@ def _accessible(prob: PairProblem, choice: AxisChoice) -> bool:
 def _intersect_arc(
     arcs: list[tuple[float, float]], start: float, width: float
 ) -> list[tuple[float, float]]:
-    """The parts of the arcs ``[(lo, hi)]`` inside the circular arc ``[start, start+width]``."""
+    """The parts of the arcs ``[(lo, hi)]`` inside the circular arc ``[start, start+width]``,
+    closed: where they only touch within rounding (``_TOUCH_RAD``), the one direction."""
     out = []
     for lo, hi in arcs:
         for k in range(-2, 3):
             s0 = start + 2.0 * math.pi * k
             a, b = max(lo, s0), min(hi, s0 + width)
-            if b >= a:
-                out.append((a, b))
+            if b >= a - _TOUCH_RAD:
+                out.append((a, max(a, b)))
     return out
+
+
+# Rounding slack where two arcs' ends meet: the ends are the same direction computed along
+# two paths (a notch's side at p and at q, both the direction of the edge from p to q, say)
+# and can cross by an ulp, which would leave no direction where one exists
+_TOUCH_RAD = 1e-12
 
 
 def leaving_vertex_contacts(
