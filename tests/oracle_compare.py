@@ -203,10 +203,22 @@ def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: in
     return out
 
 
+def _beyond_the_cone(witness: Any, alpha_rad: float) -> bool:
+    """Whether the oracle's grip is valid only by the angular slack: its force lies outside
+    a contact's friction cone (past ``alpha``, beyond a reflex contact's fan) by more than
+    rounding. The planner's friction arcs are exact, so it may or may not find such a
+    grip (docs/grip-model.md); one that does is still checked for validity."""
+    return bool(math.atan(witness.m.mu_required) > alpha_rad + 1e-12)
+
+
 def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
-                where: str) -> list[str]:
+                where: str, alpha_rad: float) -> list[str]:
     out = []
     diag = model.diag
+    if truth.best_phi is not None and _beyond_the_cone(truth.best_phi, alpha_rad):
+        return out
+    if truth.best_delta is not None and _beyond_the_cone(truth.best_delta, alpha_rad):
+        return out
     if truth.best_phi is not None and not grips:
         return [f"{where}: no grip, but the oracle finds p={list(truth.best_phi.p)} "
                 f"q={list(truth.best_phi.q)} (phi {math.degrees(truth.best_phi.m.phi_rad)} deg)"]
@@ -365,7 +377,7 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
             out += grip_problems(model, g, ia, ib, params, mode, where)
         if bool(pr["grips"]) == (pr["reason"] is not None):
             out.append(f"{where}: grips {len(pr['grips'])} with reason {pr['reason']!r}")
-        out += _optimality(model, truth, pr["grips"], where)
+        out += _optimality(model, truth, pr["grips"], where, OracleParams.of(params).alpha_rad)
         for cone in pr["cones"]:
             out += cone_problems(model, cone, ia, ib, params, mode, where)
             out += cone_not_maximal(model, cone, ia, ib, params, mode, where)

@@ -238,6 +238,20 @@ FOUND_CASES = {
         {"mu": 0.0, "epsilon": 0.0, "max_opening": 2.219536494405983, "corner_angle_deg": 20.0,
          "mode": "expand"},
     ),
+    # the only accessible grip of a pair runs up the right edge and leaves a chamfer's
+    # corner at 45 degrees plus 1.7e-11 rad, past the cone at mu = 1 by less than the
+    # angular slack: the planner's arcs are exact and it finds none, which
+    # docs/grip-model.md allows (an oracle fault: it asked for that grip)
+    "a grip only within the angular slack of a cone": (
+        "POLYGON ((10 12.629481384502201, 9.66107572962801 12.96840565486236, "
+        "7.197795608198319 12.96840565481937, 5.8984315935008755 11.669041640076568, "
+        "7.197795608243676 10.369677625379124, 9.661075729673366 10.369677625422115, 10 "
+        "10.70860189576058, 10 0, 0 0, 0 20, 3 20, 3 19, 5.00001 19, 5.00001 20, 10 20, "
+        "10 12.629481384502201))",
+        None,
+        {"mu": 1.0, "epsilon": 0.0, "max_opening": 223.60679774997897,
+         "min_opening": 2.5987280294402453, "corner_angle_deg": 0.0, "mode": "squeeze"},
+    ),
     # an expand grip of the least width, 2e-5 wide, at a part drawn at 1e4: its phi,
     # recomputed from its contacts as doubles, is 1e-6 degrees off (an oracle fault: the
     # measures now allow for the turn that rounding the contacts gives the axis)
