@@ -139,14 +139,22 @@ def _plate(draw: st.DrawFn) -> BaseGeometry:
                            origin=(0, 0))
 
 
-@st.composite
-def more_cases(draw: st.DrawFn) -> Case:
-    """A general, tessellated or plate slice with parameters, expand mode weighted up."""
-    geom = draw(st.one_of(_general(), _tessellated(), _plate()))
+def _com_and_diag(draw: st.DrawFn,
+                  geom: BaseGeometry) -> tuple[tuple[float, float] | None, float]:
+    """A com (None: the area centroid; else anywhere in the slice's box grown by a tenth)
+    and the box's diagonal."""
     minx, miny, maxx, maxy = geom.bounds
     diag = math.hypot(maxx - minx, maxy - miny)
     com = None if draw(st.booleans()) else (minx + draw(st.floats(-0.1, 1.1)) * (maxx - minx),
                                             miny + draw(st.floats(-0.1, 1.1)) * (maxy - miny))
+    return com, diag
+
+
+@st.composite
+def more_cases(draw: st.DrawFn) -> Case:
+    """A general, tessellated or plate slice with parameters, expand mode weighted up."""
+    geom = draw(st.one_of(_general(), _tessellated(), _plate()))
+    com, diag = _com_and_diag(draw, geom)
     params = {"mu": draw(st.one_of(st.sampled_from([0.0, 0.25, 0.6, 1.0]), st.floats(0.05, 1.6))),
               "epsilon": draw(st.sampled_from([0.0, 0.005, 0.02, 0.05])) * diag,
               "max_opening": draw(st.sampled_from([10.0, 10.0, 0.8, 0.5, 0.2])) * diag,
@@ -200,10 +208,7 @@ def _nested(draw: st.DrawFn) -> BaseGeometry:
 def nested_cases(draw: st.DrawFn) -> Case:
     """A nested slice (``_nested``) with parameters, expand mode weighted up."""
     geom = draw(_nested())
-    minx, miny, maxx, maxy = geom.bounds
-    diag = math.hypot(maxx - minx, maxy - miny)
-    com = None if draw(st.booleans()) else (minx + draw(st.floats(-0.1, 1.1)) * (maxx - minx),
-                                            miny + draw(st.floats(-0.1, 1.1)) * (maxy - miny))
+    com, diag = _com_and_diag(draw, geom)
     params = {"mu": draw(st.one_of(st.sampled_from([0.0, 0.25, 0.6, 1.0]), st.floats(0.05, 1.6))),
               "epsilon": draw(st.sampled_from([0.0, 0.005, 0.02, 0.05])) * diag,
               "max_opening": draw(st.sampled_from([10.0, 10.0, 0.8, 0.3])) * diag,
