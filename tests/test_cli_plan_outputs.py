@@ -51,3 +51,38 @@ def test_plan_outputs_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
     entities = {str(c.entity_path) for c in RrdReader(rrd).stream()}
     assert any(e.startswith("/bracket") for e in entities)
+
+
+def _plan_json_lines(tty: bool) -> list[str]:
+    """The lines ``gripwatch plan EXAMPLE --json`` prints, to a terminal or to a pipe."""
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "gripwatch", "plan", str(EXAMPLE), "--json"]
+    if not tty:
+        done = subprocess.run(cmd, capture_output=True, text=True, check=True, timeout=120)
+        return done.stdout.splitlines()
+    leader, follower = pty.openpty()
+    proc = subprocess.Popen(cmd, stdout=follower, stderr=subprocess.DEVNULL)
+    os.close(follower)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(leader, 1 << 16)
+        except OSError:  # the terminal closes when the command ends
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(leader)
+    assert proc.wait(timeout=120) == 0
+    return b"".join(chunks).decode().splitlines()
+
+
+def test_plan_json_is_indented_on_a_terminal_and_one_line_in_a_pipe() -> None:
+    piped, shown = _plan_json_lines(tty=False), _plan_json_lines(tty=True)
+    assert len(piped) == 1
+    assert len(shown) > 100
+    assert json.loads(piped[0]) == json.loads("\n".join(shown))

@@ -116,7 +116,10 @@ def run(args: argparse.Namespace) -> int:
             print(format_plan(out.result, top_n=top))
     if args.json:
         doc: Any = outputs[0] if len(outputs) == 1 else outputs
-        print(json.dumps(doc, indent=1, allow_nan=False))
+        # indented for a person at a terminal; one compact line for a pipe or a file, where
+        # a finely tessellated part's result is tens of MB and indenting takes 3 times as long
+        indent = 1 if sys.stdout.isatty() else None
+        print(json.dumps(doc, indent=indent, allow_nan=False))
     if args.svg:
         _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
     if args.mcap:
