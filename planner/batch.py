@@ -99,7 +99,7 @@ def solve_batch(
 ) -> list[PairSolution | Unconstrained]:
     """Per job its solution, or its unconstrained optima when one of them is blocked.
 
-    ``piece_rows`` holds the jobs' pieces as rows (``Job.first_a``, ``Job.first_b``);
+    ``piece_rows`` holds the jobs' pieces as rows (``Jobs.first_a``, ``Jobs.first_b``);
     ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test;
     ``pockets`` settles squeeze jobs whose contacts cannot leave their pockets.
     """

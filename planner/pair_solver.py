@@ -46,6 +46,11 @@ __all__ = [
 
 _BATCH = 2048
 
+# Rounding slack where two arcs' ends meet: the ends are the same direction computed along
+# two paths (a notch's side at p and at q, both the direction of the edge from p to q, say)
+# and can cross by an ulp, which would leave no direction where one exists
+_TOUCH_RAD = 1e-12
+
 
 @dataclass(frozen=True, slots=True)
 class AxisChoice:
@@ -285,11 +290,6 @@ def _intersect_arc(
                 out.append((a, max(a, b)))
     return out
 
-
-# Rounding slack where two arcs' ends meet: the ends are the same direction computed along
-# two paths (a notch's side at p and at q, both the direction of the edge from p to q, say)
-# and can cross by an ulp, which would leave no direction where one exists
-_TOUCH_RAD = 1e-12
 
 
 def leaving_vertex_contacts(
