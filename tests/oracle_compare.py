@@ -7,8 +7,10 @@ reproduces them.
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -22,7 +24,8 @@ from oracle_model import (
     measures,
     pair_angles,
 )
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
+from shapely.prepared import prep
 
 __all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_problems", "disagreements", "grip_problems",
            "index_features", "pair_key"]
@@ -203,22 +206,57 @@ def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: in
     return out
 
 
-def _beyond_the_cone(witness: Any, alpha_rad: float) -> bool:
-    """Whether the oracle's grip is valid only by the angular slack: its force lies outside
-    a contact's friction cone (past ``alpha``, beyond a reflex contact's fan) by more than
-    rounding. The planner's friction arcs are exact, so it may or may not find such a
-    grip (docs/grip-model.md); one that does is still checked for validity."""
-    return bool(math.atan(witness.m.mu_required) > alpha_rad + 1e-12)
+def _only_by_slack(model: SliceModel, witness: Any, prm: OracleParams, mode: str) -> bool:
+    """Whether the oracle's grip is valid only by its slacks, which are wider than the
+    planner's (docs/grip-model.md):
+    - its force lies outside a contact's friction cone (past ``alpha``, beyond a reflex
+      contact's fan) by more than rounding: the planner's friction arcs are exact;
+    - a contact lies inside a corner's stay-out disk by more than rounding: the planner's
+      disks shrink by 1e-13 of the diagonal, the oracle's by ``tol`` (1e-9 of it);
+    - a jaw path runs inside the material, deeper than the planner's rounding margin
+      (1e-3 tol) but within the ``tol`` the oracle erodes it by."""
+    if math.atan(witness.m.mu_required) > prm.alpha_rad + 1e-12:
+        return True
+    p, q = np.asarray(witness.p, float), np.asarray(witness.q, float)
+    if prm.epsilon > 0 and len(model.corners):
+        for x in (p, q):
+            gap = float(np.min(np.linalg.norm(model.corners - x, axis=1)))
+            if gap < prm.epsilon - 1e-12 * model.diag:
+                return True
+    d = (q - p) / float(np.linalg.norm(q - p))
+    far = 4.0 * model.diag + float(np.linalg.norm(p - model.vertices[0]))
+    paths = ([LineString([p, p - far * d]), LineString([q, q + far * d])]
+             if mode == "squeeze" else [LineString([p, q])])
+    strict = model.geometry.buffer(-1e-3 * model.tol, quad_segs=4)
+    return any(strict.intersects(path) for path in paths)
+
+
+def _strict(model: SliceModel) -> SliceModel:
+    """The oracle's model with a thousandth of its length slack: the planner's margins."""
+    tol = 1e-3 * model.tol
+    return replace(model, tol=tol, eroded=prep(model.geometry.buffer(-tol, quad_segs=4)))
 
 
 def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
-                where: str, alpha_rad: float) -> list[str]:
+                where: str, prm: OracleParams, mode: str,
+                strict_truth: Callable[[], PairTruth | None]) -> list[str]:
     out = []
     diag = model.diag
-    if truth.best_phi is not None and _beyond_the_cone(truth.best_phi, alpha_rad):
-        return out
-    if truth.best_delta is not None and _beyond_the_cone(truth.best_delta, alpha_rad):
-        return out
+    # a pair whose grips all lie in the band the oracle's slacks add may have none in the
+    # planner's narrower one (a grip it reports is still checked for validity): when both
+    # optima lie there, the search is run again with the planner's margins, and only a
+    # grip it finds beyond that band counts (elsewhere the phi and delta slacks below
+    # cover an optimum in the band)
+    def in_band(t: PairTruth | None) -> bool:
+        return t is None or all(w is None or _only_by_slack(model, w, prm, mode)
+                                for w in (t.best_phi, t.best_delta))
+
+    if not grips and in_band(truth):
+        strict = strict_truth()
+        if in_band(strict):
+            return out
+        assert strict is not None
+        truth = strict
     if truth.best_phi is not None and not grips:
         return [f"{where}: no grip, but the oracle finds p={list(truth.best_phi.p)} "
                 f"q={list(truth.best_phi.q)} (phi {math.degrees(truth.best_phi.m.phi_rad)} deg)"]
@@ -329,6 +367,13 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
     ids, out = index_features(model, doc)
     if out:
         return out
+    strict_truths: dict[str, dict[tuple[int, int], PairTruth]] = {}
+
+    def strict_truth(mode: str, key: tuple[int, int]) -> PairTruth | None:
+        if mode not in strict_truths:
+            strict_truths[mode] = search(_strict(model), params, mode)
+        return strict_truths[mode].get(key)
+
     n = len(model.features)
     com = np.asarray(doc["slice"]["com"], float)
     if np.linalg.norm(com - model.com) > 1e-9 * model.diag:
@@ -377,7 +422,8 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
             out += grip_problems(model, g, ia, ib, params, mode, where)
         if bool(pr["grips"]) == (pr["reason"] is not None):
             out.append(f"{where}: grips {len(pr['grips'])} with reason {pr['reason']!r}")
-        out += _optimality(model, truth, pr["grips"], where, OracleParams.of(params).alpha_rad)
+        out += _optimality(model, truth, pr["grips"], where, OracleParams.of(params), mode,
+                           functools.partial(strict_truth, mode, key[:2]))
         for cone in pr["cones"]:
             out += cone_problems(model, cone, ia, ib, params, mode, where)
             out += cone_not_maximal(model, cone, ia, ib, params, mode, where)

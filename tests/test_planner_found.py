@@ -252,6 +252,21 @@ FOUND_CASES = {
         {"mu": 1.0, "epsilon": 0.0, "max_opening": 223.60679774997897,
          "min_opening": 2.5987280294402453, "corner_angle_deg": 0.0, "mode": "squeeze"},
     ),
+    # epsilon is half of one chamfer's length and 9.6e-9 more than half of another's:
+    # that one has no contact region under the planner's stay-out (disks shrunk by 1e-13
+    # of the diagonal), while the oracle, whose slack is 1e-9 of it, took its middle
+    # (an oracle fault: a pair whose every grip lies in the oracle's slack band now counts
+    # only if the search with the planner's margins finds one)
+    "a chamfer 2e-8 shorter than twice epsilon": (
+        "POLYGON ((0 3.5969055652618485, 0.003429415053688 10.042008590698241, "
+        "1.912406647205353 11.981933212280273, 10.042008590698241 11.996570682525634, "
+        "11.981933212280273 10.087593460083008, 11.996570682525634 1.9579911470413207, "
+        "10.087593460083008 0.0180665524676442, 1.920642113685608 0.014283268712461, 0 "
+        "3.5969055652618485))",
+        (1.912406647205353, 11.981933212280273),
+        {"mu": 2.3930684459576437, "epsilon": 1.3608362845347115,
+         "max_opening": 169.55616173057797, "corner_angle_deg": 0.0, "mode": "squeeze"},
+    ),
     # an expand grip of the least width, 2e-5 wide, at a part drawn at 1e4: its phi,
     # recomputed from its contacts as doubles, is 1e-6 degrees off (an oracle fault: the
     # measures now allow for the turn that rounding the contacts gives the axis)
