@@ -116,11 +116,15 @@ def grip_problems(model: SliceModel, g: Mapping[str, Any], ia: int, ib: int, par
         "width": m.width,
     }
     turn = _printed_turn(g)
+    # the planner's axis passes within tol of a vertex contact, not through it, and its
+    # phi and friction measures are that axis's: they may differ from those of the line
+    # through p and q by the angle 2 tol subtends across the grip (docs/grip-model.md)
+    tilt = turn + (2.0 * model.tol / m.width if "reflex" in (fa.kind, fb.kind) else 0.0)
     slack = {
         "theta_deg": math.degrees(turn),
-        "phi_deg": math.degrees(turn),
-        "friction_use": turn / prm.alpha_rad if prm.alpha_rad > 0 else 0.0,
-        "mu_required": turn * (1.0 + m.mu_required**2),
+        "phi_deg": math.degrees(tilt),
+        "friction_use": tilt / prm.alpha_rad if prm.alpha_rad > 0 else 0.0,
+        "mu_required": tilt * (1.0 + m.mu_required**2),
     }
     for key, value in want.items():
         got = g.get(key)

@@ -267,6 +267,24 @@ FOUND_CASES = {
         {"mu": 2.3930684459576437, "epsilon": 1.3608362845347115,
          "max_opening": 169.55616173057797, "corner_angle_deg": 0.0, "mode": "squeeze"},
     ),
+    # an expand grip from one corner of a square hole (float32 coordinates) to the next:
+    # the axis with phi 0 passes within tol of both corners, which are the contacts, so
+    # the line through p and q has phi 1.8e-6 degrees (an oracle fault: measures
+    # recomputed from p and q now allow for that tilt at vertex contacts)
+    "a grip between two vertices, on an axis within tol of both": (
+        "POLYGON ((0 25.39999771118164, 0 279.3999938964844, 7.439486503601074 "
+        "297.3605041503906, 25.39999771118164 304.8000183105469, 177.8000030517578 "
+        "304.8000183105469, 195.76051330566406 297.3605041503906, 203.1999969482422 "
+        "279.3999938964844, 203.1999969482422 25.39999771118164, 195.76051330566406 "
+        "7.4394941329956055, 177.8000030517578 0, 12.69999885559082 3.402963161468506, "
+        "0 25.39999771118164), (45.371234239747565 49.240667139698175, "
+        "38.43169995624909 53.2472069875503, 34.425160108396966 46.307680333446356, "
+        "41.364690577198175 42.30113759607688, 45.371234239747565 49.240667139698175))",
+        (132.49250920577214, 205.0200425116562),
+        {"mu": 1.1859847044144674, "epsilon": 3.6632402312962675,
+         "max_opening": 3663.2402312962677, "corner_angle_deg": 20.0, "mode": "expand",
+         "rank_by": "torque"},
+    ),
     # an expand grip of the least width, 2e-5 wide, at a part drawn at 1e4: its phi,
     # recomputed from its contacts as doubles, is 1e-6 degrees off (an oracle fault: the
     # measures now allow for the turn that rounding the contacts gives the axis)
