@@ -285,6 +285,22 @@ FOUND_CASES = {
          "max_opening": 3663.2402312962677, "corner_angle_deg": 20.0, "mode": "expand",
          "rank_by": "torque"},
     ),
+    # grips of the least width (0.02) on a part drawn at 1e9: contacts rounded to doubles
+    # are known to 1e-7 there, so a width read 1e-5 of itself below the least and an axis
+    # 1e-5 rad past a cone's edge (an oracle fault: its validity check now allows that)
+    "grips of the least width at 1e9": (
+        "MULTIPOLYGON (((999992710.2173017 -500003291.81572205, 1000004222.6585176 "
+        "-500008456.40016556, 1000009347.3364078 -499996446.5084664, 999992770.2733321 "
+        "-499994698.0487236, 999992710.2173017 -500003291.81572205), (999997897.3830149 "
+        "-499996828.6280211, 999995462.5566312 -499999283.8458515, 999999485.740835 "
+        "-500002936.3952867, 1000002008.4896643 -499999974.6, 999997897.3830149 "
+        "-499996828.6280211)), ((999998797.4972533 -499999260.98447645, "
+        "999998321.5567055 -499999564.7296869, 999998761.0059736 -500000062.425905, "
+        "999998797.4972533 -499999260.98447645)))",
+        (999992498.2826887, -500008795.6003905),
+        {"mu": 1.0, "epsilon": 1079.451210743281, "max_opening": 6476.7072644596865,
+         "corner_angle_deg": 0.0, "mode": "expand"},
+    ),
     # an expand grip of the least width, 2e-5 wide, at a part drawn at 1e4: its phi,
     # recomputed from its contacts as doubles, is 1e-6 degrees off (an oracle fault: the
     # measures now allow for the turn that rounding the contacts gives the axis)
