@@ -563,3 +563,40 @@ def test_points_closer_than_the_touching_slack_are_one_vertex(start: int) -> Non
     assert [f["kind"] for f in doc["features"]] == ["edge"] * 4
     assert len(doc["corners"]) == 4
     assert doc["counts"]["pairs_total"] == 6 and doc["counts"]["pairs_friction_ok"] == 2
+
+
+# Found by the random search over real part slices with exact parameters, at the end of a
+# session, and not yet fixed: a shared part file's screw thread, sliced off its com along
+# its axis into two zigzag islands. In expand mode the planner reports grips between two
+# consecutive roots of the thread (reflex corners 0.5 apart, the max opening), whose open
+# segment runs through the tooth between them, inside the material. The axis passes within
+# tol of both roots but farther than the own-corner wedge rule's band from them, so that
+# rule, which would see the path leave each root into the material, does not apply, and no
+# edge is crossed.
+THREAD_WKB = (
+    "0106000000020000000103000000010000000C00000053515BFE436901C00000000000000000C17CED56"
+    "E050E0BF0000000000000000EC722F5971E6ECBFE85B95B3E696CCBF9C7F6B71FD01DBBF000000000040"
+    "DEBFEC722F5971E6ECBFA19E47AAB925E7BF9C7F6B71FD01DBBF000000000020EFBFEC722F5971E6ECBF"
+    "50CF23D5DC92F3BF9C7F6B71FD01DBBF000000000090F7BFEC722F5971E6ECBF50CF23D5DC92FBBF9C7F"
+    "6B71FD01DBBF000000000090FFBF53515BFE436901C000000000000000C053515BFE436901C000000000"
+    "000000000103000000010000000C00000053515BFE43690140000000000000000053515BFE4369014000"
+    "000000000000C0C2E9B4ABDF50E03F00000000000000C0EC722F5971E6EC3FB030DC4A226DFCBF9C7F6B"
+    "71FD01DB3F000000000070F8BFEC722F5971E6EC3FB030DC4A226DF4BF9C7F6B71FD01DB3F0000000000"
+    "70F0BFEC722F5971E6EC3FADF07C9044DAE8BF9C7F6B71FD01DB3F0000000000E0E0BFEC722F5971E6EC"
+    "3F0C52350689B4D1BF9C7F6B71FD01DB3F0000000000009CBF53515BFE436901400000000000000000"
+)
+
+
+@pytest.mark.xfail(strict=True, reason="known fault: an expand path through a tooth between "
+                   "two thread roots is reported clear (see the comment above)")
+def test_an_expand_path_through_a_tooth_between_two_roots_is_blocked() -> None:
+    geom = shapely.from_wkb(bytes.fromhex(THREAD_WKB))
+    com = (0.16261171056009882, -0.38067721878717253)
+    params = planner.PlanParams(mu=0.8884062549003476, epsilon=0.2261303256397811,
+                                max_opening=0.4999999951271449,
+                                corner_angle_deg=117.52215443700703, mode="expand",
+                                rank_by="torque")
+    doc = planner.plan(geom, params=params, com=com).to_json()
+    model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
+    problems = disagreements(model, doc, params)
+    assert not problems, "\n".join(problems)
