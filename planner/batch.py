@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.directions import bounds_active, onto_arcs
+from planner.early import PieceTable
 from planner.geometry import FloatArray, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
@@ -38,12 +39,11 @@ class Jobs:
     """Feature pairs, each in one mode, as columns (one row per job). (Columns: a plan has
     up to some 10^5 jobs, and an object per job cost a tenth of the batch's time.)"""
 
-    # each job's features' contact pieces, and where their rows begin in the plan's table
-    # of every feature's pieces
-    pieces_a: list[tuple[ContactPiece, ...]]
-    pieces_b: list[tuple[ContactPiece, ...]]
-    first_a: IntArray
-    first_b: IntArray
+    # each job's two features; their contact pieces are the plan's (``pieces[f]``, and as
+    # rows its ``PieceTable``)
+    fa: IntArray
+    fb: IntArray
+    pieces: list[tuple[ContactPiece, ...]]
     sign: IntArray  # +1 squeeze, -1 expand
     nu_a: FloatArray  # feature a's normal (radians)
     gamma: FloatArray  # the balanced axis, relative to nu_a
@@ -57,14 +57,13 @@ class Jobs:
     enclosed: BoolArray
 
     def __len__(self) -> int:
-        return len(self.pieces_a)
+        return len(self.fa)
 
     def take(self, rows: slice) -> Jobs:
         return Jobs(
-            self.pieces_a[rows],
-            self.pieces_b[rows],
-            self.first_a[rows],
-            self.first_b[rows],
+            self.fa[rows],
+            self.fb[rows],
+            self.pieces,
             self.sign[rows],
             self.nu_a[rows],
             self.gamma[rows],
@@ -93,13 +92,13 @@ def solve_batch(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-    piece_rows: ContactRows,
+    piece_table: PieceTable,
     index: EdgeIndex | None = None,
     pockets: Pockets | None = None,
 ) -> list[PairSolution | Unconstrained]:
     """Per job its solution, or its unconstrained optima when one of them is blocked.
 
-    ``piece_rows`` holds the jobs' pieces as rows (``Jobs.first_a``, ``Jobs.first_b``);
+    ``piece_table`` holds the jobs' pieces as rows;
     ``index`` (the edges in a spatial index) lets clear jaw paths skip the exact test;
     ``pockets`` settles squeeze jobs whose contacts cannot leave their pockets.
     """
@@ -112,7 +111,7 @@ def solve_batch(
             com=com,
             tol=tol,
             blockers=blockers,
-            piece_rows=piece_rows,
+            piece_table=piece_table,
             index=index,
             pockets=pockets,
         )
@@ -130,7 +129,7 @@ def _solve_some(
     com: FloatArray,
     tol: float,
     blockers: Blockers,
-    piece_rows: ContactRows,
+    piece_table: PieceTable,
     index: EdgeIndex | None,
     pockets: Pockets | None,
 ) -> list[PairSolution | Unconstrained | None]:
@@ -139,16 +138,18 @@ def _solve_some(
         return out
     arc_lo, arc_hi, arc_ok = jobs.arcs
     # every job's piece pairs, job by job: (piece of a, piece of b) in row-major order
-    n_a = np.array([len(pieces) for pieces in jobs.pieces_a], dtype=np.int64)
-    n_b = np.array([len(pieces) for pieces in jobs.pieces_b], dtype=np.int64)
-    for j in np.flatnonzero(n_a * n_b == 0).tolist():
+    no_piece = (piece_table.count[jobs.fa] == 0) | (piece_table.count[jobs.fb] == 0)
+    for j in np.flatnonzero(no_piece).tolist():
         out[j] = _NO_GRIP["epsilon"]
-    job_idx, local_a, local_b = _piece_pairs(n_a, n_b)
+    job_idx, row_a, row_b = piece_table.pairs(jobs.fa, jobs.fb)
     if not len(job_idx):
         return out
     pp_job = job_idx.tolist()
-    rows_a = piece_rows.take(jobs.first_a[job_idx] + local_a)
-    rows_b = piece_rows.take(jobs.first_b[job_idx] + local_b)
+    # each piece pair's pieces within their features, for the axes it is chosen for
+    local_a = row_a - piece_table.first[jobs.fa][job_idx]
+    local_b = row_b - piece_table.first[jobs.fb][job_idx]
+    rows_a = piece_table.rows.take(row_a)
+    rows_b = piece_table.rows.take(row_b)
     nu = jobs.nu_a[job_idx]
     gamma = jobs.gamma[job_idx]
     sign = jobs.sign[job_idx]
@@ -285,8 +286,8 @@ def _solve_some(
                     float(psi.ravel()[row]),
                     float(c_best[row]),
                     float(phi[row]),
-                    jobs.pieces_a[j][int(local_a[pp])],
-                    jobs.pieces_b[j][int(local_b[pp])],
+                    jobs.pieces[int(jobs.fa[j])][int(local_a[pp])],
+                    jobs.pieces[int(jobs.fb[j])][int(local_b[pp])],
                 )
             )
         if free[i] and free[n + i]:
@@ -295,16 +296,6 @@ def _solve_some(
         else:  # a blocked optimum: the full search decides, starting from these
             out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
     return out
-
-
-def _piece_pairs(n_a: IntArray, n_b: IntArray) -> tuple[IntArray, IntArray, IntArray]:
-    """Per piece pair its job and the local indices of its two pieces, for jobs with
-    ``n_a`` and ``n_b`` pieces: job by job, ``a`` major."""
-    per_job = n_a * n_b
-    job_idx = np.repeat(np.arange(len(n_a)), per_job)
-    starts = np.concatenate([[0], np.cumsum(per_job)[:-1]]).astype(np.int64)
-    local = np.arange(len(job_idx)) - starts[job_idx]
-    return job_idx, local // n_b[job_idx], local % n_b[job_idx]
 
 
 def _at_wedge(

@@ -118,13 +118,11 @@ def _solve(
     rows = np.asarray(todo, dtype=np.int64)
     ta, tb = fa[rows], fb[rows]
     on_hull, enclosed = np.asarray(ctx.on_hull), np.asarray(ctx.enclosed)
-    pieces = ctx.pieces
     arc_lo, arc_hi, arc_ok = table.arcs
     jobs = Jobs(
-        [pieces[f] for f in ta.tolist()],
-        [pieces[f] for f in tb.tolist()],
-        ctx.piece_table.first[ta],
-        ctx.piece_table.first[tb],
+        ta,
+        tb,
+        ctx.pieces,
         sign[rows],
         table.columns.nu_a[rows],
         table.columns.gamma[rows],
@@ -139,7 +137,7 @@ def _solve(
         com=ctx.model.com,
         tol=ctx.tol,
         blockers=ctx.blockers,
-        piece_rows=ctx.piece_table.rows,
+        piece_table=ctx.piece_table,
         index=ctx.edge_index,
         pockets=ctx.pockets,
     )
