@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -210,7 +210,8 @@ def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: in
     return out
 
 
-def _only_by_slack(model: SliceModel, witness: Any, prm: OracleParams, mode: str) -> bool:
+def _only_by_slack(model: SliceModel, strict: SliceModel, witness: Any, prm: OracleParams,
+                   mode: str) -> bool:
     """Whether the oracle's grip is valid only by its slacks, which are wider than the
     planner's (docs/grip-model.md):
     - its force lies outside a contact's friction cone (past ``alpha``, beyond a reflex
@@ -231,19 +232,32 @@ def _only_by_slack(model: SliceModel, witness: Any, prm: OracleParams, mode: str
     far = 4.0 * model.diag + float(np.linalg.norm(p - model.vertices[0]))
     paths = ([LineString([p, p - far * d]), LineString([q, q + far * d])]
              if mode == "squeeze" else [LineString([p, q])])
-    strict = model.geometry.buffer(-1e-3 * model.tol, quad_segs=4)
-    return any(strict.intersects(path) for path in paths)
+    return any(strict.eroded.intersects(path) for path in paths)
 
 
-def _strict(model: SliceModel) -> SliceModel:
-    """The oracle's model with a thousandth of its length slack: the planner's margins."""
-    tol = 1e-3 * model.tol
-    return replace(model, tol=tol, eroded=prep(model.geometry.buffer(-tol, quad_segs=4)))
+class _StrictSearch:
+    """The oracle with a thousandth of its length slack (the planner's margins), built for
+    one result only when a pair asks for it, and its search, once per mode."""
+
+    def __init__(self, model: SliceModel, params: Any) -> None:
+        self._base, self._params = model, params
+        self._truths: dict[str, dict[tuple[int, int], PairTruth]] = {}
+
+    @functools.cached_property
+    def model(self) -> SliceModel:
+        tol = 1e-3 * self._base.tol
+        return replace(self._base, tol=tol,
+                       eroded=prep(self._base.geometry.buffer(-tol, quad_segs=4)))
+
+    def truth(self, mode: str, key: tuple[int, int]) -> PairTruth | None:
+        if mode not in self._truths:
+            self._truths[mode] = search(self.model, self._params, mode)
+        return self._truths[mode].get(key)
 
 
 def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
-                where: str, prm: OracleParams, mode: str,
-                strict_truth: Callable[[], PairTruth | None]) -> list[str]:
+                where: str, prm: OracleParams, mode: str, key: tuple[int, int],
+                strict: _StrictSearch) -> list[str]:
     out = []
     diag = model.diag
     # a pair whose grips all lie in the band the oracle's slacks add may have none in the
@@ -252,15 +266,15 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
     # grip it finds beyond that band counts (elsewhere the phi and delta slacks below
     # cover an optimum in the band)
     def in_band(t: PairTruth | None) -> bool:
-        return t is None or all(w is None or _only_by_slack(model, w, prm, mode)
+        return t is None or all(w is None or _only_by_slack(model, strict.model, w, prm, mode)
                                 for w in (t.best_phi, t.best_delta))
 
     if not grips and in_band(truth):
-        strict = strict_truth()
-        if in_band(strict):
+        found = strict.truth(mode, key)
+        if in_band(found):
             return out
-        assert strict is not None
-        truth = strict
+        assert found is not None
+        truth = found
     if truth.best_phi is not None and not grips:
         return [f"{where}: no grip, but the oracle finds p={list(truth.best_phi.p)} "
                 f"q={list(truth.best_phi.q)} (phi {math.degrees(truth.best_phi.m.phi_rad)} deg)"]
@@ -371,12 +385,7 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
     ids, out = index_features(model, doc)
     if out:
         return out
-    strict_truths: dict[str, dict[tuple[int, int], PairTruth]] = {}
-
-    def strict_truth(mode: str, key: tuple[int, int]) -> PairTruth | None:
-        if mode not in strict_truths:
-            strict_truths[mode] = search(_strict(model), params, mode)
-        return strict_truths[mode].get(key)
+    strict = _StrictSearch(model, params)
 
     n = len(model.features)
     com = np.asarray(doc["slice"]["com"], float)
@@ -427,7 +436,7 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
         if bool(pr["grips"]) == (pr["reason"] is not None):
             out.append(f"{where}: grips {len(pr['grips'])} with reason {pr['reason']!r}")
         out += _optimality(model, truth, pr["grips"], where, OracleParams.of(params), mode,
-                           functools.partial(strict_truth, mode, key[:2]))
+                           key[:2], strict)
         for cone in pr["cones"]:
             out += cone_problems(model, cone, ia, ib, params, mode, where)
             out += cone_not_maximal(model, cone, ia, ib, params, mode, where)
