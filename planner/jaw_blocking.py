@@ -168,13 +168,16 @@ def blocked_intervals(
     )
     # a line through a vertex into its wedge is blocked within a rounding band around the
     # vertex's offset, just wider than the gap the edges' margins leave there: a line
-    # farther off does not pass through the vertex, and the edge rule judges it exactly
+    # farther off does not pass through the vertex, and the edge rule judges it exactly.
+    # A contact's own corner is different: a contact within tol of it is a contact at it,
+    # so the line through it is blocked over the whole touching slack (a path from a
+    # thread root into the tooth beside it crosses no edge for the edge rule to see)
     band = 2.0 * margin
     return intervals_by_row(
         len(psi),
         np.concatenate([er, r[v_block], own_r]),
-        np.concatenate([e_blo, vc[v_block] - band, own_c - band]),
-        np.concatenate([e_bhi, vc[v_block] + band, own_c + band]),
+        np.concatenate([e_blo, vc[v_block] - band, own_c - tol]),
+        np.concatenate([e_bhi, vc[v_block] + band, own_c + tol]),
     )
 
 

@@ -565,14 +565,14 @@ def test_points_closer_than_the_touching_slack_are_one_vertex(start: int) -> Non
     assert doc["counts"]["pairs_total"] == 6 and doc["counts"]["pairs_friction_ok"] == 2
 
 
-# Found by the random search over real part slices with exact parameters, at the end of a
-# session, and not yet fixed: a shared part file's screw thread, sliced off its com along
-# its axis into two zigzag islands. In expand mode the planner reports grips between two
-# consecutive roots of the thread (reflex corners 0.5 apart, the max opening), whose open
-# segment runs through the tooth between them, inside the material. The axis passes within
-# tol of both roots but farther than the own-corner wedge rule's band from them, so that
-# rule, which would see the path leave each root into the material, does not apply, and no
-# edge is crossed.
+# Found by the random search over real part slices with exact parameters: a shared part
+# file's screw thread, sliced off its com along its axis into two zigzag islands. In expand
+# mode the planner reported grips between two consecutive roots of the thread (reflex
+# corners 0.5 apart, the max opening), whose open segment runs through the tooth between
+# them, inside the material. The axis passed within tol of both roots but farther than the
+# own-corner wedge rule's band from them, so that rule, which sees the path leave each root
+# into the material, did not apply, and no edge is crossed. The rule's band is now the
+# touching slack: a line within tol of a contact's corner is a line through it.
 THREAD_WKB = (
     "0106000000020000000103000000010000000C00000053515BFE436901C00000000000000000C17CED56"
     "E050E0BF0000000000000000EC722F5971E6ECBFE85B95B3E696CCBF9C7F6B71FD01DBBF000000000040"
@@ -587,8 +587,6 @@ THREAD_WKB = (
 )
 
 
-@pytest.mark.xfail(strict=True, reason="known fault: an expand path through a tooth between "
-                   "two thread roots is reported clear (see the comment above)")
 def test_an_expand_path_through_a_tooth_between_two_roots_is_blocked() -> None:
     geom = shapely.from_wkb(bytes.fromhex(THREAD_WKB))
     com = (0.16261171056009882, -0.38067721878717253)
