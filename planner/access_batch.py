@@ -143,7 +143,11 @@ def _evaluate(
     for s in range(0, len(psi), step):
         part = slice(s, s + step)
         r = rows[gi[part]]
-        blockers = sh.blockers.for_rows(e_idx[gi[part]], v_idx[gi[part]]) if accessible else None
+        blockers = (
+            sh.blockers.for_rows(e_idx[gi[part]], v_idx[gi[part]], origin=sh.com)
+            if accessible
+            else None
+        )
         ev = evaluate_pairs(sh, pp, r, psi[part], blockers)
         ok[part], c_best[part] = ev.ok, ev.c_best
     return ok, c_best

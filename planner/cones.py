@@ -205,7 +205,7 @@ def cones_of(
         for s in range(0, len(ti), step):
             t_s, c_s = ti[s : s + step], col[s : s + step]
             psi = test[t_s, c_s]
-            blockers = first.blockers.for_rows(e_idx[t_s], v_idx[t_s])
+            blockers = first.blockers.for_rows(e_idx[t_s], v_idx[t_s], origin=first.com)
             apex_c = _offset(apex[t_s], first.com, psi)[:, None]
             res = evaluate_pairs(shared, pp, task_rows[t_s], psi, blockers, apex_c)
             ok[t_s, c_s] = res.query_free[:, 0]

@@ -68,8 +68,7 @@ def blocked_intervals(
     # edges
     e_idx = _ids(blockers.edge_id, blockers.edge_start.shape[-2])
     keep_e = (e_idx != a.edge[:, None]) & (e_idx != b.edge[:, None])
-    rel0 = blockers.edge_start - com
-    rel1 = blockers.edge_end - com
+    rel0, rel1, relv = blockers.measured_from(com)
     c0 = u[:, 1:2] * (-rel0[..., 0]) + u[:, 0:1] * rel0[..., 1]
     c1 = u[:, 1:2] * (-rel1[..., 0]) + u[:, 0:1] * rel1[..., 1]
     e_lo = np.minimum(c0, c1)
@@ -125,7 +124,6 @@ def blocked_intervals(
     for col in range(a.vertices.shape[1]):
         keep_v &= v_idx != a.vertices[:, col : col + 1]
         keep_v &= v_idx != b.vertices[:, col : col + 1]
-    relv = blockers.vertex - com
     vc_all = u[:, 1:2] * (-relv[..., 0]) + u[:, 0:1] * relv[..., 1]
     inside = (vc_all >= lo[:, None] - 2.0 * tol) & (vc_all <= hi[:, None] + 2.0 * tol)
     inside &= ok_d[:, None] & keep_v

@@ -59,28 +59,49 @@ class Blockers:
     vertex_id: npt.NDArray[np.int64] | None = None
     # the next edge along its ring (of the full set; None: not known)
     edge_next: npt.NDArray[np.int64] | None = None
+    # the point the coordinates are measured from (None: the plane's origin)
+    origin: FloatArray | None = None
 
     def for_rows(
-        self, edge_rows: npt.NDArray[np.int64], vertex_rows: npt.NDArray[np.int64]
+        self,
+        edge_rows: npt.NDArray[np.int64],
+        vertex_rows: npt.NDArray[np.int64],
+        *,
+        origin: FloatArray | None = None,
     ) -> Blockers:
         """A different blocker set per row: indices ``(R, Me)`` and ``(R, Mv)`` into this set,
-        -1 for none. Coordinates become ``(R, M, 2)`` (NaN where none, which never blocks)."""
+        -1 for none. Coordinates become ``(R, M, 2)`` (NaN where none, which never blocks),
+        measured from ``origin`` if given: shifting the few distinct points before the
+        gather spares the jaw test shifting every (row, blocker) cell after it."""
         e_id = np.arange(len(self.edge_start)) if self.edge_id is None else self.edge_id
         v_id = np.arange(len(self.vertex)) if self.vertex_id is None else self.vertex_id
+        if self.origin is not None and origin is not None:
+            raise ValueError("for_rows shifts blockers measured from the plane's origin only")
 
         def gather(values: FloatArray, idx: npt.NDArray[np.int64]) -> FloatArray:
             pad = np.full((1, *values.shape[1:]), np.nan)
             return np.concatenate([values, pad])[idx]
 
+        def points(values: FloatArray, idx: npt.NDArray[np.int64]) -> FloatArray:
+            return gather(values if origin is None else values - origin, idx)
+
         return Blockers(
-            gather(self.edge_start, edge_rows),
-            gather(self.edge_end, edge_rows),
-            gather(self.vertex, vertex_rows),
+            points(self.edge_start, edge_rows),
+            points(self.edge_end, edge_rows),
+            points(self.vertex, vertex_rows),
             gather(self.wedge_start_rad, vertex_rows),
             gather(self.wedge_width_rad, vertex_rows),
             np.where(edge_rows >= 0, e_id[edge_rows], -1),
             np.where(vertex_rows >= 0, v_id[vertex_rows], -1),
+            origin=self.origin if origin is None else origin,
         )
+
+    def measured_from(self, point: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Edge starts, edge ends and vertices as vectors from ``point``."""
+        if self.origin is not None and np.array_equal(self.origin, point):
+            return self.edge_start, self.edge_end, self.vertex
+        shift = point if self.origin is None else point - self.origin
+        return self.edge_start - shift, self.edge_end - shift, self.vertex - shift
 
     def subset(self, edges: BoolArray, vertices: BoolArray) -> Blockers:
         """Only the given edges and vertices (masks over this set), keeping their ids."""
@@ -94,6 +115,7 @@ class Blockers:
             self.wedge_width_rad[vertices],
             e_id[edges],
             v_id[vertices],
+            origin=self.origin,
         )
 
 
