@@ -40,6 +40,9 @@ BoolArray = npt.NDArray[np.bool_]
 # how far outside the valid range, in units of tol, a query still counts as on its end:
 # well above the ulps of two offset formulas, far below the blocked intervals' margin
 _QUERY_SLACK_TOLS = 1e-4
+# the rounding of an offset computed along two code paths, in units of tol: well above
+# the ulps of offsets up to the slice's size, far below the touching slack
+_ROUNDING_TOLS = 1e-3
 
 
 @dataclass(frozen=True, slots=True)
@@ -193,6 +196,18 @@ def evaluate_directions(
     )
 
 
+def _collapsed(lo: FloatArray, hi: FloatArray, band: float) -> tuple[FloatArray, FloatArray]:
+    """Offset ranges with each one reversed by at most ``band`` collapsed to its middle.
+
+    The line meets two pieces at one offset only where it runs through two points (or a
+    point and an edge's end); computed along a direction that passes through them only up
+    to rounding, that single offset comes out as a range reversed by up to ``tol``."""
+    near = (hi < lo) & (hi >= lo - band)
+    with np.errstate(invalid="ignore"):
+        mid = 0.5 * (lo + hi)
+    return np.where(near, mid, lo), np.where(near, mid, hi)
+
+
 def _valid_range(
     psi: FloatArray,
     u: FloatArray,
@@ -208,8 +223,7 @@ def _valid_range(
     (``ok_d``: not empty), and each contact's ``t(c) = t0 + slope * c``."""
     a_lo, a_hi, a_t0, a_slope = _contact_line(a, com, u)
     b_lo, b_hi, b_t0, b_slope = _contact_line(b, com, u)
-    lo = np.maximum(a_lo, b_lo)
-    hi = np.minimum(a_hi, b_hi)
+    lo, hi = _collapsed(np.maximum(a_lo, b_lo), np.minimum(a_hi, b_hi), tol)
     # opening: w(c) = sign * (t_q(c) - t_p(c)) = w0 + w1 * c
     w0 = sign * (b_t0 - a_t0)
     w1 = sign * (b_slope - a_slope)
@@ -225,12 +239,9 @@ def _valid_range(
     with np.errstate(invalid="ignore"):
         lo = np.where(steep, np.maximum(lo, np.minimum(c1, c2)), np.where(flat_ok, lo, np.inf))
         hi = np.where(steep, np.minimum(hi, np.maximum(c1, c2)), np.where(flat_ok, hi, -np.inf))
-    # an isolated valid offset can come out reversed by rounding: collapse it
-    near = (hi < lo) & (hi >= lo - tol)
-    with np.errstate(invalid="ignore"):
-        mid = 0.5 * (lo + hi)
-    lo = np.where(near, mid, lo)
-    hi = np.where(near, mid, hi)
+    # an opening bound through a piece's end can miss it by rounding only: the touching
+    # slack is the pieces', not the opening's (else a grip just too wide would pass)
+    lo, hi = _collapsed(lo, hi, _ROUNDING_TOLS * tol)
     ok_d = (hi >= lo) & np.isfinite(psi)
     return lo, hi, ok_d, a_t0, a_slope, b_t0, b_slope
 

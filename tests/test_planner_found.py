@@ -598,3 +598,33 @@ def test_an_expand_path_through_a_tooth_between_two_roots_is_blocked() -> None:
     model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
     problems = disagreements(model, doc, params)
     assert not problems, "\n".join(problems)
+
+
+def test_a_squeeze_between_two_crests_just_wider_than_the_opening_is_refused() -> None:
+    """Found by a random search over thread profiles: two crests 0.5 apart, squeezed on
+    their outer flanks (which part downward, 0.25 across for 0.2 down), with the max
+    opening 5e-9 below 0.5. Every axis that meets both flanks is at least 0.5 wide, so no
+    grip exists; but the line just above the crests, within the touching slack of both,
+    was taken as meeting them at a width 2.5 x 2e-9 narrower, and the grip was then
+    reported at the crests themselves, 0.5 wide. The opening bounds now keep only a
+    rounding slack: the touching slack is the pieces', not the opening's."""
+    ring = [(3.7, 56.0), (3.45, 55.0), (3.2, 54.8), (2.95, 55.0), (2.7, 54.8), (2.45, 55.0),
+            (2.2, 54.8), (2.2, 56.0), (2.45, 56.2), (2.7, 56.0), (2.95, 56.2), (3.2, 56.0),
+            (3.45, 56.2)]
+    kw = {"mu": 2.0, "epsilon": 0.25, "max_opening": 0.499999995, "corner_angle_deg": 120.0,
+          "mode": "squeeze", "rank_by": "torque"}
+    doc = plan(Polygon(ring), com=(2.2, 55.69991960771601), **kw)
+    assert doc["grips"], "other pairs (a crest and the flat end, say) still grip"
+    for grip in doc["grips"]:  # up to rounding, far below the 5e-9 at stake
+        assert grip["width"] <= kw["max_opening"] + 1e-11, grip
+    ids = {(tuple(f["start"]), tuple(f["end"])): f["id"] for f in doc["features"]
+           if f["kind"] == "edge"}
+    outer_flanks = {ids[((3.7, 56.0), (3.45, 56.2))], ids[((2.95, 56.2), (2.7, 56.0))]}
+    (pair,) = [p for p in doc["pairs"] if set(p["features"]) == outer_flanks]
+    assert pair["grips"] == []
+    # and at an opening of 0.5 itself the pair grips at the crests
+    wide = plan(Polygon(ring), com=(2.2, 55.69991960771601), **{**kw, "max_opening": 0.5})
+    (pair,) = [p for p in wide["pairs"] if set(p["features"]) == outer_flanks]
+    (grip,) = pair["grips"]
+    ends = sorted([grip["p"], grip["q"]])
+    assert np.allclose(ends, [[2.95, 56.2], [3.45, 56.2]], atol=1e-9, rtol=0.0)
