@@ -2,6 +2,8 @@
 
 The plan result validates against the packaged result schema, and every grip's ``p3``/``q3``
 is its plane contact mapped through ``part_from_plane`` (the plane frame is the part's).
+Independently of that frame, every contact lies on the part's surface as trimesh reads it
+(within the slice's simplification tolerance) and in the plane through the com.
 counterXP.3MF (2,164 slice features) takes minutes to plan and is left to the benchmark.
 """
 
@@ -15,6 +17,7 @@ from typing import Any
 import jsonschema
 import numpy as np
 import pytest
+import trimesh
 
 from gripwatch.config import load_config
 from gripwatch.errors import PartError
@@ -68,3 +71,26 @@ def test_shared_part_plans(shared_parts: Path, name: str, validator: Any) -> Non
 def test_odd_parts_fail_clearly(shared_parts: Path, name: str, message: str) -> None:
     with pytest.raises(PartError, match=message):
         plan_part(shared_parts / "odd" / name, load_config())
+
+
+# unit-less formats, so that the file's coordinates are the result's millimetres
+UNITLESS = [n for n in _parts(SHARED) if Path(n).suffix.lower() in {".stl", ".ply"}
+            and not n.startswith("odd/")]
+
+
+@pytest.mark.parametrize("name", UNITLESS)
+def test_contacts_lie_on_the_surface_in_the_plane_through_the_com(
+        shared_parts: Path, name: str, tmp_path: Path) -> None:
+    # a small stay-out and a wide stroke, so that the small and the big parts grip too
+    settings = tmp_path / "gripwatch.toml"
+    settings.write_text("[planner]\nepsilon = 0.01\nmax_opening = 1000.0\n")
+    result = plan_part(shared_parts / name, load_config(settings)).result
+    points = np.array([g[k] for g in result["grips"] for k in ("p3", "q3")]).reshape(-1, 3)
+    assert len(points), f"{name}: no grips to check"
+    mesh = trimesh.load(shared_parts / name, force="mesh")
+    size = float(np.linalg.norm(mesh.extents))
+    _, distance, _ = trimesh.proximity.closest_point(mesh, points)
+    # simplification moves the outline by at most its tolerance; float32 files add ulps
+    assert distance.max() <= result["params"]["simplify_tolerance"] + 1e-6 * size
+    up = "xyz".index(result["part"]["up_axis"])
+    assert np.allclose(points[:, up], result["part"]["com3"][up], rtol=0, atol=1e-9 * size)

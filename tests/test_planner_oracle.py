@@ -14,6 +14,7 @@ from oracle import build_model
 from oracle_compare import DELTA_TOL_REL, PHI_TOL_RAD, disagreements
 from oracle_more_shapes import more_cases, nested_cases
 from oracle_shapes import Case, cases, rectilinear_cases
+from oracle_thread_shapes import thread_cases
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -29,6 +30,8 @@ RECTILINEAR = settings(max_examples=100, deadline=None, derandomize=True, phases
                        suppress_health_check=[HealthCheck.too_slow])
 MORE = settings(max_examples=100, deadline=None, derandomize=True, phases=NO_SHRINK,
                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+THREADS = settings(max_examples=30, deadline=None, derandomize=True, phases=NO_SHRINK,
+                   suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True, phases=NO_SHRINK,
                     suppress_health_check=[HealthCheck.too_slow])
 
@@ -68,6 +71,13 @@ def test_planner_agrees_with_the_oracle_on_general_tessellated_and_plate_parts(c
 @PROPERTY
 @given(nested_cases())
 def test_planner_agrees_with_the_oracle_on_islands_in_holes_at_any_scale_and_place(
+        case: Case) -> None:
+    _check_against_the_oracle(case)
+
+
+@THREADS
+@given(thread_cases())
+def test_planner_agrees_with_the_oracle_on_thread_sections_with_openings_through_two_vertices(
         case: Case) -> None:
     _check_against_the_oracle(case)
 
