@@ -25,14 +25,19 @@ def _removed_intervals(
 
     Non-intersecting disks give ``lo > hi``.
     """
-    rel = start[:, None, :] - corners[None, :, :]  # (E, C, 2)
+    rel = corners[None, :, :] - start[:, None, :]  # (E, C, 2): from each edge's start
     a = np.einsum("ij,ij->i", direction, direction)[:, None]
-    b = 2.0 * np.einsum("ecj,ej->ec", rel, direction)
-    c = np.einsum("ecj,ecj->ec", rel, rel) - radius * radius
-    disc = b * b - 4.0 * a * c
-    root = np.sqrt(np.maximum(disc, 0.0))
-    lo = np.where(disc > 0, (-b - root) / (2.0 * a), 1.0)
-    hi = np.where(disc > 0, (-b + root) / (2.0 * a), 0.0)
+    length = np.sqrt(a)
+    # the foot of the perpendicular from the corner, and the corner's distance from the
+    # edge's line, each from one product: the textbook quadratic's b*b - 4ac cancels
+    # catastrophically for a small disk on a long edge (1e-10 of a 200 long edge at
+    # epsilon 0.01), far above the disks' rounding margin
+    foot = np.einsum("ecj,ej->ec", rel, direction) / a
+    height = (rel[..., 0] * direction[:, None, 1] - rel[..., 1] * direction[:, None, 0]) / length
+    room = (radius - np.abs(height)) * (radius + np.abs(height))
+    half = np.sqrt(np.maximum(room, 0.0)) / length
+    lo = np.where(room > 0, foot - half, 1.0)
+    hi = np.where(room > 0, foot + half, 0.0)
     return lo, hi
 
 

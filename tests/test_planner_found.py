@@ -628,3 +628,33 @@ def test_a_squeeze_between_two_crests_just_wider_than_the_opening_is_refused() -
     (grip,) = pair["grips"]
     ends = sorted([grip["p"], grip["q"]])
     assert np.allclose(ends, [[2.95, 56.2], [3.45, 56.2]], atol=1e-9, rtol=0.0)
+
+
+def test_a_stay_out_disk_cuts_a_long_edge_where_it_meets_it() -> None:
+    """Found by a random search over thin walls: an L of 0.01 mm sheet, 200 long, with
+    epsilon equal to the wall. The disk of the outer corner cut the 200 long edge 4e-11
+    short of the inner corner's height, as the textbook quadratic's b*b - 4ac cancels
+    there, so that with mu = 0 the axis square to the edge through the inner corner missed
+    the piece, and the one chosen within the touching slack was reported turned off the
+    zero friction cone. The cut is exact to rounding now, and the grip is square."""
+    from planner.stayout import _removed_intervals
+
+    start, direction = np.array([[-0.005, 200.0]]), np.array([[0.0, -200.005]])
+    lo, hi = _removed_intervals(start, direction, np.array([[-0.005, -0.005]]), 0.01)
+    assert 200.0 - lo[0, 0] * 200.005 == pytest.approx(0.005, abs=1e-14)
+    assert hi[0, 0] == pytest.approx(1.0 + 0.01 / 200.005, abs=1e-15)
+
+    ring = [(0.005, 0.005), (100.0, 0.005), (100.0, -0.005), (-0.005, -0.005), (-0.005, 200.0),
+            (0.005, 200.0)]
+    kw = {"mu": 0.0, "epsilon": 0.01, "max_opening": 50.0, "corner_angle_deg": 45.0,
+          "mode": "squeeze", "rank_by": "torque"}
+    doc = plan(Polygon(ring), **kw)
+    ids = {tuple(f["start"]): f["id"] for f in doc["features"]}
+    outer_edge, inner_corner = ids[(-0.005, 200.0)], ids[(0.005, 0.005)]
+    (pair,) = [p for p in doc["pairs"] if p["features"] == [outer_edge, inner_corner]]
+    (grip,) = pair["grips"]
+    # square to the edge through the corner, to the rounding of offsets of some 67 mm
+    assert grip["q"] == [0.005, 0.005]
+    assert grip["p"] == pytest.approx([-0.005, 0.005], abs=1e-13)
+    model = build_model(Polygon(ring), com=None, corner_angle_deg=45.0)
+    assert not disagreements(model, doc, planner.PlanParams(**kw))
