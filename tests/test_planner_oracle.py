@@ -14,6 +14,7 @@ from oracle import build_model
 from oracle_compare import DELTA_TOL_REL, PHI_TOL_RAD, disagreements
 from oracle_more_shapes import more_cases, nested_cases
 from oracle_shapes import Case, cases, rectilinear_cases
+from oracle_thin_shapes import thin_cases
 from oracle_thread_shapes import thread_cases
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
@@ -79,6 +80,12 @@ def test_planner_agrees_with_the_oracle_on_islands_in_holes_at_any_scale_and_pla
 @given(thread_cases())
 def test_planner_agrees_with_the_oracle_on_thread_sections_with_openings_through_two_vertices(
         case: Case) -> None:
+    _check_against_the_oracle(case)
+
+
+@THREADS
+@given(thin_cases())
+def test_planner_agrees_with_the_oracle_on_thin_walls(case: Case) -> None:
     _check_against_the_oracle(case)
 
 
