@@ -193,8 +193,11 @@ def _axis_valid(model: SliceModel, apex: np.ndarray, psi_deg: float, ia: int, ib
         return False
     rounding = 1e-13 * max(1.0, float(params.max_opening) if math.isfinite(
         float(params.max_opening)) else 1.0)
+    # check_grip widens the opening bounds by the contacts' rounding to doubles, which far
+    # from the origin is 1e3 times that (a width of 0.01 at x = 1e4 is known to 4e-12):
+    # an axis beyond a cone's end must be valid by more than that to show the cone short
     return check_grip(model, (p, q), model.features[ia], model.features[ib], params,
-                      mode, opening_slack=rounding) is None
+                      mode, opening_slack=rounding - 2.0 * contact_rounding(p, q)) is None
 
 
 def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int,

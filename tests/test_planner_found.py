@@ -658,3 +658,42 @@ def test_a_stay_out_disk_cuts_a_long_edge_where_it_meets_it() -> None:
     assert grip["p"] == pytest.approx([-0.005, 0.005], abs=1e-13)
     model = build_model(Polygon(ring), com=None, corner_angle_deg=45.0)
     assert not disagreements(model, doc, planner.PlanParams(**kw))
+
+
+# Found by the random search over thin walls: a V of 0.01 sheet 1e4 from the origin, with
+# the max opening exactly the wall. Only the axes square to a leg are then valid, to the
+# opening's rounding slack, and the planner reports their cone through the V's far tip as
+# one axis. The oracle held axes 0.001 deg beyond valid, as it widens the opening bounds
+# by the contacts' rounding to doubles (4e-12 there, against the 1e-14 a tilt of 0.001 deg
+# adds to this width). Its check that a cone goes on now asks for validity beyond that.
+THIN_V_WKB = (
+    "0103000000010000000A000000AB77786D9985C3C0E883AE3AFB1234409646212C9985C3C047E4945EE7"
+    "12344042891A667F85C3C0CF2A74478355AC3F100C39120083C3C0C53980FE4107BB3FB352ED0E0083C3"
+    "C051380D52EE77B83F1FA678AA8085C3C047471909AD29A73F89098F619A85C3C073F7710CB70434406D"
+    "FCF3D30588C3C0836CE7BD2BFE1340B617D80B0788C3C02F8A9DA84F011440AB77786D9985C3C0E883AE"
+    "3AFB123440"
+)
+
+
+def test_a_cone_at_an_exact_opening_far_from_the_origin_is_whole() -> None:
+    geom = shapely.from_wkb(bytes.fromhex(THIN_V_WKB))
+    com = (-9994.260695123608, 11.58768258552055)
+    params = planner.PlanParams(mu=0.3, epsilon=0.005, max_opening=0.01, corner_angle_deg=0.0,
+                                mode="squeeze", rank_by="torque")
+    doc = planner.plan(geom, params=params, com=com).to_json()
+    model = build_model(geom, com=com, corner_angle_deg=0.0)
+    assert not disagreements(model, doc, params)
+    # and a plainly short cone is still caught: the same cone cut to its first half
+    apex = [-10000.045530794387, 4.99821373677253]
+    pair = next(p for p in doc["pairs"]
+                if any(c["apex"] == pytest.approx(apex) for c in p["cones"]))
+    ids, _ = index_features(model, doc)
+    wide = planner.PlanParams(mu=0.3, epsilon=0.005, max_opening=0.0101, corner_angle_deg=0.0,
+                              mode="squeeze", rank_by="torque")
+    wide_doc = planner.plan(geom, params=wide, com=com).to_json()
+    (wide_pair,) = [p for p in wide_doc["pairs"] if p["features"] == pair["features"]]
+    cone = next(c for c in wide_pair["cones"] if c["apex"] == pytest.approx(apex))
+    assert cone["theta_max_deg"] - cone["theta_min_deg"] > 0.01
+    half = {**cone, "theta_max_deg": 0.5 * (cone["theta_min_deg"] + cone["theta_max_deg"])}
+    ia, ib = (ids[f] for f in pair["features"])
+    assert cone_not_maximal(model, half, ia, ib, wide, "squeeze", "here")
