@@ -587,16 +587,22 @@ THREAD_WKB = (
 )
 
 
-def test_an_expand_path_through_a_tooth_between_two_roots_is_blocked() -> None:
-    geom = shapely.from_wkb(bytes.fromhex(THREAD_WKB))
-    com = (0.16261171056009882, -0.38067721878717253)
-    params = planner.PlanParams(mu=0.8884062549003476, epsilon=0.2261303256397811,
-                                max_opening=0.4999999951271449,
-                                corner_angle_deg=117.52215443700703, mode="expand",
-                                rank_by="torque")
+def _against_the_oracle(wkb_hex: str, com: tuple[float, float], **kw: Any
+                        ) -> tuple[Any, dict[str, Any], Any, list[str]]:
+    """The slice in ``wkb_hex`` (exact, as WKT is not) planned with ``kw``: its geometry,
+    result, oracle model and the oracle's complaints."""
+    geom = shapely.from_wkb(bytes.fromhex(wkb_hex))
+    params = planner.PlanParams(**kw)
     doc = planner.plan(geom, params=params, com=com).to_json()
     model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
-    problems = disagreements(model, doc, params)
+    return geom, doc, model, disagreements(model, doc, params)
+
+
+def test_an_expand_path_through_a_tooth_between_two_roots_is_blocked() -> None:
+    *_, problems = _against_the_oracle(
+        THREAD_WKB, (0.16261171056009882, -0.38067721878717253), mu=0.8884062549003476,
+        epsilon=0.2261303256397811, max_opening=0.4999999951271449,
+        corner_angle_deg=117.52215443700703, mode="expand", rank_by="torque")
     assert not problems, "\n".join(problems)
 
 
@@ -676,13 +682,11 @@ THIN_V_WKB = (
 
 
 def test_a_cone_at_an_exact_opening_far_from_the_origin_is_whole() -> None:
-    geom = shapely.from_wkb(bytes.fromhex(THIN_V_WKB))
     com = (-9994.260695123608, 11.58768258552055)
-    params = planner.PlanParams(mu=0.3, epsilon=0.005, max_opening=0.01, corner_angle_deg=0.0,
-                                mode="squeeze", rank_by="torque")
-    doc = planner.plan(geom, params=params, com=com).to_json()
-    model = build_model(geom, com=com, corner_angle_deg=0.0)
-    assert not disagreements(model, doc, params)
+    geom, doc, model, problems = _against_the_oracle(
+        THIN_V_WKB, com, mu=0.3, epsilon=0.005, max_opening=0.01, corner_angle_deg=0.0,
+        mode="squeeze", rank_by="torque")
+    assert not problems, "\n".join(problems)
     # and a plainly short cone is still caught: the same cone cut to its first half
     apex = [-10000.045530794387, 4.99821373677253]
     pair = next(p for p in doc["pairs"]
