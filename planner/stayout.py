@@ -51,8 +51,11 @@ def contact_pieces(model: SliceModel, epsilon: float) -> list[list[tuple[FloatAr
     pieces: list[list[tuple[FloatArray, FloatArray]]] = [[] for _ in range(n_f)]
     # a contact exactly epsilon from a corner is allowed: the disks shrink by a rounding
     # margin of the slice's scale, so that such a point (the middle of an edge 2 epsilon
-    # long, say) survives the coordinates' rounding in any frame
-    radius = max(epsilon - _MARGIN_REL * model.diag, 0.0)
+    # long, say) survives the coordinates' rounding in any frame; far from the origin that
+    # rounding is the coordinates' own (a tube's inner corners exactly epsilon from its
+    # outer ones, 1e4 away, measured 1.5e-12 closer than epsilon, above 1e-13 of its size)
+    place = 4.0 * float(np.finfo(np.float64).eps) * float(np.max(np.abs(model.edge_start)))
+    radius = max(epsilon - max(_MARGIN_REL * model.diag, place), 0.0)
     corners = model.corners
     edge_idx = np.flatnonzero(model.feat_edge >= 0)
     for lo_i in range(0, len(edge_idx), _CHUNK):

@@ -220,7 +220,8 @@ def _only_by_slack(model: SliceModel, strict: SliceModel, witness: Any, prm: Ora
     - its force lies outside a contact's friction cone (past ``alpha``, beyond a reflex
       contact's fan) by more than rounding: the planner's friction arcs are exact;
     - a contact lies inside a corner's stay-out disk by more than rounding: the planner's
-      disks shrink by 1e-13 of the diagonal, the oracle's by ``tol`` (1e-9 of it);
+      disks shrink by 1e-13 of the diagonal (or the coordinates' rounding), the oracle's
+      by ``tol`` (1e-9 of it);
     - a jaw path runs inside the material, deeper than the planner's rounding margin
       (1e-3 tol) but within the ``tol`` the oracle erodes it by."""
     if math.atan(witness.m.mu_required) > prm.alpha_rad + 1e-12:

@@ -701,3 +701,28 @@ def test_a_cone_at_an_exact_opening_far_from_the_origin_is_whole() -> None:
     half = {**cone, "theta_max_deg": 0.5 * (cone["theta_min_deg"] + cone["theta_max_deg"])}
     ia, ib = (ids[f] for f in pair["features"])
     assert cone_not_maximal(model, half, ia, ib, wide, "squeeze", "here")
+
+
+@pytest.mark.parametrize("away", [1e4, -3.7e4])
+def test_corners_exactly_epsilon_apart_far_from_the_origin_are_allowed(away: float) -> None:
+    """Found by the random search over thin walls: a 16-sided tube whose wall equals
+    epsilon, so that each inner (reflex) corner lies exactly epsilon from an outer corner.
+    1e4 from the origin the coordinates' rounding put some 1.5e-12 inside that distance,
+    more than the disks' margin of 1e-13 of the part's size, and expand grips from those
+    corners were lost. The margin is now at least the coordinates' rounding: the pairs'
+    verdicts do not depend on where the part is."""
+    n, r = 16, 5.0
+    outer = [(r * math.cos(2 * math.pi * i / n), r * math.sin(2 * math.pi * i / n))
+             for i in range(n)]
+    tube = affinity.rotate(Polygon(outer, [[(0.8 * x, 0.8 * y) for x, y in outer]]), 0.3,
+                           origin=(0, 0), use_radians=True)
+    kw = {"mu": 0.6, "epsilon": 1.0, "max_opening": 100.0, "corner_angle_deg": 0.0,
+          "mode": "expand"}
+    here = plan(tube, **kw)
+    there = plan(affinity.translate(tube, away, 0.0), **kw)
+    assert [f["id"] for f in here["features"]] == [f["id"] for f in there["features"]]
+    verdicts = [(p["features"], p["reason"], len(p["grips"])) for p in here["pairs"]]
+    assert [(p["features"], p["reason"], len(p["grips"])) for p in there["pairs"]] == verdicts
+    inner = {f["id"] for f in here["features"] if f["kind"] == "reflex"}
+    assert len(inner) == n
+    assert sum(1 for p in here["pairs"] if p["grips"] and inner & set(p["features"])) == 152
