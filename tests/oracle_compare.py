@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -201,13 +201,21 @@ def _axis_valid(model: SliceModel, apex: np.ndarray, psi_deg: float, ia: int, ib
 
 
 def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int,
-                     params: Any, mode: str, where: str, step_deg: float = 1e-3) -> list[str]:
+                     params: Any, mode: str, where: str, step_deg: float = 1e-3,
+                     strict: Callable[[], SliceModel] | None = None) -> list[str]:
     """A cone is the whole run of valid axes through its apex: just beyond either end of
-    its range (``step_deg`` out) the axis must not be a valid grip."""
+    its range (``step_deg`` out) the axis must not be a valid grip.
+
+    With ``strict`` (giving the oracle with the planner's margins, built only when asked)
+    an axis beyond must be valid there too: far from its apex a step of 1e-3 deg can move
+    a jaw path by less than the oracle's tol into the material, where the planner's
+    margin already sees it blocked."""
     apex = np.asarray(cone["apex"], float)
     out = []
     for end, sign in ((float(cone["theta_min_deg"]), -1.0), (float(cone["theta_max_deg"]), 1.0)):
-        if _axis_valid(model, apex, end + sign * step_deg, ia, ib, params, mode):
+        beyond = end + sign * step_deg
+        if _axis_valid(model, apex, beyond, ia, ib, params, mode) and (
+                strict is None or _axis_valid(strict(), apex, beyond, ia, ib, params, mode)):
             out.append(f"{where}: cone apex {list(apex)} ends at {end} deg, but the axis "
                        f"{step_deg} deg beyond is valid: the range is not the whole run")
     return out
@@ -443,7 +451,8 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
                            key[:2], strict)
         for cone in pr["cones"]:
             out += cone_problems(model, cone, ia, ib, params, mode, where)
-            out += cone_not_maximal(model, cone, ia, ib, params, mode, where)
+            out += cone_not_maximal(model, cone, ia, ib, params, mode, where,
+                                    strict=lambda: strict.model)
     if len(modes) == 1:
         off_boundary = [k for k in truths[modes[0]]
                         if not _on_friction_boundary(model, k[0], k[1], params)]

@@ -6,6 +6,7 @@ before its fix."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -15,6 +16,7 @@ from oracle import build_model
 from oracle_compare import cone_not_maximal, cone_problems, disagreements, index_features
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
+from shapely.prepared import prep
 
 import planner
 
@@ -587,7 +589,7 @@ THREAD_WKB = (
 )
 
 
-def _against_the_oracle(wkb_hex: str, com: tuple[float, float], **kw: Any
+def _against_the_oracle(wkb_hex: str, com: tuple[float, float] | None, **kw: Any
                         ) -> tuple[Any, dict[str, Any], Any, list[str]]:
     """The slice in ``wkb_hex`` (exact, as WKT is not) planned with ``kw``: its geometry,
     result, oracle model and the oracle's complaints."""
@@ -726,3 +728,36 @@ def test_corners_exactly_epsilon_apart_far_from_the_origin_are_allowed(away: flo
     inner = {f["id"] for f in here["features"] if f["kind"] == "reflex"}
     assert len(inner) == n
     assert sum(1 for p in here["pairs"] if p["grips"] and inner & set(p["features"])) == 152
+
+
+# Found by the random search over thin walls: a sheet of 0.1 bent into a V with arms of
+# 2000 and 1118. A cone of squeeze axes on the long arm, through the short arm's far end
+# 1100 away, ends where the axis runs along that end's cap; 0.001 deg on, the jaw path
+# passes the cap's other corner 1.7e-6 inside the material, within the oracle's tol
+# (2.2e-6) but past the planner's margin. The oracle's check that a cone goes on now asks
+# the oracle with the planner's margins too.
+BENT_SHEET_WKB = (
+    "01030000000100000007000000B4EA20DAA9AD424055C32F6940407F40CDA26FCB2D148EC067BA2069A4"
+    "3F8F40335D9034D2138EC09945DF965B408F404C15DF2556D24240AB3CD096BF3F7F40797C0995F3A99E"
+    "C07DF20E07EDD5A8BF8783F66A0CAA9EC07DF20E07EDD5A83FB4EA20DAA9AD424055C32F6940407F40"
+)
+
+
+def test_a_cone_ending_along_a_far_cap_is_whole() -> None:
+    _, doc, model, problems = _against_the_oracle(
+        BENT_SHEET_WKB, None, mu=1.0, epsilon=0.025, max_opening=0.2, corner_angle_deg=45.0,
+        mode="both", rank_by="torque")
+    assert not problems, "\n".join(problems)
+    # a cone cut to half is still short for the strict oracle too
+    apex = [-962.522360679775, 999.95527864045]
+    ids, _ = index_features(model, doc)
+    pair = next(p for p in doc["pairs"]
+                if any(c["apex"] == pytest.approx(apex) for c in p["cones"]))
+    cone = next(c for c in pair["cones"] if c["apex"] == pytest.approx(apex))
+    half = {**cone, "theta_min_deg": 0.5 * (cone["theta_min_deg"] + cone["theta_max_deg"])}
+    ia, ib = (ids[f] for f in pair["features"])
+    strict = replace(model, tol=1e-3 * model.tol,
+                     eroded=prep(model.geometry.buffer(-1e-3 * model.tol, quad_segs=4)))
+    params = planner.PlanParams(mu=1.0, epsilon=0.025, max_opening=0.2, corner_angle_deg=45.0)
+    assert cone_not_maximal(model, half, ia, ib, params, pair["mode"], "here",
+                            strict=lambda: strict)
