@@ -761,3 +761,23 @@ def test_a_cone_ending_along_a_far_cap_is_whole() -> None:
     params = planner.PlanParams(mu=1.0, epsilon=0.025, max_opening=0.2, corner_angle_deg=45.0)
     assert cone_not_maximal(model, half, ia, ib, params, pair["mode"], "here",
                             strict=lambda: strict)
+
+
+@pytest.mark.xfail(strict=True, reason="known fault: a cone far from the origin ends 0.002 deg "
+                   "short (see its docstring)")
+def test_a_cone_through_a_cap_far_from_the_origin_is_whole() -> None:
+    """Found by the random search over thin walls at the end of a session, not yet fixed:
+    a Z section of 0.01 sheet at x = -1e4. The cones of squeeze axes on the top flange,
+    through the two corners of the bottom flange's end cap, end at the vertical (the
+    cap's own direction, to 1e-9 rad), while the oracle, with the planner's margins too,
+    holds axes valid 0.002 deg further. The same section at the origin agrees."""
+    geom = shapely.from_wkt(
+        "POLYGON ((-10000.005 0.005, -10000.005 99.995, -10200 99.995, -10200 100.005, "
+        "-9999.995 100.005, -9999.995 -0.005, -10100 -0.005, -10100 0.005, "
+        "-10000.005 0.005))")
+    params = planner.PlanParams(mu=0.3, epsilon=0.0025, max_opening=1000.0,
+                                corner_angle_deg=0.0, mode="both", rank_by="torque")
+    doc = planner.plan(geom, params=params).to_json()
+    model = build_model(geom, com=None, corner_angle_deg=0.0)
+    problems = disagreements(model, doc, params)
+    assert not problems, "\n".join(problems)
