@@ -291,7 +291,6 @@ def _intersect_arc(
     return out
 
 
-
 def leaving_vertex_contacts(
     prob: PairProblem, a: ContactPiece, b: ContactPiece, arcs: list[tuple[float, float]]
 ) -> list[tuple[float, float]]:

@@ -27,8 +27,8 @@ from oracle_model import (
 from shapely.geometry import LineString, Point
 from shapely.prepared import prep
 
-__all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_problems", "disagreements", "grip_problems",
-           "index_features", "pair_key"]
+__all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_not_maximal", "cone_problems", "disagreements",
+           "grip_problems", "index_features", "pair_key", "strict_model"]
 
 PHI_TOL_RAD = 1e-6
 """Optimality slack for phi (docs/grip-model.md)."""
@@ -247,6 +247,12 @@ def _only_by_slack(model: SliceModel, strict: SliceModel, witness: Any, prm: Ora
     return any(strict.eroded.intersects(path) for path in paths)
 
 
+def strict_model(model: SliceModel) -> SliceModel:
+    """The oracle with a thousandth of its length slack: the planner's margins."""
+    tol = 1e-3 * model.tol
+    return replace(model, tol=tol, eroded=prep(model.geometry.buffer(-tol, quad_segs=4)))
+
+
 class _StrictSearch:
     """The oracle with a thousandth of its length slack (the planner's margins), built for
     one result only when a pair asks for it, and its search, once per mode."""
@@ -257,9 +263,7 @@ class _StrictSearch:
 
     @functools.cached_property
     def model(self) -> SliceModel:
-        tol = 1e-3 * self._base.tol
-        return replace(self._base, tol=tol,
-                       eroded=prep(self._base.geometry.buffer(-tol, quad_segs=4)))
+        return strict_model(self._base)
 
     def truth(self, mode: str, key: tuple[int, int]) -> PairTruth | None:
         if mode not in self._truths:

@@ -6,17 +6,21 @@ before its fix."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import pytest
 import shapely
 from oracle import build_model
-from oracle_compare import cone_not_maximal, cone_problems, disagreements, index_features
+from oracle_compare import (
+    cone_not_maximal,
+    cone_problems,
+    disagreements,
+    index_features,
+    strict_model,
+)
 from shapely import affinity
 from shapely.geometry import MultiPolygon, Polygon
-from shapely.prepared import prep
 
 import planner
 
@@ -322,14 +326,34 @@ FOUND_CASES = {
 }
 
 
-@pytest.mark.parametrize("name", sorted(FOUND_CASES))
-def test_found_cases_agree_with_the_oracle(name: str) -> None:
-    text, com, kw = FOUND_CASES[name]
-    geom = shapely.from_wkt(text)
+def _against_the_oracle(geom: Any, com: tuple[float, float] | None, **kw: Any
+                        ) -> tuple[dict[str, Any], Any, list[str]]:
+    """``geom`` planned with ``kw``: the result, the oracle's model and its complaints."""
     params = planner.PlanParams(**kw)
     doc = planner.plan(geom, params=params, com=com).to_json()
     model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
-    problems = disagreements(model, doc, params)
+    return doc, model, disagreements(model, doc, params)
+
+
+def _from_hex(wkb_hex: str) -> Any:
+    """A slice given as hex WKB: exact, as WKT with 16 or 17 digits is not."""
+    return shapely.from_wkb(bytes.fromhex(wkb_hex))
+
+
+def _cone_at(pairs: list[dict[str, Any]], apex: list[float]) -> tuple[dict[str, Any],
+                                                                     dict[str, Any]]:
+    """The first pair with a cone at ``apex``, and that cone."""
+    for pair in pairs:
+        for cone in pair["cones"]:
+            if cone["apex"] == pytest.approx(apex):
+                return pair, cone
+    raise AssertionError(f"no cone at {apex}")
+
+
+@pytest.mark.parametrize("name", sorted(FOUND_CASES))
+def test_found_cases_agree_with_the_oracle(name: str) -> None:
+    text, com, kw = FOUND_CASES[name]
+    *_, problems = _against_the_oracle(shapely.from_wkt(text), com, **kw)
     assert not problems, "\n".join(problems)
 
 
@@ -589,20 +613,9 @@ THREAD_WKB = (
 )
 
 
-def _against_the_oracle(wkb_hex: str, com: tuple[float, float] | None, **kw: Any
-                        ) -> tuple[Any, dict[str, Any], Any, list[str]]:
-    """The slice in ``wkb_hex`` (exact, as WKT is not) planned with ``kw``: its geometry,
-    result, oracle model and the oracle's complaints."""
-    geom = shapely.from_wkb(bytes.fromhex(wkb_hex))
-    params = planner.PlanParams(**kw)
-    doc = planner.plan(geom, params=params, com=com).to_json()
-    model = build_model(geom, com=com, corner_angle_deg=params.corner_angle_deg)
-    return geom, doc, model, disagreements(model, doc, params)
-
-
 def test_an_expand_path_through_a_tooth_between_two_roots_is_blocked() -> None:
     *_, problems = _against_the_oracle(
-        THREAD_WKB, (0.16261171056009882, -0.38067721878717253), mu=0.8884062549003476,
+        _from_hex(THREAD_WKB), (0.16261171056009882, -0.38067721878717253), mu=0.8884062549003476,
         epsilon=0.2261303256397811, max_opening=0.4999999951271449,
         corner_angle_deg=117.52215443700703, mode="expand", rank_by="torque")
     assert not problems, "\n".join(problems)
@@ -656,7 +669,8 @@ def test_a_stay_out_disk_cuts_a_long_edge_where_it_meets_it() -> None:
             (0.005, 200.0)]
     kw = {"mu": 0.0, "epsilon": 0.01, "max_opening": 50.0, "corner_angle_deg": 45.0,
           "mode": "squeeze", "rank_by": "torque"}
-    doc = plan(Polygon(ring), **kw)
+    doc, _, problems = _against_the_oracle(Polygon(ring), None, **kw)
+    assert not problems, "\n".join(problems)
     ids = {tuple(f["start"]): f["id"] for f in doc["features"]}
     outer_edge, inner_corner = ids[(-0.005, 200.0)], ids[(0.005, 0.005)]
     (pair,) = [p for p in doc["pairs"] if p["features"] == [outer_edge, inner_corner]]
@@ -664,8 +678,6 @@ def test_a_stay_out_disk_cuts_a_long_edge_where_it_meets_it() -> None:
     # square to the edge through the corner, to the rounding of offsets of some 67 mm
     assert grip["q"] == [0.005, 0.005]
     assert grip["p"] == pytest.approx([-0.005, 0.005], abs=1e-13)
-    model = build_model(Polygon(ring), com=None, corner_angle_deg=45.0)
-    assert not disagreements(model, doc, planner.PlanParams(**kw))
 
 
 # Found by the random search over thin walls: a V of 0.01 sheet 1e4 from the origin, with
@@ -684,21 +696,19 @@ THIN_V_WKB = (
 
 
 def test_a_cone_at_an_exact_opening_far_from_the_origin_is_whole() -> None:
-    com = (-9994.260695123608, 11.58768258552055)
-    geom, doc, model, problems = _against_the_oracle(
-        THIN_V_WKB, com, mu=0.3, epsilon=0.005, max_opening=0.01, corner_angle_deg=0.0,
-        mode="squeeze", rank_by="torque")
+    geom, com = _from_hex(THIN_V_WKB), (-9994.260695123608, 11.58768258552055)
+    kw = {"mu": 0.3, "epsilon": 0.005, "corner_angle_deg": 0.0, "mode": "squeeze",
+          "rank_by": "torque"}
+    doc, model, problems = _against_the_oracle(geom, com, max_opening=0.01, **kw)
     assert not problems, "\n".join(problems)
-    # and a plainly short cone is still caught: the same cone cut to its first half
+    # and a plainly short cone is still caught: the same cone, at a wider opening, cut to
+    # its first half
     apex = [-10000.045530794387, 4.99821373677253]
-    pair = next(p for p in doc["pairs"]
-                if any(c["apex"] == pytest.approx(apex) for c in p["cones"]))
+    pair, _ = _cone_at(doc["pairs"], apex)
     ids, _ = index_features(model, doc)
-    wide = planner.PlanParams(mu=0.3, epsilon=0.005, max_opening=0.0101, corner_angle_deg=0.0,
-                              mode="squeeze", rank_by="torque")
+    wide = planner.PlanParams(max_opening=0.0101, **kw)
     wide_doc = planner.plan(geom, params=wide, com=com).to_json()
-    (wide_pair,) = [p for p in wide_doc["pairs"] if p["features"] == pair["features"]]
-    cone = next(c for c in wide_pair["cones"] if c["apex"] == pytest.approx(apex))
+    _, cone = _cone_at([p for p in wide_doc["pairs"] if p["features"] == pair["features"]], apex)
     assert cone["theta_max_deg"] - cone["theta_min_deg"] > 0.01
     half = {**cone, "theta_max_deg": 0.5 * (cone["theta_min_deg"] + cone["theta_max_deg"])}
     ia, ib = (ids[f] for f in pair["features"])
@@ -744,22 +754,17 @@ BENT_SHEET_WKB = (
 
 
 def test_a_cone_ending_along_a_far_cap_is_whole() -> None:
-    _, doc, model, problems = _against_the_oracle(
-        BENT_SHEET_WKB, None, mu=1.0, epsilon=0.025, max_opening=0.2, corner_angle_deg=45.0,
-        mode="both", rank_by="torque")
+    kw = {"mu": 1.0, "epsilon": 0.025, "max_opening": 0.2, "corner_angle_deg": 45.0,
+          "mode": "both", "rank_by": "torque"}
+    doc, model, problems = _against_the_oracle(_from_hex(BENT_SHEET_WKB), None, **kw)
     assert not problems, "\n".join(problems)
     # a cone cut to half is still short for the strict oracle too
-    apex = [-962.522360679775, 999.95527864045]
-    ids, _ = index_features(model, doc)
-    pair = next(p for p in doc["pairs"]
-                if any(c["apex"] == pytest.approx(apex) for c in p["cones"]))
-    cone = next(c for c in pair["cones"] if c["apex"] == pytest.approx(apex))
+    pair, cone = _cone_at(doc["pairs"], [-962.522360679775, 999.95527864045])
     half = {**cone, "theta_min_deg": 0.5 * (cone["theta_min_deg"] + cone["theta_max_deg"])}
+    ids, _ = index_features(model, doc)
     ia, ib = (ids[f] for f in pair["features"])
-    strict = replace(model, tol=1e-3 * model.tol,
-                     eroded=prep(model.geometry.buffer(-1e-3 * model.tol, quad_segs=4)))
-    params = planner.PlanParams(mu=1.0, epsilon=0.025, max_opening=0.2, corner_angle_deg=45.0)
-    assert cone_not_maximal(model, half, ia, ib, params, pair["mode"], "here",
+    strict = strict_model(model)
+    assert cone_not_maximal(model, half, ia, ib, planner.PlanParams(**kw), pair["mode"], "here",
                             strict=lambda: strict)
 
 
@@ -775,9 +780,6 @@ def test_a_cone_through_a_cap_far_from_the_origin_is_whole() -> None:
         "POLYGON ((-10000.005 0.005, -10000.005 99.995, -10200 99.995, -10200 100.005, "
         "-9999.995 100.005, -9999.995 -0.005, -10100 -0.005, -10100 0.005, "
         "-10000.005 0.005))")
-    params = planner.PlanParams(mu=0.3, epsilon=0.0025, max_opening=1000.0,
-                                corner_angle_deg=0.0, mode="both", rank_by="torque")
-    doc = planner.plan(geom, params=params).to_json()
-    model = build_model(geom, com=None, corner_angle_deg=0.0)
-    problems = disagreements(model, doc, params)
+    *_, problems = _against_the_oracle(geom, None, mu=0.3, epsilon=0.0025, max_opening=1000.0,
+                                       corner_angle_deg=0.0, mode="both", rank_by="torque")
     assert not problems, "\n".join(problems)
