@@ -28,7 +28,7 @@ from shapely.geometry import LineString, Point
 from shapely.prepared import prep
 
 __all__ = ["PHI_TOL_RAD", "DELTA_TOL_REL", "cone_not_maximal", "cone_problems", "disagreements",
-           "grip_problems", "index_features", "pair_key", "strict_model"]
+           "grip_problems", "index_features", "opening_band", "pair_key", "strict_model"]
 
 PHI_TOL_RAD = 1e-6
 """Optimality slack for phi (docs/grip-model.md)."""
@@ -191,13 +191,17 @@ def _axis_valid(model: SliceModel, apex: np.ndarray, psi_deg: float, ia: int, ib
     q = _line_meets(model, apex, d, ib, vertex_rel=1e-12)
     if p is None or q is None or float((q - p) @ d) <= 0:
         return False
+    # (the axis is the exact line through the apex, not the one the rounded contacts fix:
+    # 1e4 from the origin contacts 0.01 apart fix it only to 1e-9 rad, which moves a jaw
+    # path 100 away by more than a 0.001 deg step moves it there)
     rounding = 1e-13 * max(1.0, float(params.max_opening) if math.isfinite(
         float(params.max_opening)) else 1.0)
     # check_grip widens the opening bounds by the contacts' rounding to doubles, which far
     # from the origin is 1e3 times that (a width of 0.01 at x = 1e4 is known to 4e-12):
     # an axis beyond a cone's end must be valid by more than that to show the cone short
     return check_grip(model, (p, q), model.features[ia], model.features[ib], params,
-                      mode, opening_slack=rounding - 2.0 * contact_rounding(p, q)) is None
+                      mode, opening_slack=rounding - 2.0 * contact_rounding(p, q),
+                      direction=d) is None
 
 
 def cone_not_maximal(model: SliceModel, cone: Mapping[str, Any], ia: int, ib: int,
@@ -255,11 +259,13 @@ def strict_model(model: SliceModel) -> SliceModel:
 
 class _StrictSearch:
     """The oracle with a thousandth of its length slack (the planner's margins), built for
-    one result only when a pair asks for it, and its search, once per mode."""
+    one result only when a pair asks for it, and its searches, once per mode."""
 
     def __init__(self, model: SliceModel, params: Any) -> None:
         self._base, self._params = model, params
         self._truths: dict[str, dict[tuple[int, int], PairTruth]] = {}
+        self._narrowed: dict[str, dict[tuple[int, int], PairTruth]] = {}
+        self.band = opening_band(model, params)
 
     @functools.cached_property
     def model(self) -> SliceModel:
@@ -270,10 +276,50 @@ class _StrictSearch:
             self._truths[mode] = search(self.model, self._params, mode)
         return self._truths[mode].get(key)
 
+    def narrowed_truth(self, mode: str, key: tuple[int, int]) -> PairTruth | None:
+        """The search with the planner's margins and the opening bounds pulled in by
+        ``band``: every grip it finds is valid for the planner, whatever the rounding."""
+        if mode not in self._narrowed:
+            prm = OracleParams.of(self._params)
+            narrow = replace(prm, min_opening=prm.min_opening + self.band,
+                             max_opening=prm.max_opening - self.band)
+            self._narrowed[mode] = search(self.model, narrow, mode)
+        return self._narrowed[mode].get(key)
+
+
+def opening_band(model: SliceModel, params: Any) -> float:
+    """How far the oracle's widths can pass the planner's opening slack by rounding alone.
+
+    The oracle finds contacts in absolute coordinates, so a width is known to a few ulps
+    of the coordinates: 4.5e-12 at 1e4, more than the planner's slack of 1e-12 of the
+    bound. Where a pair's valid axes form a thin band at an opening bound (parallel faces
+    exactly ``max_opening`` apart), that difference alone can move its delta optimum far
+    along the faces. 0 where the coordinates are small enough."""
+    bound = float(OracleParams.of(params).max_opening)
+    rounding = 2.0 * float(np.finfo(float).eps) * float(np.max(np.abs(model.vertices)))
+    return max(0.0, 4.0 * rounding - 1e-12 * max(1.0, bound if math.isfinite(bound) else 1.0))
+
 
 def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
                 where: str, prm: OracleParams, mode: str, key: tuple[int, int],
                 strict: _StrictSearch) -> list[str]:
+    """Whether the pair's grips reach the oracle's optima. Far from the origin a complaint
+    stands only if the search with the opening bounds pulled in by the oracle's rounding
+    (``opening_band``) makes it too: a grip only it finds lies where the two sides' widths
+    differ by their rounding."""
+    out = _optima_reached(model, truth, grips, where, prm, mode, key, strict)
+    if not out or strict.band <= 0:
+        return out
+    narrowed = strict.narrowed_truth(mode, key)
+    if narrowed is None:
+        return []
+    return _optima_reached(model, narrowed, grips, where, prm, mode, key, None)
+
+
+def _optima_reached(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str, Any]],
+                    where: str, prm: OracleParams, mode: str, key: tuple[int, int],
+                    strict: _StrictSearch | None) -> list[str]:
+    """``_optimality`` against one truth; ``strict`` None: the truth is the strict one."""
     out = []
     diag = model.diag
     # a pair whose grips all lie in the band the oracle's slacks add may have none in the
@@ -285,7 +331,7 @@ def _optimality(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping[str
         return t is None or all(w is None or _only_by_slack(model, strict.model, w, prm, mode)
                                 for w in (t.best_phi, t.best_delta))
 
-    if not grips and in_band(truth):
+    if not grips and strict is not None and in_band(truth):
         found = strict.truth(mode, key)
         if in_band(found):
             return out

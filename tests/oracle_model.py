@@ -373,7 +373,8 @@ def _material_for(model: SliceModel, turn: float) -> PreparedGeometry:
 
 def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[float]],
                feature_a: Feature | Mapping[str, Any], feature_b: Feature | Mapping[str, Any],
-               params: Any, mode: Mode, *, opening_slack: float | None = None) -> str | None:
+               params: Any, mode: Mode, *, opening_slack: float | None = None,
+               direction: np.ndarray | None = None) -> str | None:
     """Which rule of docs/grip-model.md the grip breaks, or None when it is valid.
 
     Parameters
@@ -388,6 +389,9 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
         tol) and the least width (default: 1e-6 of it). A check that a cone cannot go on
         uses a rounding slack instead: where the chord length is stationary in the
         direction, a slack of tol alone admits a tilt of sqrt(2 tol / width) radians.
+    direction : the axis's unit direction where it is known exactly (a cone check gives
+        the axis as apex and direction). The axis is then not the one the rounded
+        contacts fix, so their rounding does not turn it.
 
     Returns
     -------
@@ -412,12 +416,12 @@ def check_grip(model: SliceModel, grip: Mapping[str, Any] | Sequence[Sequence[fl
     # (far from the origin, rounding the contacts to doubles moves them by ``rounding``
     # and turns a narrow axis by ``turn``: 1e-7 and 1e-5 rad for a width of 0.02 at 1e9)
     rounding = contact_rounding(p, q)
-    turn = 2.0 * rounding / width if width > 0 else math.inf
+    turn = 0.0 if direction is not None else 2.0 * rounding / width if width > 0 else math.inf
     min_width = MIN_WIDTH_REL * model.diag
     if width < (min_width * (1.0 - 1e-6) if opening_slack is None
                 else min_width - opening_slack) - 2.0 * rounding:
         return "degenerate"
-    d = (q - p) / width
+    d = (q - p) / width if direction is None else np.asarray(direction, float)
     force = d if mode == "squeeze" else -d
     alpha = prm.alpha_rad
     if _angle_between(force, fa.normal) > fa.half_angle(alpha) + ANG_TOL + turn:

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 import shapely
-from oracle import build_model
+from oracle import build_model, check_grip
 from oracle_compare import (
     cone_not_maximal,
     cone_problems,
@@ -768,18 +768,80 @@ def test_a_cone_ending_along_a_far_cap_is_whole() -> None:
                             strict=lambda: strict)
 
 
-@pytest.mark.xfail(strict=True, reason="known fault: a cone far from the origin ends 0.002 deg "
-                   "short (see its docstring)")
-def test_a_cone_through_a_cap_far_from_the_origin_is_whole() -> None:
-    """Found by the random search over thin walls at the end of a session, not yet fixed:
-    a Z section of 0.01 sheet at x = -1e4. The cones of squeeze axes on the top flange,
-    through the two corners of the bottom flange's end cap, end at the vertical (the
-    cap's own direction, to 1e-9 rad), while the oracle, with the planner's margins too,
-    holds axes valid 0.002 deg further. The same section at the origin agrees."""
+def test_a_cone_ending_along_a_cap_far_from_the_origin_is_whole() -> None:
+    """Found by the random search over thin walls: a Z section of 0.01 sheet at x = -1e4.
+    The cones of squeeze axes on the top flange through the two corners of the bottom
+    flange's end cap end at the vertical, along the cap. The oracle held the axis 0.001 deg
+    beyond valid (an oracle fault): it took the axis from the contacts rounded to doubles,
+    which 0.01 apart at 1e4 fix it only to 1e-9 rad, and let the jaw path into the material
+    by what that turn sweeps across the slice (4e-7), while the step puts the path 1.7e-7
+    into the cap. A cone check now gives the oracle the exact axis."""
     geom = shapely.from_wkt(
         "POLYGON ((-10000.005 0.005, -10000.005 99.995, -10200 99.995, -10200 100.005, "
         "-9999.995 100.005, -9999.995 -0.005, -10100 -0.005, -10100 0.005, "
         "-10000.005 0.005))")
-    *_, problems = _against_the_oracle(geom, None, mu=0.3, epsilon=0.0025, max_opening=1000.0,
-                                       corner_angle_deg=0.0, mode="both", rank_by="torque")
+    kw = {"mu": 0.3, "epsilon": 0.0025, "max_opening": 1000.0, "corner_angle_deg": 0.0,
+          "mode": "both", "rank_by": "torque"}
+    doc, model, problems = _against_the_oracle(geom, None, **kw)
     assert not problems, "\n".join(problems)
+    # by hand: through the cap's top corner, the cone ends at the vertical, and the axis
+    # 0.001 deg on runs its lower jaw 0.01 * tan(0.001 deg) = 1.7e-7 into the cap
+    pair, cone = _cone_at(doc["pairs"], [-10100.0, 0.005])
+    assert cone["theta_max_deg"] == pytest.approx(-90.0, abs=1e-6)
+    ids, _ = index_features(model, doc)
+    ia, ib = (ids[f] for f in pair["features"])
+    psi = math.radians(cone["theta_max_deg"] + 1e-3)
+    d = np.array([math.cos(psi), math.sin(psi)])
+    p, q = (np.array([-10100.0 + (y - 0.005) * d[0] / d[1], y]) for y in (100.005, 99.995))
+    strict = strict_model(model)
+    assert check_grip(strict, (p, q), model.features[ia], model.features[ib],
+                      planner.PlanParams(**kw), "squeeze", opening_slack=0.0,
+                      direction=d) == "accessibility"
+
+
+# Found by the random search over thin walls: an L of wall 1.0 at x = -1e4, squeezed at a
+# max opening of exactly 1.0. Its long arm's faces are 1 + 3.8e-13 apart at the arm's end
+# and 1 + 1.56e-12 at the corner, so only axes in the outer half of the arm are within the
+# planner's opening slack (1e-12 of the bound): its best delta is 22.4, not 0.
+THIN_L_WKB = (
+    "010300000001000000070000005A4F1FAA4D88C3C01D1D8049343DD73F1284A5B56C94C3C0E872869C5637"
+    "5840B8A11D91F093C3C0929FE477EE465840A6B0E055B287C3C01D1D8049343DD7BFE60C39AD6EB8C3C0C4"
+    "23084B6BD938C03FC9EFDC8DB8C3C03270433B22E137C05A4F1FAA4D88C3C01D1D8049343DD73F"
+)
+
+
+def test_an_exact_opening_far_from_the_origin_is_judged_by_the_planners_slack() -> None:
+    """The oracle, which finds contacts in absolute coordinates (4.5e-12 of rounding at
+    1e4), took the axis through the com as within the bound and held the planner's delta
+    of 22.4 short of its 0 (an oracle fault). Its complaints now stand only when the
+    search with the bounds pulled in by its rounding makes them too."""
+    geom = _from_hex(THIN_L_WKB)
+    kw = {"mu": 0.6, "epsilon": 1.0, "max_opening": 1.0, "min_opening": 0.5,
+          "corner_angle_deg": 20.0, "mode": "squeeze", "rank_by": "torque"}
+    doc, model, problems = _against_the_oracle(geom, None, **kw)
+    assert not problems, "\n".join(problems)
+    # by hand: the faces' distances at the arm's two ends, and where the width reaches
+    # the bound plus the planner's slack
+    v = np.asarray(geom.exterior.coords)
+    u = (v[2] - v[3]) / np.linalg.norm(v[2] - v[3])
+    n = np.array([-u[1], u[0]])
+    far_end, corner = ((v[k] - v[3]) @ n for k in (1, 0))
+    assert 3e-13 < far_end - 1.0 < 5e-13 and 1.5e-12 < corner - 1.0 < 1.6e-12
+    pair = next(p for p in doc["pairs"]
+                if {tuple(np.round(f["start"], 6)) for f in doc["features"]
+                    if f["id"] in p["features"]} == {tuple(np.round(v[3], 6)),
+                                                     tuple(np.round(v[1], 6))})
+    best = min(g["delta"] for g in pair["grips"])
+    assert best == pytest.approx(22.4, abs=0.1)
+    assert all(g["width"] <= 1.0 + 1e-12 for g in pair["grips"])
+    # where the bound leaves room beyond the oracle's rounding, the axis through the com is
+    # valid, and an optimum made worse is still caught, by the narrowed search too
+    wide = {**kw, "max_opening": 1.0 + 5e-11}
+    doc, model, problems = _against_the_oracle(geom, None, **wide)
+    assert not problems, "\n".join(problems)
+    pair = next(p for p in doc["pairs"] if p["features"] == pair["features"])
+    assert min(g["delta"] for g in pair["grips"]) < 1e-9
+    for g in pair["grips"]:
+        g["delta"] += 5.0
+    assert any("best delta" in line for line in disagreements(model, doc,
+                                                              planner.PlanParams(**wide)))
