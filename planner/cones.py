@@ -121,39 +121,48 @@ def _test_directions(
             sub_a, sub_b, sign = a.take(active), b.take(active), pp.sign[rows][active]
             found = chord_directions(apex[active][:, None, :], sub_a, sub_b, sign, w)
             opening[active, col : col + 4] = found
-    tests: list[FloatArray] = []
+    # the events along each pencil, one row per task (NaN pads the rows)
+    n_pts = max(len(t.others) for t in tasks)
+    rel = np.full((len(tasks), n_pts, 2), np.nan)
     for k, t in enumerate(tasks):
-        choice = items[t.item][1]
-        lo, hi = t.arc
-        rel = t.others - t.apex
-        through = np.arctan2(rel[:, 1], rel[:, 0])
-        ev = np.concatenate([through, through + math.pi, opening[k]])
-        ev = ev[np.isfinite(ev)]
+        rel[k, : len(t.others)] = t.others - t.apex
+    through = np.arctan2(rel[..., 1], rel[..., 0])
+    lo = np.array([t.arc[0] for t in tasks])[:, None]
+    hi = np.array([t.arc[1] for t in tasks])[:, None]
+    with np.errstate(invalid="ignore"):
+        ev = np.concatenate([through, through + math.pi, opening], axis=1)
         ev = lo + (ev - lo) % (2.0 * math.pi)  # unwrap into the arc
         # the arc's own ends go in as they are: unwrapped, hi can round one ulp above
         # itself and drop out, and the run would then stop at the last event before it
-        inside = ev[(ev >= lo) & (ev <= hi)]
-        ev = _merged(np.unique(np.concatenate([[lo, hi], inside])), choice.psi_rad)
-        test = np.empty(2 * len(ev) - 1)
-        test[0::2] = ev
-        test[1::2] = 0.5 * (ev[1:] + ev[:-1])
-        tests.append(test)
-    width = max((len(r) for r in tests), default=0)
-    out = np.full((len(tests), width), np.nan)
-    for k, r in enumerate(tests):
-        out[k, : len(r)] = r
+        ev = np.where((ev >= lo) & (ev <= hi), ev, np.nan)
+    psi = np.array([items[t.item][1].psi_rad for t in tasks])[:, None]
+    ev = _merged(_unique_rows(np.concatenate([lo, hi, ev], axis=1)), psi)
+    n_ev = int(np.isfinite(ev).sum(axis=1).max())
+    ev = ev[:, :n_ev]
+    out = np.empty((len(tasks), 2 * n_ev - 1))
+    out[:, 0::2] = ev
+    out[:, 1::2] = 0.5 * (ev[:, 1:] + ev[:, :-1])
     return out
 
 
-def _merged(events: FloatArray, psi: float) -> FloatArray:
-    """Sorted ``events`` with ``psi`` in place of those within ``_SAME_RAD`` of it.
+def _unique_rows(values: FloatArray) -> FloatArray:
+    """Each row's distinct values, sorted, NaN after them (``np.unique`` per row)."""
+    out = np.sort(values, axis=1)
+    out[:, 1:][out[:, 1:] == out[:, :-1]] = np.nan
+    return np.sort(out, axis=1)
+
+
+def _merged(events: FloatArray, psi: FloatArray) -> FloatArray:
+    """Rows of sorted ``events`` (NaN after them) with ``psi`` ``(T, 1)`` in place of those
+    within ``_SAME_RAD`` of it.
 
     The optimum often lies on an event (the line through the apex and a second binding
     point), which then comes twice, as the optimum and as that line, a few ulps apart;
     validity at the copy is decided by rounding, and an invalid copy would end the run at
     the optimum although it goes on beyond."""
-    far = np.abs(events - psi) > _SAME_RAD
-    return np.sort(np.concatenate([events[far], [psi]]))
+    with np.errstate(invalid="ignore"):
+        far = np.where(np.abs(events - psi) > _SAME_RAD, events, np.nan)
+    return np.sort(np.concatenate([far, psi], axis=1), axis=1)
 
 
 def cones_of(
