@@ -19,7 +19,7 @@ from planner.blocked_arcs import PairGeometry, bound_at, piece_bounds
 from planner.contact_pairs import PiecePairs, Relevance, padded, relevance
 from planner.contact_rows import MAX_WEDGES, wedge_side_directions
 from planner.directions import bounds_active, onto_arcs
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray, take_rows, wrap_pi
 from planner.lines import (
     Blockers,
     BoolArray,
@@ -144,7 +144,9 @@ def _evaluate(
         part = slice(s, s + step)
         r = rows[gi[part]]
         blockers = (
-            sh.blockers.for_rows(e_idx[gi[part]], v_idx[gi[part]], origin=sh.com)
+            sh.blockers.for_rows(
+                take_rows(e_idx, gi[part]), take_rows(v_idx, gi[part]), origin=sh.com
+            )
             if accessible
             else None
         )

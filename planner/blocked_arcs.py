@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import FloatArray, difference_arc, segment_distance
+from planner.geometry import FloatArray, difference_arc, segment_distance, take_rows
 from planner.intervals import intervals_by_row, nearest_free
 from planner.lines import BoolArray
 
@@ -181,17 +181,18 @@ def _certify(
     nrm = np.stack([-u[..., 1], u[..., 0]], axis=-1)
     ch, sh = np.cos(h)[:, None], np.sin(h)[:, None]
     margin = _MARGIN_TOLS * walls.tol
-    a, b = geo.a[g] - walls.com, geo.b[g] - walls.com
+    a, b = take_rows(geo.a, g) - walls.com, take_rows(geo.b, g) - walls.com
     a_lo, a_hi = _offset_bounds(a, u, nrm, ch, sh)
     b_lo, b_hi = _offset_bounds(b, u, nrm, ch, sh)
     # every offset where some line of the piece meets both contact pieces
     lo = np.maximum(a_lo.min(axis=1), b_lo.min(axis=1)) - margin
     hi = np.minimum(a_hi.max(axis=1), b_hi.max(axis=1)) + margin
 
-    e = geo.edges[g]  # (N, M)
+    e = take_rows(geo.edges, g)  # (N, M)
     valid = e >= 0
-    e0 = np.where(valid[..., None], walls.start[np.maximum(e, 0)], np.nan) - walls.com
-    e1 = np.where(valid[..., None], walls.end[np.maximum(e, 0)], np.nan) - walls.com
+    e_any = np.maximum(e, 0)
+    e0 = np.where(valid[..., None], take_rows(walls.start, e_any), np.nan) - walls.com
+    e1 = np.where(valid[..., None], take_rows(walls.end, e_any), np.nan) - walls.com
     lo0, hi0 = _offset_bounds(e0, u, nrm, ch, sh)
     lo1, hi1 = _offset_bounds(e1, u, nrm, ch, sh)
     # a run's blocked offsets: above every point's greatest, below every point's least
@@ -205,9 +206,9 @@ def _certify(
     c_mid, s_mid = np.cos(mid)[:, None], np.sin(mid)[:, None]
     before, after = valid.copy(), valid.copy()
     for ok, arc in ((before, order.arc_a), (after, order.arc_b)):
-        cos_off = c_mid * arc.cos_mid[g] + s_mid * arc.sin_mid[g]
-        cos_reach = c_hh * arc.cos_half[g] - s_hh * arc.sin_half[g]
-        ok &= arc.far[g] & (arc.half[g] + hh < np.pi) & (cos_off < cos_reach)
+        cos_off = c_mid * take_rows(arc.cos_mid, g) + s_mid * take_rows(arc.sin_mid, g)
+        cos_reach = c_hh * take_rows(arc.cos_half, g) - s_hh * take_rows(arc.sin_half, g)
+        ok &= take_rows(arc.far, g) & (take_rows(arc.half, g) + hh < np.pi) & (cos_off < cos_reach)
     n_cells, m = e.shape
     if walls.next_edge is None:
         linked = np.zeros((n_cells, max(m - 1, 0)), dtype=bool)

@@ -20,7 +20,7 @@ import numpy.typing as npt
 from planner.access_batch import Shared, evaluate_pairs
 from planner.contact_pairs import PiecePairs, Relevance, padded, relevance
 from planner.directions import bounds_active
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, take_rows
 from planner.grip_geometry import point_on_piece
 from planner.opening import chord_directions
 from planner.pair_solver import AxisChoice, PairProblem
@@ -214,7 +214,9 @@ def cones_of(
         for s in range(0, len(ti), step):
             t_s, c_s = ti[s : s + step], col[s : s + step]
             psi = test[t_s, c_s]
-            blockers = first.blockers.for_rows(e_idx[t_s], v_idx[t_s], origin=first.com)
+            blockers = first.blockers.for_rows(
+                take_rows(e_idx, t_s), take_rows(v_idx, t_s), origin=first.com
+            )
             apex_c = _offset(apex[t_s], first.com, psi)[:, None]
             res = evaluate_pairs(shared, pp, task_rows[t_s], psi, blockers, apex_c)
             ok[t_s, c_s] = res.query_free[:, 0]

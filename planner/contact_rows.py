@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.errors import InvalidGeometryError
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, take_rows
 
 __all__ = ["MAX_WEDGES", "ContactPiece", "ContactRows", "Wedge", "wedge_side_directions"]
 
@@ -128,14 +128,14 @@ class ContactRows:
 
     def take(self, idx: npt.NDArray[np.int64]) -> ContactRows:
         return ContactRows(
-            self.start[idx],
-            self.end[idx],
-            self.line_start[idx],
-            self.line_end[idx],
-            self.is_point[idx],
-            self.edge[idx],
-            self.vertices[idx],
-            self.wedge[idx],
+            take_rows(self.start, idx),
+            take_rows(self.end, idx),
+            take_rows(self.line_start, idx),
+            take_rows(self.line_end, idx),
+            take_rows(self.is_point, idx),
+            take_rows(self.edge, idx),
+            take_rows(self.vertices, idx),
+            take_rows(self.wedge, idx),
         )
 
 

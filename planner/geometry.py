@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -18,10 +19,38 @@ __all__ = [
     "segment_distance",
     "difference_arc",
     "TWO_PI",
+    "take_rows",
+    "take_cells",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
+
+
+def take_rows(values: npt.NDArray[Any], idx: Any) -> npt.NDArray[Any]:
+    """``values[idx]`` for an index along the first axis. For integer and boolean index
+    arrays numpy's ``take`` and ``compress`` give the same elements several times faster
+    than indexing does when ``values`` has more than one dimension (3 ms against 0.4 ms
+    for 200,000 rows of (N, 2)); any other index is indexing."""
+    if isinstance(idx, np.ndarray):
+        if idx.dtype.kind in "iu":
+            return np.take(values, idx, axis=0)
+        if idx.dtype == np.bool_ and idx.shape == values.shape[:1]:
+            return np.compress(idx, values, axis=0)
+    return np.asarray(values[idx])
+
+
+def take_cells(
+    values: npt.NDArray[Any], rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64]
+) -> npt.NDArray[Any]:
+    """``values[rows, cols]`` for a matrix ``(R, M, ...)`` and integer index arrays: through
+    ``take`` on the flattened matrix where that is a view (the same elements, faster).
+    The indices must not be negative."""
+    if not values.flags.c_contiguous:
+        return np.asarray(values[rows, cols])
+    flat = values.reshape(values.shape[0] * values.shape[1], *values.shape[2:])
+    out: npt.NDArray[Any] = np.take(flat, rows * values.shape[1] + cols, axis=0)
+    return out
 
 
 def wrap_pi(angle_rad: npt.ArrayLike) -> FloatArray:

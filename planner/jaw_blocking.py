@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import TWO_PI, FloatArray
+from planner.geometry import TWO_PI, FloatArray, take_cells, take_rows
 from planner.intervals import intervals_by_row
 
 if TYPE_CHECKING:  # lines imports this module: its types are only named here
@@ -83,13 +83,13 @@ def blocked_intervals(
     with np.errstate(divide="ignore", invalid="ignore"):
         if _sparse(active):
             r, m = np.nonzero(active)
-            ur = u[r]
-            p0 = rel0[m] if rel0.ndim == 2 else rel0[r, m]
-            p1 = rel1[m] if rel1.ndim == 2 else rel1[r, m]
+            ur = take_rows(u, r)
+            p0 = take_rows(rel0, m) if rel0.ndim == 2 else take_cells(rel0, r, m)
+            p1 = take_rows(rel1, m) if rel1.ndim == 2 else take_cells(rel1, r, m)
             t0 = ur[:, 0] * p0[:, 0] + ur[:, 1] * p0[:, 1]
             t1 = ur[:, 0] * p1[:, 0] + ur[:, 1] * p1[:, 1]
-            c0a, c1a = c0[r, m], c1[r, m]
-            cm = 0.5 * (o_lo[r, m] + o_hi[r, m])
+            c0a, c1a = take_cells(c0, r, m), take_cells(c1, r, m)
+            cm = 0.5 * (take_cells(o_lo, r, m) + take_cells(o_hi, r, m))
             t_e = t0 + (cm - c0a) * (t1 - t0) / (c1a - c0a)
             t_p = a_t0[r] + a_slope[r] * cm
             t_q = b_t0[r] + b_slope[r] * cm
@@ -115,8 +115,9 @@ def blocked_intervals(
     # closes the gap
     margin = 1e-3 * tol
     er = r[blocking]
-    e_blo = e_lo[er, m[blocking]] + margin
-    e_bhi = e_hi[er, m[blocking]] - margin
+    em = m[blocking]
+    e_blo = take_cells(e_lo, er, em) + margin
+    e_bhi = take_cells(e_hi, er, em) - margin
 
     # vertices
     v_idx = _ids(blockers.vertex_id, blockers.vertex.shape[-2])
@@ -129,10 +130,10 @@ def blocked_intervals(
     inside &= ok_d[:, None] & keep_v
     if _sparse(inside):
         r, m = np.nonzero(inside)
-        ur = u[r]
-        pv = relv[m] if relv.ndim == 2 else relv[r, m]
+        ur = take_rows(u, r)
+        pv = take_rows(relv, m) if relv.ndim == 2 else take_cells(relv, r, m)
         vt = ur[:, 0] * pv[:, 0] + ur[:, 1] * pv[:, 1]
-        vc = vc_all[r, m]
+        vc = take_cells(vc_all, r, m)
         tp_v = a_t0[r] + a_slope[r] * vc
         tq_v = b_t0[r] + b_slope[r] * vc
         sq = squeeze[r]
@@ -148,13 +149,14 @@ def blocked_intervals(
                 (vt_all > tq_all + tol) & (vt_all < tp_all - tol),
             )
         r, m = np.nonzero(inside & path_all)
-        vt, vc, tp_v, tq_v, sq = vt_all[r, m], vc_all[r, m], tp_all[r, m], tq_all[r, m], squeeze[r]
+        vt, vc = take_cells(vt_all, r, m), take_cells(vc_all, r, m)
+        tp_v, tq_v, sq = take_cells(tp_all, r, m), take_cells(tq_all, r, m), squeeze[r]
     on_path = np.where(
         sq, (vt < tp_v - tol) | (vt > tq_v + tol), (vt > tq_v + tol) & (vt < tp_v - tol)
     )
     ws = blockers.wedge_start_rad
     ww = blockers.wedge_width_rad
-    ws, ww = (ws[m], ww[m]) if ws.ndim == 1 else (ws[r, m], ww[r, m])
+    ws, ww = (ws[m], ww[m]) if ws.ndim == 1 else (take_cells(ws, r, m), take_cells(ww, r, m))
     rel_f = (psi[r] - ws) % TWO_PI
     rel_b = (psi[r] + np.pi - ws) % TWO_PI
     into = ((rel_f > ang_tol) & (rel_f < ww - ang_tol)) | (

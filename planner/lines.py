@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.contact_rows import ContactPiece, ContactRows
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, take_rows
 from planner.intervals import covered, nearest_free
 from planner.jaw_blocking import blocked_intervals
 
@@ -83,7 +83,7 @@ class Blockers:
 
         def gather(values: FloatArray, idx: npt.NDArray[np.int64]) -> FloatArray:
             pad = np.full((1, *values.shape[1:]), np.nan)
-            return np.concatenate([values, pad])[idx]
+            return take_rows(np.concatenate([values, pad]), idx)
 
         def points(values: FloatArray, idx: npt.NDArray[np.int64]) -> FloatArray:
             return gather(values if origin is None else values - origin, idx)
