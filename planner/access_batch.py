@@ -167,14 +167,14 @@ def _search_rows(
     # candidates in pieces of the arcs certified to hold no accessible axis need no test,
     # and rows certified everywhere need no candidates at all
     geo = PairGeometry(
-        pp.a.start[rows],
-        pp.a.end[rows],
-        pp.b.start[rows],
-        pp.b.end[rows],
+        take_rows(pp.a.start, rows),
+        take_rows(pp.a.end, rows),
+        take_rows(pp.b.start, rows),
+        take_rows(pp.b.end, rows),
         pp.sign[rows],
-        pp.arc_lo[rows],
-        pp.arc_hi[rows],
-        pp.arc_ok[rows],
+        take_rows(pp.arc_lo, rows),
+        take_rows(pp.arc_hi, rows),
+        take_rows(pp.arc_ok, rows),
         e_idx,
         pp.a.edge[rows],
         pp.b.edge[rows],
@@ -185,7 +185,8 @@ def _search_rows(
     if not len(alive):
         return rows[:0], np.zeros(0), np.zeros(0)
     if len(alive) < len(rows):
-        rows, v_idx, e_idx, bounds = rows[alive], v_idx[alive], e_idx[alive], bounds[alive]
+        rows, v_idx, e_idx = rows[alive], take_rows(v_idx, alive), take_rows(e_idx, alive)
+        bounds = take_rows(bounds, alive)
         geo = geo.take(alive)
     theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
     nu = pp.nu[rows][:, None]

@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from planner.directions import bounds_active, onto_arcs
 from planner.early import PieceTable
-from planner.geometry import FloatArray, wrap_pi
+from planner.geometry import FloatArray, take_rows, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
 from planner.pair_solver import AxisChoice, PairSolution, Unconstrained
@@ -165,9 +165,9 @@ def _solve_some(
         com,
         nu,
         gamma,
-        arc_lo[job_idx],
-        arc_hi[job_idx],
-        arc_ok[job_idx],
+        take_rows(arc_lo, job_idx),
+        take_rows(arc_hi, job_idx),
+        take_rows(arc_ok, job_idx),
         sign=sign,
         active=active,
         min_width=min_width,
@@ -225,9 +225,9 @@ def _solve_some(
                 pockets,
                 rows_a.take(rows),
                 rows_b.take(rows),
-                arc_lo[job_idx[rows]] + shift,
-                arc_hi[job_idx[rows]] + shift,
-                arc_ok[job_idx[rows]],
+                take_rows(arc_lo, job_idx[rows]) + shift,
+                take_rows(arc_hi, job_idx[rows]) + shift,
+                take_rows(arc_ok, job_idx[rows]),
                 10.0 * tol,
             )
             can_leave = set(job_idx[rows[free_rows]].tolist())
@@ -302,7 +302,7 @@ def _at_wedge(
     point: FloatArray, rows: ContactRows, idx: IntArray, tol: float
 ) -> npt.NDArray[np.bool_]:
     """Whether each contact ``point[i]`` lies at a corner wedge of piece ``idx[i]``."""
-    ends = rows.wedge[idx]  # (n, MAX_WEDGES, 4), NaN where none
+    ends = take_rows(rows.wedge, idx)  # (n, MAX_WEDGES, 4), NaN where none
     gap = np.hypot(ends[..., 0] - point[:, None, 0], ends[..., 1] - point[:, None, 1])
     with np.errstate(invalid="ignore"):
         return np.asarray((gap <= 10.0 * tol).any(axis=1))
@@ -355,11 +355,11 @@ def _candidate_psi(
             ra, rb = a.take(sub), b.take(sub)
             cols = np.concatenate(
                 [
-                    chord_directions(pts[sub], ra, rb, sign[sub], w),
+                    chord_directions(take_rows(pts, sub), ra, rb, sign[sub], w),
                     chord_offset_extrema(
-                        arc_lo[sub] + nu[sub, None],
-                        arc_hi[sub] + nu[sub, None],
-                        arc_ok[sub],
+                        take_rows(arc_lo, sub) + nu[sub, None],
+                        take_rows(arc_hi, sub) + nu[sub, None],
+                        take_rows(arc_ok, sub),
                         ra,
                         rb,
                         com,

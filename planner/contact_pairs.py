@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from planner.lines import Blockers, ContactPiece, ContactRows
+from planner.geometry import FloatArray, take_rows
+from planner.lines import Blockers, BoolArray, ContactPiece, ContactRows
 from planner.pair_solver import AxisChoice, PairProblem, arcs_psi, leaving_vertex_contacts
 from planner.pockets import can_leave_pockets
 from planner.relevance import near_matrix, vertex_rows
@@ -124,8 +125,8 @@ def relevant_blockers(
     step = max(1, _CELLS // max(n_v, n_e, 1))
     for s in range(0, len(pp), step):
         rows = np.arange(s, min(len(pp), s + step))
-        ends = (pp.a.start[rows], pp.a.end[rows], pp.b.start[rows], pp.b.end[rows])
-        arcs = (pp.arc_lo[rows], pp.arc_hi[rows], pp.arc_ok[rows])
+        ends = _ends(pp, rows)
+        arcs = _arcs(pp, rows)
         for kind, out in (("vertex", verts), ("edge", edges)):
             x0 = blockers.vertex if kind == "vertex" else blockers.edge_start
             x1 = blockers.vertex if kind == "vertex" else blockers.edge_end
@@ -137,10 +138,10 @@ def relevant_blockers(
                 for c0 in range(0, len(r), _CELLS // 32):
                     c = slice(c0, c0 + _CELLS // 32)
                     rc, kc = r[c], k[c]
-                    args = (pp.a.start[rc], pp.a.end[rc], pp.b.start[rc], pp.b.end[rc])
-                    r_arcs = (pp.arc_lo[rc], pp.arc_hi[rc], pp.arc_ok[rc])
+                    args = _ends(pp, rc)
+                    r_arcs = _arcs(pp, rc)
                     sign = pp.sign[rc].astype(np.float64)
-                    keep[c] = vertex_rows(x0[kc], *args, *r_arcs, sign)
+                    keep[c] = vertex_rows(take_rows(x0, kc), *args, *r_arcs, sign)
                 r, k = r[keep], k[keep]
             split = np.searchsorted(r, rows, side="left")
             for row, part in zip(rows.tolist(), np.split(k, split[1:]), strict=True):
@@ -171,6 +172,24 @@ def relevance(probs: list[PairProblem]) -> Relevance:
     verts, edges = relevant_blockers(pp, probs[0].blockers, slack=10.0 * probs[0].tol)
     rows = {(int(pp.owner[k]), id(pp.pieces_a[k]), id(pp.pieces_b[k])): k for k in range(len(pp))}
     return Relevance(pp, verts, edges, rows)
+
+
+def _ends(
+    pp: PiecePairs, rows: IntArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Rows ``rows`` of the contact pieces' ends: a's start and end, b's start and end."""
+    a, b = pp.a, pp.b
+    return (
+        take_rows(a.start, rows),
+        take_rows(a.end, rows),
+        take_rows(b.start, rows),
+        take_rows(b.end, rows),
+    )
+
+
+def _arcs(pp: PiecePairs, rows: IntArray) -> tuple[FloatArray, FloatArray, BoolArray]:
+    """Rows ``rows`` of the friction arcs."""
+    return take_rows(pp.arc_lo, rows), take_rows(pp.arc_hi, rows), take_rows(pp.arc_ok, rows)
 
 
 def padded(lists: list[IntArray], rows: IntArray) -> IntArray:

@@ -20,7 +20,7 @@ import numpy.typing as npt
 
 from planner.directions import lines_can_meet
 from planner.friction import ANGLE_SLACK_RAD
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, take_rows
 from planner.lines import ContactPiece, ContactRows
 
 __all__ = ["PieceTable", "arc_rows", "early_reasons"]
@@ -91,9 +91,9 @@ def early_reasons(
         table.rows.take(row_a),
         table.rows.take(row_b),
         sign[owner],
-        arcs[0][owner] + shift,
-        arcs[1][owner] + shift,
-        arcs[2][owner],
+        take_rows(arcs[0], owner) + shift,
+        take_rows(arcs[1], owner) + shift,
+        take_rows(arcs[2], owner),
         tol,
     )
     can_meet = np.zeros(len(fa), dtype=bool)

@@ -32,7 +32,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from planner.geometry import FloatArray
+from planner.geometry import FloatArray, take_rows
 from planner.lines import BoolArray, ContactRows
 
 __all__ = ["Pockets", "pockets_of", "can_leave_pockets"]
@@ -132,12 +132,16 @@ def can_leave_pockets(
         sel = np.flatnonzero(((pa >= 0) == with_a) & ((pb >= 0) == with_b) & (pa != pb))
         if not len(sel):
             continue
-        segments = [(a.start[sel], a.end[sel]), (b.start[sel], b.end[sel])]
+        segments = [
+            (take_rows(a.start, sel), take_rows(a.end, sel)),
+            (take_rows(b.start, sel), take_rows(b.end, sel)),
+        ]
         if with_a:
             segments.append((pockets.lid_start[pa[sel]], pockets.lid_end[pa[sel]]))
         if with_b:
             segments.append((pockets.lid_start[pb[sel]], pockets.lid_end[pb[sel]]))
-        out[sel] = lines_meet_all(segments, arc_lo[sel], arc_hi[sel], arc_ok[sel], slack)
+        arcs = (take_rows(arc_lo, sel), take_rows(arc_hi, sel), take_rows(arc_ok, sel))
+        out[sel] = lines_meet_all(segments, *arcs, slack)
     return out
 
 
