@@ -21,6 +21,7 @@ __all__ = [
     "TWO_PI",
     "take_rows",
     "take_cells",
+    "mod_two_pi",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -34,9 +35,9 @@ def take_rows(values: npt.NDArray[Any], idx: Any) -> npt.NDArray[Any]:
     for 200,000 rows of (N, 2)); any other index is indexing."""
     if isinstance(idx, np.ndarray):
         if idx.dtype.kind in "iu":
-            return np.take(values, idx, axis=0)
+            return values.take(idx, axis=0)
         if idx.dtype == np.bool_ and idx.shape == values.shape[:1]:
-            return np.compress(idx, values, axis=0)
+            return values.compress(idx, axis=0)
     return np.asarray(values[idx])
 
 
@@ -49,14 +50,30 @@ def take_cells(
     if not values.flags.c_contiguous:
         return np.asarray(values[rows, cols])
     flat = values.reshape(values.shape[0] * values.shape[1], *values.shape[2:])
-    out: npt.NDArray[Any] = np.take(flat, rows * values.shape[1] + cols, axis=0)
+    out: npt.NDArray[Any] = flat.take(rows * values.shape[1] + cols, axis=0)
+    return out
+
+
+def mod_two_pi(angle_rad: npt.ArrayLike) -> FloatArray:
+    """``angle_rad % TWO_PI`` (in [0, 2 pi)), bit for bit, in one buffer. For a positive
+    divisor np.remainder is fmod, plus the divisor where that is negative, with a zero
+    made +0: the same steps done in place take half the time, and the float modulus is
+    among the dearest steps of the planner."""
+    out = np.array(angle_rad, dtype=np.float64)
+    np.fmod(out, TWO_PI, out=out)
+    np.add(out, TWO_PI, out=out, where=out < 0)
+    out += 0.0  # -0.0 + 0.0 is +0.0; nothing else changes
     return out
 
 
 def wrap_pi(angle_rad: npt.ArrayLike) -> FloatArray:
     """Wrap angles into [-pi, pi). ``(n,) float -> (n,) float``."""
-    a = np.asarray(angle_rad, dtype=np.float64)
-    return np.asarray((a + math.pi) % TWO_PI - math.pi, dtype=np.float64)
+    out = np.array(angle_rad, dtype=np.float64)
+    out += math.pi
+    np.fmod(out, TWO_PI, out=out)  # as in mod_two_pi (a zero's sign goes with the pi)
+    np.add(out, TWO_PI, out=out, where=out < 0)
+    out -= math.pi
+    return out
 
 
 def wrap_pi_float(angle_rad: float) -> float:

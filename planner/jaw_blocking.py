@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from planner.geometry import TWO_PI, FloatArray, take_cells, take_rows
+from planner.geometry import TWO_PI, FloatArray, mod_two_pi, take_cells, take_rows
 from planner.intervals import intervals_by_row
 
 if TYPE_CHECKING:  # lines imports this module: its types are only named here
@@ -157,8 +157,8 @@ def blocked_intervals(
     ws = blockers.wedge_start_rad
     ww = blockers.wedge_width_rad
     ws, ww = (ws[m], ww[m]) if ws.ndim == 1 else (take_cells(ws, r, m), take_cells(ww, r, m))
-    rel_f = (psi[r] - ws) % TWO_PI
-    rel_b = (psi[r] + np.pi - ws) % TWO_PI
+    rel_f = mod_two_pi(psi[r] - ws)
+    rel_b = mod_two_pi(psi[r] + np.pi - ws)
     into = ((rel_f > ang_tol) & (rel_f < ww - ang_tol)) | (
         (rel_b > ang_tol) & (rel_b < ww - ang_tol)
     )
