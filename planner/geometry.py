@@ -46,7 +46,7 @@ def take_cells(
 ) -> npt.NDArray[Any]:
     """``values[rows, cols]`` for a matrix ``(R, M, ...)`` and integer index arrays: through
     ``take`` on the flattened matrix where that is a view (the same elements, faster).
-    The indices must not be negative."""
+    Each index must lie within its axis: a column past the end would read the next row."""
     if not values.flags.c_contiguous:
         return np.asarray(values[rows, cols])
     flat = values.reshape(values.shape[0] * values.shape[1], *values.shape[2:])
@@ -57,7 +57,7 @@ def take_cells(
 def mod_two_pi(angle_rad: npt.ArrayLike) -> FloatArray:
     """``angle_rad % TWO_PI`` (in [0, 2 pi)), bit for bit, in one buffer. For a positive
     divisor np.remainder is fmod, plus the divisor where that is negative, with a zero
-    made +0: the same steps done in place take half the time, and the float modulus is
+    made +0: the same steps done in place take less time, and the float modulus is
     among the dearest steps of the planner."""
     out = np.array(angle_rad, dtype=np.float64)
     np.fmod(out, TWO_PI, out=out)
