@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle import build_model
+from oracle_cad_shapes import cad_cases
 from oracle_compare import DELTA_TOL_REL, PHI_TOL_RAD, disagreements
 from oracle_more_shapes import more_cases, nested_cases
 from oracle_shapes import Case, cases, rectilinear_cases
@@ -86,6 +87,12 @@ def test_planner_agrees_with_the_oracle_on_thread_sections_with_openings_through
 @THREADS
 @given(thin_cases())
 def test_planner_agrees_with_the_oracle_on_thin_walls(case: Case) -> None:
+    _check_against_the_oracle(case)
+
+
+@THREADS
+@given(cad_cases())
+def test_planner_agrees_with_the_oracle_on_chamfered_and_filleted_outlines(case: Case) -> None:
     _check_against_the_oracle(case)
 
 
