@@ -820,19 +820,23 @@ def test_an_exact_opening_far_from_the_origin_is_judged_by_the_planners_slack() 
           "corner_angle_deg": 20.0, "mode": "squeeze", "rank_by": "torque"}
     doc, model, problems = _against_the_oracle(geom, None, **kw)
     assert not problems, "\n".join(problems)
-    # by hand: the faces' distances at the arm's two ends, and where the width reaches
-    # the bound plus the planner's slack
+    # by hand: the faces' distances at the arm's two ends, the point of the arm where the
+    # width reaches the bound plus the planner's slack, and that square axis's distance
+    # from the com. The width changes by only 1.2e-14 per unit along the arm, so rounding
+    # of 1e-14 in a width moves that point by about 1
     v = np.asarray(geom.exterior.coords)
     u = (v[2] - v[3]) / np.linalg.norm(v[2] - v[3])
     n = np.array([-u[1], u[0]])
     far_end, corner = ((v[k] - v[3]) @ n for k in (1, 0))
     assert 3e-13 < far_end - 1.0 < 5e-13 and 1.5e-12 < corner - 1.0 < 1.6e-12
+    at = v[1] + (1.0 + 1e-12 - far_end) / (corner - far_end) * (v[0] - v[1])
+    want = abs((np.asarray(geom.centroid.coords[0]) - at) @ u)
+    assert want == pytest.approx(22.45, abs=0.01)
     pair = next(p for p in doc["pairs"]
                 if {tuple(np.round(f["start"], 6)) for f in doc["features"]
                     if f["id"] in p["features"]} == {tuple(np.round(v[3], 6)),
                                                      tuple(np.round(v[1], 6))})
-    best = min(g["delta"] for g in pair["grips"])
-    assert best == pytest.approx(22.4, abs=0.1)
+    assert min(g["delta"] for g in pair["grips"]) == pytest.approx(want, abs=1.0)
     assert all(g["width"] <= 1.0 + 1e-12 for g in pair["grips"])
     # where the bound leaves room beyond the oracle's rounding, the axis through the com is
     # valid, and an optimum made worse is still caught, by the narrowed search too
