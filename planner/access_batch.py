@@ -240,6 +240,12 @@ def _search_rows(
     return rows[g], theta[g, k], c_acc[g, k]
 
 
+def _candidate_count(n_vertices: int, n_arcs: int) -> int:
+    """The candidate directions of a row with ``n_vertices`` relevant vertices (padded)."""
+    m = 5 + n_vertices
+    return 3 + 2 * n_arcs + m * (m - 1) + 4 * MAX_WEDGES + 2 * (4 * m + EXTREMA_PER_ARC * n_arcs)
+
+
 def search_accessible(
     probs: list[PairProblem], known: Relevance | None = None
 ) -> list[tuple[AxisChoice | None, AxisChoice | None]]:
@@ -262,14 +268,16 @@ def search_accessible(
     n_vert = np.array([len(v) for v in verts])
     n_edge = np.array([len(e) for e in edges])
     bucket = np.where(n_vert == 0, 0, 2 ** np.ceil(np.log2(np.maximum(n_vert, 1))))
+    n_arcs = pp.arc_lo.shape[1]
+    # a search that fits one batch padded to its largest bucket runs as one: the buckets
+    # only keep the padding down, and on small parts each batch's fixed numpy calls cost
+    # more than its padding saves (7 batches were 15 % of the 71-vertex star's plan)
+    if len(pp) * _candidate_count(int(bucket.max()), n_arcs) <= _CELLS:
+        bucket = np.full(len(bucket), bucket.max())
     for bsize in np.unique(bucket).tolist():
         group = np.flatnonzero(bucket == bsize)
         group = group[np.argsort(n_edge[group], kind="stable")]
-        m = 5 + int(bsize)
-        n_arcs = pp.arc_lo.shape[1]
-        n_cand = 3 + 2 * n_arcs + m * (m - 1) + 4 * MAX_WEDGES
-        n_cand += 2 * (4 * m + EXTREMA_PER_ARC * n_arcs)
-        step = max(1, _CELLS // n_cand)
+        step = max(1, _CELLS // _candidate_count(int(bsize), n_arcs))
         for s in range(0, len(group), step):
             rows = group[s : s + step]
             r, th, c = _search_rows(sh, pp, rows, padded(verts, rows), padded(edges, rows))
