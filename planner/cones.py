@@ -50,70 +50,78 @@ def _offset(points: FloatArray, com: FloatArray, psi: FloatArray | float) -> Flo
 
 
 @dataclass(frozen=True, slots=True)
-class _Task:
-    """One pencil of lines: through ``apex``, around the optimum ``item`` of ``pp`` row."""
+class _Tasks:
+    """The pencils of lines to test, one per row k: through ``apex[k]``, around the optimum
+    of item ``item[k]`` on contact pair ``row[k]``, within its friction arc ``arc[k]``.
+    ``rel[k]`` holds the vectors from the apex to the points whose lines through it are
+    events (NaN pads)."""
 
-    item: int
-    row: int
-    apex: FloatArray
-    others: FloatArray  # (n, 2): the points whose lines through the apex are events
-    arc: tuple[float, float]
+    item: npt.NDArray[np.int64]
+    row: npt.NDArray[np.int64]
+    apex: FloatArray  # (T, 2)
+    arc: FloatArray  # (T, 2)
+    rel: FloatArray  # (T, P, 2)
 
 
 def _tasks(
     items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
     rel: Relevance,
     rows: list[int],
-) -> list[_Task]:
+) -> _Tasks | None:
     """The pencils to test: one per point binding each optimum (see module docstring);
     ``rows[i]`` is item i's contact pair in ``rel`` (-1: none)."""
-    pp, verts = rel.pp, rel.verts
-    tasks: list[_Task] = []
-    for i, row in enumerate(rows):
-        if row < 0:
-            continue
-        prob, choice, _ = items[i]
-        arcs = [
-            (float(lo), float(hi))
-            for lo, hi, ok in zip(pp.arc_lo[row], pp.arc_hi[row], pp.arc_ok[row], strict=True)
-            if ok
-        ]
-        arc = next(
-            ((lo, hi) for lo, hi in arcs if lo - 1e-12 <= choice.psi_rad <= hi + 1e-12), None
-        )
-        if arc is None:
-            continue
-        a, b = choice.a, choice.b
-        points = np.concatenate(
-            [prob.blockers.vertex[verts[row]], np.stack([a.start, a.end, b.start, b.end])]
-        )
-        c_pts = _offset(points, prob.com, choice.psi_rad)
-        binding = np.flatnonzero(np.abs(c_pts - choice.c) <= 10.0 * prob.tol)
-        apexes = [points[k] for k in binding] or [_contact_point(choice, prob.com)]
+    item = np.array([i for i, r in enumerate(rows) if r >= 0], dtype=np.int64)
+    if not len(item):
+        return None
+    pp, first = rel.pp, items[0][0]
+    row = np.array([rows[i] for i in item.tolist()], dtype=np.int64)
+    choices = [items[i][1] for i in item.tolist()]
+    psi = np.array([ch.psi_rad for ch in choices])
+    # the optimum's friction arc: the first that holds it
+    lo, hi = take_rows(pp.arc_lo, row), take_rows(pp.arc_hi, row)
+    holds = take_rows(pp.arc_ok, row) & (lo - 1e-12 <= psi[:, None]) & (psi[:, None] <= hi + 1e-12)
+    k = np.argmax(holds, axis=1)
+    arc = np.stack([lo[np.arange(len(k)), k], hi[np.arange(len(k)), k]], axis=1)
+    # the points: the pair's relevant vertices (NaN pads), then its pieces' ends
+    vertex = np.concatenate([first.blockers.vertex, np.full((1, 2), np.nan)])
+    ends = np.array([[ch.a.start, ch.a.end, ch.b.start, ch.b.end] for ch in choices])
+    points = np.concatenate([vertex.take(padded(rel.verts, row), axis=0), ends], axis=1)
+    c = np.array([ch.c for ch in choices])
+    with np.errstate(invalid="ignore"):
+        binding = np.abs(_offset(points, first.com, psi[:, None]) - c[:, None]) <= 10.0 * first.tol
+    local: list[int] = []
+    apexes: list[FloatArray] = []
+    for n in np.flatnonzero(holds.any(axis=1)).tolist():
+        found = [points[n, m] for m in np.flatnonzero(binding[n]).tolist()]
         seen: set[tuple[float, float]] = set()
-        for apex in apexes:
+        for apex in found or [_contact_point(choices[n], first.com)]:
             key = (round(float(apex[0]), 12), round(float(apex[1]), 12))
-            if key in seen:
-                continue
-            seen.add(key)
-            others = points[np.hypot(*(points - apex).T) > prob.tol]
-            tasks.append(_Task(i, row, np.asarray(apex, dtype=np.float64), others, arc))
-    return tasks
+            if key not in seen:
+                seen.add(key)
+                local.append(n)
+                apexes.append(np.asarray(apex, dtype=np.float64))
+    if not local:
+        return None
+    at = np.array(local, dtype=np.int64)
+    apex = np.array(apexes).reshape(-1, 2)
+    to_points = points.take(at, axis=0) - apex[:, None, :]
+    with np.errstate(invalid="ignore"):
+        far = np.hypot(to_points[..., 0], to_points[..., 1]) > first.tol
+    return _Tasks(item[at], row[at], apex, arc[at], np.where(far[..., None], to_points, np.nan))
 
 
 def _test_directions(
-    tasks: list[_Task],
+    tasks: _Tasks,
     items: list[tuple[PairProblem, AxisChoice, tuple[tuple[float, float], ...]]],
     pp: PiecePairs,
 ) -> FloatArray:
     """Per task ``(T, L)``: the events along its pencil in its arc, sorted, with the
     midpoints between them interleaved (NaN pads the end)."""
     first = items[0][0]
-    rows = np.array([t.row for t in tasks], dtype=np.int64)
+    rows, apex = tasks.row, tasks.apex
     a, b = pp.a.take(rows), pp.b.take(rows)
-    apex = np.array([t.apex for t in tasks]).reshape(-1, 2)
     # opening-bound events through each apex, for the pairs whose bounds can bind
-    opening = np.full((len(tasks), 8), np.nan)
+    opening = np.full((len(rows), 8), np.nan)
     binds = bounds_active(a, b, first.min_width, first.max_width)
     for col, w, rows_w in ((0, first.max_width, binds[0]), (4, first.min_width, binds[1])):
         active = np.flatnonzero(rows_w)
@@ -122,24 +130,20 @@ def _test_directions(
             found = chord_directions(apex[active][:, None, :], sub_a, sub_b, sign, w)
             opening[active, col : col + 4] = found
     # the events along each pencil, one row per task (NaN pads the rows)
-    n_pts = max(len(t.others) for t in tasks)
-    rel = np.full((len(tasks), n_pts, 2), np.nan)
-    for k, t in enumerate(tasks):
-        rel[k, : len(t.others)] = t.others - t.apex
-    through = np.arctan2(rel[..., 1], rel[..., 0])
-    lo = np.array([t.arc[0] for t in tasks])[:, None]
-    hi = np.array([t.arc[1] for t in tasks])[:, None]
+    with np.errstate(invalid="ignore"):
+        through = np.arctan2(tasks.rel[..., 1], tasks.rel[..., 0])
+    lo, hi = tasks.arc[:, 0:1], tasks.arc[:, 1:2]
     with np.errstate(invalid="ignore"):
         ev = np.concatenate([through, through + math.pi, opening], axis=1)
         ev = lo + (ev - lo) % (2.0 * math.pi)  # unwrap into the arc
         # the arc's own ends go in as they are: unwrapped, hi can round one ulp above
         # itself and drop out, and the run would then stop at the last event before it
         ev = np.where((ev >= lo) & (ev <= hi), ev, np.nan)
-    psi = np.array([items[t.item][1].psi_rad for t in tasks])[:, None]
+    psi = np.array([items[i][1].psi_rad for i in tasks.item.tolist()])[:, None]
     ev = _merged(_unique_rows(np.concatenate([lo, hi, ev], axis=1)), psi)
     n_ev = int(np.isfinite(ev).sum(axis=1).max())
     ev = ev[:, :n_ev]
-    out = np.empty((len(tasks), 2 * n_ev - 1))
+    out = np.empty((len(rows), 2 * n_ev - 1))
     out[:, 0::2] = ev
     out[:, 1::2] = 0.5 * (ev[:, 1:] + ev[:, :-1])
     return out
@@ -185,7 +189,7 @@ def cones_of(
     found = [rel.row_of(j, choice) for j, (_, choice, _) in zip(owners, items, strict=True)]
     rows = [-1 if r is None else r for r in found]
     tasks = _tasks(items, rel, rows)
-    if not tasks:
+    if tasks is None:
         return out
     pp, verts, edges = rel.pp, rel.verts, rel.edges
     first = items[0][0]
@@ -193,10 +197,9 @@ def cones_of(
     test = _test_directions(tasks, items, pp)
     n_t, width = test.shape
     n_test = np.isfinite(test).sum(axis=1)
-    psi_opt = np.array([items[t.item][1].psi_rad for t in tasks])
+    psi_opt = np.array([items[i][1].psi_rad for i in tasks.item.tolist()])
     at = np.argmin(np.where(np.isfinite(test), np.abs(test - psi_opt[:, None]), np.inf), axis=1)
-    task_rows = np.array([t.row for t in tasks], dtype=np.int64)
-    apex = np.array([t.apex for t in tasks]).reshape(-1, 2)
+    task_rows, apex = tasks.row, tasks.apex
     e_idx, v_idx = padded(edges, task_rows), padded(verts, task_rows)
     ok = np.zeros((n_t, width), dtype=bool)
     tested = np.zeros((n_t, width), dtype=bool)
@@ -228,14 +231,14 @@ def cones_of(
         right_full = valid_before[rows_t, hi + 1] - valid_before[rows_t, at] == hi - at + 1
         active &= ok[rows_t, at] & ((left_full & (lo > 0)) | (right_full & (hi < n_test - 1)))
         reach *= 2
-    for k, t in enumerate(tasks):
-        prob, choice, _ = items[t.item]
+    for k, i in enumerate(tasks.item.tolist()):
+        prob, choice, _ = items[i]
         run = _run(test[k], ok[k], choice.psi_rad)
         if run is None:
             continue
         shift = 0.0 if prob.sign > 0 else math.pi  # cones give the axis d = (q - p) / |q - p|
         lo = (run[0] + shift + math.pi) % (2.0 * math.pi) - math.pi
-        out[t.item].append(Cone(t.apex, lo, lo + (run[1] - run[0])))
+        out[i].append(Cone(apex[k].copy(), lo, lo + (run[1] - run[0])))
     return out
 
 
