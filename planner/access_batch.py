@@ -41,6 +41,9 @@ IntArray = npt.NDArray[np.int64]
 
 # (row x blocker) cells per array operation: bounds memory to some tens of MB
 _CELLS = 1_500_000
+# a batch of the accessible search costs about as much in fixed numpy calls as this many
+# padded candidates do in arithmetic (measured on stars and gears of 35 to 1024 vertices)
+_BATCH_CANDIDATES = 50_000
 
 
 def _candidates(
@@ -269,11 +272,14 @@ def search_accessible(
     n_edge = np.array([len(e) for e in edges])
     bucket = np.where(n_vert == 0, 0, 2 ** np.ceil(np.log2(np.maximum(n_vert, 1))))
     n_arcs = pp.arc_lo.shape[1]
-    # a search that fits one batch padded to its largest bucket runs as one: the buckets
-    # only keep the padding down, and on small parts each batch's fixed numpy calls cost
-    # more than its padding saves (7 batches were 15 % of the 71-vertex star's plan)
-    if len(pp) * _candidate_count(int(bucket.max()), n_arcs) <= _CELLS:
-        bucket = np.full(len(bucket), bucket.max())
+    # the buckets only keep the padding down: where padding every row to the largest one
+    # costs less than the batches it spares (7 were 15 % of the 71-vertex star's plan),
+    # the search runs as one batch
+    sizes, counts = np.unique(bucket, return_counts=True)
+    padded_all = len(pp) * _candidate_count(int(sizes[-1]), n_arcs)
+    apart = sum(c * _candidate_count(int(b), n_arcs) for b, c in zip(sizes, counts, strict=True))
+    if padded_all - apart <= _BATCH_CANDIDATES * (len(sizes) - 1):
+        bucket = np.full(len(bucket), sizes[-1])
     for bsize in np.unique(bucket).tolist():
         group = np.flatnonzero(bucket == bsize)
         group = group[np.argsort(n_edge[group], kind="stable")]
