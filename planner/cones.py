@@ -52,12 +52,13 @@ def _offset(points: FloatArray, com: FloatArray, psi: FloatArray | float) -> Flo
 @dataclass(frozen=True, slots=True)
 class _Tasks:
     """The pencils of lines to test, one per row k: through ``apex[k]``, around the optimum
-    of item ``item[k]`` on contact pair ``row[k]``, within its friction arc ``arc[k]``.
-    ``rel[k]`` holds the vectors from the apex to the points whose lines through it are
-    events (NaN pads)."""
+    of item ``item[k]`` (direction ``psi[k]``) on contact pair ``row[k]``, within its
+    friction arc ``arc[k]``. ``rel[k]`` holds the vectors from the apex to the points
+    whose lines through it are events (NaN pads)."""
 
     item: npt.NDArray[np.int64]
     row: npt.NDArray[np.int64]
+    psi: FloatArray  # (T,)
     apex: FloatArray  # (T, 2)
     arc: FloatArray  # (T, 2)
     rel: FloatArray  # (T, P, 2)
@@ -107,7 +108,8 @@ def _tasks(
     to_points = points.take(at, axis=0) - apex[:, None, :]
     with np.errstate(invalid="ignore"):
         far = np.hypot(to_points[..., 0], to_points[..., 1]) > first.tol
-    return _Tasks(item[at], row[at], apex, arc[at], np.where(far[..., None], to_points, np.nan))
+    rel_points = np.where(far[..., None], to_points, np.nan)
+    return _Tasks(item[at], row[at], psi[at], apex, arc[at], rel_points)
 
 
 def _test_directions(
@@ -130,17 +132,15 @@ def _test_directions(
             found = chord_directions(apex[active][:, None, :], sub_a, sub_b, sign, w)
             opening[active, col : col + 4] = found
     # the events along each pencil, one row per task (NaN pads the rows)
-    with np.errstate(invalid="ignore"):
-        through = np.arctan2(tasks.rel[..., 1], tasks.rel[..., 0])
     lo, hi = tasks.arc[:, 0:1], tasks.arc[:, 1:2]
     with np.errstate(invalid="ignore"):
+        through = np.arctan2(tasks.rel[..., 1], tasks.rel[..., 0])
         ev = np.concatenate([through, through + math.pi, opening], axis=1)
         ev = lo + (ev - lo) % (2.0 * math.pi)  # unwrap into the arc
         # the arc's own ends go in as they are: unwrapped, hi can round one ulp above
         # itself and drop out, and the run would then stop at the last event before it
         ev = np.where((ev >= lo) & (ev <= hi), ev, np.nan)
-    psi = np.array([items[i][1].psi_rad for i in tasks.item.tolist()])[:, None]
-    ev = _merged(_unique_rows(np.concatenate([lo, hi, ev], axis=1)), psi)
+    ev = _merged(_unique_rows(np.concatenate([lo, hi, ev], axis=1)), tasks.psi[:, None])
     n_ev = int(np.isfinite(ev).sum(axis=1).max())
     ev = ev[:, :n_ev]
     out = np.empty((len(rows), 2 * n_ev - 1))
@@ -197,8 +197,7 @@ def cones_of(
     test = _test_directions(tasks, items, pp)
     n_t, width = test.shape
     n_test = np.isfinite(test).sum(axis=1)
-    psi_opt = np.array([items[i][1].psi_rad for i in tasks.item.tolist()])
-    at = np.argmin(np.where(np.isfinite(test), np.abs(test - psi_opt[:, None]), np.inf), axis=1)
+    at = np.argmin(np.where(np.isfinite(test), np.abs(test - tasks.psi[:, None]), np.inf), axis=1)
     task_rows, apex = tasks.row, tasks.apex
     e_idx, v_idx = padded(edges, task_rows), padded(verts, task_rows)
     ok = np.zeros((n_t, width), dtype=bool)
