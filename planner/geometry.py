@@ -54,15 +54,20 @@ def take_cells(
     return out
 
 
-def mod_two_pi(angle_rad: npt.ArrayLike) -> FloatArray:
-    """``angle_rad % TWO_PI`` (in [0, 2 pi)), bit for bit, in one buffer. For a positive
-    divisor np.remainder is fmod, plus the divisor where that is negative, with a zero
-    made +0: the same steps done in place take less time, and the float modulus is
-    among the dearest steps of the planner."""
-    out = np.array(angle_rad, dtype=np.float64)
+def _fold_two_pi(out: FloatArray) -> None:
+    """``out % TWO_PI`` in place, but for the sign of a zero. For a positive divisor
+    np.remainder is fmod, plus the divisor where that is negative: the same steps done in
+    one buffer take less time, and the float modulus is among the dearest steps of the
+    planner."""
     np.fmod(out, TWO_PI, out=out)
     np.add(out, TWO_PI, out=out, where=out < 0)
-    out += 0.0  # -0.0 + 0.0 is +0.0; nothing else changes
+
+
+def mod_two_pi(angle_rad: npt.ArrayLike) -> FloatArray:
+    """``angle_rad % TWO_PI`` (in [0, 2 pi)), bit for bit."""
+    out = np.array(angle_rad, dtype=np.float64)
+    _fold_two_pi(out)
+    out += 0.0  # np.remainder's zeros are +0: -0.0 + 0.0 is +0.0, nothing else changes
     return out
 
 
@@ -70,8 +75,7 @@ def wrap_pi(angle_rad: npt.ArrayLike) -> FloatArray:
     """Wrap angles into [-pi, pi). ``(n,) float -> (n,) float``."""
     out = np.array(angle_rad, dtype=np.float64)
     out += math.pi
-    np.fmod(out, TWO_PI, out=out)  # as in mod_two_pi (a zero's sign goes with the pi)
-    np.add(out, TWO_PI, out=out, where=out < 0)
+    _fold_two_pi(out)  # (a zero's sign goes with the pi subtracted)
     out -= math.pi
     return out
 
