@@ -296,7 +296,8 @@ def opening_band(model: SliceModel, params: Any) -> float:
     exactly ``max_opening`` apart), that difference alone can move its delta optimum far
     along the faces. 0 where the coordinates are small enough."""
     bound = float(OracleParams.of(params).max_opening)
-    rounding = 2.0 * float(np.finfo(float).eps) * float(np.max(np.abs(model.vertices)))
+    # every contact lies within the vertices' bounds, so rounds at most as they do
+    rounding = contact_rounding(model.vertices, model.vertices)
     return max(0.0, 4.0 * rounding - 1e-12 * max(1.0, bound if math.isfinite(bound) else 1.0))
 
 
