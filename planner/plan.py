@@ -8,6 +8,7 @@ from collections.abc import Iterable
 import numpy as np
 from shapely.geometry import MultiPolygon, Polygon
 
+from planner.chunks import chunk_bounds, map_chunks, resolve_threads
 from planner.cones import Cone
 from planner.errors import InvalidParameterError
 from planner.friction import friction_ok
@@ -17,7 +18,7 @@ from planner.grip_rows import GripRows
 from planner.pair_results import cone_angles, distinct_cones
 from planner.pair_table import PairTable
 from planner.params import PlanParams
-from planner.plan_chunk import FrictionPairs, solve_chunk
+from planner.plan_chunk import ChunkResult, FrictionPairs, solve_chunk
 from planner.plan_context import PlanContext, plan_context
 from planner.ranking import rank_rows
 from planner.result import ConeResult, Grip, PlanResult
@@ -26,8 +27,8 @@ from planner.units import STANDARD_GRAVITY, metres_per_unit
 
 __all__ = ["plan"]
 
-# (pair, mode) entries planned together: bounds a plan's working memory, while a chunk
-# stays large enough for the array work to pay off
+# (pair, mode) entries planned together on one thread: bounds a plan's working memory,
+# while a chunk stays large enough for the array work to pay off
 ENTRIES_PER_CHUNK = 50_000
 # feature pairs tested for friction at once
 _PAIRS_PER_BLOCK = 2_000_000
@@ -101,6 +102,7 @@ def plan(
     com: tuple[float, float] | FloatArray | None = None,
     mass_kg: float | None = None,
     units: str = "mm",
+    threads: int | None = None,
 ) -> PlanResult:
     """Plan every parallel-jaw grip of a slice.
 
@@ -111,6 +113,8 @@ def plan(
     com : the projected center of mass ``(x, y)``; None uses the area centroid.
     mass_kg : the part's mass; with it every grip carries ``torque = m * g * delta`` (N·m).
     units : the length unit of the coordinates (for the torque), e.g. "mm".
+    threads : threads solving the pairs (None: one per usable CPU core). The result is
+        the same, bit for bit, for every count; only large slices get faster.
 
     Returns
     -------
@@ -123,6 +127,7 @@ def plan(
     InvalidGeometryError, InvalidParameterError
     """
     params = params if params is not None else PlanParams()
+    n_threads = resolve_threads(threads)
     torque_per_delta = None
     if mass_kg is not None:
         if not (isinstance(mass_kg, int | float) and math.isfinite(mass_kg) and mass_kg >= 0):
@@ -141,9 +146,12 @@ def plan(
     reason = np.empty(n_entries, dtype=np.int8)
     chunks: list[GripRows] = []
     cones: dict[int, list[Cone]] = {}
-    for start in range(0, n_entries, ENTRIES_PER_CHUNK):
-        stop = min(n_entries, start + ENTRIES_PER_CHUNK)
-        done = solve_chunk(ctx, pairs, modes, start, stop)
+    bounds = chunk_bounds(n_entries, n_threads, ENTRIES_PER_CHUNK)
+
+    def solve(start: int, stop: int) -> ChunkResult:
+        return solve_chunk(ctx, pairs, modes, start, stop)
+
+    for (start, stop), done in zip(bounds, map_chunks(solve, bounds, n_threads), strict=True):
         reason[start:stop] = done.reason
         chunks.append(done.rows)
         cones.update(done.cones)
