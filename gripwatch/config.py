@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from gripwatch.errors import ConfigError, InvalidParameterError
+from planner.chunks import usable_cpus
 from planner.params import PlanParams
 
 __all__ = [
@@ -24,6 +25,7 @@ __all__ = [
     "ArchiveSettings",
     "WatchSettings",
     "CheckSettings",
+    "ComputeSettings",
     "load_config",
     "default_toml_text",
 ]
@@ -110,6 +112,20 @@ class CheckSettings:
 
 
 @dataclass(frozen=True, slots=True)
+class ComputeSettings:
+    threads: int = 0  # 0: one per usable CPU core (the watcher: shared among its workers)
+
+    def __post_init__(self) -> None:
+        if self.threads < 0:
+            raise InvalidParameterError("threads", self.threads, "must be >= 0 (0: automatic)")
+
+    @property
+    def plan_threads(self) -> int | None:
+        """The planner's ``threads`` argument: None where the count is automatic."""
+        return self.threads or None
+
+
+@dataclass(frozen=True, slots=True)
 class Config:
     """Every setting, resolved. ``source`` names the user file (or the default)."""
 
@@ -119,6 +135,7 @@ class Config:
     archive: ArchiveSettings
     watch: WatchSettings
     check: CheckSettings
+    compute: ComputeSettings
     source: str = _DEFAULT_NAME
 
     def with_planner(self, **changes: Any) -> Config:
@@ -137,10 +154,18 @@ class Config:
         except InvalidParameterError as exc:
             raise ConfigError("arguments", exc.name, f"{exc.value!r}: {exc.requirement}") from exc
 
+    def sharing_cores(self, processes: int) -> Config:
+        """A copy for one of ``processes`` planning processes: an automatic thread count
+        becomes that process's share of the cores, so that together they use each once."""
+        if self.compute.threads:
+            return self
+        share = max(1, usable_cpus() // max(1, processes))
+        return replace(self, compute=ComputeSettings(threads=share))
+
     def to_json(self) -> dict[str, Any]:
         """All settings as JSON-ready data (for the archive's session record)."""
         out: dict[str, Any] = {"source": self.source}
-        for name in ("planner", "part", "rerun", "archive", "watch", "check"):
+        for name in ("planner", "part", "rerun", "archive", "watch", "check", "compute"):
             section = getattr(self, name)
             values = (
                 section.to_json()
@@ -166,6 +191,7 @@ _SECTIONS: dict[str, type] = {
     "archive": ArchiveSettings,
     "watch": WatchSettings,
     "check": CheckSettings,
+    "compute": ComputeSettings,
 }
 
 

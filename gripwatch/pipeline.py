@@ -82,7 +82,11 @@ def _plan_geojson(path: Path, data: bytes, config: Config) -> PlanOutput:
     try:
         polygons, com, units = planner.slice_from_geojson(doc)
         result = planner.plan(
-            polygons, params=config.planner, com=com, units=units or config.part.units
+            polygons,
+            params=config.planner,
+            com=com,
+            units=units or config.part.units,
+            threads=config.compute.plan_threads,
         ).to_json()
     except GripwatchError as exc:
         raise PartError(path, str(exc), stage="plan") from exc
@@ -120,6 +124,7 @@ def _plan_mesh(path: Path, data: bytes, config: Config) -> PlanOutput:
             com=part.com2,
             mass_kg=part.mass_kg,
             units=part.units,
+            threads=config.compute.plan_threads,
         )
     except GripwatchError as exc:
         raise PartError(path, f"the slice cannot be planned: {exc}", stage="plan") from exc

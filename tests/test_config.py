@@ -8,6 +8,7 @@ import pytest
 
 from gripwatch.config import default_toml_text, load_config
 from gripwatch.errors import ConfigError
+from planner.chunks import usable_cpus
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -41,6 +42,8 @@ def test_user_file_overrides_one_key(tmp_path: Path) -> None:
         ("[planner]\nmu = 'high'\n", r"c\.toml: planner\.mu: expected a number"),
         ("[planner]\nmin_opening = 9\nmax_opening = 5\n", r"planner\.min_opening: must not exceed"),
         ("[planner\n", r"c\.toml: not valid TOML"),
+        ("[compute]\nthreads = -1\n", r"c\.toml: compute\.threads: must be >= 0"),
+        ("[compute]\nthreads = 1.5\n", r"c\.toml: compute\.threads: expected a whole number"),
         (
             "[part.com_override]\n'a.stl' = [1, 2]\n",
             r"part\.com_override\.a\.stl: expected \[x, y, z\]",
@@ -57,3 +60,16 @@ def test_bad_config_names_file_key_and_problem(tmp_path: Path, text: str, match:
 def test_missing_config_file(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="file not found"):
         load_config(tmp_path / "missing.toml")
+
+
+def test_an_automatic_thread_count_is_shared_among_planning_processes(tmp_path: Path) -> None:
+    auto = load_config()
+    assert auto.compute.threads == 0 and auto.compute.plan_threads is None
+    assert auto.sharing_cores(1).compute.threads == usable_cpus()
+    assert auto.sharing_cores(2).compute.threads == max(1, usable_cpus() // 2)
+    assert auto.sharing_cores(10 * usable_cpus()).compute.threads == 1
+    f = tmp_path / "c.toml"
+    f.write_text("[compute]\nthreads = 3\n")
+    fixed = load_config(f)
+    assert fixed.compute.plan_threads == 3
+    assert fixed.sharing_cores(2).compute.threads == 3  # a count given is kept

@@ -61,8 +61,10 @@ except (ImportError, AttributeError):
 if plan is not None:
     t = time.perf_counter()
     plan(shapely.MultiPolygon(list(part.polygons)), params=config.planner, com=part.com2,
-         mass_kg=part.mass_kg, units=part.units)
+         mass_kg=part.mass_kg, units=part.units, threads=config.compute.plan_threads)
     out["plan_ms"] = (time.perf_counter() - t) * 1000.0
+    from planner.chunks import resolve_threads
+    out["threads"] = resolve_threads(config.compute.plan_threads)
     out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(json.dumps(out), flush=True)
 """
@@ -151,7 +153,9 @@ def _rows(
             "metric": "plan_ms",
             "value": plan_ms,
             "target": None,
-            "note": "planner.plan on the slice" if plan_ms is not None else note,
+            "note": f"planner.plan on the slice, {result['threads']} threads"
+            if plan_ms is not None
+            else note,
         },
     ]
     peak = result.get("peak_mb", result["slice_peak_mb"])
