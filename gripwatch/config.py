@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import Any
 
 from gripwatch.errors import ConfigError, InvalidParameterError
-from planner.chunks import usable_cpus
 from planner.params import PlanParams
 
 __all__ = [
@@ -113,7 +112,7 @@ class CheckSettings:
 
 @dataclass(frozen=True, slots=True)
 class ComputeSettings:
-    threads: int = 0  # 0: one per usable CPU core (the watcher: shared among its workers)
+    threads: int = 0  # 0: one per usable CPU core
 
     def __post_init__(self) -> None:
         if self.threads < 0:
@@ -153,14 +152,6 @@ class Config:
             return replace(self, planner=replace(self.planner, **changes))
         except InvalidParameterError as exc:
             raise ConfigError("arguments", exc.name, f"{exc.value!r}: {exc.requirement}") from exc
-
-    def sharing_cores(self, processes: int) -> Config:
-        """A copy for one of ``processes`` planning processes: an automatic thread count
-        becomes that process's share of the cores, so that together they use each once."""
-        if self.compute.threads:
-            return self
-        share = max(1, usable_cpus() // max(1, processes))
-        return replace(self, compute=ComputeSettings(threads=share))
 
     def to_json(self) -> dict[str, Any]:
         """All settings as JSON-ready data (for the archive's session record)."""

@@ -8,7 +8,6 @@ import pytest
 
 from gripwatch.config import default_toml_text, load_config
 from gripwatch.errors import ConfigError
-from planner.chunks import usable_cpus
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -62,14 +61,10 @@ def test_missing_config_file(tmp_path: Path) -> None:
         load_config(tmp_path / "missing.toml")
 
 
-def test_an_automatic_thread_count_is_shared_among_planning_processes(tmp_path: Path) -> None:
-    auto = load_config()
-    assert auto.compute.threads == 0 and auto.compute.plan_threads is None
-    assert auto.sharing_cores(1).compute.threads == usable_cpus()
-    assert auto.sharing_cores(2).compute.threads == max(1, usable_cpus() // 2)
-    assert auto.sharing_cores(10 * usable_cpus()).compute.threads == 1
+
+def test_the_thread_count_is_automatic_unless_given(tmp_path: Path) -> None:
+    assert load_config().compute.threads == 0
+    assert load_config().compute.plan_threads is None  # the planner's automatic count
     f = tmp_path / "c.toml"
     f.write_text("[compute]\nthreads = 3\n")
-    fixed = load_config(f)
-    assert fixed.compute.plan_threads == 3
-    assert fixed.sharing_cores(2).compute.threads == 3  # a count given is kept
+    assert load_config(f).compute.plan_threads == 3

@@ -118,8 +118,7 @@ class WorkerPool:
     Parameters
     ----------
     plan_fn : a picklable module-level function ``(path, data, config) -> output``.
-    config : passed to every call (an automatic thread count becomes each worker's
-        share of the cores).
+    config : passed to every call.
     workers : number of processes, >= 1.
     timeout_s : a job running longer is killed (and its worker replaced).
     warm_up : a picklable function each worker runs once before taking jobs (imports).
@@ -139,7 +138,7 @@ class WorkerPool:
         if workers < 1:
             raise ValueError(f"workers must be at least 1, got {workers}")
         self._plan_fn = plan_fn
-        self._config = config.sharing_cores(workers)
+        self._config = config
         self._size = workers
         self._timeout_s = timeout_s
         self._warm_up = warm_up
