@@ -112,7 +112,7 @@ class CheckSettings:
 
 @dataclass(frozen=True, slots=True)
 class ComputeSettings:
-    threads: int = 0  # 0: one per usable CPU core
+    threads: int = 0  # 0: the planner's default (one per usable CPU core, at most 2)
 
     def __post_init__(self) -> None:
         if self.threads < 0:

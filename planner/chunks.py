@@ -24,9 +24,12 @@ T = TypeVar("T")
 # loops, which holds the interpreter lock, outweighs them (a 128-vertex star's 8,900
 # entries took 20 % longer on two threads than on one; its 17,800 in both modes, 15 % less)
 MIN_ENTRIES_PER_THREAD = 8_000
-# entries being solved at once, over all threads: bounds a plan's working memory however
-# many threads it has (two threads at 50,000 entries each: 770 MB at 4096 vertices)
-ENTRIES_IN_FLIGHT = 100_000
+# the default thread count is one per core up to this many. Each thread has a working
+# set of its own, set by the jaw test's cells per array operation rather than by its
+# chunk's size: some 250-300 MB at 2048 to 4096 vertices. Two threads keep a 4096-vertex
+# plan under 1 GB (peak 800 to 940 MB, against 600 to 680 on one thread); more were not
+# measured (on two cores, one thread to two: 1.3 to 1.8 times as fast from 593 vertices)
+DEFAULT_MAX_THREADS = 2
 
 
 def usable_cpus() -> int:
@@ -37,9 +40,10 @@ def usable_cpus() -> int:
 
 
 def resolve_threads(threads: int | None) -> int:
-    """``threads`` checked, or one per usable core when None."""
+    """``threads`` checked, or when None one per usable core, at most
+    ``DEFAULT_MAX_THREADS``."""
     if threads is None:
-        return usable_cpus()
+        return min(usable_cpus(), DEFAULT_MAX_THREADS)
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise InvalidParameterError("threads", threads, "must be a whole number >= 1")
     return threads
@@ -51,7 +55,7 @@ def chunk_bounds(n_entries: int, threads: int, max_entries: int) -> list[tuple[i
     if n_entries <= 0:
         return []
     used = min(threads, max(1, n_entries // MIN_ENTRIES_PER_THREAD))
-    size = min(max_entries, -(-n_entries // used), max(1, ENTRIES_IN_FLIGHT // used))
+    size = min(max_entries, -(-n_entries // used))
     return [(s, min(n_entries, s + size)) for s in range(0, n_entries, size)]
 
 

@@ -113,8 +113,9 @@ def plan(
     com : the projected center of mass ``(x, y)``; None uses the area centroid.
     mass_kg : the part's mass; with it every grip carries ``torque = m * g * delta`` (N·m).
     units : the length unit of the coordinates (for the torque), e.g. "mm".
-    threads : threads solving the pairs (None: one per usable CPU core). The result is
-        the same, bit for bit, for every count; only large slices get faster.
+    threads : threads solving the pairs (None: one per usable CPU core, at most 2; see
+        ``planner.chunks``). The result is the same, bit for bit, for every count; only
+        large slices get faster.
 
     Returns
     -------

@@ -53,7 +53,6 @@ def test_a_large_plan_is_cut_into_one_chunk_per_thread_and_stays_the_same() -> N
 
 
 def test_chunk_bounds_by_hand() -> None:
-    big = chunks.ENTRIES_IN_FLIGHT
     assert chunk_bounds(0, 2, 50_000) == []
     # one thread: chunks of the maximum size, the last one shorter
     assert chunk_bounds(120_000, 1, 50_000) == [(0, 50_000), (50_000, 100_000),
@@ -63,10 +62,10 @@ def test_chunk_bounds_by_hand() -> None:
     few = 2 * chunks.MIN_ENTRIES_PER_THREAD - 1
     assert chunk_bounds(few, 2, 50_000) == [(0, few)]
     assert chunk_bounds(few + 1, 2, 50_000) == [(0, few // 2 + 1), (few // 2 + 1, few + 1)]
-    # many threads: entries in flight at once stay within the bound
-    eight = chunk_bounds(10 * big, 8, 50_000)
-    assert {stop - start for start, stop in eight} == {big // 8}
-    assert eight[0] == (0, big // 8) and eight[-1][1] == 10 * big
+    # one chunk per thread, or chunks of the maximum size where they are more
+    assert chunk_bounds(100_000, 8, 50_000) == [(k * 12_500, (k + 1) * 12_500) for k in range(8)]
+    assert chunk_bounds(1_000_000, 8, 50_000) == [(k * 50_000, (k + 1) * 50_000)
+                                                  for k in range(20)]
 
 
 def test_chunks_come_back_in_order_and_an_error_drops_the_chunks_not_started() -> None:
@@ -95,7 +94,7 @@ def test_chunks_come_back_in_order_and_an_error_drops_the_chunks_not_started() -
 
 
 def test_thread_counts_are_checked() -> None:
-    assert resolve_threads(None) == usable_cpus()
+    assert resolve_threads(None) == min(usable_cpus(), chunks.DEFAULT_MAX_THREADS)
     if hasattr(os, "sched_getaffinity"):
         assert usable_cpus() == len(os.sched_getaffinity(0))
     assert resolve_threads(3) == 3

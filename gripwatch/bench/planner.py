@@ -1,7 +1,7 @@
 """Planner speed: the paper's Table 1 sizes, then larger parts and the growth exponent.
 
 Each case is planned in a fresh subprocess (so peak memory is the case's own) a few times,
-with the planner's default thread count (one per usable core, reported as ``threads``);
+with the planner's default thread count (reported as ``threads``);
 the median wall time is reported with the counts. Peak memory is the planning's: it is read
 before anything else is done with the result (rendering a large plan as JSON, with one
 entry per pair, takes more memory than the planning). Cases whose predicted time exceeds the
@@ -26,7 +26,7 @@ _CHILD = r"""
 import json, resource, statistics, sys, time
 import planner
 from gripwatch.bench import shapes
-from planner.chunks import usable_cpus
+from planner.chunks import resolve_threads
 kind, n, repeats = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 poly = getattr(shapes, kind)(n)
 times = []
@@ -39,7 +39,7 @@ print(json.dumps({
     "vertices": len(poly.exterior.coords) - 1, "features": len(res.model.feat_ids),
     "pairs": res.pairs_total, "friction_ok": len(res.pairs),
     "grips": len(res.grips), "median_ms": statistics.median(times), "peak_mb": peak_mb,
-    "threads": usable_cpus(),
+    "threads": resolve_threads(None),
 }))
 """
 
