@@ -22,6 +22,7 @@ from planner.directions import lines_can_meet
 from planner.friction import ANGLE_SLACK_RAD
 from planner.geometry import FloatArray, take_rows
 from planner.lines import ContactPiece, ContactRows
+from planner.pair_table import REASONS
 
 __all__ = ["PieceTable", "arc_rows", "early_reasons"]
 
@@ -77,14 +78,12 @@ def early_reasons(
     nu_a: FloatArray,
     arcs: tuple[FloatArray, FloatArray, BoolArray],
     tol: float,
-) -> list[str | None]:
-    """Per feature pair (in one mode each: ``sign``) "epsilon", "friction", or None when
-    only the search can tell; ``arcs`` as ``arc_rows`` gives them. (A plan asks for one
-    chunk of its pairs at a time, which bounds the rows stacked here.)"""
-    reasons: list[str | None] = [None] * len(fa)
+) -> npt.NDArray[np.int8]:
+    """Per feature pair (in one mode each: ``sign``) the code in ``pair_table.REASONS`` of
+    "epsilon" or "friction", or -1 when only the search can tell; ``arcs`` as ``arc_rows``
+    gives them. (A plan asks for one chunk of its pairs at a time, which bounds the rows
+    stacked here.)"""
     no_piece = (table.count[fa] == 0) | (table.count[fb] == 0)
-    for j in np.flatnonzero(no_piece).tolist():
-        reasons[j] = "epsilon"
     owner, row_a, row_b = table.pairs(fa, fb)
     shift = nu_a[owner][:, None]
     meets = lines_can_meet(
@@ -98,6 +97,5 @@ def early_reasons(
     )
     can_meet = np.zeros(len(fa), dtype=bool)
     can_meet[owner[meets]] = True
-    for j in np.flatnonzero(~no_piece & ~can_meet).tolist():
-        reasons[j] = "friction"
-    return reasons
+    codes = np.where(can_meet, -1, REASONS.index("friction"))
+    return np.where(no_piece, REASONS.index("epsilon"), codes).astype(np.int8)

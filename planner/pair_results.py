@@ -49,13 +49,6 @@ class AngleTable:
         beta: FloatArray,
     ) -> None:
         alpha_a, alpha_b, gamma = cone_angles(m, alpha, ia, ib, beta)
-        self.nu_a: list[float] = m.feat_normal_rad[ia].tolist()
-        self.alpha_a: list[float] = alpha_a.tolist()
-        self.alpha_b: list[float] = alpha_b.tolist()
-        self.beta: list[float] = beta.tolist()
-        self.gamma: list[float] = gamma.tolist()
-        self.fan_a: list[float] = m.feat_half_fan_rad[ia].tolist()
-        self.fan_b: list[float] = m.feat_half_fan_rad[ib].tolist()
         # as arrays, for the early verdicts and the grips' measures of all pairs at once
         self.columns = AngleColumns(
             m.feat_normal_rad[ia],
@@ -69,14 +62,15 @@ class AngleTable:
         self.arcs = arc_rows(alpha_a, alpha_b, beta)
 
     def at(self, k: int) -> PairAngles:
+        c = self.columns
         return PairAngles(
-            self.nu_a[k],
-            self.alpha_a[k],
-            self.alpha_b[k],
-            self.beta[k],
-            self.gamma[k],
-            self.fan_a[k],
-            self.fan_b[k],
+            float(c.nu_a[k]),
+            float(c.alpha_a[k]),
+            float(c.alpha_b[k]),
+            float(c.beta[k]),
+            float(c.gamma[k]),
+            float(c.half_fan_a[k]),
+            float(c.half_fan_b[k]),
         )
 
 

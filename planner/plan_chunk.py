@@ -65,20 +65,20 @@ def solve_chunk(
     n_pairs = len(pairs.a)
     entry = np.arange(start, stop)
     k = entry % n_pairs
-    mode_of = [modes[m] for m in (entry // n_pairs).tolist()]
+    mode_idx = entry // n_pairs
     fa, fb = pairs.a[k].astype(np.int64), pairs.b[k].astype(np.int64)
     # row j of the table is entry start + j
     table = AngleTable(ctx.model, ctx.alpha, fa, fb, pairs.beta[k])
-    sign = np.array([1 if m == "squeeze" else -1 for m in mode_of], dtype=np.int64)
-    early = early_reasons(ctx.piece_table, fa, fb, sign, table.columns.nu_a, table.arcs, ctx.tol)
+    squeeze = np.array([m == "squeeze" for m in modes])
+    sign = np.where(squeeze[mode_idx], 1, -1).astype(np.int64)
+    # arrays throughout: most of a chunk's entries end here, and a plan may have millions
+    reason = early_reasons(ctx.piece_table, fa, fb, sign, table.columns.nu_a, table.arcs, ctx.tol)
     code = {reason: c for c, reason in enumerate(REASONS)}
-    reason = np.array([-1 if r is None else code[r] for r in early], dtype=np.int8)
-    fa_list, fb_list = fa.tolist(), fb.tolist()
-    todo = [j for j, r in enumerate(early) if r is None]
+    todo = np.flatnonzero(reason < 0).tolist()
     known = _solve(ctx, table, fa, fb, sign, todo)
     # rows whose unconstrained optimum is blocked: the accessible search, all at once
     probs = {
-        j: pair_problem(ctx, fa_list[j], fb_list[j], mode_of[j], table.at(j))
+        j: pair_problem(ctx, int(fa[j]), int(fb[j]), modes[int(mode_idx[j])], table.at(j))
         for j, sol in known.items()
         if isinstance(sol, Unconstrained)
     }

@@ -28,6 +28,7 @@ from planner.grip_rows import AngleColumns, Solved, grip_rows
 from planner.lines import ContactPiece
 from planner.pair_results import AngleTable
 from planner.pair_solver import AxisChoice, PairSolution
+from planner.pair_table import REASONS
 from planner.plan_chunk import _solve
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
@@ -49,13 +50,13 @@ def test_early_verdicts_are_the_batch_verdicts(case: Case) -> None:
                           table.columns.nu_a, table.arcs, ctx.tol)
     every = _solve(ctx, table, fa.astype(np.int64), fb.astype(np.int64), sign.astype(np.int64),
                    list(range(len(fa))))
-    settled = [i for i, reason in enumerate(early) if reason is not None]
+    settled = [i for i, code in enumerate(early.tolist()) if code >= 0]
     note(f"{len(settled)} of {len(fa)} pairs settled early")
     for i in settled:
         sol = every[i]
         assert isinstance(sol, PairSolution), (fa[i], fb[i])
         assert sol.best_phi is None and sol.best_delta is None, (fa[i], fb[i])
-        assert sol.reason == early[i], (fa[i], fb[i], sol.reason, early[i])
+        assert sol.reason == REASONS[early[i]], (fa[i], fb[i], sol.reason, early[i])
 
 
 def test_piece_table_pairs_every_piece_of_a_with_every_piece_of_b() -> None:
