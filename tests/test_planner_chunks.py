@@ -29,12 +29,16 @@ from planner.result import ConeResult, Grip, PairResult
 plan_module = importlib.import_module("planner.plan")
 
 
-@pytest.mark.parametrize("shape, mode", [
+# slices whose plans must not depend on how their entries are laid out
+LAYOUT_CASES = [
     (shapes.star(23), "squeeze"),
     (shapes.gear(40), "both"),
     (Polygon([(0, 0), (40, 0), (40, 30), (25, 30), (25, 10), (15, 10), (15, 30), (0, 30)],
              [[(3, 3), (8, 3), (8, 8), (3, 8)]]), "both"),
-])
+]
+
+
+@pytest.mark.parametrize("shape, mode", LAYOUT_CASES)
 def test_any_chunk_size_gives_the_same_plan(shape: Polygon, mode: str,
                                             monkeypatch: pytest.MonkeyPatch) -> None:
     params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0, mode=mode)

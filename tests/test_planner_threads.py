@@ -11,6 +11,7 @@ import time
 
 import pytest
 from shapely.geometry import Polygon
+from test_planner_chunks import LAYOUT_CASES
 
 import planner
 from gripwatch.bench import shapes
@@ -20,12 +21,7 @@ from planner.chunks import chunk_bounds, map_chunks, resolve_threads, usable_cpu
 plan_module = importlib.import_module("planner.plan")  # the module, not the function
 
 
-@pytest.mark.parametrize("shape, mode", [
-    (shapes.gear(64), "both"),
-    (shapes.random_polygon(48), "squeeze"),
-    (Polygon([(0, 0), (40, 0), (40, 30), (25, 30), (25, 10), (15, 10), (15, 30), (0, 30)],
-             [[(3, 3), (8, 3), (8, 8), (3, 8)]]), "both"),
-])
+@pytest.mark.parametrize("shape, mode", [*LAYOUT_CASES, (shapes.random_polygon(48), "squeeze")])
 def test_any_thread_count_gives_the_same_plan(shape: Polygon, mode: str,
                                               monkeypatch: pytest.MonkeyPatch) -> None:
     params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=150.0, mode=mode)
