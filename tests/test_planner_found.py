@@ -6,6 +6,7 @@ before its fix."""
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -802,7 +803,7 @@ def test_a_cone_ending_along_a_cap_far_from_the_origin_is_whole() -> None:
 # Found by the random search over thin walls: an L of wall 1.0 at x = -1e4, squeezed at a
 # max opening of exactly 1.0. Its long arm's faces are 1 + 3.8e-13 apart at the arm's end
 # and 1 + 1.56e-12 at the corner, so only axes in the outer half of the arm are within the
-# planner's opening slack (1e-12 of the bound): its best delta is 22.4, not 0.
+# planner's opening slack (1e-12 of the bound): its best delta is 22.5, not 0.
 THIN_L_WKB = (
     "010300000001000000070000005A4F1FAA4D88C3C01D1D8049343DD73F1284A5B56C94C3C0E872869C5637"
     "5840B8A11D91F093C3C0929FE477EE465840A6B0E055B287C3C01D1D8049343DD7BFE60C39AD6EB8C3C0C4"
@@ -810,10 +811,19 @@ THIN_L_WKB = (
 )
 
 
+def _distance_from_line(point: np.ndarray, start: np.ndarray, end: np.ndarray) -> Fraction:
+    """Signed distance of a point from the line start -> end (left positive), exact but
+    for the rounding of the line's length."""
+    sx, sy = Fraction(float(start[0])), Fraction(float(start[1]))
+    wx, wy = Fraction(float(end[0])) - sx, Fraction(float(end[1])) - sy
+    dx, dy = Fraction(float(point[0])) - sx, Fraction(float(point[1])) - sy
+    return (wx * dy - wy * dx) / Fraction(math.sqrt(float(wx * wx + wy * wy)))
+
+
 def test_an_exact_opening_far_from_the_origin_is_judged_by_the_planners_slack() -> None:
     """The oracle, which finds contacts in absolute coordinates (4.5e-12 of rounding at
     1e4), took the axis through the com as within the bound and held the planner's delta
-    of 22.4 short of its 0 (an oracle fault). Its complaints now stand only when the
+    of 22.5 short of its 0 (an oracle fault). Its complaints now stand only when the
     search with the bounds pulled in by its rounding makes them too."""
     geom = _from_hex(THIN_L_WKB)
     kw = {"mu": 0.6, "epsilon": 1.0, "max_opening": 1.0, "min_opening": 0.5,
@@ -823,15 +833,17 @@ def test_an_exact_opening_far_from_the_origin_is_judged_by_the_planners_slack() 
     # by hand: the faces' distances at the arm's two ends, the point of the arm where the
     # width reaches the bound plus the planner's slack, and that square axis's distance
     # from the com. The width changes by only 1.2e-14 per unit along the arm, so rounding
-    # of 1e-14 in a width moves that point by about 1
+    # of 1e-14 in a width moves that point by about 1: the distances and the point are
+    # worked out in rational arithmetic (float dot products at 1e4 are off by some 2e-15,
+    # differently with each numpy build)
     v = np.asarray(geom.exterior.coords)
     u = (v[2] - v[3]) / np.linalg.norm(v[2] - v[3])
-    n = np.array([-u[1], u[0]])
-    far_end, corner = ((v[k] - v[3]) @ n for k in (1, 0))
-    assert 3e-13 < far_end - 1.0 < 5e-13 and 1.5e-12 < corner - 1.0 < 1.6e-12
-    at = v[1] + (1.0 + 1e-12 - far_end) / (corner - far_end) * (v[0] - v[1])
+    far_end, corner = (_distance_from_line(v[k], v[3], v[2]) for k in (1, 0))
+    assert 3e-13 < far_end - 1 < 5e-13 and 1.5e-12 < corner - 1 < 1.6e-12
+    along = float((Fraction(1.0 + 1e-12) - far_end) / (corner - far_end))
+    at = v[1] + along * (v[0] - v[1])
     want = abs((np.asarray(geom.centroid.coords[0]) - at) @ u)
-    assert want == pytest.approx(22.45, abs=0.01)
+    assert want == pytest.approx(22.47, abs=0.01)
     pair = next(p for p in doc["pairs"]
                 if {tuple(np.round(f["start"], 6)) for f in doc["features"]
                     if f["id"] in p["features"]} == {tuple(np.round(v[3], 6)),
