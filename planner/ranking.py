@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
-from collections import defaultdict
 from collections.abc import Sequence
 
 import numpy as np
 
 from planner.geometry import FloatArray
+from planner.near_duplicates import kept_in_order
 from planner.result import Grip
 
 __all__ = ["rank_grips", "rank_indices", "rank_key", "rank_rows"]
@@ -58,64 +57,12 @@ def rank_rows(
 ) -> list[int | None]:
     """``rank_indices`` of grips given as columns: contacts ``(G, 2)`` and measures.
 
-    The order is ``rank_key``'s (a stable sort: exact ties keep their given order).
-    Kept grips are hashed by the cells (of size ``2 * epsilon``) of both their contacts,
-    in both orders; a grip looks only in the cells its contacts' epsilon-disks touch (at
-    most 2 x 2 each), so it meets only kept grips whose two contacts are both close:
-    near-linear even when thousands of grips crowd one spot.
+    The order is ``rank_key``'s (a stable sort: exact ties keep their given order); the
+    near-duplicates are removed in that order (``planner.near_duplicates``).
     """
     first, second = (delta, friction_use) if rank_by == "torque" else (friction_use, delta)
-    order = np.lexsort((p[:, 1], p[:, 0], second, first)).tolist()
-    pxs, pys, qxs, qys = p[:, 0].tolist(), p[:, 1].tolist(), q[:, 0].tolist(), q[:, 1].tolist()
-    radius = max(epsilon, 0.0)
-    r2 = radius * radius
-    cell = 2.0 * radius if radius > 0 else 1.0
-    buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]] = defaultdict(
-        list
-    )
-    ranks: list[int | None] = [None] * len(pxs)
-    n_kept = 0
-    for i in order:
-        px, py, qx, qy = pxs[i], pys[i], qxs[i], qys[i]
-        if not _near_kept(buckets, cell, radius, px, py, qx, qy, r2):
-            n_kept += 1
-            ranks[i] = n_kept
-            pk = (math.floor(px / cell), math.floor(py / cell))
-            qk = (math.floor(qx / cell), math.floor(qy / cell))
-            # filed under (cell of p, cell of q) and the crossed order, so that a
-            # duplicate with its contacts swapped is found by the same lookups
-            buckets[(*pk, *qk)].append((px, py, qx, qy))
-            buckets[(*qk, *pk)].append((qx, qy, px, py))
-    return ranks
-
-
-def _cells(x: float, radius: float, cell: float) -> range:
-    """The cells along one axis that the interval ``x +- radius`` touches."""
-    return range(math.floor((x - radius) / cell), math.floor((x + radius) / cell) + 1)
-
-
-def _near_kept(
-    buckets: dict[tuple[int, int, int, int], list[tuple[float, float, float, float]]],
-    cell: float,
-    radius: float,
-    px: float,
-    py: float,
-    qx: float,
-    qy: float,
-    r2: float,
-) -> bool:
-    """Whether a kept grip has both contacts within the radius of (p, q), in either order
-    (each kept grip is filed in both orders)."""
-    q_cells = [(cx, cy) for cx in _cells(qx, radius, cell) for cy in _cells(qy, radius, cell)]
-    for kx in _cells(px, radius, cell):
-        for ky in _cells(py, radius, cell):
-            for cx, cy in q_cells:
-                entries = buckets.get((kx, ky, cx, cy))
-                if not entries:
-                    continue
-                for hx, hy, jx, jy in entries:
-                    if (px - hx) ** 2 + (py - hy) ** 2 <= r2 and (qx - jx) ** 2 + (
-                        qy - jy
-                    ) ** 2 <= r2:
-                        return True
-    return False
+    order = np.lexsort((p[:, 1], p[:, 0], second, first))
+    kept = kept_in_order(p[order], q[order], epsilon)
+    ranks = np.zeros(len(order), dtype=np.int64)
+    ranks[order[kept]] = np.arange(1, int(kept.sum()) + 1)
+    return [r if r else None for r in ranks.tolist()]

@@ -7,7 +7,10 @@ grip's two contacts, in either order; one near contact is not enough.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from planner import near_duplicates
+from planner.near_duplicates import kept_in_order
 from planner.ranking import rank_grips, rank_indices
 from planner.result import Grip
 
@@ -48,3 +51,96 @@ def test_ranking_follows_the_objective_and_lists_kept_grips_in_order() -> None:
     assert rank_indices(grips, rank_by="torque", epsilon=0.5) == [1, 2]
     ranked = rank_grips(grips, rank_by="torque", epsilon=0.5)
     assert [g.rank for g in ranked] == [1, 2] and ranked[0].delta == 0.5
+
+
+# The near-duplicate pass on many grips, against a brute-force greedy written here: going
+# down the ranked list, keep a grip unless some kept grip has both contacts within epsilon
+# of its two, in the same or the crossed order.
+
+
+def _brute_kept(p: np.ndarray, q: np.ndarray, eps: float) -> list[bool]:
+    kept_p, kept_q = np.zeros((len(p), 2)), np.zeros((len(p), 2))
+    n_kept, out = 0, []
+    for i in range(len(p)):
+        hp, hq = kept_p[:n_kept], kept_q[:n_kept]
+
+        def near(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            d = a - b
+            return np.asarray(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] <= eps * eps)
+
+        same = near(p[i], hp) & near(q[i], hq)
+        crossed = near(p[i], hq) & near(q[i], hp)
+        dup = bool((same | crossed).any())
+        out.append(not dup)
+        if not dup:
+            kept_p[n_kept], kept_q[n_kept] = p[i], q[i]
+            n_kept += 1
+    return out
+
+
+def _clustered(rng: np.random.Generator, n: int, spread: float) -> tuple[np.ndarray, np.ndarray]:
+    """Grips around a few spots, some on a half-unit grid (exact distances of epsilon),
+    some the crossed copies of others."""
+    centres = rng.normal(size=(max(1, n // 20), 4)) * spread
+    pq = centres[rng.integers(0, len(centres), n)] + rng.normal(size=(n, 4))
+    pq[: n // 3] = np.round(pq[: n // 3] * 2.0) / 2.0
+    swap = rng.random(n) < 0.2
+    pq[swap] = pq[swap][:, [2, 3, 0, 1]]
+    return pq[:, :2].copy(), pq[:, 2:].copy()
+
+
+def test_near_duplicates_agree_with_a_brute_force_greedy() -> None:
+    rng = np.random.default_rng(7)
+    for trial in range(60):
+        eps = [0.0, 0.25, 0.5, 1.0, 2.0][trial % 5]
+        p, q = _clustered(rng, int(rng.integers(0, 400)), spread=[2.0, 6.0, 30.0][trial % 3])
+        expected = _brute_kept(p, q, eps)
+        assert kept_in_order(p, q, eps).tolist() == expected, (trial, eps)
+
+
+def test_the_sequential_pass_and_the_searched_buckets_give_the_same_answer(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Grips crowding one spot are passed one at a time; grips spread over more occupied
+    cells than a table of cell pairs holds have their buckets searched."""
+    rng = np.random.default_rng(11)
+    # 2,500 occupied cells: 6.25 million cell pairs, past the table
+    p, q = rng.random((5000, 2)) * 50.0, rng.random((5000, 2)) * 50.0
+    assert kept_in_order(p, q, 0.5).tolist() == _brute_kept(p, q, 0.5)
+    p, q = _clustered(rng, 300, spread=3.0)
+    expected = _brute_kept(p, q, 0.5)
+    monkeypatch.setattr(near_duplicates, "MAX_CANDIDATES", 0)
+    assert kept_in_order(p, q, 0.5).tolist() == expected
+
+
+def test_a_crowd_at_one_spot_keeps_its_best_grip() -> None:
+    """2,000 grips within 0.1 of one another (4 million near pairs): only the first is
+    kept, passed one at a time since the pairs among all of them would be too many."""
+    rng = np.random.default_rng(3)
+    p = 10.0 + rng.random((2000, 2)) * 0.1
+    q = 40.0 + rng.random((2000, 2)) * 0.1
+    kept = kept_in_order(p, q, 0.5)
+    assert kept[0] and not kept[1:].any()
+
+
+def test_a_long_chain_of_near_grips_keeps_every_other_one() -> None:
+    """Grips 0.4 apart along two parallel lines, ranked along them, epsilon 0.5: each is
+    near the one before (0.4) and not the one before that (0.8). The first is kept, the
+    second dropped, the third kept... 300 links, far more than the array rounds decide."""
+    x = np.arange(300) * 0.4
+    p = np.stack([x, np.zeros(300)], axis=1)
+    q = np.stack([x, np.full(300, 25.0)], axis=1)
+    kept = kept_in_order(p, q, 0.5)
+    assert kept.tolist() == [i % 2 == 0 for i in range(300)]
+
+
+def test_no_grip_one_grip_and_cells_too_fine_for_a_table() -> None:
+    none = np.zeros((0, 2))
+    assert kept_in_order(none, none, 0.5).tolist() == []
+    assert kept_in_order(np.ones((1, 2)), np.zeros((1, 2)), 0.5).tolist() == [True]
+    rng = np.random.default_rng(5)
+    p, q = _clustered(rng, 300, spread=30.0)
+    q[::7] = p[::7] + 1e-4  # crossed twins within the finest epsilon
+    p[1::7] = p[::7][: len(p[1::7])] + 4e-16
+    for eps in (1e-3, 3e-4, 1.5e-16):  # cells of 2 epsilon: billions in the box
+        assert kept_in_order(p, q, eps).tolist() == _brute_kept(p, q, eps), eps
