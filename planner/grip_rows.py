@@ -21,7 +21,7 @@ from planner.friction import ANGLE_SLACK_RAD
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import ContactRows
 from planner.pair_solver import AxisChoice
-from planner.result import Grip
+from planner.result import Grip, grips_from_columns
 
 __all__ = ["GripRows", "grip_rows", "point_on_rows"]
 
@@ -94,30 +94,38 @@ class GripRows:
             width=joined("width"),
         )
 
-    def grip(
+    def grips(
         self,
-        i: int,
-        features: tuple[str, str],
-        mode: str,
+        features: list[tuple[str, str]],
+        modes: list[str],
         torque_per_delta: float | None,
-        rank: int | None,
-    ) -> Grip:
-        delta = float(self.delta[i])
-        return Grip(
-            features,
-            mode,
-            self.p[i],
-            self.q[i],
-            self.theta_rad[i],
-            self.objective[i],
-            self.perturbed[i],
-            float(self.phi_rad[i]),
-            float(self.friction_use[i]),
-            self.mu_required[i],
-            delta,
-            None if torque_per_delta is None else torque_per_delta * delta,
-            self.width[i],
-            rank,
+        ranks: list[int | None],
+    ) -> list[Grip]:
+        """One ``Grip`` per row, in row order, with its features, mode and rank."""
+        delta = self.delta.tolist()
+        torque = (
+            [None] * len(delta)
+            if torque_per_delta is None
+            else [torque_per_delta * d for d in delta]
+        )
+        return grips_from_columns(
+            zip(
+                features,
+                modes,
+                list(self.p),
+                list(self.q),
+                self.theta_rad,
+                self.objective,
+                self.perturbed,
+                self.phi_rad.tolist(),
+                self.friction_use.tolist(),
+                self.mu_required,
+                delta,
+                torque,
+                self.width,
+                ranks,
+                strict=True,
+            )
         )
 
 

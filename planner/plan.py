@@ -77,14 +77,21 @@ def _ranked(
         epsilon=ctx.params.epsilon,
     )
     names, n_pairs = ctx.model.feat_ids, len(pairs.a)
-    made: list[Grip] = []  # in row order
+    owners = np.asarray(rows.owner, dtype=np.int64)
+    k = owners % n_pairs
+    features = list(
+        zip(
+            [names[i] for i in pairs.a[k].tolist()],
+            [names[i] for i in pairs.b[k].tolist()],
+            strict=True,
+        )
+    )
+    made = rows.grips(
+        features, [modes[m] for m in (owners // n_pairs).tolist()], ctx.torque_per_delta, ranks
+    )  # in row order
     grips_of: dict[int, list[Grip]] = {}
-    for g, (owner, rank) in enumerate(zip(rows.owner, ranks, strict=True)):
-        k = owner % n_pairs
-        features = (names[int(pairs.a[k])], names[int(pairs.b[k])])
-        mode = modes[owner // n_pairs]
-        made.append(rows.grip(g, features, mode, ctx.torque_per_delta, rank))
-        grips_of.setdefault(owner, []).append(made[-1])
+    for owner, grip in zip(rows.owner, made, strict=True):
+        grips_of.setdefault(owner, []).append(grip)
     kept = sorted((rank, g) for g, rank in enumerate(ranks) if rank is not None)
     return (
         {i: tuple(grips) for i, grips in grips_of.items()},

@@ -8,7 +8,8 @@
   list exactly the pairs a double loop lists.
 - ``grip_rows.grip_rows`` computes every grip's points and measures as columns; on random
   pieces and directions they must equal, bit for bit, what ``grip_geometry.point_on_piece``
-  and ``friction.friction_measures`` give for one grip.
+  and ``friction.friction_measures`` give for one grip; the ``Grip`` objects made from
+  the columns must equal those made one at a time.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, Phase, given, note, settings
 from oracle_shapes import Case, cases
 from test_planner_batched import friction_pairs
@@ -30,6 +32,7 @@ from planner.pair_results import AngleTable
 from planner.pair_solver import AxisChoice, PairSolution
 from planner.pair_table import REASONS
 from planner.plan_chunk import _solve
+from planner.result import Grip, grips_from_columns
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     phases=(Phase.explicit, Phase.reuse, Phase.generate),
@@ -127,3 +130,24 @@ def test_grip_columns_equal_the_one_grip_definitions() -> None:
                 m.phi_rad, m.friction_use, m.mu_required)
             g += 1
     assert g == len(rows.owner)
+
+
+def test_grips_made_from_columns_equal_grips_made_one_by_one() -> None:
+    """``grips_from_columns`` fills the slots of a frozen ``Grip`` directly; every field
+    must come out as ``Grip(*values)`` sets it, and a row with a field too few or too
+    many must be refused, not half made."""
+    rng = np.random.default_rng(4)
+    rows = []
+    for i in range(50):
+        p, q = rng.normal(size=2), rng.normal(size=2)
+        rows.append((("r0e1", f"r0v{i}"), ["squeeze", "expand"][i % 2], p, q,
+                     float(rng.normal()), ["friction", "torque", "both"][i % 3], bool(i % 2),
+                     float(rng.random()), float(rng.random()), float(rng.random()),
+                     float(rng.random()), None if i % 4 else float(rng.random()),
+                     float(rng.random() * 9), None if i % 3 else i))
+    made = grips_from_columns(rows)
+    assert made == [Grip(*values) for values in rows]
+    assert [g.to_json() for g in made] == [Grip(*values).to_json() for values in rows]
+    for bad in (rows[0][:-1], (*rows[0], 1)):
+        with pytest.raises(ValueError):
+            grips_from_columns([bad])
