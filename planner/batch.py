@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 from planner.directions import bounds_active, onto_arcs
 from planner.early import PieceTable
+from planner.frozen_fill import from_columns
 from planner.geometry import FloatArray, take_rows, wrap_pi
 from planner.jaw_paths import EdgeIndex, contact_points, surely_clear
 from planner.lines import Blockers, ContactPiece, ContactRows, evaluate_rows, free_offsets
@@ -276,25 +277,31 @@ def _solve_some(
             queries_only=True,
         )
         free[sel] = e2.query_free[:, 0]
+    # both optima of every settled job, as columns (check_rows: best phi, then best delta)
     n = len(settled)
+    pp = flat_pp[check_rows]
+    jobs_twice = settled + settled
+    fa, fb = jobs.fa.take(jobs_twice).tolist(), jobs.fb.take(jobs_twice).tolist()
+    piece_a = [jobs.pieces[f][k] for f, k in zip(fa, local_a.take(pp).tolist(), strict=True)]
+    piece_b = [jobs.pieces[f][k] for f, k in zip(fb, local_b.take(pp).tolist(), strict=True)]
+    choices = from_columns(
+        AxisChoice,
+        zip(
+            psi.ravel().take(check_rows).tolist(),
+            c_best.take(check_rows).tolist(),
+            phi.take(check_rows).tolist(),
+            piece_a,
+            piece_b,
+            strict=True,
+        ),
+    )
+    free_of = free.tolist()
     for i, j in enumerate(settled):
-        choices = []
-        for row in (best_phi[j], best_delta[j]):
-            pp = flat_pp[row]
-            choices.append(
-                AxisChoice(
-                    float(psi.ravel()[row]),
-                    float(c_best[row]),
-                    float(phi[row]),
-                    jobs.pieces[int(jobs.fa[j])][int(local_a[pp])],
-                    jobs.pieces[int(jobs.fb[j])][int(local_b[pp])],
-                )
-            )
-        if free[i] and free[n + i]:
+        if free_of[i] and free_of[n + i]:
             # no cones without a perturbation, so no arcs are needed
-            out[j] = PairSolution(choices[0], choices[1], False, False, None, ())
+            out[j] = PairSolution(choices[i], choices[n + i], False, False, None, ())
         else:  # a blocked optimum: the full search decides, starting from these
-            out[j] = Unconstrained(choices[0], choices[1], bool(free[i]), bool(free[n + i]))
+            out[j] = Unconstrained(choices[i], choices[n + i], free_of[i], free_of[n + i])
     return out
 
 

@@ -100,7 +100,19 @@ class ContactRows:
 
     @staticmethod
     def stack(pieces: list[ContactPiece]) -> ContactRows:
-        table = np.array([pc.packed for pc in pieces], dtype=np.float64).reshape(-1, _PACKED)
+        # a plan's grips share a few hundred pieces: each distinct piece is converted once
+        # (converting 29,000 tuples of 27 floats took 50 ms, taking their rows 2 ms)
+        first: dict[int, int] = {}
+        distinct: list[ContactPiece] = []
+        at = []
+        for pc in pieces:
+            k = first.get(id(pc))  # ids are unique: ``pieces`` keeps every piece alive
+            if k is None:
+                k = first[id(pc)] = len(distinct)
+                distinct.append(pc)
+            at.append(k)
+        packed = np.array([pc.packed for pc in distinct], dtype=np.float64)
+        table = packed.reshape(-1, _PACKED).take(np.asarray(at, dtype=np.int64), axis=0)
         edge = table[:, 8].astype(np.int64)
         return ContactRows(
             start=table[:, 0:2],

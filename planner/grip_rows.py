@@ -18,10 +18,11 @@ import numpy as np
 import numpy.typing as npt
 
 from planner.friction import ANGLE_SLACK_RAD
+from planner.frozen_fill import from_columns
 from planner.geometry import FloatArray, wrap_pi
 from planner.lines import ContactRows
 from planner.pair_solver import AxisChoice
-from planner.result import Grip, grips_from_columns
+from planner.result import Grip
 
 __all__ = ["GripRows", "grip_rows", "point_on_rows"]
 
@@ -108,7 +109,8 @@ class GripRows:
             if torque_per_delta is None
             else [torque_per_delta * d for d in delta]
         )
-        return grips_from_columns(
+        return from_columns(
+            Grip,
             zip(
                 features,
                 modes,

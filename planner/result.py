@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -12,7 +12,7 @@ from planner.geometry import FloatArray
 from planner.params import PlanParams
 from planner.slice_model import SliceModel
 
-__all__ = ["SCHEMA_VERSION", "Grip", "ConeResult", "PairResult", "PlanResult", "grips_from_columns"]
+__all__ = ["SCHEMA_VERSION", "Grip", "ConeResult", "PairResult", "PlanResult"]
 
 SCHEMA_VERSION = "1"
 
@@ -82,23 +82,6 @@ class Grip:
             "torque": self.torque_nm,
             "width": self.width,
         }
-
-
-# a frozen dataclass's __init__ sets every field through object.__setattr__; filling the
-# slots directly takes half the time, and a plan makes tens of thousands of grips
-_FILL_GRIP = tuple(getattr(Grip, name).__set__ for name in Grip.__slots__)
-
-
-def grips_from_columns(columns: Iterable[tuple[Any, ...]]) -> list[Grip]:
-    """``[Grip(*values) for values in columns]``, made faster (see ``_FILL_GRIP``)."""
-    out = []
-    new, fill = object.__new__, _FILL_GRIP
-    for values in columns:
-        grip = new(Grip)
-        for set_field, value in zip(fill, values, strict=True):
-            set_field(grip, value)
-        out.append(grip)
-    return out
 
 
 @dataclass(frozen=True, slots=True)

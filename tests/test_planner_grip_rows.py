@@ -24,6 +24,7 @@ from test_planner_batched import friction_pairs
 
 from planner.early import PieceTable, early_reasons
 from planner.friction import friction_measures, pair_angles
+from planner.frozen_fill import from_columns
 from planner.geometry import wrap_pi
 from planner.grip_geometry import point_on_piece
 from planner.grip_rows import AngleColumns, Solved, grip_rows
@@ -32,7 +33,7 @@ from planner.pair_results import AngleTable
 from planner.pair_solver import AxisChoice, PairSolution
 from planner.pair_table import REASONS
 from planner.plan_chunk import _solve
-from planner.result import Grip, grips_from_columns
+from planner.result import Grip
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     phases=(Phase.explicit, Phase.reuse, Phase.generate),
@@ -133,7 +134,7 @@ def test_grip_columns_equal_the_one_grip_definitions() -> None:
 
 
 def test_grips_made_from_columns_equal_grips_made_one_by_one() -> None:
-    """``grips_from_columns`` fills the slots of a frozen ``Grip`` directly; every field
+    """``from_columns`` fills the slots of a frozen ``Grip`` directly; every field
     must come out as ``Grip(*values)`` sets it, and a row with a field too few or too
     many must be refused, not half made."""
     rng = np.random.default_rng(4)
@@ -145,9 +146,9 @@ def test_grips_made_from_columns_equal_grips_made_one_by_one() -> None:
                      float(rng.random()), float(rng.random()), float(rng.random()),
                      float(rng.random()), None if i % 4 else float(rng.random()),
                      float(rng.random() * 9), None if i % 3 else i))
-    made = grips_from_columns(rows)
+    made = from_columns(Grip, rows)
     assert made == [Grip(*values) for values in rows]
     assert [g.to_json() for g in made] == [Grip(*values).to_json() for values in rows]
     for bad in (rows[0][:-1], (*rows[0], 1)):
         with pytest.raises(ValueError):
-            grips_from_columns([bad])
+            from_columns(Grip, [bad])
