@@ -1,5 +1,6 @@
 """The planner's fast array helpers give numpy's own results, bit for bit: the angle
-modulus against ``np.remainder``, the gathers against fancy indexing."""
+modulus against ``np.remainder``, the gathers against fancy indexing; and the best row
+of each group is the one a hand-written minimum finds."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from planner.geometry import TWO_PI, mod_two_pi, take_cells, take_rows, wrap_pi
+from planner.ranked_rows import first_per_group
 
 
 def _angles() -> np.ndarray:
@@ -63,3 +65,33 @@ def test_the_gathers_are_fancy_indexing() -> None:
     r2 = rng.integers(0, 3, 40)
     assert np.array_equal(take_cells(strided, r, r2), strided[r, r2])
     assert np.array_equal(take_cells(matrix[..., 0].copy(), r, c), matrix[r, c, 0])
+
+
+def _least_rows_by_hand(group: np.ndarray, ok: np.ndarray, keys: tuple) -> dict[int, int]:
+    """Per group the valid row with the least key tuple (most significant key last, as
+    for ``np.lexsort``), the first such row on ties: Python's own tuple order."""
+    best: dict[int, tuple] = {}
+    for r in np.flatnonzero(ok).tolist():
+        key = (*(float(k[r]) for k in reversed(keys)), r)
+        g = int(group[r])
+        if g not in best or key < best[g]:
+            best[g] = key
+    return {g: best[g][-1] for g in sorted(best)}
+
+
+def test_the_best_row_of_each_group_is_the_least_key_tuple() -> None:
+    """Groups in runs take passes over the runs; groups out of order, or keys with NaN or
+    inf, are sorted. Keys from a few values, so that ties at every level are common."""
+    rng = np.random.default_rng(3)
+    for trial in range(300):
+        n = int(rng.integers(0, 200))
+        group = np.sort(rng.integers(0, max(1, n // 4), n))
+        if trial % 4 == 3:
+            group = rng.permutation(group)
+        ok = rng.random(n) < 0.7
+        keys = tuple(rng.integers(0, 3, n).astype(np.float64) * 0.5 for _ in range(trial % 3 + 1))
+        if trial % 5 == 4 and n:
+            keys[0][rng.integers(0, n)] = np.inf
+        got = first_per_group(group, ok, keys)
+        want = _least_rows_by_hand(group, ok, keys)
+        assert got == want and list(got) == list(want), trial
