@@ -39,8 +39,10 @@ __all__ = ["Shared", "evaluate_pairs", "search_accessible"]
 
 IntArray = npt.NDArray[np.int64]
 
-# (row x blocker) cells per array operation: bounds memory to some tens of MB
-_CELLS = 1_500_000
+# (row x blocker) cells per array operation. The jaw test holds some 130 bytes of
+# temporaries per cell: about 100 MB per planning thread. (1.5 million cells let two
+# threads' peaks add up past 1 GB on a 4096-vertex slice, at no gain in speed)
+_CELLS = 750_000
 # a batch of the accessible search costs about as much in fixed numpy calls as this many
 # padded candidates do in arithmetic (measured on stars and gears of 35 to 1024 vertices)
 _BATCH_CANDIDATES = 50_000
