@@ -90,13 +90,30 @@ def _near_pairs(
         np.concatenate([lo[:, 0], lo[:, 2]]),
         np.concatenate([lo[:, 1], lo[:, 3]]),
     )
-    if not cells.fits:
+    found = _candidates(cells, own, lo, hi) if cells.fits else None
+    if found is None:
         return None
-    m = cells.count
-    own_p, own_q = cells.number(own[:, 0], own[:, 1]), cells.number(own[:, 2], own[:, 3])
-    # every grip filed twice: under (cell of p, cell of q) with (p, q), and crossed
-    filed = np.concatenate([own_p * m + own_q, own_q * m + own_p])
+    later, entry = found
+    # entry e < n holds grip e's (p, q); entry n + e the crossed (q, p)
     filed_pq = np.concatenate([pq, pq[:, [2, 3, 0, 1]]])
+    d = pq.take(later, axis=0) - filed_pq.take(entry, axis=0)
+    d *= d
+    r2 = radius * radius
+    near = (d[:, 0] + d[:, 1] <= r2) & (d[:, 2] + d[:, 3] <= r2)
+    return later[near], entry[near] % n
+
+
+def _candidates(
+    cells: _Cells, own: IntArray, lo: IntArray, hi: IntArray
+) -> tuple[IntArray, IntArray] | None:
+    """``(later, entry)``: for each grip, every entry of an earlier grip filed under a
+    cell pair its contacts' disks touch (``own``, ``lo``, ``hi``: ``(G, 4)`` cells of the
+    contacts and of their disks' extent). None when there are more than
+    ``MAX_CANDIDATES``."""
+    n, m = len(own), cells.count
+    own_p, own_q = cells.number(own[:, 0], own[:, 1]), cells.number(own[:, 2], own[:, 3])
+    # every grip filed twice: under (cell of p, cell of q), and crossed
+    filed = np.concatenate([own_p * m + own_q, own_q * m + own_p])
     by_key = np.argsort(filed, kind="stable")
     dense = m * m <= _GRID_CELLS
     if dense:
@@ -128,17 +145,12 @@ def _near_pairs(
     total = int(count.sum())
     if total > MAX_CANDIDATES:
         return None
-    # candidate k: the query it answers, and its place among the bucket's entries
+    # candidate k: the grip whose query it answers, and its place in the bucket
     shift = np.concatenate(starts) - (np.cumsum(count) - count)
     entry = by_key.take(np.arange(total) + np.repeat(shift, count))
     later = np.repeat(np.tile(np.arange(n), 16), count)
     ahead = entry % n < later
-    entry, later = entry[ahead], later[ahead]
-    d = pq.take(later, axis=0) - filed_pq.take(entry, axis=0)
-    d *= d
-    r2 = radius * radius
-    near = (d[:, 0] + d[:, 1] <= r2) & (d[:, 2] + d[:, 3] <= r2)
-    return later[near], entry[near] % n
+    return later[ahead], entry[ahead]
 
 
 def _kept_greedy(n: int, later: IntArray, earlier: IntArray) -> BoolArray:
