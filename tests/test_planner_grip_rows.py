@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -152,3 +153,19 @@ def test_grips_made_from_columns_equal_grips_made_one_by_one() -> None:
     for bad in (rows[0][:-1], (*rows[0], 1)):
         with pytest.raises(ValueError):
             from_columns(Grip, [bad])
+
+
+def test_a_class_that_checks_its_fields_is_not_filled_past_its_check() -> None:
+    """Filling slots skips ``__post_init__``: a class with one must be made by its own
+    ``__init__``, so ``from_columns`` refuses it rather than skip its check."""
+
+    @dataclass(frozen=True, slots=True)
+    class Checked:
+        x: float
+
+        def __post_init__(self) -> None:
+            if self.x < 0:
+                raise ValueError("x < 0")
+
+    with pytest.raises(TypeError, match="__post_init__"):
+        from_columns(Checked, [(-1.0,)])
