@@ -296,17 +296,10 @@ def _solve_some(
         ),
     )
     free_of = free.tolist()
-    both = [free_of[i] and free_of[n + i] for i in range(n)]
-    # no cones without a perturbation, so no arcs are needed
-    solved = iter(
-        from_columns(
-            PairSolution,
-            ((choices[i], choices[n + i], False, False, None, ()) for i in range(n) if both[i]),
-        )
-    )
     for i, j in enumerate(settled):
-        if both[i]:
-            out[j] = next(solved)
+        if free_of[i] and free_of[n + i]:
+            # no cones without a perturbation, so no arcs are needed
+            out[j] = PairSolution(choices[i], choices[n + i], False, False, None, ())
         else:  # a blocked optimum: the full search decides, starting from these
             out[j] = Unconstrained(choices[i], choices[n + i], free_of[i], free_of[n + i])
     return out

@@ -20,7 +20,6 @@ from planner.batch import Jobs, solve_batch
 from planner.cones import Cone, cones_of
 from planner.contact_pairs import Relevance, relevance
 from planner.early import early_reasons
-from planner.frozen_fill import from_columns
 from planner.geometry import FloatArray
 from planner.grip_rows import GripRows, Solved, grip_rows
 from planner.pair_results import AngleTable
@@ -94,14 +93,11 @@ def solve_chunk(
     for j, sol in solutions.items():
         if sol.reason is not None:
             reason[j] = code[sol.reason]
-    solved = from_columns(
-        Solved,
-        (
-            (start + j, j, s.best_phi, s.best_delta, s.phi_perturbed, s.delta_perturbed)
-            for j, s in sorted(solutions.items())
-            if s.best_phi is not None and s.best_delta is not None
-        ),
-    )
+    solved = [
+        Solved(start + j, j, s.best_phi, s.best_delta, s.phi_perturbed, s.delta_perturbed)
+        for j, s in sorted(solutions.items())
+        if s.best_phi is not None and s.best_delta is not None
+    ]
     cones = _perturbed_cones(solutions, probs, rel)
     return ChunkResult(
         reason,
