@@ -55,9 +55,9 @@ class _Cells:
         span_x = int(max(kx.max(), lo_x.max() + 1)) - self.x0 + 1
         self.fits = span_x * self.span_y <= _GRID_CELLS
         self.grid = np.full(span_x * self.span_y if self.fits else 0, -1, dtype=np.int64)
+        self.count = 0
         if self.fits:
-            code = self._code(kx, ky)
-            self.grid[code] = 0
+            self.grid[self._code(kx, ky)] = 0
             occupied = np.flatnonzero(self.grid == 0)
             self.grid[occupied] = np.arange(len(occupied))
             self.count = len(occupied)
@@ -183,7 +183,7 @@ def _kept_greedy(n: int, later: IntArray, earlier: IntArray) -> BoolArray:
 
 def _decide_one_by_one(state: npt.NDArray[np.int8], later: IntArray, earlier: IntArray) -> None:
     """Decide the undecided grips in order, given each one's pairs with earlier grips."""
-    order = np.lexsort((earlier, later))
+    order = np.argsort(later, kind="stable")  # grouped by grip; within a group any order
     later, earlier = later[order], earlier[order]
     cuts = (np.flatnonzero(np.diff(later)) + 1).tolist()
     marks, earlier_of = state.tolist(), earlier.tolist()
