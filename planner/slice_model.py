@@ -35,6 +35,8 @@ CORNER_SLACK_RAD = 1e-9
 # Length slack for "touching", relative to the slice's bounding-box diagonal; points of a
 # ring closer than it are one vertex
 REL_TOL = 1e-9
+# turns this close to +-pi (spikes, slits) take their sign from the edges' cross product
+_SPIKE_RAD = math.pi - 1e-6
 
 IntArray = np.ndarray
 
@@ -175,8 +177,9 @@ def _merge_close(pts: FloatArray, merge_len: float) -> FloatArray:
 
 
 def _merge_ring(points: FloatArray, collinear_tol: float, merge_len: float) -> FloatArray:
-    """Drop repeated points, points closer than ``merge_len`` and vertices where the
-    boundary turns less than the tolerance."""
+    """Drop repeated points, points closer than ``merge_len``, vertices where the
+    boundary turns less than the tolerance and the tips of spikes and slits whose sides
+    meet at less than it."""
     pts = points
     keep = np.ones(len(pts), dtype=bool)
     keep[1:] = np.any(np.abs(np.diff(pts, axis=0)) > 0, axis=1)
@@ -188,8 +191,10 @@ def _merge_ring(points: FloatArray, collinear_tol: float, merge_len: float) -> F
     while changed and len(pts) > 3:
         d_in = pts - np.roll(pts, 1, axis=0)
         d_out = np.roll(pts, -1, axis=0) - pts
-        turn = wrap_pi(angle_of(d_out) - angle_of(d_in))
-        flat = np.abs(turn) < collinear_tol
+        turn = np.abs(wrap_pi(angle_of(d_out) - angle_of(d_in)))
+        # a spike (or slit) whose sides meet at less than the tolerance is narrower than
+        # the touching slack all along: no jaw holds it or enters it, so its tip goes
+        flat = (turn < collinear_tol) | (turn > math.pi - collinear_tol)
         changed = bool(flat.any())
         if changed:
             # drop one of every two adjacent flat vertices per pass: both stay well defined
@@ -250,6 +255,24 @@ def build_slice_model(
     return _assemble(tuple(rings), oriented, com_arr, corner_angle_rad)
 
 
+def _turns(direction: FloatArray, prev_edge: IntArray, dir_rad: FloatArray) -> FloatArray:
+    """Signed turn at each vertex, from its incoming to its outgoing edge (> 0: left).
+
+    The difference of the edges' angles decides the sign except at a spike, where the
+    boundary turns back by nearly pi: there the wrap rounds pi - 4e-16 (a needle of
+    material, convex) up to pi and on to -pi (a slit, reflex). Those turns take their
+    sign from the cross product of the edges themselves, which rounding does not flip.
+    """
+    turn = wrap_pi(dir_rad - dir_rad[prev_edge])
+    spike = np.flatnonzero(np.abs(turn) > _SPIKE_RAD)
+    if len(spike):
+        d_in, d_out = direction[prev_edge[spike]], direction[spike]
+        cross = d_in[:, 0] * d_out[:, 1] - d_in[:, 1] * d_out[:, 0]
+        dot = d_in[:, 0] * d_out[:, 0] + d_in[:, 1] * d_out[:, 1]
+        turn[spike] = np.arctan2(cross, dot)
+    return turn
+
+
 def _assemble(
     rings: tuple[Ring, ...],
     polygons: tuple[Polygon, ...],
@@ -277,7 +300,7 @@ def _assemble(
     tangent = direction / length[:, None]
     edge_normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
     dir_rad = angle_of(tangent)
-    turn = wrap_pi(dir_rad - dir_rad[prev_edge])
+    turn = _turns(direction, prev_edge, dir_rad)
     wedge_start = dir_rad
     wedge_width = math.pi - turn
 

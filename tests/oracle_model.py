@@ -199,9 +199,11 @@ def _clean_ring(coords: Sequence[Sequence[float]], *, outer: bool,
     if len(pts) < 3:
         raise ValueError("ring has fewer than 3 distinct vertices")
     # Merge collinear neighbours one vertex at a time, smallest turn first, so the result
-    # does not depend on where the ring starts.
+    # does not depend on where the ring starts. The tip of a spike or slit whose sides
+    # meet at less than the tolerance goes the same way (its turn is within it of pi).
     while len(pts) > 3:
-        t = np.abs(_turns(pts))
+        turn = np.abs(_turns(pts))
+        t = np.minimum(turn, math.pi - turn)
         i = int(np.argmin(t))
         if t[i] >= collinear_tol:
             break
