@@ -75,6 +75,7 @@ def _ranked(
         rows.delta,
         rank_by=ctx.params.rank_by,
         epsilon=ctx.params.epsilon,
+        delta_tie=ctx.tol,
     )
     names, n_pairs = ctx.model.feat_ids, len(pairs.a)
     owners = np.asarray(rows.owner, dtype=np.int64)

@@ -10,29 +10,32 @@ from planner.geometry import FloatArray
 from planner.near_duplicates import kept_in_order
 from planner.result import Grip
 
-__all__ = ["rank_grips", "rank_indices", "rank_key", "rank_rows"]
+__all__ = ["FRICTION_TIE", "rank_grips", "rank_indices", "rank_rows"]
+
+# Measures that differ by less than their rounding are ties, broken by p: ``friction_use``
+# (a ratio of at most 1) to this, ``delta`` to the touching slack. Compared exactly, the
+# 1e-16 of rounding in a delta that is zero by symmetry decided between two equally good
+# grips (which of a bracket's two grips through its com came first).
+FRICTION_TIE = 1e-12
 
 
-def rank_key(grip: Grip, rank_by: str) -> tuple[float, float, float, float]:
-    """Sort key: friction_use then delta (``friction``), or delta then friction_use."""
-    tie = (float(grip.p[0]), float(grip.p[1]))  # deterministic order for exact ties
-    if rank_by == "torque":
-        return (grip.delta, grip.friction_use, *tie)
-    return (grip.friction_use, grip.delta, *tie)
-
-
-def rank_grips(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[Grip]:
+def rank_grips(
+    grips: Sequence[Grip], *, rank_by: str, epsilon: float, delta_tie: float
+) -> list[Grip]:
     """Sort by ``rank_by`` and drop every grip whose two contacts both lie within
     ``epsilon`` of a better-ranked kept grip's two contacts (in either order).
 
+    ``delta_tie``: deltas closer than this are equal (the plan's touching slack).
     Returns the kept grips with ranks 1, 2, ...
     """
-    ranks = rank_indices(grips, rank_by=rank_by, epsilon=epsilon)
+    ranks = rank_indices(grips, rank_by=rank_by, epsilon=epsilon, delta_tie=delta_tie)
     kept = sorted((r, i) for i, r in enumerate(ranks) if r is not None)
     return [grips[i].with_rank(r) for r, i in kept]
 
 
-def rank_indices(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list[int | None]:
+def rank_indices(
+    grips: Sequence[Grip], *, rank_by: str, epsilon: float, delta_tie: float
+) -> list[int | None]:
     """The rank of each grip of ``grips`` in the ranked list (None: dropped as a
     near-duplicate), as ``rank_grips`` ranks them."""
     empty = np.zeros((0, 2))
@@ -43,6 +46,7 @@ def rank_indices(grips: Sequence[Grip], *, rank_by: str, epsilon: float) -> list
         np.array([g.delta for g in grips], dtype=np.float64),
         rank_by=rank_by,
         epsilon=epsilon,
+        delta_tie=delta_tie,
     )
 
 
@@ -54,13 +58,18 @@ def rank_rows(
     *,
     rank_by: str,
     epsilon: float,
+    delta_tie: float,
 ) -> list[int | None]:
     """``rank_indices`` of grips given as columns: contacts ``(G, 2)`` and measures.
 
-    The order is ``rank_key``'s (a stable sort: exact ties keep their given order); the
-    near-duplicates are removed in that order (``planner.near_duplicates``).
+    The order: ``friction_use`` then ``delta`` (``friction``), or ``delta`` then
+    ``friction_use`` (``torque``), each in steps of its tie (``FRICTION_TIE``,
+    ``delta_tie``), then ``p``'s x and y; a stable sort, so exact ties keep their given
+    order. The near-duplicates are removed in that order (``planner.near_duplicates``).
     """
-    first, second = (delta, friction_use) if rank_by == "torque" else (friction_use, delta)
+    use = np.round(friction_use / FRICTION_TIE)
+    lean = np.round(delta / max(delta_tie, 1e-300))
+    first, second = (lean, use) if rank_by == "torque" else (use, lean)
     order = np.lexsort((p[:, 1], p[:, 0], second, first))
     kept = kept_in_order(p[order], q[order], epsilon)
     ranks = np.zeros(len(order), dtype=np.int64)

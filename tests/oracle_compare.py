@@ -391,14 +391,17 @@ def _optima_reached(model: SliceModel, truth: PairTruth, grips: Sequence[Mapping
     return out
 
 
-def _ranking(doc: Mapping[str, Any], params: Any) -> list[str]:
+def _ranking(doc: Mapping[str, Any], params: Any, tol: float) -> list[str]:
     out = []
     grips = doc["grips"]
     if [g["rank"] for g in grips] != list(range(1, len(grips) + 1)):
         out.append(f"ranks {[g['rank'] for g in grips]} are not 1..n")
     key = "friction_use" if params.rank_by == "friction" else "delta"
     values = [g[key] for g in grips]
-    if any(b < a - 1e-12 * max(1.0, abs(a)) for a, b in zip(values, values[1:], strict=False)):
+    # measures within their rounding tie (docs/grip-model.md): friction use in steps of
+    # 1e-12, delta in steps of the touching slack, so a tie can go either way by less
+    step = 1e-12 if key == "friction_use" else max(tol, 1e-12)
+    if any(b < a - step * (1.0 + 1e-6) for a, b in zip(values, values[1:], strict=False)):
         out.append(f"ranked list not sorted by {key}: {values}")
     if doc["counts"]["grips"] != len(grips) or doc["grippable"] != bool(grips):
         out.append("counts.grips / grippable disagree with the ranked list")
@@ -520,4 +523,4 @@ def disagreements(model: SliceModel, doc: Mapping[str, Any], params: Any,
                 fa, fb = model.features[ia], model.features[ib]
                 out.append(f"{mode} pair {fa.kind} {fa.start}->{fa.end} / {fb.kind} "
                            f"{fb.start}->{fb.end} passes the friction test but is not listed")
-    return out + _ranking(doc, params)
+    return out + _ranking(doc, params, model.tol)

@@ -6,9 +6,12 @@ grip's two contacts, in either order; one near contact is not enough.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import gripwatch
 from planner import near_duplicates
 from planner.near_duplicates import kept_in_order
 from planner.ranking import rank_grips, rank_indices
@@ -31,7 +34,7 @@ def test_near_duplicates_are_dropped_in_either_order() -> None:
         _grip((0.21, 5.0), (0.01, 5.0), 0.5),   # #3 crossed, within one cell: dropped
         _grip((0.0, 5.0), (0.2, 5.6), 0.05),    # best of all; its q is 0.6 from #3's: rank 1
     ]
-    ranks = rank_indices(grips, rank_by="friction", epsilon=0.5)
+    ranks = rank_indices(grips, rank_by="friction", epsilon=0.5, delta_tie=1e-9)
     assert ranks == [2, None, 3, 4, None, 1]
 
 
@@ -40,17 +43,48 @@ def test_a_crossed_duplicate_within_one_cell_is_dropped() -> None:
     contacts are too far apart, crossed they coincide."""
     kept = _grip((0.0, 0.0), (0.44, 0.44), 0.1)
     crossed = _grip((0.43, 0.44), (0.01, 0.0), 0.2)
-    assert rank_indices([kept, crossed], rank_by="friction", epsilon=0.5) == [1, None]
+    ranks = rank_indices([kept, crossed], rank_by="friction", epsilon=0.5, delta_tie=1e-9)
+    assert ranks == [1, None]
 
 
 def test_ranking_follows_the_objective_and_lists_kept_grips_in_order() -> None:
     grips = [_grip((0.0, 0.0), (10.0, 0.0), 0.3), _grip((0.0, 9.0), (10.0, 9.0), 0.1)]
     grips[0] = Grip(**{**{f: getattr(grips[0], f) for f in Grip.__slots__}, "delta": 0.5})
     grips[1] = Grip(**{**{f: getattr(grips[1], f) for f in Grip.__slots__}, "delta": 4.0})
-    assert rank_indices(grips, rank_by="friction", epsilon=0.5) == [2, 1]
-    assert rank_indices(grips, rank_by="torque", epsilon=0.5) == [1, 2]
-    ranked = rank_grips(grips, rank_by="torque", epsilon=0.5)
+    assert rank_indices(grips, rank_by="friction", epsilon=0.5, delta_tie=1e-9) == [2, 1]
+    assert rank_indices(grips, rank_by="torque", epsilon=0.5, delta_tie=1e-9) == [1, 2]
+    ranked = rank_grips(grips, rank_by="torque", epsilon=0.5, delta_tie=1e-9)
     assert [g.rank for g in ranked] == [1, 2] and ranked[0].delta == 0.5
+
+
+def _with(grip: Grip, **changes: float) -> Grip:
+    return Grip(**{**{f: getattr(grip, f) for f in Grip.__slots__}, **changes})
+
+
+@pytest.mark.parametrize("rank_by", ["friction", "torque"])
+def test_measures_within_their_rounding_tie_and_p_decides(rank_by: str) -> None:
+    """A delta of 1.7e-16 where symmetry makes it 0, or a friction use of 1e-17, is the
+    same value: the tie goes to the lesser p, whichever grip the rounding favoured."""
+    right = _grip((60.0, 9.6), (0.0, 9.6), 0.0)
+    left = _grip((31.0, 0.0), (31.0, 30.0), 0.0)
+    for noisy in (_with(left, delta=1.7e-16), _with(left, friction_use=1e-17)):
+        assert rank_indices([right, noisy], rank_by=rank_by, epsilon=0.5,
+                            delta_tie=1e-9) == [2, 1]
+    # measures apart by more than their tie are not tied
+    for worse in (_with(left, delta=3e-9), _with(left, friction_use=3e-12)):
+        ranks = rank_indices([right, worse], rank_by=rank_by, epsilon=0.5, delta_tie=1e-9)
+        assert ranks == [1, 2]
+
+
+def test_the_brackets_two_grips_through_its_com_tie() -> None:
+    """The bracket example: both grips need no friction and pass through the com (one
+    with a delta of 1.7e-16); the one with the lesser p comes first."""
+    doc = gripwatch.plan_file(Path(__file__).parents[1] / "examples" / "bracket.geojson")
+    top = doc["grips"][:2]
+    assert [g["friction_use"] for g in top] == [0.0, 0.0]
+    assert all(abs(g["delta"]) < 1e-9 * 100 for g in top)
+    assert sorted(g["p"] for g in top) == [g["p"] for g in top]
+    assert {tuple(g["features"]) for g in top} == {("r0e0", "r0e4"), ("r0e1", "r0e7")}
 
 
 # The near-duplicate pass on many grips, against a brute-force greedy written here: going
