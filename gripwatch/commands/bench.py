@@ -7,7 +7,7 @@ import importlib
 import json
 from typing import Any
 
-__all__ = ["add_arguments", "run", "SECTIONS"]
+__all__ = ["add_arguments", "run", "verdicts", "SECTIONS"]
 
 SECTIONS = ("planner", "parts", "rerun", "watcher")
 
@@ -23,6 +23,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="one JSON object per row")
 
 
+# each target field and the measured field it bounds from above
+_TARGET_OF = {"target_ms": "median_ms", "target_peak_mb": "peak_mb"}
+
+
+def verdicts(row: dict[str, Any]) -> list[str]:
+    """``met`` or ``NOT MET`` for each target of a row that has its measurement."""
+    pairs = [(row.get(measured), row.get(t)) for t, measured in _TARGET_OF.items()]
+    if "target" in row:
+        measured = row.get("value", row.get("growth_exponent"))
+        pairs.append((measured, row.get("target")))
+    return [
+        "met" if value <= target else "NOT MET"
+        for value, target in pairs
+        if isinstance(value, int | float) and isinstance(target, int | float)
+    ]
+
+
 def _fmt(row: dict[str, Any]) -> str:
     skip = {"section", "case"}
     parts = []
@@ -30,7 +47,9 @@ def _fmt(row: dict[str, Any]) -> str:
         if k in skip or v is None:
             continue
         parts.append(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}")
-    return f"{row['section']:<8} {row['case']:<28} " + "  ".join(parts)
+    line = f"{row['section']:<8} {row['case']:<28} " + "  ".join(parts)
+    found = verdicts(row)
+    return line + ("  -> " + ", ".join(found) if found else "")
 
 
 def run(args: argparse.Namespace) -> int:
