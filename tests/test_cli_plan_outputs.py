@@ -86,3 +86,27 @@ def test_plan_json_is_indented_on_a_terminal_and_one_line_in_a_pipe() -> None:
     assert len(piped) == 1
     assert len(shown) > 100
     assert json.loads(piped[0]) == json.loads("\n".join(shown))
+
+
+@pytest.mark.parametrize("as_json", [False, True])
+def test_a_reader_that_goes_away_loses_no_output_file(tmp_path: Path, as_json: bool) -> None:
+    """``gripwatch plan A B --svg F | head -1``: the pipe closes before the command has
+    printed, and the drawings and the archive are still written."""
+    import subprocess
+    import sys
+
+    second = tmp_path / "bracket2.geojson"
+    second.write_bytes(EXAMPLE.read_bytes())
+    svg, mcap = tmp_path / "h.svg", tmp_path / "h.mcap"
+    cmd = [sys.executable, "-m", "gripwatch", "plan", str(EXAMPLE), str(second),
+           "--svg", str(svg), "--mcap", str(mcap), *(["--json"] if as_json else [])]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # before the first line: every print meets a closed pipe
+    with proc.stderr:
+        err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert "Traceback" not in err
+    drawn = sorted(p.name for p in tmp_path.glob("h-*.svg"))
+    assert drawn == ["h-bracket.svg", "h-bracket2.svg"], err
+    assert sorted(p.name for p in read_archive([mcap]).plans) == ["bracket", "bracket2"]

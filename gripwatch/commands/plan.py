@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -113,19 +114,30 @@ def run(args: argparse.Namespace) -> int:
         planned.append((out.result, out.mesh))
         if not args.json:
             top = None if args.all else config.rerun.top_n * 2
-            print(format_plan(out.result, top_n=top))
+            _say(format_plan(out.result, top_n=top))
     if args.json:
         doc: Any = outputs[0] if len(outputs) == 1 else outputs
         # indented for a person at a terminal; one compact line for a pipe or a file, where
         # a finely tessellated part's result is tens of MB and indenting takes 3 times as long
         indent = 1 if sys.stdout.isatty() else None
-        print(json.dumps(doc, indent=indent, allow_nan=False))
+        _say(json.dumps(doc, indent=indent, allow_nan=False))
     if args.svg:
         _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
     if args.mcap:
         _archive(args.mcap, config, planned, errors)
     _log_to_rerun(args, config, planned)
     return 2 if failed else 0
+
+
+def _say(text: str) -> None:
+    """Print to stdout. Once its reader has gone (``| head``), stdout points at the null
+    device and the command goes on: the files it was asked to write are still written."""
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
 
 
 def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> None:
