@@ -207,6 +207,8 @@ class Recording:
         one-line messages for the user (where the viewer is, which sink was skipped).
     viewer_url : str
         the web viewer's address with ``--serve`` ("" otherwise).
+    live : bool
+        whether any sink listens (False when the only ones asked for were skipped).
 
     Raises
     ------
@@ -239,6 +241,7 @@ class Recording:
         file_sink = _file_sink(Path(options.rrd)) if options.rrd else None
         try:
             sinks = self._open_sinks(file_sink, connect, serve)
+            self.live = bool(sinks)
             if sinks:
                 self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
             else:

@@ -147,3 +147,23 @@ def test_replay_without_any_sink_says_what_to_give(
     assert replay_command.run(parser.parse_args([str(w.paths[0])])) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.startswith("gripwatch replay: nowhere to replay to: give --rrd")
+
+
+def test_replay_whose_only_sink_is_skipped_says_so_and_fails(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``--spawn`` on a machine without a display: the viewer is skipped, so nothing
+    would receive the replay; saying "replayed 1 plan" with exit 0 would be a lie."""
+    from gripwatch.commands import replay as replay_command
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:
+        write_revisions(w, trapezoid_revisions()[:1])
+    parser = argparse.ArgumentParser()
+    replay_command.add_arguments(parser)
+    assert replay_command.run(parser.parse_args([str(w.paths[0]), "--spawn"])) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert "--spawn ignored" in err
+    assert err.splitlines()[-1].startswith("gripwatch replay: nowhere to replay to")

@@ -211,6 +211,7 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
     from gripwatch.archive import read_archive
     from gripwatch.history import format_history, part_histories
     from gripwatch.replay import iter_replay
+    from gripwatch.sinks import display_available
 
     archive = read_archive(mcap_paths)
     histories: Any = part_histories(iter_replay(archive))
@@ -223,7 +224,9 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
             "           open it in Foxglove (Open local file; the /gripwatch/scene topic "
             "draws in a 3D panel),"
         )
-        print(f"           or: gripwatch history {path}   /   gripwatch replay {path} --spawn")
+        # --spawn needs a display; without one the web viewer is the way to look
+        viewer = "--spawn" if display_available() else "--serve 9876"
+        print(f"           or: gripwatch history {path}   /   gripwatch replay {path} {viewer}")
     if rrd_path is not None:
         print(f"recording: {rrd_path}")
         print(f"           open it with: rerun {rrd_path}")

@@ -22,6 +22,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_sink_arguments(parser)
 
 
+_NOWHERE = (
+    "gripwatch replay: nowhere to replay to: give --rrd FILE, --spawn, "
+    "--serve [HOST:]PORT or --connect URL (or set one in [rerun])"
+)
+
+
 def run(args: argparse.Namespace) -> int:
     """Replay; 0 when something was replayed, 1 when the files hold nothing to replay."""
     from gripwatch.archive import read_archive
@@ -33,11 +39,7 @@ def run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     options = SinkOptions.resolve(args, config.rerun, default_rrd=None)
     if not options.any:
-        print(
-            "gripwatch replay: nowhere to replay to: give --rrd FILE, --spawn, "
-            "--serve [HOST:]PORT or --connect URL (or set one in [rerun])",
-            file=sys.stderr,
-        )
+        print(_NOWHERE, file=sys.stderr)
         return 2
     files = list(args.files) or [config.archive.recordings]
     archive = read_archive(files, part=args.part)
@@ -52,6 +54,11 @@ def run(args: argparse.Namespace) -> int:
         )
         return 1
     with Recording(options, application_id="gripwatch") as recording:
+        if not recording.live:  # e.g. --spawn alone on a machine without a display
+            for note in recording.notes:
+                print(f"note: {note}", file=sys.stderr)
+            print(_NOWHERE, file=sys.stderr)
+            return 2
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
         counts = log_replay(items, logger)
         for note in recording.notes:
