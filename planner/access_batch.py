@@ -15,7 +15,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from planner.blocked_arcs import PairGeometry, bound_at, piece_bounds
+from planner.blocked_arcs import PairGeometry, bound_at, piece_bounds, wanted_pieces
 from planner.contact_pairs import PiecePairs, Relevance, padded, relevance
 from planner.contact_rows import MAX_WEDGES, wedge_side_directions
 from planner.directions import bounds_active, onto_arcs
@@ -169,8 +169,7 @@ def _search_rows(
     optimum and by a lower bound on delta (the unconstrained offset nearest the com) for
     the torque optimum; a row stops once its next candidate cannot beat its best.
     """
-    # candidates in pieces of the arcs certified to hold no accessible axis need no test,
-    # and rows certified everywhere need no candidates at all
+    # candidates in pieces of the arcs certified to hold no accessible axis need no test
     geo = PairGeometry(
         take_rows(pp.a.start, rows),
         take_rows(pp.a.end, rows),
@@ -184,19 +183,18 @@ def _search_rows(
         pp.a.edge[rows],
         pp.b.edge[rows],
     )
-    b = sh.blockers
-    bounds = piece_bounds(geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol)
-    alive = np.flatnonzero((np.isfinite(bounds) & geo.arc_ok[:, :, None]).any(axis=(1, 2)))
-    if not len(alive):
-        return rows[:0], np.zeros(0), np.zeros(0)
-    if len(alive) < len(rows):
-        rows, v_idx, e_idx = rows[alive], take_rows(v_idx, alive), take_rows(e_idx, alive)
-        bounds = take_rows(bounds, alive)
-        geo = geo.take(alive)
     theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
     nu = pp.nu[rows][:, None]
     gi, ci = np.nonzero(np.isfinite(theta))
-    bound = bound_at((theta + nu)[gi, ci], gi, geo, bounds)
+    # only the pieces holding a candidate are certified: at 1024 vertices a row has some
+    # ten candidates against 128 finest pieces
+    psi_c = (theta + nu)[gi, ci]
+    b = sh.blockers
+    bounds = piece_bounds(
+        geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol,
+        wanted=wanted_pieces(psi_c, gi, geo),
+    )
+    bound = bound_at(psi_c, gi, geo, bounds)
     skip = np.isinf(bound)
     gi, ci, bound = gi[~skip], ci[~skip], bound[~skip]
     ok0, c0 = _evaluate(sh, pp, rows, (theta + nu)[gi, ci], e_idx, v_idx, gi, False)

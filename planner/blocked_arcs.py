@@ -19,7 +19,8 @@ it holds. Margins of a few ``tol`` keep both on the safe side of the exact evalu
 touching rules.
 
 The arcs are split in a few rounds: pieces that are not certified are halved, down to
-``FINEST`` pieces per arc (docs/grip-model.md).
+``FINEST`` pieces per arc (docs/grip-model.md). The search asks only for the pieces that
+hold a candidate direction, and a piece holding one is settled without halving it again.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from planner.geometry import FloatArray, difference_arc, segment_distance, take_
 from planner.intervals import intervals_by_row, nearest_free
 from planner.lines import BoolArray
 
-__all__ = ["FINEST", "PairGeometry", "bound_at", "piece_bounds"]
+__all__ = ["FINEST", "PairGeometry", "bound_at", "piece_bounds", "pieces_of", "wanted_pieces"]
 
 IntArray = npt.NDArray[np.int64]
 
@@ -246,21 +247,31 @@ def piece_bounds(
     edge_next: IntArray | None,
     com: FloatArray,
     tol: float,
+    wanted: IntArray | None = None,
 ) -> FloatArray:
     """``(G, A, FINEST)``: for piece j of arc k of row g (each arc cut into ``FINEST``
     equal closed pieces), a lower bound on the delta of every accessible axis whose force
-    direction lies in it; inf where the piece is certified to hold none."""
+    direction lies in it; inf where the piece is certified to hold none.
+
+    ``wanted`` ``(G, A, FINEST)``: the candidates each piece holds (``wanted_pieces``).
+    Only pieces holding one are certified, and a piece holding just one is not halved
+    further: its bound goes to all its finest pieces. Pieces never looked at are inf.
+    """
     walls = _Walls(edge_start, edge_end, edge_next, com, tol)
     # the edge orders hold some tens of numbers per (row, edge): rows in pieces
     step = max(1, _CELLS // (16 * max(1, geo.edges.shape[1])))
     if len(geo.arc_lo) > step:
         return np.concatenate(
-            [_bounds(geo.take(slice(s, s + step)), walls) for s in range(0, len(geo.arc_lo), step)]
+            [
+                _bounds(geo.take(slice(s, s + step)), walls,
+                        None if wanted is None else wanted[s : s + step])
+                for s in range(0, len(geo.arc_lo), step)
+            ]
         )
-    return _bounds(geo, walls)
+    return _bounds(geo, walls, wanted)
 
 
-def _bounds(geo: PairGeometry, walls: _Walls) -> FloatArray:
+def _bounds(geo: PairGeometry, walls: _Walls, wanted: IntArray | None) -> FloatArray:
     order = _Order(geo, walls)
     n_rows, n_arcs = geo.arc_lo.shape
     out = np.zeros((n_rows, n_arcs, FINEST))
@@ -269,7 +280,17 @@ def _bounds(geo: PairGeometry, walls: _Walls) -> FloatArray:
     g, k = np.repeat(g, FIRST), np.repeat(k, FIRST)
     j = np.tile(np.arange(FIRST) * span, len(g) // FIRST)
     width = (geo.arc_hi - geo.arc_lo) / FINEST
+    # wanted pieces counted up to each place, so that a run of pieces is tested at once
+    upto = None
+    if wanted is not None:
+        out[:] = np.inf
+        upto = np.concatenate(
+            [np.zeros((n_rows, n_arcs, 1), dtype=np.int64), np.cumsum(wanted, axis=2)], axis=2
+        )
     while len(g):
+        if upto is not None:
+            needed = upto[g, k, j + span] > upto[g, k, j]
+            g, k, j = g[needed], k[needed], j[needed]
         bound = np.zeros(len(g))
         step = max(1, _CELLS // max(1, geo.edges.shape[1]))
         for s in range(0, len(g), step):
@@ -277,8 +298,12 @@ def _bounds(geo: PairGeometry, walls: _Walls) -> FloatArray:
             w = width[g[part], k[part]]
             psi0 = geo.arc_lo[g[part], k[part]] + j[part] * w
             bound[part] = _certify(geo, order, g[part], psi0, psi0 + span * w, walls)
-        # certified pieces are settled; the others are halved until the finest round
+        # certified pieces are settled, and so are those holding a single candidate
+        # (halving it again costs about what testing that candidate does); the others
+        # are halved until the finest round
         done = np.isinf(bound) | (span == 1)
+        if upto is not None:
+            done |= upto[g, k, j + span] - upto[g, k, j] <= 1
         cols = j[done][:, None] + np.arange(span)
         out[g[done][:, None], k[done][:, None], cols] = bound[done][:, None]
         if span == 1:
@@ -289,15 +314,38 @@ def _bounds(geo: PairGeometry, walls: _Walls) -> FloatArray:
     return out
 
 
-def bound_at(psi: FloatArray, rows: IntArray, geo: PairGeometry, bounds: FloatArray) -> FloatArray:
-    """``piece_bounds`` at force direction ``psi[i]`` of row ``rows[i]`` (0 outside the
-    arcs). A direction on the border of two pieces takes one of them: both bounds hold."""
-    out = np.zeros(len(psi))
+def pieces_of(
+    psi: FloatArray, rows: IntArray, geo: PairGeometry
+) -> list[tuple[BoolArray, IntArray]]:
+    """Per arc k: whether force direction ``psi[i]`` of row ``rows[i]`` lies in it, and
+    the piece j it falls in there (a direction on the border of two takes one of them)."""
+    out = []
     for k in range(geo.arc_lo.shape[1]):
         lo, hi = geo.arc_lo[rows, k], geo.arc_hi[rows, k]
         within = geo.arc_ok[rows, k] & (psi >= lo - 1e-12) & (psi <= hi + 1e-12)
         with np.errstate(divide="ignore", invalid="ignore"):
             pos = np.where(hi > lo, (psi - lo) / (hi - lo) * FINEST, 0.0)
         j = np.clip(np.floor(np.nan_to_num(pos)), 0, FINEST - 1).astype(np.int64)
+        out.append((within, j))
+    return out
+
+
+def wanted_pieces(psi: FloatArray, rows: IntArray, geo: PairGeometry) -> IntArray:
+    """``(G, A, FINEST)``: how many of the directions ``psi`` (of ``rows``) each piece
+    holds, as ``bound_at`` finds them."""
+    n_rows, n_arcs = geo.arc_lo.shape
+    cells = [
+        (rows[within] * n_arcs + k) * FINEST + j[within]
+        for k, (within, j) in enumerate(pieces_of(psi, rows, geo))
+    ]
+    counts = np.bincount(np.concatenate(cells), minlength=n_rows * n_arcs * FINEST)
+    return counts.reshape(n_rows, n_arcs, FINEST)
+
+
+def bound_at(psi: FloatArray, rows: IntArray, geo: PairGeometry, bounds: FloatArray) -> FloatArray:
+    """``piece_bounds`` at force direction ``psi[i]`` of row ``rows[i]`` (0 outside the
+    arcs). A direction on the border of two pieces takes one of them: both bounds hold."""
+    out = np.zeros(len(psi))
+    for k, (within, j) in enumerate(pieces_of(psi, rows, geo)):
         out = np.where(within, np.maximum(out, bounds[rows, k, j]), out)
     return out

@@ -18,7 +18,15 @@ from test_planner_batched import _problems
 
 import planner
 from gripwatch.bench import shapes
-from planner.blocked_arcs import FINEST, PairGeometry, _runs, bound_at, piece_bounds
+from planner.blocked_arcs import (
+    FINEST,
+    FIRST,
+    PairGeometry,
+    _runs,
+    bound_at,
+    piece_bounds,
+    wanted_pieces,
+)
 from planner.contact_pairs import padded, relevance
 from planner.lines import evaluate_rows
 from planner.pair_solver import PairProblem
@@ -29,8 +37,8 @@ SETTINGS = settings(max_examples=80, deadline=None, derandomize=True,
 SAMPLES = 9  # directions per certified piece, its two ends included
 
 
-def _certified(probs: list[PairProblem]) -> tuple[planner.contact_pairs.PiecePairs,
-                                                   PairGeometry, np.ndarray]:
+def _certified(probs: list[PairProblem], wanted: np.ndarray | None = None
+               ) -> tuple[planner.contact_pairs.PiecePairs, PairGeometry, np.ndarray]:
     rel = relevance(probs)
     pp = rel.pp
     rows = np.arange(len(pp))
@@ -38,20 +46,22 @@ def _certified(probs: list[PairProblem]) -> tuple[planner.contact_pairs.PiecePai
                        pp.arc_hi, pp.arc_ok, padded(rel.edges, rows), pp.a.edge, pp.b.edge)
     b = probs[0].blockers
     bounds = piece_bounds(geo, b.edge_start, b.edge_end, b.edge_next, probs[0].com,
-                          probs[0].tol)
+                          probs[0].tol, wanted=wanted)
     return pp, geo, bounds
 
 
-def _valid_in_certified(probs: list[PairProblem]) -> tuple[int, int]:
+def _valid_in_certified(probs: list[PairProblem], wanted: np.ndarray | None = None
+                        ) -> tuple[int, int]:
     """(certified pieces, sampled directions whose valid axis the bound misses).
 
-    Directions are sampled in every piece, its ends included, and evaluated exactly
-    against all edges and vertices; the bound the search would use at each direction
-    (``bound_at``; inf: skipped) must not exceed the valid offset nearest the com."""
+    Directions are sampled in every piece (every wanted one), its ends included, and
+    evaluated exactly against all edges and vertices; the bound the search would use at
+    each direction (``bound_at``; inf: skipped) must not exceed the valid offset nearest
+    the com."""
     if not probs:
         return 0, 0
-    pp, geo, bounds = _certified(probs)
-    g, k, j = np.nonzero(np.isfinite(bounds) | np.isinf(bounds))
+    pp, geo, bounds = _certified(probs, wanted)
+    g, k, j = np.nonzero(np.ones(bounds.shape, dtype=bool) if wanted is None else wanted > 0)
     g, k, j = g[geo.arc_ok[g, k]], k[geo.arc_ok[g, k]], j[geo.arc_ok[g, k]]
     frac = (j[:, None] + np.linspace(0.0, 1.0, SAMPLES)) / FINEST
     lo, hi = geo.arc_lo[g, k][:, None], geo.arc_hi[g, k][:, None]
@@ -101,6 +111,42 @@ def test_certificate_is_sound_and_useful_on_spiky_parts() -> None:
                          for i in pp.owner.tolist()])
         share = np.isinf(bounds[dead]).sum() / (FINEST * geo.arc_ok[dead].sum())
         assert share >= least_share, (mode, share)
+
+
+def test_pieces_certified_only_where_candidates_are_stay_sound_and_no_tighter() -> None:
+    """The search asks only for the pieces holding a candidate, and settles a piece that
+    holds one without halving it again. At every candidate (random directions here, a
+    few per arc, evaluated exactly) the bound must still hold, and it can only be looser
+    than the finest pieces' bound (a larger piece of directions certifies less); the
+    pieces nobody asked for are not looked at."""
+    rng = np.random.default_rng(7)
+    loosened = valid = skipped = 0
+    for poly, mode in ((shapes.star(24), "squeeze"), (shapes.gear(24), "squeeze"),
+                       (shapes.gear(16), "expand")):
+        probs = _bench_problems(poly, mode)
+        pp, geo, full = _certified(probs)
+        g, k = np.nonzero(geo.arc_ok)
+        g, k = np.repeat(g, 3), np.repeat(k, 3)
+        lo, hi = geo.arc_lo[g, k], geo.arc_hi[g, k]
+        psi = lo + rng.random(len(g)) * (hi - lo)
+        wanted = wanted_pieces(psi, g, geo)
+        _, _, some = _certified(probs, wanted)
+        first = (wanted > 0).reshape(*wanted.shape[:2], FIRST, -1).any(axis=3)
+        idle = np.repeat(~first, FINEST // FIRST, axis=2) & geo.arc_ok[:, :, None]
+        assert idle.any() and np.isinf(some[idle]).all()
+        bound, finest = bound_at(psi, g, geo, some), bound_at(psi, g, geo, full)
+        slack = 10 * probs[0].tol
+        assert (bound <= finest + slack).all()
+        loosened += int((bound < finest - slack).sum())
+        prob = probs[0]
+        ev = evaluate_rows(psi, pp.a.take(g), pp.b.take(g), sign=pp.sign[g],
+                           min_width=prob.min_width, max_width=prob.max_width, com=prob.com,
+                           tol=prob.tol, blockers=prob.blockers)
+        assert not (ev.ok & (np.abs(ev.c_best) < bound - slack)).any()
+        valid += int(ev.ok.sum())
+        skipped += int(np.isinf(bound).sum())
+    # valid axes, certified pieces and loosened bounds all occur: the test has teeth
+    assert valid > 0 and skipped > 0 and loosened > 0
 
 
 def test_runs_follow_the_ring() -> None:
