@@ -192,9 +192,13 @@ def _merge_ring(points: FloatArray, collinear_tol: float, merge_len: float) -> F
         d_in = pts - np.roll(pts, 1, axis=0)
         d_out = np.roll(pts, -1, axis=0) - pts
         turn = np.abs(wrap_pi(angle_of(d_out) - angle_of(d_in)))
-        # a spike (or slit) whose sides meet at less than the tolerance is narrower than
-        # the touching slack all along: no jaw holds it or enters it, so its tip goes
-        flat = (turn < collinear_tol) | (turn > math.pi - collinear_tol)
+        # a spike (or slit) no wider than the touching slack all along, its shorter side
+        # times the sine of its angle, or whose sides meet at less than the tolerance:
+        # no jaw holds it or enters it, so its tip goes
+        cross = np.abs(d_in[:, 0] * d_out[:, 1] - d_in[:, 1] * d_out[:, 0])
+        longer = np.maximum(np.hypot(*d_in.T), np.hypot(*d_out.T))
+        hair = (turn > 0.5 * math.pi) & (cross <= merge_len * longer)
+        flat = (turn < collinear_tol) | (turn > math.pi - collinear_tol) | hair
         changed = bool(flat.any())
         if changed:
             # drop one of every two adjacent flat vertices per pass: both stay well defined

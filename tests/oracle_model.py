@@ -204,6 +204,13 @@ def _clean_ring(coords: Sequence[Sequence[float]], *, outer: bool,
     while len(pts) > 3:
         turn = np.abs(_turns(pts))
         t = np.minimum(turn, math.pi - turn)
+        # a spike or slit no wider than the touching slack (its shorter side times the
+        # sine of its angle) goes first
+        u = pts - np.roll(pts, 1, axis=0)
+        v = np.roll(pts, -1, axis=0) - pts
+        width = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]) / np.maximum(
+            np.hypot(u[:, 0], u[:, 1]), np.hypot(v[:, 0], v[:, 1]))
+        t = np.where((turn > 0.5 * math.pi) & (width <= merge_len), -1.0, t)
         i = int(np.argmin(t))
         if t[i] >= collinear_tol:
             break

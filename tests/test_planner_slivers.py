@@ -17,9 +17,11 @@ import pytest
 from oracle import build_model
 from oracle_compare import disagreements
 from shapely.geometry import Polygon
+from shapely.geometry.polygon import orient
 
 import planner
-from planner.slice_model import build_slice_model
+from planner.geometry import angle_of, wrap_pi
+from planner.slice_model import _turns, build_slice_model
 
 TIP = (0.0, 5.866025403784439)
 NEEDLE = Polygon([(0.0, 10.0), (10.0, 10.0), (10.0, 0.0), (0.0, 0.0), (0.0, 2.4019237886466858),
@@ -50,28 +52,26 @@ def test_both_slivers_are_valid_polygons_of_no_width() -> None:
         assert abs(geom.area - without.area) < 1e-14
 
 
-def test_without_a_tolerance_the_needle_tip_is_convex_and_no_contact() -> None:
-    model = _model(NEEDLE, 0.0)
-    tip = _vertex(model, TIP)
-    assert tip is not None
-    # the material turns left by nearly pi there: interior angle ~4e-16, a corner
-    assert math.pi - 1e-12 < model.turn_rad[tip] <= math.pi
-    assert any(np.array_equal(c, TIP) for c in model.corners)
-    reflex_at = [tuple(s) for s, e in zip(model.feat_start, model.feat_end, strict=True)
-                 if np.array_equal(s, e)]
-    assert TIP not in reflex_at
-    # the notch's upper wall still ends in a reflex vertex
-    assert (6.661338147750939e-16, 7.598076211353316) in reflex_at
+def _tip_turn(geom: Polygon, tip: tuple[float, float]) -> float:
+    """The planner's signed turn at ``tip`` of the counter-clockwise ring, before any
+    merging (which drops such a tip)."""
+    ring = np.array(orient(geom).exterior.coords)[:-1]
+    direction = np.roll(ring, -1, axis=0) - ring
+    prev_edge = (np.arange(len(ring)) - 1) % len(ring)
+    turn = _turns(direction, prev_edge, angle_of(direction))
+    (at,) = np.flatnonzero(np.all(ring == tip, axis=1))
+    return float(turn[at])
 
 
-def test_without_a_tolerance_the_slit_tip_is_reflex() -> None:
-    model = _model(SLIT, 0.0)
-    tip = _vertex(model, SLIT_TIP)
-    assert tip is not None
-    assert -math.pi <= model.turn_rad[tip] < -math.pi + 1e-12
-    reflex_at = [tuple(s) for s, e in zip(model.feat_start, model.feat_end, strict=True)
-                 if np.array_equal(s, e)]
-    assert SLIT_TIP in reflex_at
+def test_the_needle_tip_turns_left_and_the_slit_tip_right() -> None:
+    """The angles' difference rounds both to -pi; the cross product tells them apart."""
+    assert math.pi - 1e-12 < _tip_turn(NEEDLE, TIP) <= math.pi
+    assert -math.pi <= _tip_turn(SLIT, SLIT_TIP) < -math.pi + 1e-12
+    # what the difference of angles alone gives at the needle's tip
+    ring = np.array(orient(NEEDLE).exterior.coords)[:-1]
+    (at,) = np.flatnonzero(np.all(ring == TIP, axis=1))
+    d_in, d_out = ring[at] - ring[at - 1], ring[(at + 1) % len(ring)] - ring[at]
+    assert wrap_pi(angle_of(d_out) - angle_of(d_in)) == -math.pi
 
 
 def test_the_tolerance_drops_both_tips() -> None:
@@ -94,3 +94,35 @@ def test_the_needle_part_agrees_with_the_oracle(
     model = build_model(NEEDLE, com=com, corner_angle_deg=0.0)
     problems = disagreements(model, doc, params)
     assert not problems, "\n".join(problems)
+
+
+def _hair(angle_rad: float, length: float) -> Polygon:
+    """The notched square with a needle of ``length`` hanging from the end of the notch's
+    upper wall, its two sides meeting at ``angle_rad`` at the tip."""
+    top_y = 7.598076211353316
+    return Polygon([(0.0, 10.0), (10.0, 10.0), (10.0, 0.0), (0.0, 0.0),
+                    (0.0, 2.4019237886466858), (4.5, 5.0),
+                    (length * math.tan(angle_rad), top_y), (0.0, top_y - length), (0.0, 10.0)])
+
+
+@pytest.mark.parametrize(("angle_rad", "length", "dropped"), [
+    (5e-9, 1.0, True),     # 5e-9 wide at most: under the slack of 1.4e-8, though the
+    (2e-8, 0.05, True),    # sides meet at more than collinear_tol
+    (2e-8, 1.0, False),    # 2e-8 wide at its root: material a jaw must not cross
+    (1e-5, 1.732, False),
+])
+def test_a_hair_goes_when_it_is_no_wider_than_the_touching_slack(
+        angle_rad: float, length: float, dropped: bool) -> None:
+    geom = _hair(angle_rad, length)
+    model = _model(geom, 1e-9)
+    tip = (0.0, 7.598076211353316 - length)
+    assert (_vertex(model, tip) is None) == dropped
+    if not dropped:
+        return
+    for mode in ("squeeze", "expand"):
+        params = planner.PlanParams(mu=1.0, epsilon=0.0, corner_angle_deg=0.0, mode=mode)
+        for com in (None, (0.0, 0.0)):
+            doc = planner.plan(geom, params=params, com=com).to_json()
+            problems = disagreements(build_model(geom, com=com, corner_angle_deg=0.0), doc,
+                                     params)
+            assert not problems, "\n".join(problems)
