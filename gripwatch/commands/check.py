@@ -104,7 +104,7 @@ def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckS
         return replace(settings, **changes)
     except InvalidParameterError as exc:
         raise ConfigError(
-            "command line", f"--{exc.name.replace('_', '-')}", exc.requirement
+            "command line", f"--{exc.name.replace('_', '-')}", f"{exc.value!r}: {exc.requirement}"
         ) from exc
 
 

@@ -85,7 +85,13 @@ def run(args: argparse.Namespace) -> int:
     from gripwatch.pipeline import plan_part
     from gripwatch.report import format_plan
 
-    config = load_config(args.config).with_planner(**planner_overrides(args))
+    config = load_config(args.config)
+    try:
+        config = config.with_planner(**planner_overrides(args))
+    except ConfigError as exc:  # name the flag, as the user typed it
+        name = "corner_angle" if exc.key == "corner_angle_deg" else exc.key
+        flag = "--" + name.replace("_", "-")
+        raise ConfigError("command line", flag, exc.problem) from exc
     outputs: list[dict[str, Any]] = []
     planned: list[tuple[dict[str, Any], Any]] = []
     errors: list[tuple[str, str, str]] = []
