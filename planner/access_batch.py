@@ -184,11 +184,11 @@ def _search_rows(
         pp.b.edge[rows],
     )
     theta = _candidates(pp, rows, v_idx, sh.blockers.vertex, sh.com, sh.min_width, sh.max_width)
-    nu = pp.nu[rows][:, None]
+    psi = theta + pp.nu[rows][:, None]
     gi, ci = np.nonzero(np.isfinite(theta))
     # only the pieces holding a candidate are certified: at 1024 vertices a row has some
     # ten candidates against 128 finest pieces
-    psi_c = (theta + nu)[gi, ci]
+    psi_c = psi[gi, ci]
     b = sh.blockers
     bounds = piece_bounds(
         geo, b.edge_start, b.edge_end, b.edge_next, sh.com, sh.tol,
@@ -197,7 +197,7 @@ def _search_rows(
     bound = bound_at(psi_c, gi, geo, bounds)
     skip = np.isinf(bound)
     gi, ci, bound = gi[~skip], ci[~skip], bound[~skip]
-    ok0, c0 = _evaluate(sh, pp, rows, (theta + nu)[gi, ci], e_idx, v_idx, gi, False)
+    ok0, c0 = _evaluate(sh, pp, rows, psi_c[~skip], e_idx, v_idx, gi, False)
     free = np.zeros(theta.shape, dtype=bool)
     free[gi, ci] = ok0
     phi = np.where(free, np.abs(theta - pp.gamma[rows][:, None]), np.inf)
@@ -228,7 +228,7 @@ def _search_rows(
         g, k = g[new], k[new]
         flat = np.unique(g * theta.shape[1] + k)
         g, k = flat // theta.shape[1], flat % theta.shape[1]
-        o, c = _evaluate(sh, pp, rows, (theta + nu)[g, k], e_idx, v_idx, g, True)
+        o, c = _evaluate(sh, pp, rows, psi[g, k], e_idx, v_idx, g, True)
         seen[g, k], ok[g, k], c_acc[g, k] = True, o, c
         ptr += len(cols)
         size *= 2

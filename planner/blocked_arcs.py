@@ -34,7 +34,7 @@ from planner.geometry import FloatArray, difference_arc, segment_distance, take_
 from planner.intervals import intervals_by_row, nearest_free
 from planner.lines import BoolArray
 
-__all__ = ["FINEST", "PairGeometry", "bound_at", "piece_bounds", "pieces_of", "wanted_pieces"]
+__all__ = ["FINEST", "PairGeometry", "bound_at", "piece_bounds", "wanted_pieces"]
 
 IntArray = npt.NDArray[np.int64]
 

@@ -178,8 +178,8 @@ def _merge_close(pts: FloatArray, merge_len: float) -> FloatArray:
 
 def _merge_ring(points: FloatArray, collinear_tol: float, merge_len: float) -> FloatArray:
     """Drop repeated points, points closer than ``merge_len``, vertices where the
-    boundary turns less than the tolerance and the tips of spikes and slits whose sides
-    meet at less than it."""
+    boundary turns less than the tolerance, and the tips of spikes and slits whose sides
+    meet at less than it or that are nowhere wider than ``merge_len``."""
     pts = points
     keep = np.ones(len(pts), dtype=bool)
     keep[1:] = np.any(np.abs(np.diff(pts, axis=0)) > 0, axis=1)
