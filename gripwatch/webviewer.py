@@ -10,21 +10,29 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import weakref
 from pathlib import Path
-from typing import IO
+from types import FrameType
+from typing import IO, Any
 from urllib.parse import quote
 
-__all__ = ["WebViewerServer", "free_port", "port_open", "rerun_executable"]
+__all__ = ["WebViewerServer", "free_port", "port_open", "rerun_executable", "wait_until_stopped"]
 
 _START_TIMEOUT_S = 15.0  # s: the CLI is up in well under a second; a slow disk may take longer
 _STOP_TIMEOUT_S = 5.0  # s: after this the child is killed
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
+# The child ignores Ctrl-C (the terminal sends it to the whole process group): gripwatch
+# disconnects the recording first and then stops the child; a child killed by the same
+# Ctrl-C would leave the SDK logging transport errors. An ignored signal stays ignored
+# across exec, and rerun keeps it so; the child still ends with the terminal (SIGHUP).
+_IGNORING_CTRL_C = ["/bin/sh", "-c", 'trap "" INT; exec "$@"', "sh"] if os.name == "posix" else []
 
 
 def rerun_executable() -> Path:
@@ -70,6 +78,30 @@ def _terminate(proc: subprocess.Popen[bytes]) -> None:
         proc.terminate()
 
 
+def wait_until_stopped(announcement: str) -> None:
+    """Print ``announcement`` to stderr, then block until Ctrl-C or SIGTERM.
+
+    Returning normally lets the caller disconnect the recording and then stop the served
+    viewer, which ignores Ctrl-C; dying on SIGTERM would leave the viewer running. The
+    handlers are in place before the announcement, so a signal sent on reading it is seen.
+    """
+    stop = threading.Event()
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        stop.set()
+
+    previous: dict[signal.Signals, Any] = {}
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous[sig] = signal.signal(sig, handler)
+        print(announcement, file=sys.stderr, flush=True)
+        while not stop.wait(1.0):
+            pass
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
 class WebViewerServer:
     """The ``rerun --serve-web`` child: web viewer on ``host:web_port``, gRPC proxy beside it."""
 
@@ -108,6 +140,7 @@ class WebViewerServer:
         # Kept open for the child's lifetime (closed in stop()), so no `with` here.
         self._stderr = tempfile.TemporaryFile()  # noqa: SIM115
         cmd = [
+            *_IGNORING_CTRL_C,
             str(exe),
             "--serve-web",
             "--bind",

@@ -266,3 +266,27 @@ def test_a_killed_writer_keeps_every_flushed_revision(tmp_path: Path) -> None:
     table = temporal(rows["/box_40x20/grips"])
     assert [r["revision"] for r in table] == [7]
     assert table[0]["p"] == [g["p"] for g in load_result("rectangle")["grips"]]
+
+
+@pytest.mark.parametrize("how", ["ctrl-c to the process group", "sigterm to gripwatch"])
+def test_a_served_plan_ends_cleanly_and_takes_its_viewer_along(how: str) -> None:
+    # Ctrl-C reaches the whole process group: a viewer that died with it before the
+    # recording disconnected left rerun's SDK printing transport ERROR lines. A SIGTERM to
+    # gripwatch alone used to end it at once, leaving the viewer running with no owner.
+    port = free_port("127.0.0.1")
+    cmd = [sys.executable, "-m", "gripwatch", "plan", str(REPO / "examples" / "bracket.geojson"),
+           "--serve", str(port)]
+    with subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          start_new_session=True) as proc:
+        assert proc.stderr is not None
+        lines = [proc.stderr.readline() for _ in range(2)]
+        assert lines[1].startswith("serving the viewer at "), lines
+        (viewer,) = psutil.Process(proc.pid).children()
+        if how.startswith("ctrl-c"):
+            os.killpg(proc.pid, signal.SIGINT)
+        else:
+            proc.send_signal(signal.SIGTERM)
+        rest = proc.stderr.read()
+        assert proc.wait(timeout=30) == 0
+    assert "ERROR" not in rest and rest == "", rest
+    assert not viewer.is_running() or viewer.status() == psutil.STATUS_ZOMBIE

@@ -189,6 +189,7 @@ def _log_to_rerun(
     """One recording per plan call: every part at revision 1, saved at its file's mtime."""
     from gripwatch.rerun_log import PlanLogger
     from gripwatch.sinks import Recording, SinkOptions
+    from gripwatch.webviewer import wait_until_stopped
 
     opts = SinkOptions.resolve(args, config.rerun)
     if not opts.any or not planned:
@@ -203,15 +204,4 @@ def _log_to_rerun(
         if opts.rrd:
             print(f"wrote {opts.rrd} (open it with: rerun {opts.rrd})", file=sys.stderr)
         if rec.web_viewer is not None:
-            print(f"serving the viewer at {rec.viewer_url}; Ctrl-C to stop", file=sys.stderr)
-            _wait_for_interrupt()
-
-
-def _wait_for_interrupt() -> None:
-    import time
-
-    try:
-        while True:
-            time.sleep(3600)
-    except KeyboardInterrupt:
-        pass
+            wait_until_stopped(f"serving the viewer at {rec.viewer_url}; Ctrl-C to stop")

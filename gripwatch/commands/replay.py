@@ -7,9 +7,7 @@ Plans are re-logged through the live logger on their original ``revision`` and
 from __future__ import annotations
 
 import argparse
-import contextlib
 import sys
-import threading
 
 __all__ = ["add_arguments", "run"]
 
@@ -78,6 +76,6 @@ def _n(count: int, word: str) -> str:
 
 def _serve_until_interrupted(url: str) -> None:
     # the web viewer lives as long as the recording: keep it up until the user is done
-    print(f"serving the replay at {url}; press Ctrl-C to stop", file=sys.stderr, flush=True)
-    with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C is how a served replay ends
-        threading.Event().wait()
+    from gripwatch.webviewer import wait_until_stopped
+
+    wait_until_stopped(f"serving the replay at {url}; press Ctrl-C to stop")
