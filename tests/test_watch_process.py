@@ -131,5 +131,24 @@ def test_a_folder_that_does_not_exist_is_a_one_line_error(tmp_path: Path) -> Non
          str(tmp_path / "rec")], capture_output=True, text=True, env=env, cwd=REPO, timeout=60,
     )
     assert done.returncode == 2
-    assert done.stderr.strip() == f"gripwatch: {tmp_path / 'nope'}: is not a folder"
+    assert done.stderr.strip() == f"gripwatch: {tmp_path / 'nope'}: no such folder"
     assert not (tmp_path / "rec").exists()
+
+
+@pytest.mark.parametrize("recordings", ["a-file", "a-file/sub"])
+def test_recordings_that_cannot_be_a_folder_are_a_one_line_error(
+    tmp_path: Path, recordings: str
+) -> None:
+    (tmp_path / "a-file").write_text("not a folder")
+    (tmp_path / "parts").mkdir()
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    done = subprocess.run(
+        [sys.executable, "-m", "gripwatch", "watch", str(tmp_path / "parts"), "--recordings",
+         str(tmp_path / recordings)], capture_output=True, text=True, env=env, cwd=REPO,
+        timeout=60,
+    )
+    assert done.returncode == 2
+    problem = ("is a file, not a folder for recordings" if recordings == "a-file"
+               else "cannot create folder: Not a directory")
+    assert done.stderr.strip() == f"gripwatch: {tmp_path / recordings}: {problem}"
+    assert (tmp_path / "a-file").read_text() == "not a folder"

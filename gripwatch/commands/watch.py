@@ -39,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     folder: Path = args.folder
     if not folder.is_dir():
-        raise PartError(folder, "is not a folder", stage="read")
+        problem = "is not a folder" if folder.exists() else "no such folder"
+        raise PartError(folder, problem, stage="read")
     recordings = args.recordings or Path(config.archive.recordings)
     with open_session(
         folder, config, args=args, recordings=recordings, command="watch", polling=args.polling

@@ -107,7 +107,8 @@ class WatchService:
         if not self._root_given.is_dir():
             from gripwatch.errors import PartError
 
-            raise PartError(root, "is not a folder", stage="read")
+            problem = "is not a folder" if self._root_given.exists() else "no such folder"
+            raise PartError(root, problem, stage="read")
         self.config = config
         self.rules = PathRules.from_settings(root, config.watch)
         self.polling = config.watch.polling if polling is None else polling

@@ -35,6 +35,18 @@ class Session:
     notes: list[str] = field(default_factory=list)  # from the recording (viewer address...)
 
 
+def _make_folder(recordings: Path) -> None:
+    """The recordings folder, made if missing; one line naming it when it cannot be."""
+    from gripwatch.archive import ArchiveError
+
+    if recordings.exists() and not recordings.is_dir():
+        raise ArchiveError(recordings, "is a file, not a folder for recordings")
+    try:
+        recordings.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ArchiveError(recordings, f"cannot create folder: {exc.strerror}") from exc
+
+
 def _stamp() -> str:
     return time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
 
@@ -65,7 +77,7 @@ def open_session(
     from gripwatch.rerun_log import PlanLogger
     from gripwatch.sinks import Recording, SinkOptions
 
-    recordings.mkdir(parents=True, exist_ok=True)
+    _make_folder(recordings)
     options = SinkOptions.resolve(
         args, config.rerun, default_rrd=recordings / f"gripwatch-{_stamp()}.rrd"
     )
