@@ -15,7 +15,9 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Bests", "RevisionChange", "bests", "compare", "match_tolerance", "tidy"]
+from gripwatch.numbers import tidy
+
+__all__ = ["Bests", "RevisionChange", "bests", "compare", "match_tolerance"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,12 +80,6 @@ class RevisionChange:
             "lost": self.lost,
             "summary": self.summary(),
         }
-
-
-def tidy(value: float, scale: float) -> float:
-    """``value`` with rounding noise far below ``scale`` shown as 0 (an axis through the com
-    computes as 1e-16 off it; readers should see 0)."""
-    return 0.0 if abs(value) < 1e-12 * max(abs(scale), 1.0) else value
 
 
 def _min(grips: list[dict[str, Any]], key: str) -> float | None:

@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from gripwatch.errors import GripwatchError
+from gripwatch.numbers import tidy
 
 __all__ = [
     "ACCESS_FRACTION",
@@ -123,11 +124,7 @@ def grip_label(grip: Mapping[str, Any], *, units: str = "", what: str = "grip") 
     mu = _num(grip, "mu_required", what)
     delta = _num(grip, "delta", what)
     width = abs(float(grip.get("width") or 0.0))
-    # rounding noise (an axis through the com computed as 1e-16 off) reads as 0
-    if abs(delta) < 1e-12 * max(width, 1.0):
-        delta = 0.0
-    if abs(mu) < 1e-12:
-        mu = 0.0
+    mu, delta = tidy(mu), tidy(delta, width)
     return f"#{grip.get('rank')} μ={mu:.3g} δ={delta:.3g}{unit}"
 
 

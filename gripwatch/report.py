@@ -4,18 +4,15 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["format_plan"]
+from gripwatch.numbers import part_scale, tidy, tidy_point
+
+__all__ = ["format_plan", "why_no_grip"]
 
 
-def _xy(v: list[float] | None) -> str:
+def _xy(v: list[float] | None, scale: float) -> str:
     if v is None:
         return "-"
-    return "(" + ", ".join(f"{c:.4g}" for c in v) + ")"
-
-
-def _tidy(v: float, scale: float) -> float:
-    """Rounding noise far below the part's size prints as 0."""
-    return 0.0 if abs(v) < 1e-12 * max(scale, 1.0) else v
+    return "(" + ", ".join(f"{c:.4g}" for c in tidy_point(v, scale)) + ")"
 
 
 def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
@@ -24,25 +21,18 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     name = part.get("path") or part.get("name") or "slice"
     counts = result["counts"]
     units = result["units"]
+    scale = part_scale(result)
     lines = [
         f"{name}: {counts['grips']} grip{'s' if counts['grips'] != 1 else ''} "
         f"({counts['pairs_total']} feature pairs, {counts['pairs_friction_ok']} pass the "
-        f"friction test); com {_xy(result['slice']['com'])} {units}"
+        f"friction test); com {_xy(result['slice']['com'], scale)} {units}"
         + ("" if result["slice"]["com_in_material"] else " (outside the material)")
     ]
     for w in result.get("warnings", []):
         lines.append(f"  warning: {w}")
     grips = result["grips"] if top_n is None else result["grips"][:top_n]
     if not grips:
-        reasons: dict[str, int] = {}
-        for p in result["pairs"]:
-            if p["reason"]:
-                reasons[p["reason"]] = reasons.get(p["reason"], 0) + 1
-        why = (
-            ", ".join(f"{n} by {r}" for r, n in sorted(reasons.items()))
-            or "no pair passes the friction test"
-        )
-        lines.append(f"  not grippable: pairs ruled out {why}")
+        lines.append(f"  not grippable: {why_no_grip(result)}")
         return "\n".join(lines)
     torque = any(g["torque"] is not None for g in grips)
     head = (
@@ -55,9 +45,10 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     for g in grips:
         flag = g["objective"] + (", perturbed" if g["perturbed"] else "")
         row = (
-            f"  {g['rank']:>4}  {'/'.join(g['features']):<13} {g['mode']:<7} {_xy(g['p']):<22} "
-            f"{_xy(g['q']):<22} {g['width']:>9.4g} {g['phi_deg']:>6.2f} {g['friction_use']:>6.3f} "
-            f"{g['mu_required']:>7.3f} {_tidy(g['delta'], g['width']):>9.4g}"
+            f"  {g['rank']:>4}  {'/'.join(g['features']):<13} {g['mode']:<7} "
+            f"{_xy(g['p'], scale):<22} {_xy(g['q'], scale):<22} {g['width']:>9.4g} "
+            f"{g['phi_deg']:>6.2f} {g['friction_use']:>6.3f} "
+            f"{tidy(g['mu_required']):>7.3f} {tidy(g['delta'], g['width']):>9.4g}"
             + (f" {g['torque']:>10.4g}" if torque else "")
             + f"  {flag}"
         )
@@ -65,3 +56,15 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     if top_n is not None and len(result["grips"]) > top_n:
         lines.append(f"  ... {len(result['grips']) - top_n} more (--all or --json for every grip)")
     return "\n".join(lines)
+
+
+def why_no_grip(result: dict[str, Any]) -> str:
+    """Why a plan has no grip, counted by the pairs' reasons: ``pairs ruled out 274 by
+    epsilon``, or that no pair passes the friction test."""
+    reasons: dict[str, int] = {}
+    for p in result.get("pairs", []):
+        if p["reason"]:
+            reasons[p["reason"]] = reasons.get(p["reason"], 0) + 1
+    if not reasons:
+        return "no pair passes the friction test"
+    return "pairs ruled out " + ", ".join(f"{n} by {r}" for r, n in sorted(reasons.items()))

@@ -14,6 +14,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 from gripwatch.changes import compare
+from gripwatch.numbers import tidy
 
 __all__ = ["TABLE_ROWS", "error_markdown", "saved_at_text", "summary_markdown"]
 
@@ -26,10 +27,10 @@ def saved_at_text(saved_at_ns: int) -> str:
     return when.strftime("%Y-%m-%d %H:%M:%S.") + f"{when.microsecond // 1000:03d} UTC"
 
 
-def _num(value: Any, digits: int = 4) -> str:
+def _num(value: Any, digits: int = 4, scale: float = 1.0) -> str:
     if value is None:
         return "–"
-    v = float(value)
+    v = tidy(float(value), scale)
     if math.isinf(v):
         return "∞"
     return f"{v:.{digits}g}"
@@ -53,7 +54,7 @@ def _table(result: Mapping[str, Any], units: str, top_n: int) -> list[str]:
             str(g.get("rank")),
             _num(g.get("mu_required")),
             _num(g.get("friction_use")),
-            _num(g.get("delta")),
+            _num(g.get("delta"), scale=float(g.get("width") or 1.0)),
             _num(g.get("width")),
         ]
         row += [_num(g.get("torque"))] if torque else []

@@ -57,7 +57,11 @@ def test_a_triangle_fails_below_tan_30_and_passes_above(
 ) -> None:
     # default mu = 0.5 < tan 30: the planner finds no grip at all
     status, out, _ = check(capsys, str(parts["tri"]))
-    assert status == 1 and "FAIL" in out and "no valid grip at all" in out
+    assert status == 1 and "FAIL" in out
+    assert out.rstrip().endswith(": no valid grip at all: no pair passes the friction test")
+    # the planner flags work here too: --mu 0.7 gives grips needing tan 30 deg = 0.5774
+    status, out, _ = check(capsys, str(parts["tri"]), "--mu", "0.7", "--max-mu-required", "0.58")
+    assert status == 0 and "best mu_required 0.5774" in out
     # with mu = 0.7 there are grips, each needing tan 30 deg = 0.5774
     cfg = str(parts["grippy"])
     status, out, _ = check(capsys, str(parts["tri"]), "--config", cfg, "--max-mu-required", "0.5")
@@ -117,4 +121,4 @@ def test_evaluate_counts_grips_within_both_thresholds() -> None:
     v = evaluate(result, CheckSettings(max_mu_required=0.05, max_delta=1.0, min_grips=1))
     assert not v.passed and v.within == 0 and "0.1" in v.reason
     v = evaluate({"grips": []}, CheckSettings())
-    assert not v.passed and v.reason == "no valid grip at all"
+    assert not v.passed and v.reason == "no valid grip at all: no pair passes the friction test"

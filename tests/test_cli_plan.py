@@ -161,10 +161,11 @@ def test_bad_input_one_line_exit_2(
     ("flags", "match"),
     [
         (["--mu", "-0.1"], "command line: --mu: -0.1: must be >= 0"),
-        (["--epsilon", "-1"], "command line: --epsilon: -1.0: must be >= 0"),
+        (["--epsilon", "-1"], "command line: --epsilon: -1: must be >= 0"),
+        (["--epsilon=-1e0"], "command line: --epsilon: -1e0: must be >= 0"),
         (["--min-opening", "10", "--max-opening", "5"],
-         "command line: --min-opening: 10.0: must not exceed max_opening = 5.0"),
-        (["--corner-angle", "-5"], "command line: --corner-angle: -5.0: must be >= 0"),
+         "command line: --min-opening: 10: must not exceed max_opening = 5.0"),
+        (["--corner-angle", "-5"], "command line: --corner-angle: -5: must be >= 0"),
         (["--mu", "nan"], "--mu"),
     ],
 )
@@ -174,11 +175,13 @@ def test_bad_parameters_exit_2(
     assert main(["plan", str(rect(tmp_path)), *flags]) == 2
     err = capsys.readouterr().err
     assert err.startswith("gripwatch: ") and match in err and err.count("\n") == 1
-    # the check command names its flags the same way
+    # the check command takes the same flags and names them the same way
+    assert main(["check", str(rect(tmp_path)), *flags]) == 2
+    assert capsys.readouterr().err == err
     if flags[0] == "--mu":
         assert main(["check", str(rect(tmp_path)), "--max-mu-required", "-1"]) == 2
         err = capsys.readouterr().err
-        assert err == "gripwatch: command line: --max-mu-required: -1.0: must be >= 0\n"
+        assert err == "gripwatch: command line: --max-mu-required: -1: must be >= 0\n"
 
 
 def test_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -18,8 +18,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from gripwatch.commands import add_config_argument
 from gripwatch.config import CheckSettings
+from gripwatch.numbers import tidy
 
 __all__ = ["add_arguments", "run", "Verdict", "evaluate", "thresholds_from"]
 
@@ -46,8 +46,8 @@ class Verdict:
         }
 
 
-def _fmt(x: float) -> str:
-    return "inf" if math.isinf(x) else f"{x:.4g}"
+def _fmt(x: float, scale: float = 1.0) -> str:
+    return "inf" if math.isinf(x) else f"{tidy(x, scale):.4g}"
 
 
 def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
@@ -71,12 +71,14 @@ def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
         best = min(ok, key=lambda g: float(g["mu_required"]))
         reason = (
             f"{len(ok)} of {len(grips)} grips with {wanted} (best mu_required "
-            f"{_fmt(float(best['mu_required']))}, delta {_fmt(float(best['delta']))} "
-            f"{units})"
+            f"{_fmt(float(best['mu_required']))}, delta "
+            f"{_fmt(float(best['delta']), float(best.get('width') or 1.0))} {units})"
         ).replace(" )", ")")
         return Verdict(True, len(ok), len(grips), best_mu, best_delta, reason)
     if not grips:
-        reason = "no valid grip at all"
+        from gripwatch.report import why_no_grip
+
+        reason = f"no valid grip at all: {why_no_grip(result)}"
     elif not ok:
         reason = (
             f"no grip with {wanted}; the least friction any grip needs is mu_required "
@@ -89,9 +91,10 @@ def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
 
 def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckSettings:
     """``[check]`` with the flags given on the command line applied (and validated)."""
+    from gripwatch.commands.plan import as_typed
     from gripwatch.errors import ConfigError, InvalidParameterError
 
-    changes = {
+    given = {
         k: v
         for k, v in (
             ("max_mu_required", args.max_mu_required),
@@ -101,27 +104,31 @@ def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckS
         if v is not None
     }
     try:
-        return replace(settings, **changes)
+        return replace(settings, **{k: v if isinstance(v, int) else float(v)
+                                    for k, v in given.items()})
     except InvalidParameterError as exc:
+        typed = as_typed(given.get(exc.name, exc.value))
         raise ConfigError(
-            "command line", f"--{exc.name.replace('_', '-')}", f"{exc.value!r}: {exc.requirement}"
+            "command line", f"--{exc.name.replace('_', '-')}", f"{typed}: {exc.requirement}"
         ) from exc
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from gripwatch.commands.plan import add_planner_arguments, number
+
     parser.add_argument(
         "parts", nargs="+", type=Path, metavar="PART", help="part files (meshes or GeoJSON slices)"
     )
     parser.add_argument(
         "--max-mu-required",
-        type=float,
+        type=number,
         default=None,
         metavar="X",
         help="friction a grip may need at most (default: [check].max_mu_required)",
     )
     parser.add_argument(
         "--max-delta",
-        type=float,
+        type=number,
         default=None,
         metavar="LENGTH",
         help="largest com-to-axis distance (default: [check].max_delta)",
@@ -133,16 +140,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="grips needed within the thresholds (default: [check].min_grips)",
     )
-    add_config_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+    add_planner_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    from gripwatch.config import load_config
+    from gripwatch.commands.plan import configured
     from gripwatch.errors import GripwatchError
     from gripwatch.pipeline import plan_part
 
-    config = load_config(args.config)
+    config = configured(args)
     limits = thresholds_from(args, config.check)
     status = 0
     report: list[dict[str, Any]] = []

@@ -12,22 +12,43 @@ from typing import Any
 from gripwatch.commands import add_config_argument
 from gripwatch.errors import ConfigError, GripwatchError, PartError
 
-__all__ = ["add_arguments", "run", "add_planner_arguments", "planner_overrides"]
+__all__ = ["add_arguments", "run", "add_planner_arguments", "as_typed", "configured", "number"]
 
 RESULT_SCHEMA_VERSION = "1"
+
+
+class _Typed(float):
+    """A flag's number that remembers how it was typed, for the error that names it."""
+
+    text: str
+
+    def __new__(cls, text: str) -> _Typed:
+        number = super().__new__(cls, text)
+        number.text = text
+        return number
+
+
+def number(text: str) -> _Typed:
+    """argparse type of numeric flags (its name is in argparse's errors)."""
+    return _Typed(text)
+
+
+def as_typed(value: object) -> str:
+    """A flag's value as the user typed it (``repr`` for values from elsewhere)."""
+    return value.text if isinstance(value, _Typed) else repr(value)
 
 
 def add_planner_arguments(parser: argparse.ArgumentParser) -> None:
     """The planner flags shared by plan and check; each overrides the config file."""
     g = parser.add_argument_group("planner parameters (override the config)")
     add_config_argument(g)
-    g.add_argument("--mu", type=float, help="friction coefficient")
-    g.add_argument("--epsilon", type=float, help="stay-out radius around corners (length)")
-    g.add_argument("--max-opening", type=float, help="jaw stroke (length)")
-    g.add_argument("--min-opening", type=float, help="smallest contact distance (length)")
+    g.add_argument("--mu", type=number, help="friction coefficient")
+    g.add_argument("--epsilon", type=number, help="stay-out radius around corners (length)")
+    g.add_argument("--max-opening", type=number, help="jaw stroke (length)")
+    g.add_argument("--min-opening", type=number, help="smallest contact distance (length)")
     g.add_argument(
         "--corner-angle",
-        type=float,
+        type=number,
         dest="corner_angle_deg",
         help="convex turns at least this many degrees are corners",
     )
@@ -35,16 +56,38 @@ def add_planner_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--mode", choices=["squeeze", "expand", "both"])
 
 
-def planner_overrides(args: argparse.Namespace) -> dict[str, Any]:
-    return {
-        "mu": args.mu,
-        "epsilon": args.epsilon,
-        "max_opening": args.max_opening,
-        "min_opening": args.min_opening,
-        "corner_angle_deg": args.corner_angle_deg,
-        "rank_by": args.rank_by,
-        "mode": args.mode,
-    }
+_FLAGS = {
+    "mu": "--mu",
+    "epsilon": "--epsilon",
+    "max_opening": "--max-opening",
+    "min_opening": "--min-opening",
+    "corner_angle_deg": "--corner-angle",
+    "rank_by": "--rank-by",
+    "mode": "--mode",
+}
+
+
+def configured(args: argparse.Namespace) -> Any:
+    """The config of ``--config`` (or the defaults) with the planner flags applied.
+
+    A flag's bad value is named as typed: ``command line: --mu: -1: must be >= 0``.
+    """
+    from gripwatch.config import load_config
+
+    config = load_config(args.config)
+    given = {name: getattr(args, name) for name in _FLAGS}
+    try:
+        return config.with_planner(
+            **{k: float(v) if isinstance(v, _Typed) else v for k, v in given.items()}
+        )
+    except ConfigError as exc:
+        if exc.key not in _FLAGS:
+            raise
+        value = given[exc.key]
+        cause = exc.__cause__
+        requirement = getattr(cause, "requirement", None)
+        problem = f"{as_typed(value)}: {requirement}" if requirement is not None else exc.problem
+        raise ConfigError("command line", _FLAGS[exc.key], problem) from exc
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -81,17 +124,10 @@ def error_object(path: str, stage: str, message: str) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from gripwatch.config import load_config
     from gripwatch.pipeline import plan_part
     from gripwatch.report import format_plan
 
-    config = load_config(args.config)
-    try:
-        config = config.with_planner(**planner_overrides(args))
-    except ConfigError as exc:  # name the flag, as the user typed it
-        name = "corner_angle" if exc.key == "corner_angle_deg" else exc.key
-        flag = "--" + name.replace("_", "-")
-        raise ConfigError("command line", flag, exc.problem) from exc
+    config = configured(args)
     outputs: list[dict[str, Any]] = []
     planned: list[tuple[dict[str, Any], Any]] = []
     errors: list[tuple[str, str, str]] = []

@@ -13,7 +13,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, TextIO
 
-from gripwatch.changes import tidy
+from gripwatch.numbers import tidy
 from gripwatch.watch.records import (
     STAGE_WORDS,
     ErrorRecord,
@@ -42,7 +42,7 @@ def best_grip_text(result: dict[str, Any]) -> str:
     delta_mm = tidy(float(g["delta"]), float(g.get("width") or 0.0))
     delta = f", {_num(delta_mm)} {units} from the com".rstrip()
     return (
-        f"{n} grip{'s' if n != 1 else ''}; best mu_required {_num(float(g['mu_required']))}"
+        f"{n} grip{'s' if n != 1 else ''}; best mu_required {_num(tidy(float(g['mu_required'])))}"
         f"{width}{delta}"
     )
 
@@ -52,9 +52,10 @@ def _best_short(result: dict[str, Any]) -> str:
     if not grips:
         return "no grip"
     g, units = grips[0], result.get("units") or ""
+    width = float(g["width"])
     return (
-        f"{len(grips)}: mu {_num(float(g['mu_required']))}, "
-        f"w {_num(float(g['width']))}, d {_num(float(g['delta']))} {units}"
+        f"{len(grips)}: mu {_num(tidy(float(g['mu_required'])))}, "
+        f"w {_num(width)}, d {_num(tidy(float(g['delta']), width))} {units}"
     ).rstrip()
 
 
