@@ -110,3 +110,38 @@ def test_a_reader_that_goes_away_loses_no_output_file(tmp_path: Path, as_json: b
     drawn = sorted(p.name for p in tmp_path.glob("h-*.svg"))
     assert drawn == ["h-bracket.svg", "h-bracket2.svg"], err
     assert sorted(p.name for p in read_archive([mcap]).plans) == ["bracket", "bracket2"]
+
+
+def test_an_archive_folder_names_the_file_it_got(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "archives"
+    folder.mkdir()
+    assert main(["plan", str(EXAMPLE), "--mcap", str(folder)]) == 0
+    (written,) = folder.iterdir()
+    assert written.suffix == ".mcap"
+    assert capsys.readouterr().err == f"wrote {written}\n"
+    assert [p.name for p in read_archive([written]).plans] == ["bracket"]
+
+
+@pytest.mark.parametrize(
+    ("flags", "problem"),
+    [
+        (["--mcap", "{tmp}/old.mcap"],
+         "{tmp}/old.mcap: already exists; an archive is never overwritten "
+         "(choose a new file name or a folder)"),
+        (["--svg", "{tmp}"], "{tmp}: cannot write the picture: is a folder; give a file name "
+         "for the picture"),
+        (["--serve", "99999"], "--serve '99999': expected [HOST:]PORT with a port in 1..65535"),
+    ],
+)
+def test_an_output_that_cannot_work_fails_before_any_planning(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], flags: list[str], problem: str
+) -> None:
+    (tmp_path / "old.mcap").write_bytes(b"an archive of yesterday")
+    given = [f.format(tmp=tmp_path) for f in flags]
+    assert main(["plan", str(EXAMPLE), *given]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""  # no table: the part was not planned
+    assert err == f"gripwatch: {problem.format(tmp=tmp_path)}\n"
+    assert (tmp_path / "old.mcap").read_bytes() == b"an archive of yesterday"

@@ -104,8 +104,8 @@ def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckS
         if v is not None
     }
     try:
-        return replace(settings, **{k: v if isinstance(v, int) else float(v)
-                                    for k, v in given.items()})
+        plain: dict[str, Any] = {k: v if isinstance(v, int) else float(v) for k, v in given.items()}
+        return replace(settings, **plain)
     except InvalidParameterError as exc:
         typed = as_typed(given.get(exc.name, exc.value))
         raise ConfigError(

@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import sys
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
@@ -126,37 +127,47 @@ def error_object(path: str, stage: str, message: str) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     from gripwatch.pipeline import plan_part
     from gripwatch.report import format_plan
+    from gripwatch.sinks import SinkOptions
 
     config = configured(args)
+    # Every output is checked (and the archive opened) before the first part is planned:
+    # a wrong flag must not cost the user a whole plan's wait.
+    sinks = SinkOptions.resolve(args, config.rerun)
+    if args.svg and Path(args.svg).is_dir():
+        from gripwatch.svg import SvgWriteError
+
+        raise SvgWriteError(args.svg, "is a folder; give a file name for the picture")
     outputs: list[dict[str, Any]] = []
     planned: list[tuple[dict[str, Any], Any]] = []
-    errors: list[tuple[str, str, str]] = []
     failed = False
-    for part in args.parts:
-        path = Path(part)
-        try:
-            out = plan_part(path, config)
-        except (PartError, ConfigError) as exc:
-            failed = True
-            stage = getattr(exc, "stage", "config")
-            errors.append((str(path), stage, getattr(exc, "problem", str(exc))))
-            if args.json:
-                outputs.append(error_object(str(path), stage, getattr(exc, "problem", str(exc))))
-            else:
-                print(f"gripwatch: {exc}", file=sys.stderr)
-            continue
-        except GripwatchError as exc:
-            failed = True
-            errors.append((str(path), "plan", str(exc)))
-            outputs.append(error_object(str(path), "plan", str(exc)))
+    with ExitStack() as stack:
+        writer = stack.enter_context(_archive_writer(args.mcap, config)) if args.mcap else None
+        for part in args.parts:
+            path = Path(part)
+            try:
+                out = plan_part(path, config)
+            except GripwatchError as exc:
+                failed = True
+                known = isinstance(exc, PartError | ConfigError)
+                stage = getattr(exc, "stage", "config") if known else "plan"
+                problem = getattr(exc, "problem", str(exc)) if known else str(exc)
+                outputs.append(error_object(str(path), stage, problem))
+                if writer is not None:
+                    writer.write_error(path=str(path), stage=stage, message=problem,
+                                       name=path.stem)
+                if not args.json:
+                    print(f"gripwatch: {exc}" if known else f"gripwatch: {path}: {exc}",
+                          file=sys.stderr)
+                continue
+            outputs.append(out.result)
+            planned.append((out.result, out.mesh))
+            if writer is not None:
+                _archive_plan(writer, out.result)
             if not args.json:
-                print(f"gripwatch: {path}: {exc}", file=sys.stderr)
-            continue
-        outputs.append(out.result)
-        planned.append((out.result, out.mesh))
-        if not args.json:
-            top = None if args.all else config.rerun.top_n * 2
-            _say(format_plan(out.result, top_n=top))
+                top = None if args.all else config.rerun.top_n * 2
+                _say(format_plan(out.result, top_n=top))
+    if writer is not None:
+        print(f"wrote {', '.join(str(p) for p in writer.paths)}", file=sys.stderr)
     if args.json:
         doc: Any = outputs[0] if len(outputs) == 1 else outputs
         # indented for a person at a terminal; one compact line for a pipe or a file, where
@@ -165,9 +176,7 @@ def run(args: argparse.Namespace) -> int:
         _say(json.dumps(doc, indent=indent, allow_nan=False))
     if args.svg:
         _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
-    if args.mcap:
-        _archive(args.mcap, config, planned, errors)
-    _log_to_rerun(args, config, planned)
+    _log_to_rerun(sinks, config, planned)
     return 2 if failed else 0
 
 
@@ -194,40 +203,34 @@ def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> No
         print(f"wrote {path}", file=sys.stderr)
 
 
-def _archive(
-    target: str,
-    config: Any,
-    planned: list[tuple[dict[str, Any], Any]],
-    errors: list[tuple[str, str, str]],
-) -> None:
-    """One MCAP file per plan call: every part at revision 1, saved at its file's mtime."""
+def _archive_writer(target: str, config: Any) -> Any:
+    """One MCAP file per plan call (checked and created now): see ``_archive_plan``."""
     from gripwatch.archive import ArchiveWriter
 
-    with ArchiveWriter.from_config(target, config, command="plan") as writer:
-        for result, _ in planned:
-            part = result["part"]
-            writer.write_plan(
-                result,
-                path=part["path"],
-                name=part["name"],
-                content_hash=part["sha256"],
-                revision=1,
-                saved_at_ns=Path(part["path"]).stat().st_mtime_ns,
-            )
-        for path, stage, message in errors:
-            writer.write_error(path=path, stage=stage, message=message, name=Path(path).stem)
-    print(f"wrote {target}", file=sys.stderr)
+    return ArchiveWriter.from_config(target, config, command="plan")
+
+
+def _archive_plan(writer: Any, result: dict[str, Any]) -> None:
+    """A plan in the call's archive: every part at revision 1, saved at its file's mtime."""
+    part = result["part"]
+    writer.write_plan(
+        result,
+        path=part["path"],
+        name=part["name"],
+        content_hash=part["sha256"],
+        revision=1,
+        saved_at_ns=Path(part["path"]).stat().st_mtime_ns,
+    )
 
 
 def _log_to_rerun(
-    args: argparse.Namespace, config: Any, planned: list[tuple[dict[str, Any], Any]]
+    opts: Any, config: Any, planned: list[tuple[dict[str, Any], Any]]
 ) -> None:
     """One recording per plan call: every part at revision 1, saved at its file's mtime."""
     from gripwatch.rerun_log import PlanLogger
-    from gripwatch.sinks import Recording, SinkOptions
+    from gripwatch.sinks import Recording
     from gripwatch.webviewer import wait_until_stopped
 
-    opts = SinkOptions.resolve(args, config.rerun)
     if not opts.any or not planned:
         return
     with Recording(opts, application_id="gripwatch", recording_name="gripwatch plan") as rec:
