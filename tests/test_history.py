@@ -139,3 +139,28 @@ def test_default_files_come_from_the_config(
     assert code == 0
     assert out.splitlines()[0] == "bracket  (/p/bracket.stl, lengths in mm)"
     assert len(out.splitlines()) == 3
+
+
+def test_inputs_none_of_which_can_be_read_are_an_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from gripwatch.cli import main
+
+    junk, missing, empty = tmp_path / "junk.mcap", tmp_path / "nope.mcap", tmp_path / "empty"
+    junk.write_text("this is not an archive\n")
+    empty.mkdir()
+    good = _write(tmp_path)
+    for command in (["history"], ["replay", "--rrd", str(tmp_path / "r.rrd")]):
+        assert main([*command, str(missing)]) == 2
+        out, err = capsys.readouterr()
+        assert (out, err) == ("", f"gripwatch: {missing}: cannot read: No such file or directory\n")
+        assert main([*command, str(junk), str(missing)]) == 2
+        assert capsys.readouterr().err.splitlines() == [
+            "gripwatch: junk.mcap: not an MCAP file (no MCAP magic)",
+            f"gripwatch: {missing}: cannot read: No such file or directory",
+        ]
+        # a good archive among them is read; a folder with no archive yet only says so
+        assert main([*command, str(good), str(junk)]) == 0
+        assert "note: junk.mcap: not an MCAP file" in capsys.readouterr().err
+        assert main([*command, str(empty)]) == 1
+        assert capsys.readouterr().err.startswith(f"note: {empty}: no .mcap files in this folder")

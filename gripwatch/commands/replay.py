@@ -27,8 +27,9 @@ _NOWHERE = (
 
 
 def run(args: argparse.Namespace) -> int:
-    """Replay; 0 when something was replayed, 1 when the files hold nothing to replay."""
-    from gripwatch.archive import read_archive
+    """Replay; 0 when something was replayed, 1 when the files hold nothing to replay, 2
+    when no input could be read or there is nowhere to replay to."""
+    from gripwatch.commands.history import read_inputs
     from gripwatch.config import load_config
     from gripwatch.replay import iter_replay, log_replay
     from gripwatch.rerun_log import PlanLogger
@@ -40,9 +41,7 @@ def run(args: argparse.Namespace) -> int:
         print(_NOWHERE, file=sys.stderr)
         return 2
     files = list(args.files) or [config.archive.recordings]
-    archive = read_archive(files, part=args.part)
-    for note in archive.notes:
-        print(f"note: {note}", file=sys.stderr)
+    archive = read_inputs(args, config)
     items = list(iter_replay(archive, part=args.part))
     if not items:
         what = f"part {args.part!r}" if args.part else "any part"
