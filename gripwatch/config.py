@@ -251,16 +251,16 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
         raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
 
 
-def _read_toml(path: Path) -> dict[str, Any]:
+def _read_toml(path: Path, shown: str) -> dict[str, Any]:
     try:
         with path.open("rb") as f:
             return tomllib.load(f)
     except FileNotFoundError as exc:
-        raise ConfigError(path, "", "file not found") from exc
+        raise ConfigError(shown, "", "file not found") from exc
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(path, "", f"not valid TOML: {exc}") from exc
+        raise ConfigError(shown, "", f"not valid TOML: {exc}") from exc
     except OSError as exc:
-        raise ConfigError(path, "", f"cannot read: {exc.strerror}") from exc
+        raise ConfigError(shown, "", f"cannot read: {exc.strerror}") from exc
 
 
 def load_config(path: str | Path | None = None) -> Config:
@@ -275,14 +275,16 @@ def load_config(path: str | Path | None = None) -> Config:
     ConfigError
         naming the file, the key and the problem.
     """
+    shown = None if path is None else str(path)  # how errors name the file
     if path is None and os.environ.get("GRIPWATCH_CONFIG"):
         path = os.environ["GRIPWATCH_CONFIG"]
+        shown = f"{path} (from $GRIPWATCH_CONFIG)"
     defaults = tomllib.loads(default_toml_text())
     user: dict[str, Any] = {}
     file = _DEFAULT_NAME
-    if path is not None:
-        file = str(path)
-        user = _read_toml(Path(path))
+    if path is not None and shown is not None:
+        file = shown
+        user = _read_toml(Path(path), shown)
         for section in user:
             if section not in _SECTIONS:
                 raise ConfigError(file, section, "unknown section")

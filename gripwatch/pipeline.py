@@ -18,6 +18,7 @@ from shapely.geometry import MultiPolygon
 import planner
 from gripwatch.config import Config, load_config
 from gripwatch.errors import GripwatchError, PartError
+from gripwatch.parts.files import EXTENSIONS, read_part_file
 from planner.gc_pause import collector_paused
 
 __all__ = [
@@ -41,26 +42,16 @@ class PlanOutput:
 
 
 def read_part_bytes(path: Path, config: Config) -> bytes:
-    """Read a part file, refusing missing, empty or oversized files with a clear error."""
-    if not path.exists():
-        raise PartError(path, "no such file", stage="read")
-    if not path.is_file():
-        raise PartError(path, "not a regular file", stage="read")
-    size = path.stat().st_size
-    limit = config.part.max_file_mb * 1e6
-    if size > limit:
-        raise PartError(
-            path,
-            f"file is {size / 1e6:.1f} MB, over max_file_mb = {config.part.max_file_mb}",
-            stage="read",
-        )
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise PartError(path, f"cannot read: {exc.strerror}", stage="read") from exc
-    if not data:
-        raise PartError(path, "the file is empty", stage="read")
-    return data
+    """Read a part file, refusing missing, empty or oversized files with a clear error
+    (the messages of docs/parts.md, for meshes and GeoJSON slices alike)."""
+    suffix = path.suffix.lower()
+    # before reading a file of a type never planned; a missing path or a folder is
+    # named as such by read_part_file
+    if path.is_file() and suffix not in GEOJSON_SUFFIXES and suffix not in EXTENSIONS:
+        known = ", ".join([*EXTENSIONS, *GEOJSON_SUFFIXES])
+        shown = f"'{suffix}'" if suffix else "no extension"
+        raise PartError(path, f"unknown file type {shown}: expected one of {known}", stage="read")
+    return read_part_file(path, max_file_mb=config.part.max_file_mb)
 
 
 def _part_info(path: Path, data: bytes, fmt: str, **extra: Any) -> dict[str, Any]:

@@ -186,4 +186,24 @@ def test_bad_parameters_exit_2(
 
 def test_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan", str(tmp_path / "nope.geojson")]) == 2
-    assert "nope.geojson: no such file" in capsys.readouterr().err
+    assert "nope.geojson: file not found" in capsys.readouterr().err
+
+
+def test_files_plan_cannot_read_say_what_they_are(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import os
+
+    odd = tmp_path / "part.xyz"
+    odd.write_text("solid x\n")
+    os.mkfifo(tmp_path / "pipe.stl")  # reading it would wait for a writer forever
+    (tmp_path / "folder.stl").mkdir()
+    expected = {
+        "part.xyz": "unknown file type '.xyz': expected one of .stl, .obj, .ply, .off, .glb, "
+        ".gltf, .3mf, .step, .stp, .geojson, .json",
+        "pipe.stl": "not a regular file",
+        "folder.stl": "is a directory, not a part file",
+    }
+    for name, problem in expected.items():
+        assert main(["plan", str(tmp_path / name)]) == 2
+        assert capsys.readouterr().err == f"gripwatch: {tmp_path / name}: {problem}\n"

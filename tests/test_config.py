@@ -68,3 +68,25 @@ def test_the_thread_count_is_automatic_unless_given(tmp_path: Path) -> None:
     f = tmp_path / "c.toml"
     f.write_text("[compute]\nthreads = 3\n")
     assert load_config(f).compute.plan_threads == 3
+
+
+def test_the_environment_names_a_config_and_its_errors_say_so(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    good = tmp_path / "good.toml"
+    good.write_text("[planner]\nmu = 0.3\n", encoding="utf-8")
+    monkeypatch.setenv("GRIPWATCH_CONFIG", str(good))
+    assert load_config().planner.mu == 0.3
+    assert load_config().source == f"{good} (from $GRIPWATCH_CONFIG)"
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[planner]\nmu = -1\n", encoding="utf-8")
+    monkeypatch.setenv("GRIPWATCH_CONFIG", str(bad))
+    with pytest.raises(ConfigError) as info:
+        load_config()
+    assert str(info.value) == f"{bad} (from $GRIPWATCH_CONFIG): planner.mu: must be >= 0"
+    monkeypatch.setenv("GRIPWATCH_CONFIG", str(tmp_path / "gone.toml"))
+    with pytest.raises(ConfigError) as info:
+        load_config()
+    assert str(info.value) == f"{tmp_path / 'gone.toml'} (from $GRIPWATCH_CONFIG): file not found"
+    # a --config file wins over the environment and is named as given
+    assert load_config(good).source == str(good)

@@ -67,7 +67,8 @@ def read_part_file(path: str | Path, *, max_file_mb: float, data: bytes | None =
     Raises
     ------
     PartError (stage "read")
-        Missing file, a directory, unreadable, over the limit, or empty.
+        Missing file, a directory or other non-regular file, unreadable, over the limit,
+        or empty.
     """
     limit = max_file_mb * _MB
     if data is None:
@@ -76,6 +77,8 @@ def read_part_file(path: str | Path, *, max_file_mb: float, data: bytes | None =
             size = p.stat().st_size
             if p.is_dir():
                 raise PartError(path, "is a directory, not a part file", stage="read")
+            if not p.is_file():  # a pipe or a device: reading it could wait forever
+                raise PartError(path, "not a regular file", stage="read")
             if size > limit:
                 raise PartError(path, _too_big(size, max_file_mb), stage="read")
             data = p.read_bytes()
