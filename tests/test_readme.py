@@ -1,0 +1,52 @@
+"""The README's shown outputs are what the commands print (they went stale once)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+
+from gripwatch.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _shown(command: str) -> list[str]:
+    """The lines the README shows under ``$ command`` in a text block."""
+    text = (REPO / "README.md").read_text(encoding="utf-8")
+    block = re.search(r"```text\n\$ " + re.escape(command) + r"\n(.*?)```", text, re.S)
+    assert block, f"the README shows no output of {command!r}"
+    return block.group(1).splitlines()
+
+
+@pytest.fixture
+def in_a_copy(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    shutil.copytree(REPO / "examples", tmp_path / "examples")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_the_worked_example_prints_what_the_readme_shows(
+    in_a_copy: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    shown = _shown("gripwatch plan examples/bracket.geojson --svg bracket.svg")
+    assert main(["plan", "examples/bracket.geojson", "--svg", "bracket.svg"]) == 0
+    out, err = capsys.readouterr()
+    printed = [line.rstrip() for line in (out + err).splitlines()]
+    where = str((in_a_copy / "examples").resolve())
+    assert printed == [line.replace("/…/examples", where).rstrip() for line in shown]
+    # the picture the README shows is the one this command writes
+    assert (in_a_copy / "bracket.svg").read_bytes() == (
+        REPO / "docs" / "images" / "bracket.svg"
+    ).read_bytes()
+
+
+def test_the_bad_input_example_prints_what_the_readme_shows(
+    in_a_copy: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    shown = _shown("gripwatch plan examples/bowtie.geojson")
+    assert main(["plan", "examples/bowtie.geojson"]) == 2
+    out, err = capsys.readouterr()
+    assert (out + err).splitlines() == shown
