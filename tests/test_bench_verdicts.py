@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from gripwatch.commands.bench import _fmt, verdicts
+import json
+
+from gripwatch.commands.bench import _fmt, _json, verdicts
 
 
 def test_each_target_is_judged_against_its_own_measurement() -> None:
@@ -29,3 +31,19 @@ def test_the_text_row_ends_with_its_verdicts() -> None:
     row = {"section": "planner", "case": "star-71", "median_ms": 92.0, "target_ms": 5.0}
     assert _fmt(row).endswith("median_ms=92  target_ms=5  -> NOT MET")
     assert "->" not in _fmt({"section": "parts", "case": "x", "value": 3.0, "target": None})
+
+
+def test_a_long_case_name_keeps_the_columns() -> None:
+    short = _fmt({"section": "parts", "case": "gear-100k", "value": 3.0})
+    long = _fmt({"section": "parts", "case": "94035A202_shoulder_screw.STEP", "value": 3.0})
+    first, second = long.splitlines()
+    assert first == "parts    94035A202_shoulder_screw.STEP"
+    assert second.index("value=3") == short.index("value=3")
+
+
+def test_json_rows_carry_their_verdict() -> None:
+    row = {"section": "planner", "case": "gear-1024", "median_ms": 4200.0, "target_ms": 1000.0,
+           "peak_mb": 300.0, "target_peak_mb": 1024.0}
+    assert json.loads(_json(row)) == {**row, "verdict": "NOT MET, met"}
+    plain = {"section": "parts", "case": "x", "value": 3.0, "target": None}
+    assert json.loads(_json(plain)) == plain

@@ -47,9 +47,20 @@ def _fmt(row: dict[str, Any]) -> str:
         if k in skip or v is None:
             continue
         parts.append(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}")
-    line = f"{row['section']:<8} {row['case']:<28} " + "  ".join(parts)
+    case = row["case"]
+    # a long case name (a shared part's file name) gets a line of its own: the columns stay
+    head = f"{row['section']:<8} {case:<28} "
+    if len(case) > 28:
+        head = f"{row['section']:<8} {case}\n{'':<37} "
+    line = head + "  ".join(parts)
     found = verdicts(row)
     return line + ("  -> " + ", ".join(found) if found else "")
+
+
+def _json(row: dict[str, Any]) -> str:
+    """The row as one JSON line, with ``verdict`` ("met", "NOT MET", ...) when it has one."""
+    found = verdicts(row)
+    return json.dumps({**row, "verdict": ", ".join(found)} if found else row)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -61,5 +72,5 @@ def run(args: argparse.Namespace) -> int:
             print(f"{name:<8} (not available in this build)")
             continue
         for row in module.run(quick=args.quick):
-            print(json.dumps(row) if args.json else _fmt(row), flush=True)
+            print(_json(row) if args.json else _fmt(row), flush=True)
     return 0
