@@ -130,7 +130,10 @@ def test_single_plane_has_no_volume(tmp_path: Path) -> None:
 
 def test_file_over_the_size_limit_is_not_read(tmp_path: Path) -> None:
     path = write_mesh(box((1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), tmp_path / "big.stl")
-    _refused(path, "read", r"file is 0\.0 MB, over the 0\.0001 MB limit", max_file_mb=1e-4)
+    size_mb = path.stat().st_size / 1e6  # 684 bytes: it must not read as 0.0 MB
+    _refused(path, "read", rf"file is {size_mb:.4g} MB, over the 0\.0001 MB limit",
+             max_file_mb=1e-4)
+    assert f"{size_mb:.4g}" == "0.000684"
     path.chmod(0)  # unreadable: the size check must come first, before any read
     try:
         _refused(path, "read", "over the 0.0001 MB limit", max_file_mb=1e-4)

@@ -147,3 +147,16 @@ def test_given_bytes_are_used_and_the_file_is_not_read(tmp_path: Path) -> None:
 def test_touching_bodies_unite_in_the_slice(tmp_path: Path) -> None:
     path = write_mesh(l_bracket_boxes(), tmp_path / "two.stl")
     _check_bracket(path)
+
+
+def test_lines_and_points_in_an_obj_are_ignored_with_a_warning(tmp_path: Path) -> None:
+    cube = box((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)).export(file_type="obj")
+    extra = cube + "v 20 0 0\nv 30 0 0\nl 9 10\n  p 9\nl 9 10 9\n"
+    path = tmp_path / "cube_with_a_sketch.obj"
+    path.write_text(extra)
+    part = slice_part(path, settings())
+    assert "ignored 3 line and point elements ('l', 'p'): not triangle meshes" in part.warnings
+    assert sum(p.area for p in part.polygons) == pytest.approx(100.0)
+    plain = tmp_path / "cube.obj"
+    plain.write_text(cube)
+    assert not any("line and point" in w for w in slice_part(plain, settings()).warnings)

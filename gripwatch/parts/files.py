@@ -96,7 +96,8 @@ def read_part_file(path: str | Path, *, max_file_mb: float, data: bytes | None =
 
 
 def _too_big(size: int, max_file_mb: float) -> str:
-    return f"file is {size / _MB:.1f} MB, over the {max_file_mb:g} MB limit (part.max_file_mb)"
+    # enough digits that the size shows as over the limit, however small the limit is
+    return f"file is {size / _MB:.4g} MB, over the {max_file_mb:g} MB limit (part.max_file_mb)"
 
 
 def _is_ascii_stl(data: bytes) -> bool:

@@ -144,6 +144,7 @@ def _scale(path: str | Path, declared: str, units: str) -> float:
     return float(f"{factor:.12g}")  # 1000.0, not 999.9999999999999
 
 
+_OBJ_LINES_POINTS = re.compile(rb"^[ \t]*[lp][ \t]", re.MULTILINE)
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
 
 
@@ -212,6 +213,12 @@ def load_mesh(
         offset += len(v)
     if ignored:
         notes.append(f"ignored {ignored} geometries that are not triangle meshes (lines, points)")
+    if fmt == "obj":  # trimesh drops an OBJ's line and point elements without a word
+        elements = len(_OBJ_LINES_POINTS.findall(data))
+        if elements:
+            notes.append(
+                f"ignored {elements} line and point elements ('l', 'p'): not triangle meshes"
+            )
     if not chunks_f:
         raise PartError(path, "contains no triangles", stage="load")
     vertices = np.concatenate(chunks_v)
