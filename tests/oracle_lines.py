@@ -150,7 +150,9 @@ class LineEvaluator:
             x0, y0 = self.e0[:, 0], self.e0[:, 1]
             x1, y1 = self.e1[:, 0], self.e1[:, 1]
             straddle = (y0 > py) != (y1 > py)
-            with np.errstate(divide="ignore", invalid="ignore"):
+            # only straddling edges count, where the quotient lies in [0, 1]; the others
+            # (a near-horizontal edge's tiny y1 - y0) may overflow, unread
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 x_at = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
             inside = (np.sum(straddle & (px < x_at), axis=1) % 2) == 1
             ux, uy = x1 - x0, y1 - y0
