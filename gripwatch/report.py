@@ -9,10 +9,17 @@ from gripwatch.numbers import part_scale, tidy, tidy_point
 __all__ = ["format_plan", "why_no_grip"]
 
 
+def _full(value: float) -> str:
+    """A coordinate at full precision: the shortest text that reads back as the same float."""
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
+
+
 def _xy(v: list[float] | None, scale: float) -> str:
+    """A point at full precision (the SPEC's rule), rounding noise next to the part as 0."""
     if v is None:
         return "-"
-    return "(" + ", ".join(f"{c:.4g}" for c in tidy_point(v, scale)) + ")"
+    return "(" + ", ".join(_full(c) for c in tidy_point(v, scale)) + ")"
 
 
 def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
@@ -35,18 +42,21 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
         lines.append(f"  not grippable: {why_no_grip(result)}")
         return "\n".join(lines)
     torque = any(g["torque"] is not None for g in grips)
+    ps = [_xy(g["p"], scale) for g in grips]
+    qs = [_xy(g["q"], scale) for g in grips]
+    pw, qw = max(22, *map(len, ps)), max(22, *map(len, qs))
     head = (
-        f"  {'rank':>4}  {'features':<13} {'mode':<7} {'p':<22} {'q':<22} {'width':>9} "
+        f"  {'rank':>4}  {'features':<13} {'mode':<7} {'p':<{pw}} {'q':<{qw}} {'width':>9} "
         f"{'phi°':>6} {'f_use':>6} {'mu_req':>7} {'delta':>9}"
         + (f" {'torque N·m':>10}" if torque else "")
         + "  objective"
     )
     lines.append(head)
-    for g in grips:
+    for g, p, q in zip(grips, ps, qs, strict=True):
         flag = g["objective"] + (", perturbed" if g["perturbed"] else "")
         row = (
             f"  {g['rank']:>4}  {'/'.join(g['features']):<13} {g['mode']:<7} "
-            f"{_xy(g['p'], scale):<22} {_xy(g['q'], scale):<22} {g['width']:>9.4g} "
+            f"{p:<{pw}} {q:<{qw}} {g['width']:>9.4g} "
             f"{g['phi_deg']:>6.2f} {g['friction_use']:>6.3f} "
             f"{tidy(g['mu_required']):>7.3f} {tidy(g['delta'], g['width']):>9.4g}"
             + (f" {g['torque']:>10.4g}" if torque else "")

@@ -44,3 +44,12 @@ def test_the_rule() -> None:
     assert part_scale(_result([0.0, 0.0], [0.0, 0.0], 0.0, 0.0)) == 40.0
     assert tidy(3.9e-11, 40.0) == 0.0 and tidy(4.1e-11, 40.0) == 4.1e-11
     assert tidy(9e-13) == 0.0 and tidy(1.1e-12) == 1.1e-12 and tidy(-5e-13, 0.1) == 0.0
+
+
+def test_coordinates_print_at_full_precision() -> None:
+    # SPEC section 5: "Print coordinates at full precision." Every digit reads back exactly.
+    x = 31.459459459459456
+    text = format_plan(_result([x, 9.64864864864865], [x, 0.0], 0.0, 0.0))
+    assert f"com ({x!r}, 9.64864864864865) mm" in text
+    assert f"({x!r}, 0) " in text and f"({x!r}, 40) " in text
+    assert float(repr(x)) == x
