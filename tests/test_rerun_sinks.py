@@ -282,11 +282,15 @@ def test_a_served_plan_ends_cleanly_and_takes_its_viewer_along(how: str) -> None
         lines = [proc.stderr.readline() for _ in range(2)]
         assert lines[1].startswith("serving the viewer at "), lines
         (viewer,) = psutil.Process(proc.pid).children()
-        if how.startswith("ctrl-c"):
-            os.killpg(proc.pid, signal.SIGINT)
-        else:
-            proc.send_signal(signal.SIGTERM)
-        rest = proc.stderr.read()
-        assert proc.wait(timeout=30) == 0
-    assert "ERROR" not in rest and rest == "", rest
-    assert not viewer.is_running() or viewer.status() == psutil.STATUS_ZOMBIE
+        try:
+            if how.startswith("ctrl-c"):
+                os.killpg(proc.pid, signal.SIGINT)
+            else:
+                proc.send_signal(signal.SIGTERM)
+            rest = proc.stderr.read()
+            assert proc.wait(timeout=30) == 0
+            assert "ERROR" not in rest and rest == "", rest
+            assert not viewer.is_running() or viewer.status() == psutil.STATUS_ZOMBIE
+        finally:  # a failure here must not leave a viewer serving on this machine
+            if viewer.is_running():
+                viewer.kill()
