@@ -40,6 +40,7 @@ __all__ = [
     "connect_url",
     "display_available",
     "parse_serve",
+    "rrd_hint",
 ]
 
 SPAWN_PORT = 9876  # rerun's own default: a viewer already running there is reused
@@ -132,6 +133,13 @@ def display_available() -> bool:
     if sys.platform == "darwin" or sys.platform.startswith("win"):
         return True
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def rrd_hint(path: str | Path) -> str:
+    """How to open a recording file: rerun's viewer needs a display, which this machine may
+    lack (a recording written on a server is opened on a workstation)."""
+    where = "" if display_available() else " (on a machine with a display)"
+    return f"open it with: rerun {path}{where}"
 
 
 @dataclass(frozen=True, slots=True)

@@ -294,3 +294,16 @@ def test_a_served_plan_ends_cleanly_and_takes_its_viewer_along(how: str) -> None
         finally:  # a failure here must not leave a viewer serving on this machine
             if viewer.is_running():
                 viewer.kill()
+
+
+def test_the_hint_for_a_recording_says_when_this_machine_cannot_open_it(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from gripwatch.sinks import rrd_hint
+
+    monkeypatch.setattr(sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert rrd_hint("r/a.rrd") == "open it with: rerun r/a.rrd (on a machine with a display)"
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert rrd_hint("r/a.rrd") == "open it with: rerun r/a.rrd"

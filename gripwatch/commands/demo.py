@@ -211,7 +211,7 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
     from gripwatch.archive import read_archive
     from gripwatch.history import format_history, part_histories
     from gripwatch.replay import iter_replay
-    from gripwatch.sinks import display_available
+    from gripwatch.sinks import display_available, rrd_hint
 
     archive = read_archive(mcap_paths)
     histories: Any = part_histories(iter_replay(archive))
@@ -229,5 +229,5 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
         print(f"           or: gripwatch history {path}   /   gripwatch replay {path} {viewer}")
     if rrd_path is not None:
         print(f"recording: {rrd_path}")
-        print(f"           open it with: rerun {rrd_path}")
+        print(f"           {rrd_hint(rrd_path)}")
     sys.stdout.flush()

@@ -34,6 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from gripwatch.config import load_config
     from gripwatch.errors import PartError
+    from gripwatch.sinks import rrd_hint
     from gripwatch.watch.session import open_session, print_notes, stop_on_signals
 
     config = load_config(args.config)
@@ -51,5 +52,5 @@ def run(args: argparse.Namespace) -> int:
     archived = ", ".join(str(p) for p in session.mcap_paths)
     print(f"archive: {archived}", flush=True)
     if session.rrd_path is not None:
-        print(f"recording: {session.rrd_path} (open it with: rerun {session.rrd_path})", flush=True)
+        print(f"recording: {session.rrd_path} ({rrd_hint(session.rrd_path)})", flush=True)
     return status
