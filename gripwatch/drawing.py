@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -167,12 +168,31 @@ def part_from_plane(result: Mapping[str, Any]) -> npt.NDArray[np.float64]:
     return m
 
 
+def _points(points: Any) -> Points2D:
+    """A ring's points as an (n, 2) array; (0,) when they are not pairs of numbers.
+
+    The JSON's list of [x, y] lists is flattened through ``fromiter``, twice as fast as
+    ``asarray`` on a large slice; anything else takes the general way."""
+    if isinstance(points, list) and points:
+        try:
+            pairs = set(map(len, points)) == {2}  # every point two numbers, or none flattened
+            if pairs:
+                flat = np.fromiter(chain.from_iterable(points), np.float64, count=2 * len(points))
+                return flat.reshape(-1, 2)
+        except (TypeError, ValueError):
+            return np.zeros(0)
+    try:
+        return np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        return np.zeros(0)
+
+
 def _rings(result: Mapping[str, Any]) -> tuple[list[Points2D], list[Points2D]]:
     outers: list[Points2D] = []
     holes: list[Points2D] = []
     for i, ring in enumerate(result.get("slice", {}).get("rings", [])):
         what = f"slice.rings[{i}]"
-        pts = np.asarray(ring.get("points", []), dtype=np.float64)
+        pts = _points(ring.get("points", []))
         if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3 or not np.all(np.isfinite(pts)):
             raise ResultFormatError(what, "points must be at least 3 finite [x, y] pairs")
         if not np.array_equal(pts[0], pts[-1]):

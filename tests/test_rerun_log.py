@@ -287,6 +287,14 @@ def test_bad_input_logs_nothing(tmp_path: Path) -> None:
             )
         with pytest.raises(ResultFormatError, match="revision"):
             logger.log_plan(result, revision=-1, saved_at_ns=T0)
+        # ring points that are not pairs of numbers, however they are wrong
+        for points in ([[0, 0], [4, 0, 1], [4, 2], [0, 2]], [[0, 0], [4], [4, 2, 9], [0, 2]],
+                       [[0, 0], ["x", 0], [4, 2], [0, 2]], ["ab", "cd", "ef"],
+                       [[0, 0], [4, 0], [4, float("nan")]], [[0, 0], [4, 0]], 7):
+            broken = copy.deepcopy(result)
+            broken["slice"]["rings"][0]["points"] = points
+            with pytest.raises(ResultFormatError, match=r"slice\.rings\[0\]: points must be"):
+                logger.log_plan(broken, revision=1, saved_at_ns=T0)
     rows = read_recording(path)
     assert not any(e.startswith("/box_40x20") for e in rows)
     with pytest.raises(RecordingClosedError, match="already closed"):
