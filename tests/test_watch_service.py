@@ -343,3 +343,22 @@ def test_a_second_stop_request_cancels_work_in_flight_at_once(tmp_path: Path) ->
         time.sleep(0.5)
         svc.request_stop()  # ... the second: cancel it
     assert out.plans == [] and [n.key for n in out.notes] == ["slow.geojson"]
+
+
+def test_names_it_cannot_carry_and_paths_it_cannot_look_at_are_notes(tmp_path: Path) -> None:
+    # a symlink loop and a file name that is not UTF-8 used to end the watcher
+    out = Collect()
+    with running(service(tmp_path, out)):
+        os.symlink("loop.geojson", tmp_path / "loop.geojson")
+        with open(os.fsencode(tmp_path) + b"/bad\xffname.geojson", "wb") as f:
+            f.write(square(4))
+        (tmp_path / "good.geojson").write_bytes(square(3))
+        out.wait_for(lambda o: len(o.plans) >= 1 and len(o.notes) >= 2)
+        settle(out)
+    assert [p.name for p in out.plans] == ["good"]
+    assert sorted(n.text for n in out.notes) == [
+        "cannot look at loop.geojson: Too many levels of symbolic links",
+        "ignored bad\ufffdname.geojson: its file name is not valid UTF-8; rename it to have it "
+        "watched",
+    ]
+    assert out.errors == []

@@ -241,6 +241,6 @@ def _log_to_rerun(
             saved_at_ns = Path(result["part"]["path"]).stat().st_mtime_ns
             logger.log_plan(result, revision=1, saved_at_ns=saved_at_ns, mesh=mesh)
         if opts.rrd:
-            print(f"wrote {opts.rrd} ({rrd_hint(opts.rrd)})", file=sys.stderr)
+            print(f"wrote {opts.rrd}; {rrd_hint(opts.rrd)}", file=sys.stderr)
         if rec.web_viewer is not None:
             wait_until_stopped(f"serving the viewer at {rec.viewer_url}; Ctrl-C to stop")

@@ -52,5 +52,5 @@ def run(args: argparse.Namespace) -> int:
     archived = ", ".join(str(p) for p in session.mcap_paths)
     print(f"archive: {archived}", flush=True)
     if session.rrd_path is not None:
-        print(f"recording: {session.rrd_path} ({rrd_hint(session.rrd_path)})", flush=True)
+        print(f"recording: {session.rrd_path}; {rrd_hint(session.rrd_path)}", flush=True)
     return status

@@ -64,6 +64,15 @@ def import_mesh_code() -> None:
     import gripwatch.parts  # noqa: F401
 
 
+def _utf8(name: str) -> bool:
+    """Whether a file name decoded from the file system is valid UTF-8 (no escapes)."""
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
 class _Unstable(Exception):
     """The file changed while it was read."""
 
@@ -128,6 +137,7 @@ class WatchService:
         self._revisions: dict[str, int] = {}
         self._last_result: dict[str, dict[str, Any]] = {}
         self._noted_links: set[str] = set()
+        self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
         self.ready = threading.Event()  # set once the observer runs
         self.counts = {"planned": 0, "errors": 0, "unchanged": 0, "deleted": 0, "moved": 0}
 
@@ -281,6 +291,14 @@ class WatchService:
 
     def _looks(self, now: float) -> None:
         for key in self.decider.due(now):
+            if not _utf8(key):  # no archive, recording or terminal can carry its name
+                self.decider.forget(key)
+                if key not in self._noted_unseen:
+                    self._noted_unseen.add(key)
+                    shown = key.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+                    self._send("note", NoteRecord("", f"ignored {shown}: its file name is not "
+                                                      "valid UTF-8; rename it to have it watched"))
+                continue
             outside = self.rules.points_outside(key)
             if outside is not None:
                 self.decider.forget(key)
@@ -325,6 +343,12 @@ class WatchService:
             st = os.stat(self.rules.path_of(key))
         except (FileNotFoundError, NotADirectoryError):
             return None
+        except OSError as exc:  # a symlink loop, a folder without permission: say so once
+            if key not in self._noted_unseen:
+                self._noted_unseen.add(key)
+                self._send("note", NoteRecord(key, f"cannot look at {key}: {exc.strerror}"))
+            return None
+        self._noted_unseen.discard(key)
         if not stat.S_ISREG(st.st_mode):
             return None
         return FileSig(st.st_size, st.st_mtime_ns, st.st_ino)
