@@ -362,3 +362,22 @@ def test_names_it_cannot_carry_and_paths_it_cannot_look_at_are_notes(tmp_path: P
         "watched",
     ]
     assert out.errors == []
+
+
+def test_parts_still_queued_when_the_watcher_stops_are_each_said_not_planned(
+    tmp_path: Path,
+) -> None:
+    # Only the part in flight used to get its line; the queued ones vanished without one.
+    out = Collect()
+    svc = service(tmp_path, out, workers=1, shutdown_grace_s=0.2)
+    with running(svc):
+        for name in ("a", "b", "c"):
+            (tmp_path / f"{name}.geojson").write_bytes(square(3, tag=name, sleep_s=5.0))
+        deadline = time.monotonic() + 30
+        while svc.decider.queued() < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)  # one part in the worker, two waiting for it
+        assert svc.decider.queued() == 2
+    said = sorted(n.text for n in out.notes)
+    assert said == [f"{name}: not planned, the watcher stopped first; it is planned at the next "
+                    "start" for name in ("a", "b", "c")]
+    assert out.plans == [] and out.errors == []

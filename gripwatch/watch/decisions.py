@@ -295,6 +295,10 @@ class Decider:
         """Reads waiting for a worker."""
         return len(self._ready)
 
+    def waiting(self) -> list[str]:
+        """The keys of the reads waiting for a worker, oldest first."""
+        return list(self._ready)
+
     def read_ok(
         self, key: str, sig: FileSig, sha256: str, now: float
     ) -> Submit | Unchanged | Retry:

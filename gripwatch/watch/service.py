@@ -64,6 +64,10 @@ def import_mesh_code() -> None:
     import gripwatch.parts  # noqa: F401
 
 
+def _not_planned(name: str) -> str:
+    return f"{name}: not planned, the watcher stopped first; it is planned at the next start"
+
+
 def _utf8(name: str) -> bool:
     """Whether a file name decoded from the file system is valid UTF-8 (no escapes)."""
     try:
@@ -208,6 +212,8 @@ class WatchService:
             try:
                 outcomes = pool.close(grace_s=watch.shutdown_grace_s, cancel=lambda: self._cancel)
                 self._outcomes(outcomes)
+                for key in self.decider.waiting():  # never handed to a worker
+                    self._send("note", NoteRecord(key, _not_planned(part_name(key))))
             finally:
                 for o in self._outputs:
                     o.close()
@@ -411,11 +417,7 @@ class WatchService:
             if isinstance(o, Failed) and o.stage == "cancelled":
                 self._send(
                     "note",
-                    NoteRecord(
-                        job.key,
-                        f"{job.name}: not planned, the watcher "
-                        "stopped first; it is planned at the next start",
-                    ),
+                    NoteRecord(job.key, _not_planned(job.name)),
                 )
                 continue
             revision = self._revisions.get(job.name, 0) + 1
