@@ -26,8 +26,8 @@ def add_archive_inputs(parser: argparse.ArgumentParser) -> None:
     add_config_argument(parser)
 
 
-def read_inputs(args: argparse.Namespace, config: Any) -> Any:
-    """The archive the inputs name, its notes printed.
+def read_inputs(files: list[Any], part: str | None) -> Any:
+    """The archive that ``files`` (files and folders) name, its notes printed.
 
     Raises ``ArchiveInputError`` when no input could be read as a gripwatch archive (a
     missing path, an empty, damaged or foreign file). A bad file among good ones is only a
@@ -35,8 +35,7 @@ def read_inputs(args: argparse.Namespace, config: Any) -> Any:
     """
     from gripwatch.archive import read_archive
 
-    files = list(args.files) or [config.archive.recordings]
-    archive = read_archive(files, part=args.part)
+    archive = read_archive(files, part=part)
     only_folders = all(Path(f).is_dir() for f in files)
     if not archive.sessions and archive.notes and not only_folders:
         raise ArchiveInputError(archive.notes)
@@ -67,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_config(args.config)
     files = list(args.files) or [config.archive.recordings]
-    archive = read_inputs(args, config)
+    archive = read_inputs(files, args.part)
     histories = part_histories(iter_replay(archive, part=args.part))
     if args.json:
         data = history_json(histories, files=[str(f) for f in archive.files], notes=archive.notes)

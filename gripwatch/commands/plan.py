@@ -141,7 +141,12 @@ def run(args: argparse.Namespace) -> int:
     planned: list[tuple[dict[str, Any], Any]] = []
     failed = False
     with ExitStack() as stack:
-        writer = stack.enter_context(_archive_writer(args.mcap, config)) if args.mcap else None
+        writer = None
+        if args.mcap:  # one MCAP file per plan call, checked and created before any planning
+            from gripwatch.archive import ArchiveWriter
+
+            archive = ArchiveWriter.from_config(args.mcap, config, command="plan")
+            writer = stack.enter_context(archive)
         for part in args.parts:
             path = Path(part)
             try:
@@ -201,13 +206,6 @@ def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> No
             path = base.with_name(f"{base.stem}-{result['part']['name']}{base.suffix or '.svg'}")
         write_svg(result, path, top_n=top_n)
         print(f"wrote {path}", file=sys.stderr)
-
-
-def _archive_writer(target: str, config: Any) -> Any:
-    """One MCAP file per plan call (checked and created now): see ``_archive_plan``."""
-    from gripwatch.archive import ArchiveWriter
-
-    return ArchiveWriter.from_config(target, config, command="plan")
 
 
 def _archive_plan(writer: Any, result: dict[str, Any]) -> None:

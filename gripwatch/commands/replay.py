@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
         print(_NOWHERE, file=sys.stderr)
         return 2
     files = list(args.files) or [config.archive.recordings]
-    archive = read_inputs(args, config)
+    archive = read_inputs(files, args.part)
     items = list(iter_replay(archive, part=args.part))
     if not items:
         what = f"part {args.part!r}" if args.part else "any part"
