@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import select
 import sys
 from collections.abc import Sequence
 
@@ -62,9 +63,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:
+        if not _stdout_gone():
+            raise  # another pipe broke (a bug): its traceback, not a silent exit 0
         # the reader of our output went away (e.g. `| head`): not an error of ours
         sys.stderr.close()
         return 0
+
+
+def _stdout_gone() -> bool:
+    """Whether standard output is a pipe or socket whose reader has gone away."""
+    try:
+        sys.stdout.flush()
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in poller.poll(0))
+    except (OSError, ValueError, AttributeError):  # the write failed, or no fd to ask
+        return True
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -4,6 +4,7 @@ it leaves. The MCAP files are read back with the mcap library's own readers."""
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import signal
 import subprocess
@@ -25,12 +26,13 @@ REPO = Path(__file__).resolve().parents[1]
 class Watcher:
     """A watcher subprocess whose stdout lines are collected by a thread."""
 
-    def __init__(self, folder: Path, recordings: Path, *extra: str) -> None:
+    def __init__(self, folder: Path, recordings: Path, *extra: str, group: bool = False) -> None:
         env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings",
              str(recordings), *extra],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO,
+            start_new_session=group,  # its own process group, as under a service manager
         )
         self.lines: list[str] = []
         self._cv = threading.Condition()
@@ -55,8 +57,11 @@ class Watcher:
                     raise TimeoutError(f"no {count} lines {start!r}: {self.lines}")
                 self._cv.wait(min(left, 0.2))
 
-    def finish(self, sig: int) -> tuple[int, str]:
-        self.proc.send_signal(sig)
+    def finish(self, sig: int, *, group: bool = False) -> tuple[int, str]:
+        if group:
+            os.killpg(self.proc.pid, sig)  # the watcher and its workers alike
+        else:
+            self.proc.send_signal(sig)
         status = self.proc.wait(60)
         self._reader.join(10)
         err = ""
@@ -101,6 +106,35 @@ def test_a_stop_signal_leaves_a_closed_complete_archive_and_status_0(
     assert archive.sessions[0].command == "watch"
     (rrd,) = rec.glob("*.rrd")
     assert rrd.stat().st_size > 0
+
+
+def test_sigterm_to_the_process_group_finishes_the_plan_in_flight(tmp_path: Path) -> None:
+    # ``systemctl stop`` and a terminal's Ctrl-C signal the whole group. The workers used to
+    # die of SIGTERM: the plan in flight was archived as "the planning process died (exit
+    # code -15)", and a job then sent to a dead worker ended the watcher without a word.
+    from shapely.geometry import mapping
+
+    from gripwatch.bench.shapes import star
+
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    folder.mkdir()
+    settings = tmp_path / "gripwatch.toml"
+    settings.write_text("[watch]\nworkers = 1\nshutdown_grace_s = 120.0\n")
+    w = Watcher(folder, rec, "--config", str(settings), group=True)
+    w.wait_line("watching ")
+    big = {"type": "Feature", "properties": {}, "geometry": mapping(star(512))}
+    write_atomic(folder / "big.geojson", json.dumps(big).encode())
+    write_atomic(folder / "small.geojson", square(2))  # waits for the one worker
+    time.sleep(1.5)  # the big part is in flight: it plans for seconds
+    status, err = w.finish(signal.SIGTERM, group=True)
+    assert status == 0, err
+    said = {s.split(":")[0].split(" ")[0]: s for s in w.lines}
+    assert "grips" in said["big"] and "error" not in said["big"], w.lines
+    assert said["small"].startswith("small: not planned") or "small r1" in said["small"]
+    (mcap_file,) = sorted(rec.glob("*.mcap"))
+    assert said["archive"] == f"archive: {mcap_file}"
+    archive = read_archive([mcap_file])
+    assert "big" in [p.name for p in archive.plans] and archive.errors == []
 
 
 def test_sigkill_leaves_a_readable_archive_with_every_finished_plan(tmp_path: Path) -> None:

@@ -4,8 +4,11 @@ Each worker is a process of its own with a pipe to the watcher, so one part that
 too long (or crashes its process) is dealt with alone: a worker past
 ``[watch].part_timeout_s`` is killed and replaced, a worker that died is replaced, and
 the other workers go on. Workers are started with ``spawn`` (the watcher has threads;
-forking it would copy their locks) and ignore SIGINT, so Ctrl-C reaches the watcher
-only, which then finishes or cancels their work itself.
+forking it would copy their locks) and ignore SIGINT and SIGTERM, so a stop signal sent
+to the whole process group (Ctrl-C in a terminal, ``systemctl stop``, ``docker stop``)
+reaches the watcher only, which then finishes or cancels their work itself. The signals
+are blocked from the fork until the worker ignores them, so a signal during a worker's
+start cannot end it either.
 
 The pool never blocks the watcher: :meth:`WorkerPool.collect` gathers what is finished
 and :meth:`WorkerPool.wait_handles` gives the objects to wait on.
@@ -20,6 +23,7 @@ import time
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
+from math import inf
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +31,8 @@ from gripwatch.config import Config
 from gripwatch.errors import GripwatchError
 
 __all__ = ["PlanFn", "Done", "Failed", "WorkerPool", "WorkerStartError"]
+
+_STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 # plan_fn(path, data, config) -> an object with .result (dict) and .mesh
 PlanFn = Callable[[Path, bytes, Config], Any]
@@ -76,7 +82,9 @@ def _worker_main(
     Exceptions are sent as (stage, message) strings: GripwatchError subclasses carry
     constructor arguments that do not survive pickling.
     """
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for sig in _STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)  # blocked by _spawn
     if warm_up is not None:
         warm_up()  # before "ready": a part's timeout must not pay for imports
     conn.send(("ready",))
@@ -99,7 +107,10 @@ def _worker_main(
         except Exception as exc:  # a bug in planning must become an error record, not a dead pool
             message = f"internal error: {type(exc).__name__}: {exc}"
             reply = ("error", job_id, "plan", message, traceback.format_exc())
-        conn.send((*reply, time.perf_counter() - t0))
+        try:
+            conn.send((*reply, time.perf_counter() - t0))
+        except (BrokenPipeError, OSError):
+            return  # the watcher is gone
 
 
 @dataclass(slots=True)
@@ -110,6 +121,7 @@ class _Worker:
     job_id: int | None = None
     deadline: float = 0.0
     started: float = 0.0
+    pending: tuple[int, str, bytes] | None = None  # a job waiting for this worker's start
 
 
 class WorkerPool:
@@ -163,7 +175,13 @@ class WorkerPool:
             name="gripwatch-worker",
             daemon=True,
         )
-        proc.start()
+        # Blocked signals stay blocked across fork and exec, and stay pending in the
+        # watcher's thread until it unblocks them: none is lost.
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+        try:
+            proc.start()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         child.close()
         return _Worker(proc, parent)
 
@@ -217,13 +235,28 @@ class WorkerPool:
 
     def submit(self, job_id: int, path: Path, data: bytes) -> None:
         """Give a job to an idle worker (call only when :meth:`idle` > 0)."""
-        for w in self._workers:
+        for i, w in enumerate(self._workers):
             if w.ready and w.job_id is None:
-                w.job_id, w.started = job_id, self._clock()
-                w.deadline = w.started + self._timeout_s
-                w.conn.send((job_id, str(path), data))
+                job = (job_id, str(path), data)
+                if not self._send(w, job):
+                    # it died while idle (killed, out of memory): the job waits for its
+                    # replacement's start, then has its full time
+                    self._stop(w)
+                    w = self._workers[i] = self._spawn()
+                    self.replaced += 1
+                    w.job_id, w.started, w.deadline, w.pending = job_id, self._clock(), inf, job
                 return
         raise RuntimeError("submit() called with no idle worker")
+
+    def _send(self, w: _Worker, job: tuple[int, str, bytes]) -> bool:
+        """Hand ``job`` to ``w``; False when its process is gone."""
+        try:
+            w.conn.send(job)
+        except (BrokenPipeError, OSError):
+            return False
+        w.job_id, w.started, w.pending = job[0], self._clock(), None
+        w.deadline = w.started + self._timeout_s
+        return True
 
     def next_deadline(self) -> float | None:
         """The earliest time a job in flight times out."""
@@ -262,6 +295,8 @@ class WorkerPool:
                 if msg[0] == "ready":
                     w.ready = True
                     self._start_failures = 0
+                    if w.pending is not None and not self._send(w, w.pending):
+                        raise EOFError  # died right after its start: handled below
                     return None, True
                 w.job_id = None
                 if msg[0] == "ok":

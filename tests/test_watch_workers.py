@@ -1,0 +1,117 @@
+"""The planning pool with real worker processes: stop signals meant for the watcher, and
+workers that die while idle."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from gripwatch.config import load_config
+from gripwatch.watch.workers import Done, Failed, WorkerPool
+
+
+@dataclass(frozen=True)
+class _Out:
+    result: dict[str, Any]
+    mesh: Any = None
+
+
+def plan_after_stop_signals(path: Path, data: bytes, config: Any) -> _Out:
+    """Stands in for a plan in flight when ``kill -TERM -PGID`` (systemd, docker) or a
+    terminal's Ctrl-C reaches the whole process group, the worker included."""
+    os.kill(os.getpid(), signal.SIGTERM)
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.3)  # the signals are delivered by now
+    return _Out({"pid": os.getpid(), "data": data.decode()})
+
+
+def plan_then_die_idle(path: Path, data: bytes, config: Any) -> _Out:
+    """Answers, then the process dies a moment later, idle (as if killed or out of memory)."""
+    threading.Timer(0.2, os._exit, (9,)).start()
+    return _Out({"pid": os.getpid(), "data": data.decode()})
+
+
+def _pool(plan_fn: Any) -> WorkerPool:
+    pool = WorkerPool(plan_fn, load_config(), workers=1, timeout_s=60.0)
+    pool.start()
+    return pool
+
+
+def _until_idle(pool: WorkerPool, timeout_s: float = 60.0) -> None:
+    end = time.monotonic() + timeout_s
+    while pool.idle() == 0:
+        assert time.monotonic() < end, "no worker became ready"
+        pool.wait(0.1)
+        assert pool.collect() == []
+
+
+def _outcome(pool: WorkerPool, timeout_s: float = 60.0) -> Done | Failed:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        pool.wait(0.1)
+        got = pool.collect()
+        if got:
+            (outcome,) = got
+            return outcome
+    raise AssertionError("no outcome")
+
+
+def test_stop_signals_to_a_worker_do_not_end_its_plan() -> None:
+    pool = _pool(plan_after_stop_signals)
+    try:
+        _until_idle(pool)
+        pool.submit(1, Path("a.geojson"), b"first")
+        done = _outcome(pool)
+        # the old pool ignored SIGINT only: "the planning process died (exit code -15)"
+        assert isinstance(done, Done), done
+        assert (done.job_id, done.result["data"]) == (1, "first")
+        assert pool.replaced == 0
+        pool.submit(2, Path("b.geojson"), b"second")  # the same process, still alive
+        again = _outcome(pool)
+        assert isinstance(again, Done) and again.result["pid"] == done.result["pid"]
+    finally:
+        pool.close(grace_s=0.0)
+
+
+def test_a_job_for_a_worker_that_died_idle_is_planned_by_its_replacement() -> None:
+    pool = _pool(plan_then_die_idle)
+    try:
+        _until_idle(pool)
+        pool.submit(1, Path("a.geojson"), b"first")
+        first = _outcome(pool)
+        assert isinstance(first, Done)
+        time.sleep(1.0)  # it dies; nothing has looked at the pool since
+        # the old pool's submit raised BrokenPipeError here, and the watcher ended (exit 0)
+        pool.submit(2, Path("b.geojson"), b"second")
+        second = _outcome(pool)
+        assert isinstance(second, Done), second
+        assert (second.job_id, second.result["data"]) == (2, "second")
+        assert second.result["pid"] != first.result["pid"]
+        assert pool.replaced == 1
+    finally:
+        pool.close(grace_s=0.0)
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_a_bug_with_its_traceback() -> None:
+    # A command meets a broken pipe of its own (here a stand-in for the pipe to a dead
+    # worker) while its standard output is fine: it used to exit 0 without a word.
+    code = (
+        "import os, sys\n"
+        "import gripwatch.commands.history as history\n"
+        "from gripwatch.cli import main\n"
+        "def run(args):\n"
+        "    r, w = os.pipe(); os.close(r); os.write(w, b'x')\n"
+        "history.run = run\n"
+        "sys.exit(main(['history', 'x.mcap']))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 1
+    assert "Traceback" in done.stderr and "BrokenPipeError" in done.stderr
