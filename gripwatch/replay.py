@@ -1,8 +1,11 @@
 """Replay: archived plans and errors, in the order they happened, without re-planning.
 
-``iter_replay`` is pure: it orders an Archive's plans and errors by save time (then
-revision, then archive time) and pairs every plan with the previous plan of the same part,
-so the live logger can say what changed exactly as it did when the part was saved.
+``iter_replay`` is pure: it orders an Archive's plans and errors as they were archived
+(the MCAP log time; the watcher archives each plan as it finishes) and pairs every plan
+with the previous plan of the same part, so the logger says what changed exactly as the
+watcher did live. Not by save time: a file's modification time can go backwards (a copy
+that keeps it, an unzipped export, an older file renamed onto the part's name), and the
+watcher compared each plan with the one it had planned before, whatever their mtimes.
 ``log_replay`` feeds those items to a plan logger (``gripwatch.rerun_log.PlanLogger``).
 ``gripwatch history`` reads the same iterator, so both agree on order and on "previous".
 """
@@ -111,14 +114,13 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
 
     Yields
     ------
-    ReplayPlan or ReplayError, ordered by (save time, revision, archive time); each plan
-    carries the result of the part's previous plan as ``previous`` (None for its first).
-    An error does not reset ``previous``: the next plan compares with the last good one.
+    ReplayPlan or ReplayError, in archive order (log time, which increases within a
+    session; equal times, from two sessions at once, keep file order); each plan carries the result of the part's previous plan as ``previous``
+    (None for its first). An error does not reset ``previous``: the next plan compares
+    with the last good one.
     """
     items: list[ArchivedPlan | ArchivedError] = [*archive.plans, *archive.errors]
-    items.sort(
-        key=lambda i: (_time_ns(i), i.revision if i.revision is not None else -1, i.log_time_ns)
-    )
+    items.sort(key=lambda i: i.log_time_ns)
     previous: dict[str, dict[str, Any]] = {}
     for item in items:
         name = part_name(item.name, item.path)

@@ -155,7 +155,7 @@ def test_round_trip_value_for_value(tmp_path: Path) -> None:
     assert got_plans == want_plans
     assert all(p.file == w.paths[0] for p in archive.plans)
     log_times = [p.log_time_ns for p in archive.plans]
-    assert log_times == sorted(log_times)
+    assert all(a < b for a, b in zip(log_times, log_times[1:]))  # they order the plans
 
     (err,) = archive.errors
     assert (err.path, err.stage, err.message, err.name, err.revision, err.saved_at_ns) == (
@@ -171,13 +171,13 @@ def test_round_trip_value_for_value(tmp_path: Path) -> None:
 def test_replayed_items_equal_the_originals(tmp_path: Path) -> None:
     w = _write_everything(tmp_path)
     items = list(iter_replay(read_archive(w.paths)))
-    # ordered by save time: trap r1 (T0), bracket (T0+30 ns), trap r2, error r3, trap r4
+    # in archive order: bracket was written last, though saved 30 ns after trap r1
     assert [(i.name, i.revision) for i in items] == [
         ("trap", 1),
-        ("bracket_ü", 1),
         ("trap", 2),
         ("trap", 3),
         ("trap", 4),
+        ("bracket_ü", 1),
     ]
     revisions = trapezoid_revisions()
     plans = [i for i in items if isinstance(i, ReplayPlan) and i.name == "trap"]

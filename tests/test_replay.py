@@ -1,4 +1,4 @@
-"""Replay: archived items in save order, each plan paired with its part's previous plan."""
+"""Replay: archived items in archive order, each plan paired with its part's previous plan."""
 
 from __future__ import annotations
 
@@ -24,15 +24,18 @@ def _ident(rev: dict[str, object]) -> dict[str, object]:
     return {k: rev[k] for k in ("path", "name", "revision", "saved_at_ns")}
 
 
-def test_items_come_in_save_order_across_files_and_write_order(tmp_path: Path) -> None:
-    """Two sessions wrote the revisions out of order (a slow worker); replay sorts them."""
+def test_items_come_in_archive_order_across_files_given_in_any_order(tmp_path: Path) -> None:
+    """Two sessions, the second's file named first; revision 2 was saved with an older
+    mtime than revision 1 (a copy that kept it). Replay follows the archive, as the
+    watcher did live: it used to sort by save time and compare 1 with 2."""
     r1, r2, r3, r4 = trapezoid_revisions()
-    with ArchiveWriter(tmp_path / "a.mcap", session=session()) as a:
-        a.write_plan(r4["result"], content_hash=r4["content_hash"], **_ident(r4))
+    r2 = {**r2, "saved_at_ns": r1["saved_at_ns"] - 5_000_000_000}
+    with ArchiveWriter(tmp_path / "b.mcap", session=session()) as a:
         a.write_plan(r1["result"], content_hash=r1["content_hash"], **_ident(r1))
-    with ArchiveWriter(tmp_path / "b.mcap", session=session()) as b:
+        a.write_plan(r2["result"], content_hash=r2["content_hash"], **_ident(r2))
+    with ArchiveWriter(tmp_path / "a.mcap", session=session()) as b:
         b.write_error(**_ident(r3), **r3["error"])
-        b.write_plan(r2["result"], content_hash=r2["content_hash"], **_ident(r2))
+        b.write_plan(r4["result"], content_hash=r4["content_hash"], **_ident(r4))
     items = list(iter_replay(read_archive([tmp_path / "a.mcap", tmp_path / "b.mcap"])))
     assert [(type(i).__name__, i.revision) for i in items] == [
         ("ReplayPlan", 1),
@@ -42,9 +45,11 @@ def test_items_come_in_save_order_across_files_and_write_order(tmp_path: Path) -
     ]
     plans = [i for i in items if isinstance(i, ReplayPlan)]
     assert [p.result for p in plans] == [r1["result"], r2["result"], r4["result"]]
+    assert [p.saved_at_ns for p in plans] == [r1["saved_at_ns"], r2["saved_at_ns"],
+                                              r4["saved_at_ns"]]
     # the error at revision 3 does not reset the comparison: 4 is compared with 2
     assert [p.previous for p in plans] == [None, r1["result"], r2["result"]]
-    assert [p.file.name for p in plans] == ["a.mcap", "b.mcap", "a.mcap"]
+    assert [p.file.name for p in plans] == ["b.mcap", "b.mcap", "a.mcap"]
 
 
 def test_error_without_save_time_is_placed_at_its_archive_time(tmp_path: Path) -> None:
@@ -101,8 +106,7 @@ def test_replay_command_relogs_the_archive_into_an_rrd(
         if "result" in rev:
             rev["result"]["part"] = {"name": "trap", "path": rev["path"]}
     with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:
-        write_revisions(w, revisions[2:])  # written out of order: replay sorts by save time
-        write_revisions(w, revisions[:2])
+        write_revisions(w, revisions)
     parser = argparse.ArgumentParser()
     replay_command.add_arguments(parser)
     rrd = tmp_path / "replay.rrd"

@@ -249,8 +249,9 @@ class ArchiveWriter:
     # ------------------------------------------------------------------ writing
 
     def _add(self, opened: _OpenFile, topic: str, data: bytes) -> None:
-        # log times never go backwards within a session, even if the wall clock does
-        now = max(time.time_ns(), self._last_log_ns)
+        # log times increase within a session, even if the wall clock steps back: they
+        # order a session's plans as they were made (gripwatch.replay)
+        now = max(time.time_ns(), self._last_log_ns + 1)
         self._last_log_ns = now
         opened.sequence += 1
         opened.mcap.add_message(opened.channels[topic], now, data, now, opened.sequence)
