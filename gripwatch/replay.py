@@ -115,9 +115,10 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
     Yields
     ------
     ReplayPlan or ReplayError, in archive order (log time, which increases within a
-    session; equal times, from two sessions at once, keep file order); each plan carries the result of the part's previous plan as ``previous``
-    (None for its first). An error does not reset ``previous``: the next plan compares
-    with the last good one.
+    session; equal times, from two sessions at once, keep file order); each plan
+    carries the result of the part's previous plan as ``previous`` (None for its
+    first). An error does not reset ``previous``: the next plan compares with the last
+    good one.
     """
     items: list[ArchivedPlan | ArchivedError] = [*archive.plans, *archive.errors]
     items.sort(key=lambda i: i.log_time_ns)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from gripwatch.numbers import part_scale, tidy, tidy_point
 
-__all__ = ["format_plan", "why_no_grip"]
+__all__ = ["format_plan", "pair_reasons", "why_no_grip"]
 
 
 def _full(value: float) -> str:
@@ -68,13 +69,20 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     return "\n".join(lines)
 
 
+def pair_reasons(result: Mapping[str, Any]) -> dict[str, int]:
+    """How many pairs have no grip for each reason (``{"epsilon": 274}``), from a whole
+    result or from the watcher's light copy of one (``gripwatch.watch.payload``)."""
+    reasons: dict[str, int] = dict(result.get("_pairs_left_out", {}).get("reasons", {}))
+    for p in result.get("pairs", []):
+        if p.get("reason"):
+            reasons[p["reason"]] = reasons.get(p["reason"], 0) + 1
+    return reasons
+
+
 def why_no_grip(result: dict[str, Any]) -> str:
     """Why a plan has no grip, counted by the pairs' reasons: ``pairs ruled out 274 by
     epsilon``, or that no pair passes the friction test."""
-    reasons: dict[str, int] = {}
-    for p in result.get("pairs", []):
-        if p["reason"]:
-            reasons[p["reason"]] = reasons.get(p["reason"], 0) + 1
+    reasons = pair_reasons(result)
     if not reasons:
         return "no pair passes the friction test"
     return "pairs ruled out " + ", ".join(f"{n} by {r}" for r, n in sorted(reasons.items()))

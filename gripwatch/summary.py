@@ -8,13 +8,13 @@ the ranked table, the warnings, and the parameters that produced it.
 from __future__ import annotations
 
 import math
-from collections import Counter
 from collections.abc import Mapping
 from datetime import UTC, datetime
 from typing import Any
 
 from gripwatch.changes import compare
 from gripwatch.numbers import tidy
+from gripwatch.report import pair_reasons
 
 __all__ = ["TABLE_ROWS", "error_markdown", "saved_at_text", "summary_markdown"]
 
@@ -89,7 +89,7 @@ def _facts(result: Mapping[str, Any]) -> list[str]:
         f"- pairs: {counts.get('pairs_total', '?')} in total, "
         f"{counts.get('pairs_friction_ok', '?')} pass the friction test"
     )
-    reasons = Counter(p.get("reason") for p in result.get("pairs", []) if p.get("reason"))
+    reasons = pair_reasons(result)
     if reasons:
         facts.append(
             "- pairs without a grip: "

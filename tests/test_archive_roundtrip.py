@@ -155,7 +155,7 @@ def test_round_trip_value_for_value(tmp_path: Path) -> None:
     assert got_plans == want_plans
     assert all(p.file == w.paths[0] for p in archive.plans)
     log_times = [p.log_time_ns for p in archive.plans]
-    assert all(a < b for a, b in zip(log_times, log_times[1:]))  # they order the plans
+    assert all(a < b for a, b in zip(log_times[:-1], log_times[1:], strict=True))
 
     (err,) = archive.errors
     assert (err.path, err.stage, err.message, err.name, err.revision, err.saved_at_ns) == (

@@ -321,10 +321,14 @@ class ArchiveWriter:
         content_hash: str,
         revision: int,
         saved_at_ns: int,
+        result_json: bytes | None = None,
     ) -> None:
         """Archive one plan result on /gripwatch/plans and its drawing on /gripwatch/scene.
 
         Durable on return: both messages are in a closed chunk, written and fsync'ed.
+        ``result_json``: the whole result as ``encode`` writes it, made elsewhere (a
+        planning process); it is archived as given, and ``result`` (then perhaps a light
+        copy, ``gripwatch.watch.payload``) only draws the scene.
 
         Raises
         ------
@@ -341,7 +345,11 @@ class ArchiveWriter:
             saved_at_ns=saved_at_ns,
         )
         where = f"write_plan({path!r})"
-        data = encode(where, msg)
+        if result_json is None:
+            data = encode(where, msg)
+        else:  # "result" is the message's last key: the same bytes as encode(msg) gives
+            head = encode(where, {k: v for k, v in msg.items() if k != "result"})
+            data = b"".join((head[:-1], b',"result":', result_json, b"}"))
         try:
             scene = scene_update(
                 msg["result"],

@@ -32,6 +32,7 @@ class ArchiveOutput(Output):
             content_hash=rec.content_hash,
             revision=rec.revision,
             saved_at_ns=rec.saved_at_ns,
+            result_json=rec.result_json,
         )
 
     def error(self, rec: ErrorRecord) -> None:

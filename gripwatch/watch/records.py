@@ -63,6 +63,9 @@ class PlanRecord:
     previous: dict[str, Any] | None  # the part's previous plan in this session
     change: RevisionChange
     seconds: float  # planning time in the worker
+    # ``result`` encoded for the archive, when the worker did it; ``result`` is then a
+    # light copy of it (gripwatch.watch.payload)
+    result_json: bytes | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -44,6 +44,7 @@ from gripwatch.watch.decisions import (
 )
 from gripwatch.watch.observer import EVENT_FILTER, Notice, NoticeHandler, make_observer
 from gripwatch.watch.paths import PathRules, part_name
+from gripwatch.watch.payload import split_result
 from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output, PlanRecord
 from gripwatch.watch.workers import Done, Failed, PlanFn, WorkerPool
 
@@ -183,6 +184,7 @@ class WatchService:
             workers=watch.workers,
             timeout_s=watch.part_timeout_s,
             warm_up=import_mesh_code if default else None,
+            wire=split_result,
             clock=self._clock,
         )
         observer = make_observer(polling=self.polling, poll_interval_s=watch.poll_interval_s)
@@ -392,7 +394,7 @@ class WatchService:
                 job_id = self._next_job
                 self._next_job += 1
                 self._jobs[job_id] = _Job(key, name, path, sha, sig, now)
-                pool.submit(job_id, path, data)
+                pool.submit(job_id, path, data, name)
                 self._status(key, "planning")
 
     def _read(self, key: str) -> tuple[FileSig, bytes]:
@@ -423,9 +425,7 @@ class WatchService:
             revision = self._revisions.get(job.name, 0) + 1
             self._revisions[job.name] = revision
             if isinstance(o, Done):
-                result = o.result
-                if isinstance(result.get("part"), dict):
-                    result["part"]["name"] = job.name
+                result = o.result  # part.name set by the worker
                 previous = self._last_result.get(job.name)
                 self._last_result[job.name] = result
                 self.counts["planned"] += 1
@@ -444,6 +444,7 @@ class WatchService:
                         previous,
                         compare(previous, result),
                         o.seconds,
+                        o.result_json,
                     ),
                 )
             else:

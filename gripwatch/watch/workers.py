@@ -30,12 +30,14 @@ from typing import Any
 from gripwatch.config import Config
 from gripwatch.errors import GripwatchError
 
-__all__ = ["PlanFn", "Done", "Failed", "WorkerPool", "WorkerStartError"]
+__all__ = ["PlanFn", "WireFn", "Done", "Failed", "WorkerPool", "WorkerStartError"]
 
 _STOP_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 # plan_fn(path, data, config) -> an object with .result (dict) and .mesh
 PlanFn = Callable[[Path, bytes, Config], Any]
+# wire_fn(result) -> (the result the watcher gets, its archive bytes or None)
+WireFn = Callable[[dict[str, Any]], tuple[dict[str, Any], bytes | None]]
 
 
 class WorkerStartError(GripwatchError):
@@ -52,12 +54,17 @@ class WorkerStartError(GripwatchError):
 
 @dataclass(frozen=True, slots=True)
 class Done:
-    """A job planned: its result JSON and mesh, and the seconds it took in the worker."""
+    """A job planned: its result JSON and mesh, and the seconds it took in the worker.
+
+    ``result_json`` is the result encoded for the archive when the pool has a ``wire``
+    function (then ``result`` may be a light copy: ``gripwatch.watch.payload``).
+    """
 
     job_id: int
     result: dict[str, Any]
     mesh: Any
     seconds: float
+    result_json: bytes | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,9 +82,16 @@ class Failed:
 
 
 def _worker_main(
-    conn: Any, plan_fn: PlanFn, config: Config, warm_up: Callable[[], None] | None
+    conn: Any,
+    plan_fn: PlanFn,
+    config: Config,
+    warm_up: Callable[[], None] | None,
+    wire: WireFn | None,
 ) -> None:
-    """A worker's loop: plan each (job_id, path, data) and send back a plain tuple.
+    """A worker's loop: plan each (job_id, path, data, name) and send back a plain tuple.
+
+    ``name`` (the part's name, or None) goes into the result's ``part.name``, before
+    ``wire`` encodes it.
 
     Exceptions are sent as (stage, message) strings: GripwatchError subclasses carry
     constructor arguments that do not survive pickling.
@@ -95,11 +109,16 @@ def _worker_main(
             return
         if msg is None:
             return
-        job_id, path, data = msg
+        job_id, path, data, name = msg
         t0 = time.perf_counter()
         try:
             out = plan_fn(Path(path), data, config)
-            reply: tuple[Any, ...] = ("ok", job_id, out.result, out.mesh)
+            result, result_json = out.result, None
+            if name is not None and isinstance(result.get("part"), dict):
+                result["part"]["name"] = name
+            if wire is not None:
+                result, result_json = wire(result)
+            reply: tuple[Any, ...] = ("ok", job_id, result, out.mesh, result_json)
         except GripwatchError as exc:
             stage = str(getattr(exc, "stage", "plan"))
             problem = str(getattr(exc, "problem", exc))
@@ -121,7 +140,7 @@ class _Worker:
     job_id: int | None = None
     deadline: float = 0.0
     started: float = 0.0
-    pending: tuple[int, str, bytes] | None = None  # a job waiting for this worker's start
+    pending: tuple[int, str, bytes, str | None] | None = None  # waits for this worker's start
 
 
 class WorkerPool:
@@ -134,6 +153,8 @@ class WorkerPool:
     workers : number of processes, >= 1.
     timeout_s : a job running longer is killed (and its worker replaced).
     warm_up : a picklable function each worker runs once before taking jobs (imports).
+    wire : a picklable function each worker applies to a result before sending it back
+        (``gripwatch.watch.payload.split_result``: archive bytes made in the worker).
     clock : monotonic seconds.
     """
 
@@ -145,6 +166,7 @@ class WorkerPool:
         workers: int,
         timeout_s: float,
         warm_up: Callable[[], None] | None = None,
+        wire: WireFn | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if workers < 1:
@@ -154,6 +176,7 @@ class WorkerPool:
         self._size = workers
         self._timeout_s = timeout_s
         self._warm_up = warm_up
+        self._wire = wire
         self._clock = clock
         self._ctx = multiprocessing.get_context("spawn")
         self._workers: list[_Worker] = []
@@ -171,7 +194,7 @@ class WorkerPool:
         parent, child = self._ctx.Pipe(duplex=True)
         proc = self._ctx.Process(
             target=_worker_main,
-            args=(child, self._plan_fn, self._config, self._warm_up),
+            args=(child, self._plan_fn, self._config, self._warm_up, self._wire),
             name="gripwatch-worker",
             daemon=True,
         )
@@ -233,11 +256,12 @@ class WorkerPool:
         """Jobs in flight."""
         return sum(1 for w in self._workers if w.job_id is not None)
 
-    def submit(self, job_id: int, path: Path, data: bytes) -> None:
-        """Give a job to an idle worker (call only when :meth:`idle` > 0)."""
+    def submit(self, job_id: int, path: Path, data: bytes, name: str | None = None) -> None:
+        """Give a job to an idle worker (call only when :meth:`idle` > 0); ``name`` goes
+        into the result's ``part.name``."""
         for i, w in enumerate(self._workers):
             if w.ready and w.job_id is None:
-                job = (job_id, str(path), data)
+                job = (job_id, str(path), data, name)
                 if not self._send(w, job):
                     # it died while idle (killed, out of memory): the job waits for its
                     # replacement's start, then has its full time
@@ -248,7 +272,7 @@ class WorkerPool:
                 return
         raise RuntimeError("submit() called with no idle worker")
 
-    def _send(self, w: _Worker, job: tuple[int, str, bytes]) -> bool:
+    def _send(self, w: _Worker, job: tuple[int, str, bytes, str | None]) -> bool:
         """Hand ``job`` to ``w``; False when its process is gone."""
         try:
             w.conn.send(job)
@@ -300,7 +324,7 @@ class WorkerPool:
                     return None, True
                 w.job_id = None
                 if msg[0] == "ok":
-                    return Done(msg[1], msg[2], msg[3], msg[4]), True
+                    return Done(msg[1], msg[2], msg[3], msg[5], msg[4]), True
                 return Failed(msg[1], msg[2], msg[3], msg[5], msg[4]), True
         except (EOFError, OSError):
             pass  # the process died; handled below
