@@ -18,9 +18,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import rerun.blueprint as rrb
-
 from gripwatch.entities import PartPaths
+from gripwatch.rerun_env import rrb
 
 __all__ = ["MAX_TABS", "METRICS", "default_blueprint", "part_layout"]
 

@@ -12,9 +12,9 @@ from collections.abc import Mapping
 from typing import Any
 
 import pyarrow as pa  # type: ignore[import-untyped]
-import rerun as rr
 
 from gripwatch.drawing import ResultFormatError
+from gripwatch.rerun_env import rr
 
 __all__ = ["GRIP_COLUMNS", "grips_values", "plan_values"]
 

@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import rerun as rr
 
 from gripwatch.blueprint import METRICS
 from gripwatch.changes import bests
@@ -32,6 +31,7 @@ from gripwatch.drawing import (
 )
 from gripwatch.entities import PartPaths, drawing_paths, sanitize_part_name
 from gripwatch.grip_table import grips_values, plan_values
+from gripwatch.rerun_env import rr
 from gripwatch.sinks import Recording
 from gripwatch.summary import error_markdown, summary_markdown
 

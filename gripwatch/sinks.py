@@ -23,11 +23,10 @@ from pathlib import Path
 from types import TracebackType
 from urllib.parse import urlsplit
 
-import rerun as rr
-
 from gripwatch.blueprint import MAX_TABS, default_blueprint
 from gripwatch.config import RerunSettings
 from gripwatch.errors import GripwatchError
+from gripwatch.rerun_env import rr
 from gripwatch.webviewer import WebViewerServer, port_open, rerun_executable
 
 __all__ = [
@@ -218,6 +217,10 @@ class Recording:
     live : bool
         whether any sink listens (False when the only ones asked for were skipped).
 
+    ``footer`` False: the ``.rrd`` file gets no footer (the chunk index rerun keeps in
+    memory until the file is closed), for sessions that log without end; the file is a
+    valid recording all the same, and ``rerun rrd optimize`` adds an index.
+
     Raises
     ------
     SinkError
@@ -231,6 +234,7 @@ class Recording:
         *,
         application_id: str = "gripwatch",
         recording_name: str | None = None,
+        footer: bool = True,
     ) -> None:
         self.options = options
         self.notes: list[str] = []
@@ -246,7 +250,7 @@ class Recording:
         # Every value is checked before a process is started or a file is opened.
         connect = connect_url(options.connect) if options.connect else ""
         serve = parse_serve(options.serve) if options.serve else None
-        file_sink = _file_sink(Path(options.rrd)) if options.rrd else None
+        file_sink = _file_sink(Path(options.rrd), footer) if options.rrd else None
         try:
             sinks = self._open_sinks(file_sink, connect, serve)
             self.live = bool(sinks)
@@ -386,7 +390,7 @@ class Recording:
         self.close()
 
 
-def _file_sink(path: Path) -> rr.FileSink:
+def _file_sink(path: Path, footer: bool) -> rr.FileSink:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -395,4 +399,7 @@ def _file_sink(path: Path) -> rr.FileSink:
         raise SinkError("--rrd", str(path), "is a folder, expected a file name")
     if not os.access(path.parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
         raise SinkError("--rrd", str(path), "is not writable")
-    return rr.FileSink(path)
+    # The footer (an index of every chunk, for random access) is kept in memory until the
+    # file is closed, some 6 kB per chunk: a watcher logging ~27 chunks per plan grew by
+    # 0.18 MB per save with it.
+    return rr.FileSink(path, write_footer=footer)

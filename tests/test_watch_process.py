@@ -105,7 +105,16 @@ def test_a_stop_signal_leaves_a_closed_complete_archive_and_status_0(
     assert plans["bracket"].revision == 1
     assert archive.sessions[0].command == "watch"
     (rrd,) = rec.glob("*.rrd")
-    assert rrd.stat().st_size > 0
+    assert err == ""  # not even rerun's warning about the file's missing footer
+    # No footer: rerun keeps a footer's chunk index in memory until the file is closed,
+    # which grew a long-running watcher by 0.18 MB per save. rerun still reads it all.
+    from rerun.chunk import RrdReader
+    from rerun.error_utils import RerunWarning
+
+    with pytest.warns(RerunWarning, match="no footer"):
+        reader = RrdReader(rrd)
+    logged = {str(c.entity_path) for c in reader.stream()}
+    assert {"/bracket/grips", "/early/grips"} <= logged, sorted(logged)[:20]
 
 
 def test_sigterm_to_the_process_group_finishes_the_plan_in_flight(tmp_path: Path) -> None:

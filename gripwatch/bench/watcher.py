@@ -10,6 +10,10 @@
 - memory: 10,000 small parts saved at once into a folder watched by
   ``python -m gripwatch watch`` (1 worker, so nearly all of them wait in the queue);
   the watcher process's peak resident memory. Target: < 500 MB.
+- memory growth: 40 small parts saved again and again, each save planned, archived and
+  recorded; how much the watcher's resident memory grows per 1,000 saves after the first
+  few hundred. A long-running watcher must stay flat: no target is set, but the rerun
+  file's chunk index, which rerun keeps in memory, once made it 180 MB.
 """
 
 from __future__ import annotations
@@ -68,15 +72,19 @@ def grid_box_stl(n: int, size_mm: tuple[float, float, float], *, stretch: float 
 
 
 class _Clock(Output):
-    """Times each plan after the archive and the recording outputs have taken it."""
+    """Times each plan after the archive and the recording outputs have taken it.
 
-    def __init__(self) -> None:
-        self.plans: list[tuple[float, PlanRecord]] = []
+    ``keep`` False: count the plans without keeping their records (memory benchmarks).
+    """
+
+    def __init__(self, *, keep: bool = True) -> None:
+        self.plans: list[tuple[float, PlanRecord | None]] = []
+        self._keep = keep
         self._cv = threading.Condition()
 
     def plan(self, rec: PlanRecord) -> None:
         with self._cv:
-            self.plans.append((time.perf_counter(), rec))
+            self.plans.append((time.perf_counter(), rec if self._keep else None))
             self._cv.notify_all()
 
     def reset(self) -> None:
@@ -179,6 +187,7 @@ def _latency(config: Config, quick: bool) -> dict[str, Any]:
                 done_at = time.perf_counter()
                 clock.wait(i + 1, 120.0)
                 t, rec = clock.plans[i]
+                assert rec is not None
                 latencies.append(t - done_at)
                 worker_s.append(rec.seconds)
                 time.sleep(0.5)
@@ -297,12 +306,51 @@ def _memory(quick: bool) -> dict[str, Any]:
     }
 
 
+def _rss_mb() -> float:
+    with open("/proc/self/status", encoding="ascii") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def _memory_growth(config: Config, quick: bool) -> dict[str, Any]:
+    names, rounds, settle_rounds = 40, (15 if quick else 35), 5
+    config = replace(config, watch=replace(config.watch, workers=2))
+    contents = [_small_part(i) for i in range(50)]
+    rss: list[float] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "export"
+        folder.mkdir()
+        clock = _Clock(keep=False)
+
+        def play() -> None:
+            for r in range(rounds):
+                for k in range(names):  # every name gets a content it did not have
+                    (folder / f"p{k:02d}.stl").write_bytes(contents[(r * names + k) % 50])
+                clock.wait((r + 1) * names, 120.0)
+                if r + 1 in (settle_rounds, rounds):
+                    rss.append(_rss_mb())
+
+        _run_session(folder, config, clock, play)
+    saves = (rounds - settle_rounds) * names
+    return {
+        "section": "watcher",
+        "case": f"watcher memory growth over {saves:,} saves of {names} parts, archived "
+        f"and recorded ({rss[0]:.0f} -> {rss[1]:.0f} MB)",
+        "metric": "mb_per_1000_saves",
+        "value": (rss[1] - rss[0]) * 1000 / saves,
+        "target": None,
+    }
+
+
 def run(*, quick: bool = False) -> list[dict[str, Any]]:
-    """The three watcher benchmarks as rows ``{section, case, metric, value, target}``."""
+    """The watcher benchmarks as rows ``{section, case, metric, value, target}``."""
     config = load_config()
     return [
         _latency(config, quick),
         _throughput(config, quick, recording=True),
         _throughput(config, quick, recording=False),
         _memory(quick),
+        _memory_growth(config, quick),
     ]

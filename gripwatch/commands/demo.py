@@ -176,6 +176,7 @@ def run(args: argparse.Namespace) -> int:
             command="demo",
             extra_outputs=[progress],
             live_tty=False,
+            rrd_footer=True,  # a few saves: the index costs little and helps readers
         ) as session:
             print(f"demo: saving bundled parts into {folder}", flush=True)
             print_notes(session.notes)

@@ -65,6 +65,7 @@ def open_session(
     out: TextIO | None = None,
     live_tty: bool | None = None,
     live: bool = True,
+    rrd_footer: bool = False,
 ) -> Iterator[Session]:
     """Open the archive and the recording, build the service; close both at the end.
 
@@ -72,6 +73,8 @@ def open_session(
     ``--connect``); without ``--rrd`` the recording goes to
     ``<recordings>/gripwatch-<UTC stamp>.rrd``. ``live_tty`` None: a redrawn table on
     a terminal, plain lines elsewhere; ``live`` False: no terminal view at all.
+    ``rrd_footer``: give the ``.rrd`` its chunk index, which rerun keeps in memory until
+    the file is closed (some 0.18 MB per save); only for sessions known to be short.
     """
     from gripwatch.archive import ArchiveWriter
     from gripwatch.rerun_log import PlanLogger
@@ -92,7 +95,12 @@ def open_session(
             )
         )
         recording = stack.enter_context(
-            Recording(options, application_id="gripwatch", recording_name=f"gripwatch {command}")
+            Recording(
+                options,
+                application_id="gripwatch",
+                recording_name=f"gripwatch {command}",
+                footer=rrd_footer,
+            )
         )
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
         outputs: list[Output] = [ArchiveOutput(writer), RerunOutput(logger)]

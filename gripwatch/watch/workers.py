@@ -341,6 +341,7 @@ class WorkerPool:
                         now - w.started,
                     ), False
                 return None, True
+        w.process.join(1.0)  # its pipe closes a moment before it has an exit code
         code = w.process.exitcode
         dead_job = w.job_id
         self._stop(w)
