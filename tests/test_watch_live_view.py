@@ -77,3 +77,22 @@ def test_words_for_results_and_errors() -> None:
     assert best_grip_text(result([])) == "no grip"
     assert error_text("timeout", "") == "planning took too long"
     assert error_text("unknown-stage", "x") == "unknown-stage: x"
+
+
+def test_a_newline_or_escape_in_a_name_or_message_stays_on_its_line() -> None:
+    # A file may be named "a\nb.stl", and a loader's message may hold a newline: each
+    # happening used to break into two lines (a terminal escape would redraw the screen).
+    odd = Path("/x/a\nb.stl")
+    plain = io.StringIO()
+    view = LiveView(plain, tty=False)
+    view.error(ErrorRecord("a\nb.stl", "a\nb", odd, 1, 0, "load", "bad\nheader \x1b[2J"))
+    view.close()
+    assert plain.getvalue() == ("a\\nb r1: error: could not load the part: bad\\nheader "
+                                "\\x1b[2J (/x/a\\nb.stl)\n")
+    table = io.StringIO()
+    view = LiveView(table, tty=True, size=(100, 30))
+    view.error(ErrorRecord("a\nb.stl", "a\nb", odd, 1, 0, "load", "bad\nheader"))
+    view.close()
+    drawn = table.getvalue()
+    assert "a\\nb" in drawn and "\x1b[2J" not in drawn
+    assert drawn.count("\n") == drawn.count("\x1b[K\n")  # every line break is the view's own

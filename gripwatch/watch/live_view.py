@@ -23,7 +23,16 @@ from gripwatch.watch.records import (
     PlanRecord,
 )
 
-__all__ = ["LiveView", "best_grip_text", "error_text"]
+__all__ = ["LiveView", "best_grip_text", "error_text", "one_line"]
+
+# Control characters shown as escapes: a file name or an error message holding a newline
+# (or a terminal escape) must not break a line of the view or redraw the terminal.
+_ESCAPES = {c: repr(chr(c))[1:-1] for c in [*range(0x20), 0x7F]}
+
+
+def one_line(text: str) -> str:
+    """``text`` with its control characters as escapes (a newline as ``\\n``)."""
+    return text.translate(_ESCAPES)
 
 
 def _num(x: float) -> str:
@@ -165,6 +174,7 @@ class LiveView(Output):
         self._dirty = True
 
     def _say(self, line: str, row: _Row | None = None) -> None:
+        line = one_line(line)
         if not self._tty:
             print(line, file=self._out, flush=True)
             return
@@ -183,8 +193,10 @@ class LiveView(Output):
         lines = [f"{'PART':<24} {'REV':>4}  {'STATUS':<10} {'GRIPS: BEST':<34} CHANGE"]
         for r in shown:
             rev = f"r{r.revision}" if r.revision else "-"
+            name = one_line(r.name)
             lines.append(
-                f"{r.name[:24]:<24} {rev:>4}  {r.status[:10]:<10} {r.best[:34]:<34} {r.change}"
+                f"{name[:24]:<24} {rev:>4}  {r.status[:10]:<10} {r.best[:34]:<34} "
+                f"{one_line(r.change)}"
             )
         if hidden:
             lines.append(f"... and {hidden} more parts")
