@@ -381,3 +381,36 @@ def test_parts_still_queued_when_the_watcher_stops_are_each_said_not_planned(
     assert said == [f"{name}: not planned, the watcher stopped first; it is planned at the next "
                     "start" for name in ("a", "b", "c")]
     assert out.plans == [] and out.errors == []
+
+
+@pytest.mark.parametrize("polling", [False, True])
+def test_a_watched_folder_deleted_and_made_again_is_watched_again(
+    tmp_path: Path, polling: bool
+) -> None:
+    # The designer deletes the export folder and exports into a new one of the same name:
+    # the watcher used to go on running, said nothing, and never saw another save.
+    import shutil
+
+    folder = tmp_path / "export"
+    folder.mkdir()
+    out = Collect()
+    svc = WatchService(folder, config(poll_interval_s=0.2), outputs=[out],
+                       plan_fn=plan_with_delay, polling=polling, out=io.StringIO())
+    with running(svc):
+        write_atomic(folder / "a.geojson", square(2))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        shutil.rmtree(folder)
+        out.wait_for(lambda o: any("is gone" in n.text for n in o.notes))
+        folder.mkdir()
+        out.wait_for(lambda o: any("is back" in n.text for n in o.notes))
+        write_atomic(folder / "b.geojson", square(3))
+        out.wait_for(lambda o: len(o.plans) >= 2)
+        write_atomic(folder / "b.geojson", square(4))  # and its next save too
+        out.wait_for(lambda o: len(o.plans) >= 3)
+    assert [(p.name, p.result["slice"]["area"]) for p in out.plans] == [
+        ("a", 4.0), ("b", 9.0), ("b", 16.0)]
+    assert [n.text for n in out.notes] == [
+        f"the watched folder {folder} is gone; waiting for it to be back",
+        f"the watched folder {folder} is back",
+    ]
+    assert [(e.name, e.kind) for e in out.events if e.kind == "deleted"] == [("a", "deleted")]

@@ -37,7 +37,7 @@ from watchdog.observers.api import BaseObserver
 from gripwatch.watch.decisions import Change
 from gripwatch.watch.paths import PathRules
 
-__all__ = ["Notice", "NoticeHandler", "make_observer", "EVENT_FILTER"]
+__all__ = ["Notice", "NoticeHandler", "RootGuard", "make_observer", "EVENT_FILTER"]
 
 # Everything but opened, closed-without-write and attribute events: reading a file to
 # hash it must not produce an event of its own.
@@ -136,3 +136,55 @@ def make_observer(*, polling: bool, poll_interval_s: float) -> BaseObserver:
     if Observer is InotifyObserver:
         return InotifyObserver(generate_full_events=True)
     return Observer()
+
+
+class RootGuard:
+    """Keeps the observer on the watched folder when the folder itself goes and comes back.
+
+    A designer may delete the export folder and export into a new one of the same name.
+    inotify's watch of a deleted folder is gone for good, so without this the watcher
+    would go on running and see nothing. :meth:`check`, called often, looks at the folder
+    at most every ``every_s`` seconds and says when it is gone or back; on its return the
+    observer is pointed at the new folder (the caller then rescans it).
+    """
+
+    def __init__(
+        self,
+        observer: BaseObserver,
+        handler: FileSystemEventHandler,
+        root: str,
+        *,
+        every_s: float = 1.0,
+    ) -> None:
+        self._observer = observer
+        self._handler = handler
+        self._root = root
+        self._every_s = every_s
+        self._next = 0.0
+        self._there = True
+        self.schedule()
+
+    def schedule(self) -> None:
+        """(Re)point the observer at the folder, recursively, without open/close events."""
+        self._observer.unschedule_all()
+        self._observer.schedule(
+            self._handler, self._root, recursive=True, event_filter=EVENT_FILTER
+        )
+
+    def check(self, now: float) -> str | None:
+        """"gone" or "back" when the folder went or returned since the last look, else None."""
+        if now < self._next:
+            return None
+        self._next = now + self._every_s
+        there = os.path.isdir(self._root)
+        if there == self._there:
+            return None
+        self._there = there
+        if not there:
+            return "gone"
+        try:
+            self.schedule()
+        except OSError:  # gone again at once: the next look tells
+            self._there = False
+            return None
+        return "back"

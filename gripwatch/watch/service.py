@@ -42,7 +42,7 @@ from gripwatch.watch.decisions import (
     TooLarge,
     Unchanged,
 )
-from gripwatch.watch.observer import EVENT_FILTER, Notice, NoticeHandler, make_observer
+from gripwatch.watch.observer import Notice, NoticeHandler, RootGuard, make_observer
 from gripwatch.watch.paths import PathRules, part_name
 from gripwatch.watch.payload import split_result
 from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output, PlanRecord
@@ -143,6 +143,7 @@ class WatchService:
         self._last_result: dict[str, dict[str, Any]] = {}
         self._noted_links: set[str] = set()
         self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
+        self._guard: RootGuard | None = None  # while run() runs
         self.ready = threading.Event()  # set once the observer runs
         self.counts = {"planned": 0, "errors": 0, "unchanged": 0, "deleted": 0, "moved": 0}
 
@@ -194,11 +195,8 @@ class WatchService:
         self._wake_r, self._wake_w = wake_r, wake_w
         try:
             pool.start()
-            observer.schedule(
-                NoticeHandler(self.rules, self._emit),
-                str(self.rules.root),
-                recursive=True,
-                event_filter=EVENT_FILTER,
+            self._guard = RootGuard(
+                observer, NoticeHandler(self.rules, self._emit), str(self.rules.root)
             )
             observer.start()
             print(f"watching {self.rules.root}", file=self._out, flush=True)
@@ -236,6 +234,7 @@ class WatchService:
         self._take_notices(now)
         self._outcomes(pool.collect())
         self._looks(now)
+        self._root_gone_or_back(now)
         self._dispatch(pool, self._clock())
         for o in self._outputs:
             o.tick(now)
@@ -246,6 +245,15 @@ class WatchService:
                 pass
         except BlockingIOError:
             pass  # drained
+
+    def _root_gone_or_back(self, now: float) -> None:
+        change = self._guard.check(now) if self._guard is not None else None
+        if change == "gone":
+            text = f"the watched folder {self.rules.root} is gone; waiting for it to be back"
+            self._send("note", NoteRecord("", text))
+        elif change == "back":
+            self._send("note", NoteRecord("", f"the watched folder {self.rules.root} is back"))
+            self._scan("", now, vanish_missing=True)
 
     # -- notices -----------------------------------------------------------------------
 
