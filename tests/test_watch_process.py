@@ -131,15 +131,18 @@ def test_sigterm_to_the_process_group_finishes_the_plan_in_flight(tmp_path: Path
     settings.write_text("[watch]\nworkers = 1\nshutdown_grace_s = 120.0\n")
     w = Watcher(folder, rec, "--config", str(settings), group=True)
     w.wait_line("watching ")
-    big = {"type": "Feature", "properties": {}, "geometry": mapping(star(512))}
+    write_atomic(folder / "first.geojson", square(2))
+    w.wait_line("first r1:")  # the worker is up
+    big = {"type": "Feature", "properties": {}, "geometry": mapping(star(1024))}
     write_atomic(folder / "big.geojson", json.dumps(big).encode())
     write_atomic(folder / "small.geojson", square(2))  # waits for the one worker
-    time.sleep(1.5)  # the big part is in flight: it plans for seconds
+    time.sleep(1.5)  # the big part is in flight (0.5 s to settle, then seconds of planning)
     status, err = w.finish(signal.SIGTERM, group=True)
     assert status == 0, err
     said = {s.split(":")[0].split(" ")[0]: s for s in w.lines}
     assert "grips" in said["big"] and "error" not in said["big"], w.lines
-    assert said["small"].startswith("small: not planned") or "small r1" in said["small"]
+    assert said["small"] == "small: not planned, the watcher stopped first; it is planned at " \
+        "the next start", w.lines
     (mcap_file,) = sorted(rec.glob("*.mcap"))
     assert said["archive"] == f"archive: {mcap_file}"
     archive = read_archive([mcap_file])

@@ -374,8 +374,8 @@ def test_parts_still_queued_when_the_watcher_stops_are_each_said_not_planned(
         for name in ("a", "b", "c"):
             (tmp_path / f"{name}.geojson").write_bytes(square(3, tag=name, sleep_s=5.0))
         deadline = time.monotonic() + 30
-        while svc.decider.queued() < 2 and time.monotonic() < deadline:
-            time.sleep(0.05)  # one part in the worker, two waiting for it
+        while svc.decider.queued() != 2 and time.monotonic() < deadline:
+            time.sleep(0.05)  # one part in the worker (once it has started), two waiting
         assert svc.decider.queued() == 2
     said = sorted(n.text for n in out.notes)
     assert said == [f"{name}: not planned, the watcher stopped first; it is planned at the next "

@@ -13,7 +13,7 @@
 - memory growth: 40 small parts saved again and again, each save planned, archived and
   recorded; how much the watcher's resident memory grows per 1,000 saves after the first
   few hundred. A long-running watcher must stay flat: no target is set, but the rerun
-  file's chunk index, which rerun keeps in memory, once made it 180 MB.
+  file's chunk index, which rerun keeps in memory, once made it 220 MB.
 """
 
 from __future__ import annotations

@@ -7,8 +7,9 @@ the planner get the same bytes), submits it, and hands every plan, error and eve
 the outputs in order. It waits on one ``multiprocessing.connection.wait`` call for the
 wake-up pipe, the workers' replies and their deaths, so it sleeps when nothing happens.
 
-Revisions are counted per part name within the session: revision n is the n-th saved
-content of that part that was planned or failed. ``saved_at_ns`` is the file's mtime.
+Revisions are counted per part name within the session (``gripwatch.watch.reporter``):
+revision n is the n-th saved content of that part that was planned or failed.
+``saved_at_ns`` is the file's mtime.
 """
 
 from __future__ import annotations
@@ -27,7 +28,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
-from gripwatch.changes import compare
 from gripwatch.config import Config
 from gripwatch.watch.decisions import (
     Change,
@@ -45,7 +45,8 @@ from gripwatch.watch.decisions import (
 from gripwatch.watch.observer import Notice, NoticeHandler, RootGuard, make_observer
 from gripwatch.watch.paths import PathRules, part_name
 from gripwatch.watch.payload import split_result
-from gripwatch.watch.records import ErrorRecord, EventRecord, NoteRecord, Output, PlanRecord
+from gripwatch.watch.records import EventRecord, NoteRecord, Output
+from gripwatch.watch.reporter import Reporter
 from gripwatch.watch.workers import Done, Failed, PlanFn, WorkerPool
 
 __all__ = ["WatchService", "default_plan_fn", "import_mesh_code"]
@@ -129,7 +130,8 @@ class WatchService:
         self.decider = Decider(
             Timing.from_settings(config.watch, config.part, polling=self.polling)
         )
-        self._outputs = list(outputs)
+        self.reporter = Reporter(outputs)
+        self.counts = self.reporter.counts
         self._plan_fn = plan_fn
         self._out = out if out is not None else sys.stdout
         self._clock = clock
@@ -139,13 +141,10 @@ class WatchService:
         self._cancel = False
         self._jobs: dict[int, _Job] = {}
         self._next_job = 1
-        self._revisions: dict[str, int] = {}
-        self._last_result: dict[str, dict[str, Any]] = {}
         self._noted_links: set[str] = set()
         self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
         self._guard: RootGuard | None = None  # while run() runs
         self.ready = threading.Event()  # set once the observer runs
-        self.counts = {"planned": 0, "errors": 0, "unchanged": 0, "deleted": 0, "moved": 0}
 
     # -- control from other threads and signal handlers --------------------------------
 
@@ -215,8 +214,7 @@ class WatchService:
                 for key in self.decider.waiting():  # never handed to a worker
                     self._send("note", NoteRecord(key, _not_planned(part_name(key))))
             finally:
-                for o in self._outputs:
-                    o.close()
+                self.reporter.close()
                 self._wake_r = self._wake_w = -1  # before closing: the numbers get reused
                 os.close(wake_r)
                 os.close(wake_w)
@@ -236,8 +234,7 @@ class WatchService:
         self._looks(now)
         self._root_gone_or_back(now)
         self._dispatch(pool, self._clock())
-        for o in self._outputs:
-            o.tick(now)
+        self.reporter.tick(now)
 
     def _drain_wake(self) -> None:
         try:
@@ -424,73 +421,29 @@ class WatchService:
         for o in outcomes:
             job = self._jobs.pop(o.job_id)
             self.decider.finished(job.key)
-            if isinstance(o, Failed) and o.stage == "cancelled":
-                self._send(
-                    "note",
-                    NoteRecord(job.key, _not_planned(job.name)),
-                )
-                continue
-            revision = self._revisions.get(job.name, 0) + 1
-            self._revisions[job.name] = revision
             if isinstance(o, Done):
-                result = o.result  # part.name set by the worker
-                previous = self._last_result.get(job.name)
-                self._last_result[job.name] = result
-                self.counts["planned"] += 1
-                self._send(
-                    "plan",
-                    PlanRecord(
-                        job.key,
-                        job.name,
-                        job.path,
-                        revision,
-                        job.sha256,
-                        job.sig.size,
-                        job.sig.mtime_ns,
-                        result,
-                        o.mesh,
-                        previous,
-                        compare(previous, result),
-                        o.seconds,
-                        o.result_json,
-                    ),
+                self.reporter.plan(
+                    key=job.key, name=job.name, path=job.path, sha256=job.sha256,
+                    size=job.sig.size, saved_at_ns=job.sig.mtime_ns, done=o,
                 )
+            elif o.stage == "cancelled":
+                self._send("note", NoteRecord(job.key, _not_planned(job.name)))
             else:
-                self.counts["errors"] += 1
-                if o.detail:
-                    print(o.detail, file=sys.stderr, flush=True)
-                self._send(
-                    "error",
-                    ErrorRecord(
-                        job.key,
-                        job.name,
-                        job.path,
-                        revision,
-                        job.sig.mtime_ns,
-                        o.stage,
-                        o.message,
-                        job.sha256,
-                        o.detail,
-                    ),
+                self.reporter.error(
+                    key=job.key, name=job.name, path=job.path, saved_at_ns=job.sig.mtime_ns,
+                    stage=o.stage, message=o.message, sha256=job.sha256, detail=o.detail,
                 )
 
     def _error_now(self, key: str, sig: FileSig, stage: str, message: str) -> None:
-        name = part_name(key)
-        revision = self._revisions.get(name, 0) + 1
-        self._revisions[name] = revision
-        self.counts["errors"] += 1
-        self._send(
-            "error",
-            ErrorRecord(key, name, self.rules.path_of(key), revision, sig.mtime_ns, stage, message),
+        self.reporter.error(
+            key=key, name=part_name(key), path=self.rules.path_of(key),
+            saved_at_ns=sig.mtime_ns, stage=stage, message=message,
         )
 
     # -- outputs -----------------------------------------------------------------------
 
     def _send(self, method: str, rec: Any) -> None:
-        for o in self._outputs:
-            getattr(o, method)(rec)
+        self.reporter.send(method, rec)
 
     def _status(self, key: str, status: str) -> None:
-        name = part_name(key)
-        for o in self._outputs:
-            o.status(key, name, status)
+        self.reporter.status(key, part_name(key), status)
