@@ -9,6 +9,8 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,10 +40,21 @@ def plan_then_die_idle(path: Path, data: bytes, config: Any) -> _Out:
     return _Out({"pid": os.getpid(), "data": data.decode()})
 
 
-def _pool(plan_fn: Any) -> WorkerPool:
+@contextmanager
+def _first_done(plan_fn: Any) -> Iterator[tuple[WorkerPool, Done]]:
+    """One worker, started, and the outcome of its first job (data b"first")."""
     pool = WorkerPool(plan_fn, load_config(), workers=1, timeout_s=60.0)
     pool.start()
-    return pool
+    try:
+        _until_idle(pool)
+        pool.submit(1, Path("a.geojson"), b"first")
+        done = _outcome(pool)
+        # the old pool ignored SIGINT only: "the planning process died (exit code -15)"
+        assert isinstance(done, Done), done
+        assert (done.job_id, done.result["data"]) == (1, "first")
+        yield pool, done
+    finally:
+        pool.close(grace_s=0.0)
 
 
 def _until_idle(pool: WorkerPool, timeout_s: float = 60.0) -> None:
@@ -64,29 +77,15 @@ def _outcome(pool: WorkerPool, timeout_s: float = 60.0) -> Done | Failed:
 
 
 def test_stop_signals_to_a_worker_do_not_end_its_plan() -> None:
-    pool = _pool(plan_after_stop_signals)
-    try:
-        _until_idle(pool)
-        pool.submit(1, Path("a.geojson"), b"first")
-        done = _outcome(pool)
-        # the old pool ignored SIGINT only: "the planning process died (exit code -15)"
-        assert isinstance(done, Done), done
-        assert (done.job_id, done.result["data"]) == (1, "first")
+    with _first_done(plan_after_stop_signals) as (pool, done):
         assert pool.replaced == 0
         pool.submit(2, Path("b.geojson"), b"second")  # the same process, still alive
         again = _outcome(pool)
         assert isinstance(again, Done) and again.result["pid"] == done.result["pid"]
-    finally:
-        pool.close(grace_s=0.0)
 
 
 def test_a_job_for_a_worker_that_died_idle_is_planned_by_its_replacement() -> None:
-    pool = _pool(plan_then_die_idle)
-    try:
-        _until_idle(pool)
-        pool.submit(1, Path("a.geojson"), b"first")
-        first = _outcome(pool)
-        assert isinstance(first, Done)
+    with _first_done(plan_then_die_idle) as (pool, first):
         time.sleep(1.0)  # it dies; nothing has looked at the pool since
         # the old pool's submit raised BrokenPipeError here, and the watcher ended (exit 0)
         pool.submit(2, Path("b.geojson"), b"second")
@@ -95,8 +94,6 @@ def test_a_job_for_a_worker_that_died_idle_is_planned_by_its_replacement() -> No
         assert (second.job_id, second.result["data"]) == (2, "second")
         assert second.result["pid"] != first.result["pid"]
         assert pool.replaced == 1
-    finally:
-        pool.close(grace_s=0.0)
 
 
 def test_a_broken_pipe_that_is_not_stdout_is_a_bug_with_its_traceback() -> None:
