@@ -15,6 +15,7 @@ from typing import Any
 
 from gripwatch.changes import RevisionChange, bests, compare
 from gripwatch.replay import ReplayItem, ReplayPlan
+from gripwatch.text import one_line
 
 __all__ = [
     "HistoryRow",
@@ -165,13 +166,13 @@ def format_history(histories: Iterable[PartHistory]) -> str:
         table = [head] + [_cells(r) for r in h.rows]
         widths = [max(len(line[i]) for line in table) for i in range(len(head) - 1)]
         right = {0, 4, 5, 6}  # numbers align right
-        lines = [f"{h.name}  ({', '.join(h.paths)}{units})"]
+        lines = [one_line(f"{h.name}  ({', '.join(h.paths)}{units})")]
         for line in table:
             cells = [
                 c.rjust(w) if i in right else c.ljust(w)
                 for i, (c, w) in enumerate(zip(line, widths, strict=False))
             ]
-            lines.append(("  " + "  ".join(cells) + "  " + line[-1]).rstrip())
+            lines.append(one_line("  " + "  ".join(cells) + "  " + line[-1]).rstrip())
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
 

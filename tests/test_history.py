@@ -164,3 +164,20 @@ def test_inputs_none_of_which_can_be_read_are_an_error(
         assert "note: junk.mcap: not an MCAP file" in capsys.readouterr().err
         assert main([*command, str(empty)]) == 1
         assert capsys.readouterr().err.startswith(f"note: {empty}: no .mcap files in this folder")
+
+
+def test_a_name_with_a_newline_or_an_escape_stays_on_its_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # history printed names raw: "a\nb" took two lines, "\x1b[31m" recoloured the terminal
+    with ArchiveWriter(tmp_path / "n.mcap", session=session()) as w:
+        w.write_plan(u_result(), path="/p/a\nb \x1b[31m.stl", name="a\nb \x1b[31m",
+                     content_hash=HASH_A, revision=1, saved_at_ns=T0_NS)
+        w.write_error(path="/p/a\nb \x1b[31m.stl", stage="load", message="bad\nheader",
+                      name="a\nb \x1b[31m", revision=2, saved_at_ns=T0_NS + 1)
+    status, out, _err = _run([str(w.paths[0])], capsys)
+    assert status == 0
+    lines = out.splitlines()
+    assert lines[0] == "a\\nb \\x1b[31m  (/p/a\\nb \\x1b[31m.stl, lengths in mm)"
+    assert "\x1b" not in out and len(lines) == 4  # the header, the column names, 2 rows
+    assert lines[3].endswith("bad\\nheader")

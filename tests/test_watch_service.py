@@ -401,6 +401,9 @@ def test_a_watched_folder_deleted_and_made_again_is_watched_again(
         out.wait_for(lambda o: len(o.plans) >= 1)
         shutil.rmtree(folder)
         out.wait_for(lambda o: any("is gone" in n.text for n in o.notes))
+        # its part is deleted while the folder is gone (the polling observer used to say
+        # so only once the folder was back)
+        out.wait_for(lambda o: any(e.kind == "deleted" for e in o.events))
         folder.mkdir()
         out.wait_for(lambda o: any("is back" in n.text for n in o.notes))
         write_atomic(folder / "b.geojson", square(3))
@@ -414,3 +417,51 @@ def test_a_watched_folder_deleted_and_made_again_is_watched_again(
         f"the watched folder {folder} is back",
     ]
     assert [(e.name, e.kind) for e in out.events if e.kind == "deleted"] == [("a", "deleted")]
+
+
+@pytest.mark.parametrize("polling", [False, True])
+def test_a_watched_folder_replaced_between_two_looks_is_watched_again(
+    tmp_path: Path, polling: bool
+) -> None:
+    # Deleted and made again at once: the folder looked the same to a check of whether
+    # it is there, and inotify stayed on the deleted one for good.
+    import shutil
+
+    folder = tmp_path / "export"
+    folder.mkdir()
+    out = Collect()
+    svc = WatchService(folder, config(poll_interval_s=0.2), outputs=[out],
+                       plan_fn=plan_with_delay, polling=polling, out=io.StringIO())
+    with running(svc):
+        write_atomic(folder / "a.geojson", square(2))
+        out.wait_for(lambda o: len(o.plans) >= 1)
+        shutil.rmtree(folder)
+        folder.mkdir()
+        write_atomic(folder / "b.geojson", square(3))
+        out.wait_for(lambda o: len(o.plans) >= 2)
+    assert [(p.name, p.result["slice"]["area"]) for p in out.plans] == [("a", 4.0), ("b", 9.0)]
+    assert ("a", "deleted") in [(e.name, e.kind) for e in out.events]
+    gone = f"the watched folder {folder} is gone; waiting for it to be back"
+    assert [n.text for n in out.notes] in (
+        [gone, f"the watched folder {folder} is back"],  # inotify saw the folder go
+        [f"the watched folder {folder} was replaced by a new one; watching it"],  # a new inode
+        [],  # the polling observer, when it saw the new folder's file before the check
+    )
+
+
+def test_parts_still_settling_when_the_watcher_stops_are_said_not_planned(
+    tmp_path: Path,
+) -> None:
+    # Saved, but not yet past debounce and stability when the stop came: no line at all.
+    out = Collect()
+    svc = service(tmp_path, out, debounce_s=30.0)
+    with running(svc):
+        (tmp_path / "late.geojson").write_bytes(square(3))
+        (tmp_path / "gone.geojson").write_bytes(square(3))
+        deadline = time.monotonic() + 30
+        while len(svc.decider.pending()) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        (tmp_path / "gone.geojson").unlink()  # deleted meanwhile: nothing to plan later
+    assert [n.text for n in out.notes] == [
+        "late: not planned, the watcher stopped first; it is planned at the next start"]
+    assert out.plans == [] and out.errors == []

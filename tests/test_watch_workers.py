@@ -112,3 +112,30 @@ def test_a_broken_pipe_that_is_not_stdout_is_a_bug_with_its_traceback() -> None:
                           timeout=60)
     assert done.returncode == 1
     assert "Traceback" in done.stderr and "BrokenPipeError" in done.stderr
+
+
+def _children() -> set[int]:
+    pids: set[int] = set()
+    for task in Path("/proc/self/task").iterdir():
+        pids |= {int(p) for p in (task / "children").read_text().split()}
+    return pids
+
+
+def test_a_worker_signalled_while_it_starts_still_starts() -> None:
+    # Ctrl-C reaches the whole process group: a worker still importing the planner used
+    # to die of it, with a KeyboardInterrupt traceback on the terminal.
+    before = _children()
+    pool = WorkerPool(plan_then_die_idle, load_config(), workers=1, timeout_s=60.0)
+    pool.start()
+    try:
+        (pid,) = _children() - before
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            os.kill(pid, sig)  # at once: long before its imports are done
+        _until_idle(pool)
+        assert pool.replaced == 0
+        status = Path(f"/proc/{pid}/status").read_text()
+        ignored = int(next(ln for ln in status.splitlines() if ln.startswith("SigIgn:"))
+                      .split()[1], 16)
+        assert ignored & (1 << (signal.SIGINT - 1)) and ignored & (1 << (signal.SIGTERM - 1))
+    finally:
+        pool.close(grace_s=0.0)

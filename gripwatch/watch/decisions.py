@@ -299,6 +299,15 @@ class Decider:
         """The keys of the reads waiting for a worker, oldest first."""
         return list(self._ready)
 
+    def pending(self) -> list[str]:
+        """Every file with work not yet begun: reads waiting for a worker (oldest first),
+        then files waiting for their next look (settling, or not yet closed)."""
+        looks = [
+            k for k, e in self._entries.items()
+            if e.due is not None and k not in self._ready and k not in self._busy
+        ]
+        return [*self._ready, *looks]
+
     def read_ok(
         self, key: str, sig: FileSig, sha256: str, now: float
     ) -> Submit | Unchanged | Retry:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any, TextIO
 
 from gripwatch.numbers import tidy
+from gripwatch.text import one_line
 from gripwatch.watch.records import (
     STAGE_WORDS,
     ErrorRecord,
@@ -23,16 +24,7 @@ from gripwatch.watch.records import (
     PlanRecord,
 )
 
-__all__ = ["LiveView", "best_grip_text", "error_text", "one_line"]
-
-# Control characters shown as escapes: a file name or an error message holding a newline
-# (or a terminal escape) must not break a line of the view or redraw the terminal.
-_ESCAPES = {c: repr(chr(c))[1:-1] for c in [*range(0x20), 0x7F]}
-
-
-def one_line(text: str) -> str:
-    """``text`` with its control characters as escapes (a newline as ``\\n``)."""
-    return text.translate(_ESCAPES)
+__all__ = ["LiveView", "best_grip_text", "error_text"]
 
 
 def _num(x: float) -> str:

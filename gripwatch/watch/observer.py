@@ -16,6 +16,7 @@ inotify, moves that cross the folder's edge are reported as half moves
 from __future__ import annotations
 
 import os
+import stat
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -60,7 +61,8 @@ class Notice:
 
     ``what`` is "file" (``key`` had ``change``), "moved" (``key`` renamed to
     ``dest``), "dir_new" (scan the directory ``key``), "dir_gone" (every file under
-    ``key`` may be gone) or "lost" (events were lost: rescan everything).
+    ``key`` may be gone), "root_gone" (the watched folder itself was deleted or moved)
+    or "lost" (events were lost: rescan everything).
     """
 
     what: str
@@ -111,7 +113,9 @@ class NoticeHandler(FileSystemEventHandler):
         out: list[Notice] = []
         if isinstance(event, DirDeletedEvent | DirMovedEvent) and src:
             skey = self._rules.dir_key(src)
-            if skey is not None and skey != "":
+            if skey == "":  # the watched folder itself (inotify's watch of it ends here)
+                out.append(Notice("root_gone"))
+            elif skey is not None:
                 out.append(Notice("dir_gone", skey))
         if isinstance(event, DirCreatedEvent | DirMovedEvent):
             target = dest if isinstance(event, DirMovedEvent) else src
@@ -144,8 +148,9 @@ class RootGuard:
     A designer may delete the export folder and export into a new one of the same name.
     inotify's watch of a deleted folder is gone for good, so without this the watcher
     would go on running and see nothing. :meth:`check`, called often, looks at the folder
-    at most every ``every_s`` seconds and says when it is gone or back; on its return the
-    observer is pointed at the new folder (the caller then rescans it).
+    at most every ``every_s`` seconds and says when it went, came back, or was replaced
+    by another folder between two looks (by device and inode); when there is a folder
+    again, the observer is pointed at it (the caller then rescans it).
     """
 
     def __init__(
@@ -161,8 +166,15 @@ class RootGuard:
         self._root = root
         self._every_s = every_s
         self._next = 0.0
-        self._there = True
+        self._ident = self._identity()
         self.schedule()
+
+    def _identity(self) -> tuple[int, int] | None:
+        try:
+            st = os.stat(self._root)
+        except OSError:
+            return None
+        return (st.st_dev, st.st_ino) if stat.S_ISDIR(st.st_mode) else None
 
     def schedule(self) -> None:
         """(Re)point the observer at the folder, recursively, without open/close events."""
@@ -171,20 +183,30 @@ class RootGuard:
             self._handler, self._root, recursive=True, event_filter=EVENT_FILTER
         )
 
+    def lost(self) -> bool:
+        """The observer saw the folder itself go: True unless that was known already.
+
+        A folder made again at once can have the old one's inode, so the next look would
+        find nothing changed; after this, it finds the folder "back".
+        """
+        known, self._ident = self._ident is None, None
+        self._next = 0.0
+        return not known
+
     def check(self, now: float) -> str | None:
-        """"gone" or "back" when the folder went or returned since the last look, else None."""
+        """"gone", "back" or "replaced" when the folder changed since the last look."""
         if now < self._next:
             return None
         self._next = now + self._every_s
-        there = os.path.isdir(self._root)
-        if there == self._there:
+        ident, before = self._identity(), self._ident
+        if ident == before:
             return None
-        self._there = there
-        if not there:
+        self._ident = ident
+        if ident is None:
             return "gone"
         try:
             self.schedule()
         except OSError:  # gone again at once: the next look tells
-            self._there = False
-            return None
-        return "back"
+            self._ident = None
+            return "gone" if before is not None else None
+        return "back" if before is None else "replaced"

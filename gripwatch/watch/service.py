@@ -211,8 +211,9 @@ class WatchService:
             try:
                 outcomes = pool.close(grace_s=watch.shutdown_grace_s, cancel=lambda: self._cancel)
                 self._outcomes(outcomes)
-                for key in self.decider.waiting():  # never handed to a worker
-                    self._send("note", NoteRecord(key, _not_planned(part_name(key))))
+                for key in self.decider.pending():  # never handed to a worker
+                    if self._stat(key) is not None:  # not for a file deleted meanwhile
+                        self._send("note", NoteRecord(key, _not_planned(part_name(key))))
             finally:
                 self.reporter.close()
                 self._wake_r = self._wake_w = -1  # before closing: the numbers get reused
@@ -243,13 +244,25 @@ class WatchService:
         except BlockingIOError:
             pass  # drained
 
-    def _root_gone_or_back(self, now: float) -> None:
-        change = self._guard.check(now) if self._guard is not None else None
-        if change == "gone":
-            text = f"the watched folder {self.rules.root} is gone; waiting for it to be back"
-            self._send("note", NoteRecord("", text))
-        elif change == "back":
-            self._send("note", NoteRecord("", f"the watched folder {self.rules.root} is back"))
+    def _root_gone_or_back(self, now: float, *, seen_gone: bool = False) -> None:
+        if self._guard is None:
+            return
+        change = self._guard.check(now) if not seen_gone else None
+        if seen_gone and self._guard.lost():
+            change = "gone"
+        if change is None:
+            return
+        root = self.rules.root
+        text = {
+            "gone": f"the watched folder {root} is gone; waiting for it to be back",
+            "back": f"the watched folder {root} is back",
+            "replaced": f"the watched folder {root} was replaced by a new one; watching it",
+        }[change]
+        self._send("note", NoteRecord("", text))
+        if change == "gone":  # the polling observer says nothing of its files until later
+            for key in self.decider.tracked():
+                self.decider.notice(key, Change.VANISHED, now)
+        else:
             self._scan("", now, vanish_missing=True)
 
     # -- notices -----------------------------------------------------------------------
@@ -287,6 +300,8 @@ class WatchService:
                 for key in self.decider.tracked():
                     if key.startswith(prefix):
                         self.decider.notice(key, Change.VANISHED, now)
+            elif n.what == "root_gone":
+                self._root_gone_or_back(now, seen_gone=True)
             elif n.what == "lost":
                 self._send("note", NoteRecord("", "file events were lost; rescanning"))
                 self._scan("", now, vanish_missing=True)

@@ -6,9 +6,9 @@ too long (or crashes its process) is dealt with alone: a worker past
 the other workers go on. Workers are started with ``spawn`` (the watcher has threads;
 forking it would copy their locks) and ignore SIGINT and SIGTERM, so a stop signal sent
 to the whole process group (Ctrl-C in a terminal, ``systemctl stop``, ``docker stop``)
-reaches the watcher only, which then finishes or cancels their work itself. The signals
-are blocked from the fork until the worker ignores them, so a signal during a worker's
-start cannot end it either.
+reaches the watcher only, which then finishes or cancels their work itself. A worker
+ignores them from its first instruction on (when the pool runs on the main thread), so a
+signal during its start, while it imports the planner, cannot end it either.
 
 The pool never blocks the watcher: :meth:`WorkerPool.collect` gathers what is finished
 and :meth:`WorkerPool.wait_handles` gives the objects to wait on.
@@ -19,9 +19,11 @@ from __future__ import annotations
 import multiprocessing
 import multiprocessing.connection
 import signal
+import threading
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from math import inf
 from pathlib import Path
@@ -96,12 +98,14 @@ def _worker_main(
     Exceptions are sent as (stage, message) strings: GripwatchError subclasses carry
     constructor arguments that do not survive pickling.
     """
-    for sig in _STOP_SIGNALS:
+    for sig in _STOP_SIGNALS:  # already ignored since the exec, when _spawn could
         signal.signal(sig, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)  # blocked by _spawn
     if warm_up is not None:
         warm_up()  # before "ready": a part's timeout must not pay for imports
-    conn.send(("ready",))
+    try:
+        conn.send(("ready",))
+    except (BrokenPipeError, OSError):
+        return  # the watcher is gone (killed while this worker started)
     while True:
         try:
             msg = conn.recv()
@@ -130,6 +134,30 @@ def _worker_main(
             conn.send((*reply, time.perf_counter() - t0))
         except (BrokenPipeError, OSError):
             return  # the watcher is gone
+
+
+@contextmanager
+def _children_ignore_stop_signals() -> Iterator[None]:
+    """A process started inside ignores SIGINT and SIGTERM from its first instruction.
+
+    An ignored signal stays ignored across fork and exec (a blocked one does not:
+    multiprocessing's spawn clears the mask), and Python leaves an ignored SIGINT alone
+    at start. Meanwhile the watcher's thread blocks both, so one that arrives waits and
+    reaches the watcher's own handler once it is back. Only the main thread can change
+    handlers; elsewhere (a service run on a thread) the worker ignores them a little
+    later, once its bootstrap has imported this module.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in _STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
 
 
 @dataclass(slots=True)
@@ -198,13 +226,8 @@ class WorkerPool:
             name="gripwatch-worker",
             daemon=True,
         )
-        # Blocked signals stay blocked across fork and exec, and stay pending in the
-        # watcher's thread until it unblocks them: none is lost.
-        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
-        try:
+        with _children_ignore_stop_signals():
             proc.start()
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         child.close()
         return _Worker(proc, parent)
 
