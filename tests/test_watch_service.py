@@ -465,3 +465,26 @@ def test_parts_still_settling_when_the_watcher_stops_are_said_not_planned(
     assert [n.text for n in out.notes] == [
         "late: not planned, the watcher stopped first; it is planned at the next start"]
     assert out.plans == [] and out.errors == []
+
+
+def test_a_stop_signal_before_the_service_exists_stops_it_once_attached(
+    tmp_path: Path,
+) -> None:
+    # `gripwatch watch` stopped while it opened its archive and recording used to die
+    # of the signal (status -15, an unfinished archive): the handler was not in place yet.
+    import signal
+
+    from gripwatch.watch.session import StopSignals
+
+    (tmp_path / "a.geojson").write_bytes(square(2))
+    out = Collect()
+    stops = StopSignals()
+    stops(signal.SIGTERM, None)  # as the handler is called, before any service exists
+    svc = service(tmp_path, out)
+    stops.attach(svc)
+    t0 = time.monotonic()
+    assert svc.run() == 0
+    assert time.monotonic() - t0 < 30
+    assert out.closed and out.plans == []
+    assert [n.text for n in out.notes] == [
+        "a: not planned, the watcher stopped first; it is planned at the next start"]

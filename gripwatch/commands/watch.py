@@ -43,12 +43,13 @@ def run(args: argparse.Namespace) -> int:
         problem = "is not a folder" if folder.exists() else "no such folder"
         raise PartError(folder, problem, stage="read")
     recordings = args.recordings or Path(config.archive.recordings)
-    with open_session(
+    # The handlers come first: a stop while the archive and the recording open is kept.
+    with stop_on_signals() as stops, open_session(
         folder, config, args=args, recordings=recordings, command="watch", polling=args.polling
     ) as session:
         print_notes(session.notes)
-        with stop_on_signals(session.service):
-            status = session.service.run()
+        stops.attach(session.service)
+        status = session.service.run()
     archived = ", ".join(str(p) for p in session.mcap_paths)
     print(f"archive: {archived}", flush=True)
     if session.rrd_path is not None:

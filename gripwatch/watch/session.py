@@ -22,7 +22,7 @@ from gripwatch.watch.records import Output
 from gripwatch.watch.service import WatchService
 from gripwatch.watch.workers import PlanFn
 
-__all__ = ["Session", "open_session", "stop_on_signals", "print_notes"]
+__all__ = ["Session", "StopSignals", "open_session", "stop_on_signals", "print_notes"]
 
 
 @dataclass(slots=True)
@@ -115,29 +115,54 @@ def open_session(
         )
 
 
+class StopSignals:
+    """SIGINT and SIGTERM as stop requests for a service, attached now or later.
+
+    A signal that arrives before the service exists (while the archive and the
+    recording are being opened) is kept and handed to it when it is attached, so a
+    watcher stopped right after its start still ends cleanly, with status 0.
+    """
+
+    def __init__(self, on_signal: Callable[[], None] | None = None) -> None:
+        self._service: WatchService | None = None
+        self._pending = 0
+        self._on_signal = on_signal
+
+    def attach(self, service: WatchService) -> None:
+        self._service = service
+        for _ in range(self._pending):
+            service.request_stop()
+        self._pending = 0
+
+    def __call__(self, signum: int, frame: FrameType | None) -> None:
+        if self._service is None:
+            self._pending += 1
+        else:
+            self._service.request_stop()
+        if self._on_signal is not None:
+            self._on_signal()
+
+
 @contextmanager
 def stop_on_signals(
-    service: WatchService, on_signal: Callable[[], None] | None = None
-) -> Iterator[None]:
-    """SIGINT and SIGTERM ask ``service`` to stop (a second one cancels work in flight)
-    and call ``on_signal``.
+    service: WatchService | None = None, on_signal: Callable[[], None] | None = None
+) -> Iterator[StopSignals]:
+    """SIGINT and SIGTERM ask the service to stop (a second one cancels work in flight)
+    and call ``on_signal``; without ``service``, attach one to what this yields.
 
-    Only the main thread can install handlers; elsewhere this does nothing.
+    Only the main thread can install handlers; elsewhere this installs none.
     """
+    stops = StopSignals(on_signal)
+    if service is not None:
+        stops.attach(service)
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield stops
         return
-
-    def handler(signum: int, frame: FrameType | None) -> None:
-        service.request_stop()
-        if on_signal is not None:
-            on_signal()
-
     previous: dict[signal.Signals, Any] = {}
     for sig in (signal.SIGINT, signal.SIGTERM):
-        previous[sig] = signal.signal(sig, handler)
+        previous[sig] = signal.signal(sig, stops)
     try:
-        yield
+        yield stops
     finally:
         for sig, old in previous.items():
             signal.signal(sig, old)
