@@ -488,3 +488,21 @@ def test_a_stop_signal_before_the_service_exists_stops_it_once_attached(
     assert out.closed and out.plans == []
     assert [n.text for n in out.notes] == [
         "a: not planned, the watcher stopped first; it is planned at the next start"]
+
+
+def test_a_part_deleted_while_it_is_planned_is_said_deleted_after_its_plan(
+    tmp_path: Path,
+) -> None:
+    # The plan of the content saved before the delete used to come after "deleted", as
+    # if the part had come back.
+    from gripwatch.watch.records import EventRecord, PlanRecord
+
+    out = Collect()
+    with running(service(tmp_path, out)):
+        (tmp_path / "slow.geojson").write_bytes(square(3, sleep_s=3.0))
+        out.wait_for(lambda o: len(o.events) >= 1)  # read and handed to a worker
+        (tmp_path / "slow.geojson").unlink()
+        out.wait_for(lambda o: len(o.events) >= 2 and len(o.plans) >= 1)
+    said = [(type(r).__name__, getattr(r, "kind", None)) for r in out.order
+            if isinstance(r, EventRecord | PlanRecord)]
+    assert said == [("EventRecord", "created"), ("PlanRecord", None), ("EventRecord", "deleted")]

@@ -52,12 +52,14 @@ class Collect(Output):
         self.plans: list[PlanRecord] = []
         self.errors: list[ErrorRecord] = []
         self.notes: list[NoteRecord] = []
+        self.order: list[Any] = []  # every record, as the outputs got them
         self.closed = False
         self._cv = threading.Condition()
 
     def _add(self, bucket: list[Any], rec: Any) -> None:
         with self._cv:
             bucket.append(rec)
+            self.order.append(rec)
             self._cv.notify_all()
 
     def event(self, rec: EventRecord) -> None:

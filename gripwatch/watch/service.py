@@ -140,6 +140,7 @@ class WatchService:
         self._stop = False
         self._cancel = False
         self._jobs: dict[int, _Job] = {}
+        self._deleted_after: dict[str, EventRecord] = {}  # deleted while being planned
         self._next_job = 1
         self._noted_links: set[str] = set()
         self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
@@ -343,17 +344,18 @@ class WatchService:
             if isinstance(verdict, Gone):
                 self.counts["deleted"] += 1
                 known = verdict.known
-                self._send(
-                    "event",
-                    EventRecord(
-                        key,
-                        part_name(key),
-                        self.rules.path_of(key),
-                        "deleted",
-                        known.sha256 if known else "",
-                        known.sig.size if known else 0,
-                    ),
+                deleted = EventRecord(
+                    key,
+                    part_name(key),
+                    self.rules.path_of(key),
+                    "deleted",
+                    known.sha256 if known else "",
+                    known.sig.size if known else 0,
                 )
+                if any(job.key == key for job in self._jobs.values()):
+                    self._deleted_after[key] = deleted  # said after its plan in flight
+                else:
+                    self._send("event", deleted)
             elif isinstance(verdict, TooLarge):
                 mb = verdict.sig.size / 1e6
                 self._error_now(
@@ -448,6 +450,9 @@ class WatchService:
                     key=job.key, name=job.name, path=job.path, saved_at_ns=job.sig.mtime_ns,
                     stage=o.stage, message=o.message, sha256=job.sha256, detail=o.detail,
                 )
+            deleted = self._deleted_after.pop(job.key, None)
+            if deleted is not None:
+                self._send("event", deleted)
 
     def _error_now(self, key: str, sig: FileSig, stage: str, message: str) -> None:
         self.reporter.error(
