@@ -94,6 +94,24 @@ class PathRules:
             return real
         return None
 
+    def why_not_watched(self, key: str) -> tuple[str, str] | None:
+        """Why a file the observer reported is not watched after all, or None.
+
+        Returns the key a note about it can carry and the note: a name that is not valid
+        UTF-8 (no archive, recording or terminal line can carry it, so the key is ""),
+        or a link that leads outside the root.
+        """
+        try:
+            key.encode("utf-8")
+        except UnicodeEncodeError:
+            shown = key.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+            why = "its file name is not valid UTF-8; rename it to have it watched"
+            return "", f"ignored {shown}: {why}"
+        outside = self.points_outside(key)
+        if outside is not None:
+            return key, f"ignored {key}: it links to {outside}, outside the watched folder"
+        return None
+
     def walk(self, under: str = "") -> Iterator[str]:
         """Keys of the watched files under the directory ``under`` (links not descended)."""
         top = self.path_of(under) if under else self.root

@@ -70,15 +70,6 @@ def _not_planned(name: str) -> str:
     return f"{name}: not planned, the watcher stopped first; it is planned at the next start"
 
 
-def _utf8(name: str) -> bool:
-    """Whether a file name decoded from the file system is valid UTF-8 (no escapes)."""
-    try:
-        name.encode("utf-8")
-    except UnicodeEncodeError:
-        return False
-    return True
-
-
 class _Unstable(Exception):
     """The file changed while it was read."""
 
@@ -142,7 +133,7 @@ class WatchService:
         self._jobs: dict[int, _Job] = {}
         self._deleted_after: dict[str, EventRecord] = {}  # deleted while being planned
         self._next_job = 1
-        self._noted_links: set[str] = set()
+        self._noted_skips: set[str] = set()  # keys not watched after all, said once
         self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
         self._guard: RootGuard | None = None  # while run() runs
         self.ready = threading.Event()  # set once the observer runs
@@ -320,25 +311,12 @@ class WatchService:
 
     def _looks(self, now: float) -> None:
         for key in self.decider.due(now):
-            if not _utf8(key):  # no archive, recording or terminal can carry its name
+            skip = self.rules.why_not_watched(key)
+            if skip is not None:
                 self.decider.forget(key)
-                if key not in self._noted_unseen:
-                    self._noted_unseen.add(key)
-                    shown = key.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
-                    self._send("note", NoteRecord("", f"ignored {shown}: its file name is not "
-                                                      "valid UTF-8; rename it to have it watched"))
-                continue
-            outside = self.rules.points_outside(key)
-            if outside is not None:
-                self.decider.forget(key)
-                if key not in self._noted_links:
-                    self._noted_links.add(key)
-                    self._send(
-                        "note",
-                        NoteRecord(
-                            key, f"ignored {key}: it links to {outside}, outside the watched folder"
-                        ),
-                    )
+                if key not in self._noted_skips:  # once: a link is looked at on every event
+                    self._noted_skips.add(key)
+                    self._send("note", NoteRecord(*skip))
                 continue
             verdict = self.decider.observed(key, self._stat(key), now)
             if isinstance(verdict, Gone):
