@@ -347,10 +347,12 @@ def _memory_growth(config: Config, quick: bool) -> dict[str, Any]:
 def run(*, quick: bool = False) -> list[dict[str, Any]]:
     """The watcher benchmarks as rows ``{section, case, metric, value, target}``."""
     config = load_config()
+    # growth first: memory the others free but keep would hide or fake a growth
+    growth = _memory_growth(config, quick)
     return [
         _latency(config, quick),
         _throughput(config, quick, recording=True),
         _throughput(config, quick, recording=False),
         _memory(quick),
-        _memory_growth(config, quick),
+        growth,
     ]
