@@ -76,3 +76,40 @@ def test_the_demo_runs_and_archives_the_scripted_revisions(
     # the history table is printed, one block per part
     assert "bracket  (" in out and "spacer  (" in out
     assert rrd_file.stat().st_size > 0
+
+
+def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path) -> None:
+    # The demo waited up to a minute for the save in progress before it noticed.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    rec = tmp_path / "rec"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1]),
+           "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gripwatch", "demo", "--recordings", str(rec)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        start_new_session=True,
+    )
+    assert proc.stdout is not None
+    for line in proc.stdout:
+        if line.startswith("-- save 2/"):
+            break
+    os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
+    t0 = time.monotonic()
+    try:
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0, err
+    assert time.monotonic() - t0 < 15, out
+    assert err == "", err
+    (mcap_file,) = rec.glob("*.mcap")
+    archive = read_archive([mcap_file])
+    assert archive.notes == []  # finished: summary and index written
+    # save 1, and save 2 when it was planned before the stop
+    assert [p.name for p in archive.plans] in (["spacer"], ["spacer", "bracket"]), out

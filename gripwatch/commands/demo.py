@@ -103,11 +103,13 @@ class _Progress(Output):
             self._add(rec.name, "unchanged")
 
     def wait(
-        self, key: tuple[str, str], above: int, timeout_s: float, failed: threading.Event
+        self, key: tuple[str, str], above: int, timeout_s: float, *until: threading.Event
     ) -> bool:
+        """Whether ``key`` got past ``above`` within ``timeout_s``; gives up at once when
+        one of ``until`` is set (the watcher failed, or a stop signal came)."""
         end = time.monotonic() + timeout_s
         with self._cv:
-            while self.counts[key] <= above and not failed.is_set():
+            while self.counts[key] <= above and not any(e.is_set() for e in until):
                 left = end - time.monotonic()
                 if left <= 0:
                     return False
@@ -151,7 +153,8 @@ def _play(
         before = progress.counts[key]
         print(f"-- save {i}/{len(STEPS)}: {step.target}: {step.says}", flush=True)
         _save(folder, step)
-        if not progress.wait(key, before, STEP_TIMEOUT_S, failed) and not stopped.is_set():
+        # a stop signal ends the wait: a Ctrl-C used to wait out this step's 60 s
+        if not progress.wait(key, before, STEP_TIMEOUT_S, failed, stopped) and not stopped.is_set():
             if failed.is_set():
                 return
             raise DemoError(i, f"no {step.expect} of {step.target} within {STEP_TIMEOUT_S:g} s")
