@@ -185,23 +185,26 @@ def run(args: argparse.Namespace) -> int:
             print_notes(session.notes)
             service = session.service
 
-            def serve() -> None:
+            def play() -> None:
                 try:
-                    service.run()
-                except BaseException as exc:  # handed to the main thread below
-                    failure.append(exc)
-                    failed.set()
-                    service.ready.set()
-
-            thread = threading.Thread(target=serve, name="gripwatch-demo-watcher")
-            with stop_on_signals(service, stopped.set):
-                thread.start()
-                service.ready.wait()
-                try:
+                    service.ready.wait()
                     if not failed.is_set():
                         _play(folder, progress, failed, stopped)
+                except BaseException as exc:  # handed to the main thread below
+                    failure.append(exc)
                 finally:
                     service.request_stop()
+
+            # The watcher runs on the main thread, as under `gripwatch watch`: only there
+            # can its planning processes start with the stop signals ignored.
+            thread = threading.Thread(target=play, name="gripwatch-demo-saves", daemon=True)
+            with stop_on_signals(service, stopped.set):
+                thread.start()
+                try:
+                    service.run()
+                finally:
+                    failed.set()  # the saves stop waiting for a watcher that is gone
+                    service.ready.set()
                     thread.join()
             if failure:
                 raise failure[0]
