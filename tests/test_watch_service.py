@@ -8,6 +8,8 @@ import io
 import json
 import os
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -383,23 +385,29 @@ def test_parts_still_queued_when_the_watcher_stops_are_each_said_not_planned(
     assert out.plans == [] and out.errors == []
 
 
-@pytest.mark.parametrize("polling", [False, True])
-def test_a_watched_folder_deleted_and_made_again_is_watched_again(
-    tmp_path: Path, polling: bool
-) -> None:
-    # The designer deletes the export folder and exports into a new one of the same name:
-    # the watcher used to go on running, said nothing, and never saw another save.
+@contextmanager
+def _a_planned_then_deleted(folder: Path, out: Collect, *, polling: bool) -> Iterator[None]:
+    """A service watching ``folder``, with part ``a`` planned and then the folder deleted."""
     import shutil
 
-    folder = tmp_path / "export"
     folder.mkdir()
-    out = Collect()
     svc = WatchService(folder, config(poll_interval_s=0.2), outputs=[out],
                        plan_fn=plan_with_delay, polling=polling, out=io.StringIO())
     with running(svc):
         write_atomic(folder / "a.geojson", square(2))
         out.wait_for(lambda o: len(o.plans) >= 1)
         shutil.rmtree(folder)
+        yield
+
+
+@pytest.mark.parametrize("polling", [False, True])
+def test_a_watched_folder_deleted_and_made_again_is_watched_again(
+    tmp_path: Path, polling: bool
+) -> None:
+    # The designer deletes the export folder and exports into a new one of the same name:
+    # the watcher used to go on running, said nothing, and never saw another save.
+    folder, out = tmp_path / "export", Collect()
+    with _a_planned_then_deleted(folder, out, polling=polling):
         out.wait_for(lambda o: any("is gone" in n.text for n in o.notes))
         # its part is deleted while the folder is gone (the polling observer used to say
         # so only once the folder was back)
@@ -425,17 +433,8 @@ def test_a_watched_folder_replaced_between_two_looks_is_watched_again(
 ) -> None:
     # Deleted and made again at once: the folder looked the same to a check of whether
     # it is there, and inotify stayed on the deleted one for good.
-    import shutil
-
-    folder = tmp_path / "export"
-    folder.mkdir()
-    out = Collect()
-    svc = WatchService(folder, config(poll_interval_s=0.2), outputs=[out],
-                       plan_fn=plan_with_delay, polling=polling, out=io.StringIO())
-    with running(svc):
-        write_atomic(folder / "a.geojson", square(2))
-        out.wait_for(lambda o: len(o.plans) >= 1)
-        shutil.rmtree(folder)
+    folder, out = tmp_path / "export", Collect()
+    with _a_planned_then_deleted(folder, out, polling=polling):
         folder.mkdir()
         write_atomic(folder / "b.geojson", square(3))
         out.wait_for(lambda o: len(o.plans) >= 2)
