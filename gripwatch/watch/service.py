@@ -225,7 +225,8 @@ class WatchService:
         self._take_notices(now)
         self._outcomes(pool.collect())
         self._looks(now)
-        self._root_gone_or_back(now)
+        if self._guard is not None:
+            self._root_changed(self._guard.check(now), now)
         self._dispatch(pool, self._clock())
         self.reporter.tick(now)
 
@@ -236,12 +237,8 @@ class WatchService:
         except BlockingIOError:
             pass  # drained
 
-    def _root_gone_or_back(self, now: float, *, seen_gone: bool = False) -> None:
-        if self._guard is None:
-            return
-        change = self._guard.check(now) if not seen_gone else None
-        if seen_gone and self._guard.lost():
-            change = "gone"
+    def _root_changed(self, change: str | None, now: float) -> None:
+        """Say that the watched folder went ("gone"), came back or was replaced."""
         if change is None:
             return
         root = self.rules.root
@@ -293,7 +290,8 @@ class WatchService:
                     if key.startswith(prefix):
                         self.decider.notice(key, Change.VANISHED, now)
             elif n.what == "root_gone":
-                self._root_gone_or_back(now, seen_gone=True)
+                if self._guard is not None and self._guard.lost():
+                    self._root_changed("gone", now)
             elif n.what == "lost":
                 self._send("note", NoteRecord("", "file events were lost; rescanning"))
                 self._scan("", now, vanish_missing=True)
