@@ -7,7 +7,11 @@ from typing import Any
 
 from gripwatch.numbers import part_scale, tidy, tidy_point
 
-__all__ = ["format_plan", "pair_reasons", "why_no_grip"]
+__all__ = ["LEFT_OUT", "format_plan", "pair_reasons", "why_no_grip"]
+
+# The key under which a light copy of a result (gripwatch.watch.payload) counts the pairs
+# it left out: {"count": n, "reasons": {reason: n}}.
+LEFT_OUT = "_pairs_left_out"
 
 
 def _full(value: float) -> str:
@@ -72,7 +76,7 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
 def pair_reasons(result: Mapping[str, Any]) -> dict[str, int]:
     """How many pairs have no grip for each reason (``{"epsilon": 274}``), from a whole
     result or from the watcher's light copy of one (``gripwatch.watch.payload``)."""
-    reasons: dict[str, int] = dict(result.get("_pairs_left_out", {}).get("reasons", {}))
+    reasons: dict[str, int] = dict(result.get(LEFT_OUT, {}).get("reasons", {}))
     for p in result.get("pairs", []):
         if p.get("reason"):
             reasons[p["reason"]] = reasons.get(p["reason"], 0) + 1

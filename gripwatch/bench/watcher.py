@@ -243,10 +243,11 @@ def _throughput(config: Config, quick: bool, *, recording: bool) -> dict[str, An
     }
 
 
-def _peak_rss_mb(pid: int) -> float:
+def _status_mb(field: str, pid: int | str = "self") -> float:
+    """A memory figure of /proc/PID/status (``VmHWM`` the peak, ``VmRSS`` now), in MB."""
     with open(f"/proc/{pid}/status", encoding="ascii") as f:
         for line in f:
-            if line.startswith("VmHWM:"):
+            if line.startswith(f"{field}:"):
                 return int(line.split()[1]) / 1024
     return float("nan")
 
@@ -293,7 +294,7 @@ def _memory(quick: bool) -> dict[str, Any]:
             for i in range(n):
                 (folder / f"q{i:05d}.stl").write_bytes(data)
             time.sleep(3.0)  # every file debounced, looked at twice and queued
-            peak = _peak_rss_mb(proc.pid)
+            peak = _status_mb("VmHWM", proc.pid)
         finally:
             proc.send_signal(signal.SIGTERM)
             proc.wait(120)
@@ -304,14 +305,6 @@ def _memory(quick: bool) -> dict[str, Any]:
         "value": peak,
         "target": MEMORY_TARGET_MB,
     }
-
-
-def _rss_mb() -> float:
-    with open("/proc/self/status", encoding="ascii") as f:
-        for line in f:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 def _memory_growth(config: Config, quick: bool) -> dict[str, Any]:
@@ -330,7 +323,7 @@ def _memory_growth(config: Config, quick: bool) -> dict[str, Any]:
                     (folder / f"p{k:02d}.stl").write_bytes(contents[(r * names + k) % 50])
                 clock.wait((r + 1) * names, 120.0)
                 if r + 1 in (settle_rounds, rounds):
-                    rss.append(_rss_mb())
+                    rss.append(_status_mb("VmRSS"))
 
         _run_session(folder, config, clock, play)
     saves = (rounds - settle_rounds) * names

@@ -295,10 +295,6 @@ class Decider:
         """Reads waiting for a worker."""
         return len(self._ready)
 
-    def waiting(self) -> list[str]:
-        """The keys of the reads waiting for a worker, oldest first."""
-        return list(self._ready)
-
     def pending(self) -> list[str]:
         """Every file with work not yet begun: reads waiting for a worker (oldest first),
         then files waiting for their next look (settling, or not yet closed)."""

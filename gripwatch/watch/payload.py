@@ -17,11 +17,10 @@ from __future__ import annotations
 from typing import Any
 
 from gripwatch.archive.messages import encode
+from gripwatch.report import LEFT_OUT
 
 __all__ = ["LEFT_OUT", "split_result"]
 
-# The light copy's tally of the pairs it left out: {"count": n, "reasons": {reason: n}}.
-LEFT_OUT = "_pairs_left_out"
 
 
 def split_result(result: dict[str, Any]) -> tuple[dict[str, Any], bytes]:
