@@ -14,7 +14,8 @@ import trimesh
 from rrd_readback import latest, load_result, read_recording, temporal
 
 from gripwatch.drawing import ResultFormatError
-from gripwatch.rerun_log import PlanLogger, mesh_arrays
+from gripwatch.rerun_log import PlanLogger
+from gripwatch.rerun_mesh import mesh_arrays
 from gripwatch.sinks import Recording, RecordingClosedError, SinkOptions
 
 T0 = 1_700_000_000_000_000_000  # ns
