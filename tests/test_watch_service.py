@@ -360,7 +360,7 @@ def test_names_it_cannot_carry_and_paths_it_cannot_look_at_are_notes(tmp_path: P
     assert [p.name for p in out.plans] == ["good"]
     assert sorted(n.text for n in out.notes) == [
         "cannot look at loop.geojson: Too many levels of symbolic links",
-        "ignored bad\ufffdname.geojson: its file name is not valid UTF-8; rename it to have it "
+        "ignored bad\\xffname.geojson: its file name is not valid UTF-8; rename it to have it "
         "watched",
     ]
     assert out.errors == []

@@ -104,7 +104,8 @@ class PathRules:
         try:
             key.encode("utf-8")
         except UnicodeEncodeError:
-            shown = key.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+            # Its bytes that are not UTF-8 as \xNN escapes, so the file can be found to rename.
+            shown = key.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
             why = "its file name is not valid UTF-8; rename it to have it watched"
             return "", f"ignored {shown}: {why}"
         outside = self.points_outside(key)
