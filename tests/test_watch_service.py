@@ -175,6 +175,30 @@ def test_a_link_pointing_outside_the_folder_is_not_followed(tmp_path: Path) -> N
     assert str(outside / "secret.geojson") in out.notes[0].text
 
 
+@pytest.mark.parametrize("polling", [False, True])
+def test_a_save_to_a_links_target_plans_the_link_again_too(tmp_path: Path, polling: bool) -> None:
+    # inotify reports a save to the target only: the link used to keep its old plan there
+    out = Collect()
+    target = tmp_path / "target.geojson"
+    target.write_bytes(square(3))
+    os.symlink("target.geojson", tmp_path / "link.geojson")
+    with running(service(tmp_path, out, polling=polling)):
+        out.wait_for(lambda o: len(o.plans) >= 2)
+        target.write_bytes(square(4))
+        out.wait_for(lambda o: len(o.plans) >= 4)
+        write_atomic(target, square(5))
+        out.wait_for(lambda o: len(o.plans) >= 6)
+        target.unlink()
+        out.wait_for(lambda o: len(o.events) >= 8)
+        settle(out)
+    areas = {
+        name: [p.result["slice"]["area"] for p in out.plans if p.name == name]
+        for name in ("link", "target")
+    }
+    assert areas == {"link": [9.0, 16.0, 25.0], "target": [9.0, 16.0, 25.0]}
+    assert sorted(e.name for e in out.events if e.kind == "deleted") == ["link", "target"]
+
+
 def test_unchanged_resave_deletes_and_renames_are_recorded(tmp_path: Path) -> None:
     out = Collect()
     a = tmp_path / "a.geojson"

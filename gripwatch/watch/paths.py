@@ -94,6 +94,18 @@ class PathRules:
             return real
         return None
 
+    def link_target(self, key: str) -> str | None:
+        """The key of the watched file that ``key`` links to, or None (not a link, or not to one).
+
+        The observer reports a save to the target only, so the watcher needs this to plan
+        the link again too.
+        """
+        path = self.path_of(key)
+        if not path.is_symlink():
+            return None
+        target = self.key_of(os.path.realpath(path))
+        return target if target != key else None
+
     def why_not_watched(self, key: str) -> tuple[str, str] | None:
         """Why a file the observer reported is not watched after all, or None.
 
