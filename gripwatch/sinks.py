@@ -163,7 +163,8 @@ class SinkOptions:
         Raises
         ------
         SinkError
-            when ``serve`` or ``connect`` cannot be parsed (checked here, before any logging).
+            when ``serve`` or ``connect`` cannot be parsed, or the ``.rrd`` file cannot be
+            written (checked here, before any planning or logging).
         """
 
         def flag(name: str) -> object:
@@ -181,6 +182,8 @@ class SinkOptions:
             serve=str(serve) if serve is not None else settings.serve,
             connect=str(connect) if connect is not None else settings.connect,
         )
+        if options.rrd:
+            check_rrd_target(Path(options.rrd), option="--rrd" if rrd is not None else "rerun.rrd")
         if options.serve:
             parse_serve(options.serve, option="--serve" if serve is not None else "rerun.serve")
         if options.connect:
@@ -390,16 +393,40 @@ class Recording:
         self.close()
 
 
-def _file_sink(path: Path, footer: bool) -> rr.FileSink:
+def check_rrd_target(path: Path, *, option: str = "--rrd") -> None:
+    """Make ``path``'s folder and check that the file can be written, before any planning.
+
+    The file is opened for appending, as the one test every kind of refusal answers (a
+    path under /proc, a full or read-only file system, permissions), and removed again
+    when it did not exist.
+
+    Raises
+    ------
+    SinkError
+        naming ``option`` and the path.
+    """
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise SinkError("--rrd", str(path), f"cannot create its folder: {exc.strerror}") from exc
+        raise SinkError(option, str(path), f"cannot create its folder: {exc.strerror}") from exc
     if path.is_dir():
-        raise SinkError("--rrd", str(path), "is a folder, expected a file name")
-    if not os.access(path.parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise SinkError("--rrd", str(path), "is not writable")
+        raise SinkError(option, str(path), "is a folder, expected a file name")
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as exc:
+        raise SinkError(option, str(path), f"cannot be written: {exc.strerror}") from exc
+    if not existed:
+        path.unlink(missing_ok=True)
+
+
+def _file_sink(path: Path, footer: bool) -> rr.FileSink:
+    check_rrd_target(path)
     # The footer (an index of every chunk, for random access) is kept in memory until the
     # file is closed, some 6 kB per chunk: a watcher logging ~27 chunks per plan grew by
     # 0.18 MB per save with it.
-    return rr.FileSink(path, write_footer=footer)
+    try:
+        return rr.FileSink(path, write_footer=footer)
+    except RuntimeError as exc:  # what rerun raises when it cannot create the file
+        raise SinkError("--rrd", str(path), f"cannot be written: {exc}") from exc

@@ -133,6 +133,9 @@ def test_an_archive_folder_names_the_file_it_got(
         (["--svg", "{tmp}"], "{tmp}: cannot write the picture: is a folder; give a file name "
          "for the picture"),
         (["--serve", "99999"], "--serve '99999': expected [HOST:]PORT with a port in 1..65535"),
+        # rerun itself refused this one, with a traceback, after the part was planned
+        (["--rrd", "/proc/x.rrd"], "--rrd '/proc/x.rrd': cannot be written: No such file or "
+         "directory"),
     ],
 )
 def test_an_output_that_cannot_work_fails_before_any_planning(
