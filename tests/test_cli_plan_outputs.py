@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -42,6 +43,8 @@ def test_plan_outputs_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert [p.result for p in archive.plans] == [result]
     assert archive.plans[0].revision == 1 and archive.plans[0].name == "bracket"
     assert [e.path for e in archive.errors] == [str(missing)]
+    # it named no file, and was numbered and timed by nothing
+    assert [(e.message, e.revision) for e in archive.errors] == [(f"{missing}: file not found", 1)]
     assert not archive.notes  # closed, complete file
 
     root = ET.parse(svg).getroot()
@@ -148,3 +151,33 @@ def test_an_output_that_cannot_work_fails_before_any_planning(
     assert out == ""  # no table: the part was not planned
     assert err == f"gripwatch: {problem.format(tmp=tmp_path)}\n"
     assert (tmp_path / "old.mcap").read_bytes() == b"an archive of yesterday"
+
+
+def test_parts_of_one_stem_from_two_folders_stay_two_parts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # They were one part "x": the second picture overwrote the first, and the archive and
+    # the recording held two revision 1s of it.
+    for folder, side in (("left", 10), ("right", 20)):
+        (tmp_path / folder).mkdir()
+        square = [[0, 0], [side, 0], [side, side], [0, side], [0, 0]]
+        doc = {"type": "Feature", "properties": {}, "geometry": {"type": "Polygon",
+                                                                 "coordinates": [square]}}
+        (tmp_path / folder / "x.geojson").write_text(json.dumps(doc))
+        (tmp_path / folder / "x.geojson").touch()
+    left, right = tmp_path / "left" / "x.geojson", tmp_path / "right" / "x.geojson"
+    os.utime(left, ns=(1_000_000_000_000_000_000, 1_000_000_000_000_000_000))
+    mcap, svg, rrd = tmp_path / "p.mcap", tmp_path / "p.svg", tmp_path / "p.rrd"
+    given = [str(left), str(right), str(tmp_path / "left" / ".." / "left" / "x.geojson")]
+    assert main(["plan", *given, "--json", "--mcap", str(mcap), "--svg", str(svg),
+                 "--rrd", str(rrd)]) == 0
+    docs = json.loads(capsys.readouterr().out)  # the file given twice is planned once
+    assert [(d["part"]["name"], d["slice"]["area"]) for d in docs] == [
+        ("left/x", 100.0), ("right/x", 400.0)
+    ]
+    archive = read_archive([mcap])
+    assert [(p.name, p.revision) for p in archive.plans] == [("left/x", 1), ("right/x", 1)]
+    assert archive.plans[0].saved_at_ns == 1_000_000_000_000_000_000  # the file's mtime
+    assert sorted(p.name for p in tmp_path.glob("p-*.svg")) == ["p-left-x.svg", "p-right-x.svg"]
+    entities = {str(c.entity_path).split("/")[1] for c in RrdReader(rrd).stream()}
+    assert {"left_x", "right_x"} <= entities

@@ -16,6 +16,7 @@ from gripwatch.errors import ConfigError, GripwatchError, PartError
 __all__ = ["add_arguments", "run", "add_planner_arguments", "as_typed", "configured", "number"]
 
 RESULT_SCHEMA_VERSION = "1"
+TABLE_ROWS = 10  # grips in the readable table without --all (README: "the top 10")
 
 
 class _Typed(float):
@@ -147,8 +148,7 @@ def run(args: argparse.Namespace) -> int:
 
             archive = ArchiveWriter.from_config(args.mcap, config, command="plan")
             writer = stack.enter_context(archive)
-        for part in args.parts:
-            path = Path(part)
+        for path, name in part_names([Path(p) for p in args.parts]).items():
             try:
                 out = plan_part(path, config)
             except GripwatchError as exc:
@@ -157,20 +157,19 @@ def run(args: argparse.Namespace) -> int:
                 stage = getattr(exc, "stage", "config") if known else "plan"
                 problem = getattr(exc, "problem", str(exc)) if known else str(exc)
                 outputs.append(error_object(str(path), stage, problem))
+                line = str(exc) if known else f"{path}: {exc}"  # names the file
                 if writer is not None:
-                    writer.write_error(path=str(path), stage=stage, message=problem,
-                                       name=path.stem)
+                    _archive_error(writer, path, name, stage, line)
                 if not args.json:
-                    print(f"gripwatch: {exc}" if known else f"gripwatch: {path}: {exc}",
-                          file=sys.stderr)
+                    print(f"gripwatch: {line}", file=sys.stderr)
                 continue
+            out.result["part"]["name"] = name
             outputs.append(out.result)
             planned.append((out.result, out.mesh))
             if writer is not None:
                 _archive_plan(writer, out.result)
             if not args.json:
-                top = None if args.all else config.rerun.top_n * 2
-                _say(format_plan(out.result, top_n=top))
+                _say(format_plan(out.result, top_n=None if args.all else TABLE_ROWS))
     if writer is not None:
         print(f"wrote {', '.join(str(p) for p in writer.paths)}", file=sys.stderr)
     if args.json:
@@ -183,6 +182,27 @@ def run(args: argparse.Namespace) -> int:
         _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
     _log_to_rerun(sinks, config, planned)
     return 2 if failed else 0
+
+
+def part_names(paths: list[Path]) -> dict[Path, str]:
+    """Each part's name: its file's stem, with as many of its folders in front as it
+    takes to tell parts of the same stem apart (``left/bracket``, ``right/bracket``).
+
+    One name is one part to the archive, the recording and the pictures: two files of the
+    same stem were taken for two revisions of one part. A file given twice is planned once.
+    """
+    first: dict[Path, Path] = {}  # resolved -> as given
+    for p in paths:
+        first.setdefault(p.resolve(), p)
+    full = {p: r.relative_to(r.anchor).with_suffix("").parts for r, p in first.items()}
+    unique = list(full)
+    names: dict[Path, str] = {}
+    for p in unique:
+        depth = 1
+        while any(q != p and full[q][-depth:] == full[p][-depth:] for q in unique):
+            depth += 1
+        names[p] = "/".join(full[p][-depth:])
+    return names
 
 
 def _say(text: str) -> None:
@@ -203,7 +223,8 @@ def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> No
     for result in results:
         path = base
         if len(results) > 1:
-            path = base.with_name(f"{base.stem}-{result['part']['name']}{base.suffix or '.svg'}")
+            stem = result["part"]["name"].replace("/", "-")
+            path = base.with_name(f"{base.stem}-{stem}{base.suffix or '.svg'}")
         write_svg(result, path, top_n=top_n)
         print(f"wrote {path}", file=sys.stderr)
 
@@ -218,6 +239,18 @@ def _archive_plan(writer: Any, result: dict[str, Any]) -> None:
         content_hash=part["sha256"],
         revision=1,
         saved_at_ns=Path(part["path"]).stat().st_mtime_ns,
+    )
+
+
+def _archive_error(writer: Any, path: Path, name: str, stage: str, message: str) -> None:
+    """A part that could not be planned, at revision 1, saved at its file's mtime (if any)."""
+    try:
+        saved_at_ns: int | None = path.stat().st_mtime_ns
+    except OSError:
+        saved_at_ns = None  # no such file: archived at the time of writing
+    writer.write_error(
+        path=str(path), stage=stage, message=message, name=name, revision=1,
+        saved_at_ns=saved_at_ns,
     )
 
 
