@@ -8,7 +8,13 @@ from typing import Any, Literal
 
 from planner.errors import InvalidParameterError
 
-__all__ = ["PlanParams", "RankBy", "Mode"]
+__all__ = ["PlanParams", "RankBy", "Mode", "MAX_ALPHA_RAD"]
+
+# The friction half-angle of mu = 1e9. Every finite mu has a cone narrower than pi/2, but
+# atan rounds to pi/2 itself from mu ~ 1e16 on: such a cone holds the edge's own direction,
+# and the planner returned sliding "grips" along two collinear edges (phi 180 degrees),
+# with divisions by zero on the way.
+MAX_ALPHA_RAD = math.atan(1e9)
 
 RankBy = Literal["friction", "torque"]
 Mode = Literal["squeeze", "expand", "both"]
@@ -76,8 +82,8 @@ class PlanParams:
 
     @property
     def alpha_rad(self) -> float:
-        """Friction half-angle ``atan(mu)`` in radians."""
-        return math.atan(self.mu)
+        """Friction half-angle ``atan(mu)`` in radians, at most ``MAX_ALPHA_RAD``."""
+        return min(math.atan(self.mu), MAX_ALPHA_RAD)
 
     def to_json(self) -> dict[str, Any]:
         """The parameters as a JSON-ready dict (``params`` of docs/result-format.md).

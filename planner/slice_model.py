@@ -27,6 +27,7 @@ __all__ = [
     "as_polygons",
     "CORNER_SLACK_RAD",
     "REL_TOL",
+    "MAX_COORDINATE",
 ]
 
 # a turn this close below ``corner_angle_deg`` still makes a corner: a 45-degree chamfer
@@ -35,6 +36,10 @@ CORNER_SLACK_RAD = 1e-9
 # Length slack for "touching", relative to the slice's bounding-box diagonal; points of a
 # ring closer than it are one vertex
 REL_TOL = 1e-9
+# The largest coordinate magnitude planned. At 1e150 the centroid's third-order moments
+# overflow to inf and the com came out NaN; 1e100 plans without a floating-point warning,
+# and no part in any unit comes near it.
+MAX_COORDINATE = 1e100
 # turns this close to +-pi (spikes, slits) take their sign from the edges' cross product
 _SPIKE_RAD = math.pi - 1e-6
 
@@ -141,6 +146,12 @@ def _check_polygons(polys: list[Polygon]) -> None:
             rwhere = f"{where}, ring {k}"
             if not np.all(np.isfinite(coords)):
                 raise InvalidGeometryError("NaN or infinite coordinates", rwhere)
+            if np.abs(coords).max() > MAX_COORDINATE:
+                raise InvalidGeometryError(
+                    f"coordinates beyond ±{MAX_COORDINATE:g} (areas and moments would "
+                    "overflow)",
+                    rwhere,
+                )
             distinct = np.unique(coords, axis=0)
             if len(distinct) < 3:
                 raise InvalidGeometryError(
@@ -229,8 +240,9 @@ def build_slice_model(
     Raises
     ------
     InvalidGeometryError
-        for an empty, self-intersecting, zero-area or non-finite slice, a ring with fewer
-        than 3 vertices, overlapping islands, or a non-finite com.
+        for an empty, self-intersecting, zero-area or non-finite slice, coordinates beyond
+        ``MAX_COORDINATE``, a ring with fewer than 3 vertices, overlapping islands, or a
+        non-finite com.
     """
     polys = as_polygons(slice_)
     _check_polygons(polys)

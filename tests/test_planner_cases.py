@@ -26,6 +26,7 @@ from shapely.geometry import Polygon, box
 
 import planner
 from planner.errors import GripwatchError, InvalidGeometryError, InvalidParameterError
+from planner.slice_model import MAX_COORDINATE
 
 Seg = tuple[str, tuple[float, float], tuple[float, float]]
 
@@ -395,7 +396,20 @@ BAD_RINGS = {
     "two distinct vertices": ([(0, 0), (1, 0), (1, 0)], [], r"(?i)3 distinct vertices"),
     "NaN coordinate": ([(0, 0), (NAN, 0), (1, 1)], [], r"(?i)nan|finite"),
     "infinite coordinate": ([(0, 0), (INF, 0), (1, 1)], [], r"(?i)inf|finite"),
+    # planned, it gave a NaN com and a result that JSON could not carry
+    "coordinates of 1e308": ([(0, 0), (1e308, 0), (1e308, 1e308), (0, 1e308)], [],
+                             r"beyond ±1e\+100"),
 }
+
+
+def test_the_largest_coordinates_planned_give_finite_grips() -> None:
+    side = MAX_COORDINATE
+    params = planner.PlanParams(mu=0.5, epsilon=0.01 * side, max_opening=float("inf"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # not one overflow on the way
+        result = planner.plan(box(0, 0, side, side), params=params).to_json()
+    assert result["slice"]["com"] == [side / 2, side / 2]
+    assert sorted(g["width"] for g in result["grips"]) == [side, side]
 
 
 @pytest.mark.parametrize("name", sorted(BAD_RINGS))
@@ -438,3 +452,16 @@ def test_geojson_com_nan_is_refused() -> None:
 def test_bad_parameters_are_refused(kw: dict[str, float], match: str) -> None:
     with pytest.raises(InvalidParameterError, match=match):
         planner.PlanParams(**kw)
+
+
+def test_a_huge_mu_gives_the_grips_of_mu_1e9_and_no_sliding_grip() -> None:
+    # atan(1e20) rounds to pi/2: the friction cone held the edges' own direction, and a
+    # "grip" sliding along two collinear edges (phi 180 degrees) was listed
+    notch = Polygon([(0, 0), (60, 0), (60, 12), (38, 12), (38, 30), (26, 30), (26, 12),
+                     (0, 12)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no division by zero on the way
+        huge = planner.plan(notch, params=planner.PlanParams(mu=1e20)).to_json()
+    capped = planner.plan(notch, params=planner.PlanParams(mu=1e9)).to_json()
+    assert [(g["p"], g["q"]) for g in huge["grips"]] == [(g["p"], g["q"]) for g in capped["grips"]]
+    assert max(g["phi_deg"] for g in huge["grips"]) < 90.0
