@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 import sys
 import threading
 import uuid
@@ -138,7 +139,7 @@ def rrd_hint(path: str | Path) -> str:
     """How to open a recording file: rerun's viewer needs a display, which this machine may
     lack (a recording written on a server is opened on a workstation)."""
     where = "" if display_available() else " (on a machine with a display)"
-    return f"open it with: rerun {path}{where}"
+    return f"open it with: rerun {shlex.quote(str(path))}{where}"
 
 
 @dataclass(frozen=True, slots=True)

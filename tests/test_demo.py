@@ -113,3 +113,25 @@ def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path) -> N
     assert archive.notes == []  # finished: summary and index written
     # save 1, and save 2 when it was planned before the stop
     assert [p.name for p in archive.plans] in (["spacer"], ["spacer", "bracket"]), out
+
+
+def test_a_rotated_session_is_named_and_suggested_whole(tmp_path: Path) -> None:
+    # Each rotated file used to get its own line and its own history command, which read
+    # that file's plans only; the paths were not quoted for the shell either.
+    import shlex
+    import subprocess
+
+    from gripwatch.watch.session import archive_files
+
+    folder = tmp_path / "my recs"
+    paths = [folder / "s.mcap", *(folder / f"s-{n}.mcap" for n in range(2, 12))]
+    shown, arg = archive_files(paths)
+    assert shown == f"{folder}/s.mcap ... s-11.mcap (11 files, one session)"
+    for p in [*paths, folder / "t.mcap"]:
+        p.parent.mkdir(exist_ok=True)
+        p.touch()
+    expanded = subprocess.run(
+        ["bash", "-c", f"printf '%s\\n' {arg}"], capture_output=True, text=True, check=True
+    ).stdout.splitlines()
+    assert sorted(expanded) == sorted(str(p) for p in paths)
+    assert archive_files(paths[:1]) == (str(paths[0]), shlex.quote(str(paths[0])))

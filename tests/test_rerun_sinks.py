@@ -307,3 +307,5 @@ def test_the_hint_for_a_recording_says_when_this_machine_cannot_open_it(
     assert rrd_hint("r/a.rrd") == "open it with: rerun r/a.rrd (on a machine with a display)"
     monkeypatch.setenv("DISPLAY", ":0")
     assert rrd_hint("r/a.rrd") == "open it with: rerun r/a.rrd"
+    # a command to paste: a space used to split it in two
+    assert rrd_hint("my recs/a ü.rrd") == "open it with: rerun 'my recs/a ü.rrd'"

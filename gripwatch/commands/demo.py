@@ -219,21 +219,22 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
     from gripwatch.history import format_history, part_histories
     from gripwatch.replay import iter_replay
     from gripwatch.sinks import display_available, rrd_hint
+    from gripwatch.watch.session import archive_files
 
     archive = read_archive(mcap_paths)
     histories: Any = part_histories(iter_replay(archive))
     print()
     print(format_history(histories))
     print()
-    for path in mcap_paths:
-        print(f"archive:   {path}")
-        print(
-            "           open it in Foxglove (Open local file; the /gripwatch/scene topic "
-            "draws in a 3D panel),"
-        )
-        # --spawn needs a display; without one the web viewer is the way to look
-        viewer = "--spawn" if display_available() else "--serve 9876"
-        print(f"           or: gripwatch history {path}   /   gripwatch replay {path} {viewer}")
+    shown, arg = archive_files(mcap_paths)
+    print(f"archive:   {shown}")
+    print(
+        "           open it in Foxglove (Open local file; the /gripwatch/scene topic "
+        "draws in a 3D panel),"
+    )
+    # --spawn needs a display; without one the web viewer is the way to look
+    viewer = "--spawn" if display_available() else "--serve 9876"
+    print(f"           or: gripwatch history {arg}   /   gripwatch replay {arg} {viewer}")
     if rrd_path is not None:
         print(f"recording: {rrd_path}")
         print(f"           {rrd_hint(rrd_path)}")

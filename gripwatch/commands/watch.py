@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     from gripwatch.config import load_config
     from gripwatch.errors import PartError
     from gripwatch.sinks import rrd_hint
-    from gripwatch.watch.session import open_session, print_notes, stop_on_signals
+    from gripwatch.watch.session import archive_files, open_session, print_notes, stop_on_signals
 
     config = load_config(args.config)
     folder: Path = args.folder
@@ -50,8 +50,7 @@ def run(args: argparse.Namespace) -> int:
         print_notes(session.notes)
         stops.attach(session.service)
         status = session.service.run()
-    archived = ", ".join(str(p) for p in session.mcap_paths)
-    print(f"archive: {archived}", flush=True)
+    print(f"archive: {archive_files(session.mcap_paths)[0]}", flush=True)
     if session.rrd_path is not None:
         print(f"recording: {session.rrd_path}; {rrd_hint(session.rrd_path)}", flush=True)
     return status

@@ -4,6 +4,7 @@ the terminal view. Used by ``gripwatch watch`` and ``gripwatch demo``."""
 from __future__ import annotations
 
 import argparse
+import shlex
 import signal
 import sys
 import threading
@@ -166,6 +167,20 @@ def stop_on_signals(
     finally:
         for sig, old in previous.items():
             signal.signal(sig, old)
+
+
+def archive_files(paths: Sequence[Path]) -> tuple[str, str]:
+    """The session's MCAP files for a person, and as one argument for ``gripwatch history``.
+
+    A session whose archive rotated is ``x.mcap``, ``x-2.mcap``, ...: it is shown as its
+    first and last file, and passed as the shell pattern ``x*.mcap``, so the suggested
+    command reads the whole session rather than its last file. Quoted for the shell.
+    """
+    if len(paths) == 1:
+        return str(paths[0]), shlex.quote(str(paths[0]))
+    first = paths[0]
+    shown = f"{first} ... {paths[-1].name} ({len(paths)} files, one session)"
+    return shown, shlex.quote(str(first.with_suffix(""))) + "*.mcap"
 
 
 def print_notes(notes: Sequence[str], out: TextIO | None = None) -> None:
