@@ -37,7 +37,7 @@ def test_check_and_the_watch_line_say_zero_for_noise() -> None:
     result = _result([0.0, 20.0], [0.0, 0.0], 1.776e-15, 1.394e-17)
     verdict = evaluate(result, CheckSettings(max_mu_required=0.5))
     assert verdict.passed and "best mu_required 0, delta 0 mm" in verdict.reason
-    assert best_grip_text(result) == "1 grip; best mu_required 0, width 40 mm, 0 mm from the com"
+    assert best_grip_text(result) == "1 grip; rank 1 mu_required 0, width 40 mm, 0 mm from the com"
 
 
 def test_the_rule() -> None:

@@ -44,9 +44,9 @@ def test_plain_lines_say_revision_best_grip_and_change() -> None:
     view.note(NoteRecord("a.stl", "ignored a.stl: it links to /elsewhere"))
     view.close()
     lines = out.getvalue().splitlines()
-    assert lines[0] == ("bracket r1: 4 grips; best mu_required 0.21, width 50 mm, 1 mm from the "
+    assert lines[0] == ("bracket r1: 4 grips; rank 1 mu_required 0.21, width 50 mm, 1 mm from the "
                         "com; first revision")
-    assert lines[1].startswith("bracket r2: 1 grip; best mu_required 0.34")
+    assert lines[1].startswith("bracket r2: 1 grip; rank 1 mu_required 0.34")
     assert lines[1].endswith("lost 3 grips; best mu_required 0.21 → 0.34 (worse); "
                              "best delta 1 → 0 (better)")
     assert lines[2] == ("bracket r3: error: could not load the part: not an STL file "
@@ -74,7 +74,11 @@ def test_the_terminal_table_is_redrawn_in_place() -> None:
 
 
 def test_words_for_results_and_errors() -> None:
-    assert best_grip_text(result([])) == "no grip"
+    assert best_grip_text(result([])) == "no grip (no pair passes the friction test)"
+    # the line said only "no grip", where plan and check say why
+    blocked = {"grips": [], "pairs": [{"reason": r} for r in ["accessibility", "epsilon"] * 2]}
+    blocked["pairs"].append({"reason": "accessibility", "grips": []})
+    assert best_grip_text(blocked) == "no grip (pairs ruled out 3 by accessibility, 2 by epsilon)"
     assert error_text("timeout", "") == "planning took too long"
     assert error_text("unknown-stage", "x") == "unknown-stage: x"
 

@@ -26,8 +26,13 @@ REPO = Path(__file__).resolve().parents[1]
 class Watcher:
     """A watcher subprocess whose stdout lines are collected by a thread."""
 
-    def __init__(self, folder: Path, recordings: Path, *extra: str, group: bool = False) -> None:
+    def __init__(
+        self, folder: Path, recordings: Path, *extra: str, group: bool = False,
+        unset: tuple[str, ...] = (),
+    ) -> None:
         env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
+        for name in unset:
+            env.pop(name, None)
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings",
              str(recordings), *extra],
@@ -104,6 +109,7 @@ def test_a_stop_signal_leaves_a_closed_complete_archive_and_status_0(
     assert plans["bracket"].content_hash == hashlib.sha256(bracket_bytes()).hexdigest()
     assert plans["bracket"].revision == 1
     assert archive.sessions[0].command == "watch"
+    assert archive.sessions[0].data["folder"] == str(folder)  # the folder watched, absolute
     (rrd,) = rec.glob("*.rrd")
     assert err == ""  # not even rerun's warning about the file's missing footer
     # No footer: rerun keeps a footer's chunk index in memory until the file is closed,
@@ -115,6 +121,21 @@ def test_a_stop_signal_leaves_a_closed_complete_archive_and_status_0(
         reader = RrdReader(rrd)
     logged = {str(c.entity_path) for c in reader.stream()}
     assert {"/bracket/grips", "/early/grips"} <= logged, sorted(logged)[:20]
+
+
+def test_a_sink_that_was_skipped_is_said_on_stderr_not_among_the_happenings(
+    tmp_path: Path,
+) -> None:
+    # stdout is one line per happening, for scripts; the note came there without a prefix
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    folder.mkdir()
+    w = Watcher(folder, rec, "--spawn", unset=("DISPLAY", "WAYLAND_DISPLAY"))
+    w.wait_line("watching ")
+    status, err = w.finish(signal.SIGTERM)
+    assert status == 0
+    assert [line for line in w.lines if "no display" in line] == []
+    (note,) = [line for line in err.splitlines() if "no display" in line]
+    assert note.startswith("gripwatch: no display")
 
 
 def test_sigterm_to_the_process_group_finishes_the_plan_in_flight(tmp_path: Path) -> None:

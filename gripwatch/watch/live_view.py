@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, TextIO
 
+from gripwatch.report import why_no_grip
 from gripwatch.numbers import tidy
 from gripwatch.text import one_line
 from gripwatch.watch.records import (
@@ -32,10 +33,11 @@ def _num(x: float) -> str:
 
 
 def best_grip_text(result: dict[str, Any]) -> str:
-    """The rank-1 grip in a few words, e.g. ``4 grips; best mu_required 0.21, width 15 mm``."""
+    """The rank-1 grip in a few words, e.g. ``4 grips; rank 1 mu_required 0.21, width
+    15 mm, 0.3 mm from the com``, or why there is none."""
     grips = result.get("grips") or []
     if not grips:
-        return "no grip"
+        return f"no grip ({why_no_grip(result)})"
     units = result.get("units") or ""
     g = grips[0]
     n = len(grips)
@@ -43,7 +45,8 @@ def best_grip_text(result: dict[str, Any]) -> str:
     delta_mm = tidy(float(g["delta"]), float(g.get("width") or 0.0))
     delta = f", {_num(delta_mm)} {units} from the com".rstrip()
     return (
-        f"{n} grip{'s' if n != 1 else ''}; best mu_required {_num(tidy(float(g['mu_required'])))}"
+        f"{n} grip{'s' if n != 1 else ''}; rank 1 mu_required "
+        f"{_num(tidy(float(g['mu_required'])))}"
         f"{width}{delta}"
     )
 

@@ -89,7 +89,11 @@ def open_session(
         writer = stack.enter_context(
             ArchiveWriter(
                 recordings,
-                session={"config": config.to_json(), "command": command, "folder": str(folder)},
+                session={
+                    "config": config.to_json(),
+                    "command": command,
+                    "folder": str(Path(folder).resolve()),
+                },
                 rotate_mb=config.archive.rotate_mb,
                 chunk_kb=config.archive.chunk_kb,
                 compression=config.archive.compression,
@@ -184,6 +188,7 @@ def archive_files(paths: Sequence[Path]) -> tuple[str, str]:
 
 
 def print_notes(notes: Sequence[str], out: TextIO | None = None) -> None:
-    """The recording's one-line notes (where the viewer is, a sink that was skipped)."""
+    """The recording's one-line notes (where the viewer is, a sink that was skipped), on
+    stderr as ``plan`` prints them: stdout carries one line per happening only."""
     for note in notes:
-        print(note, file=out if out is not None else sys.stdout, flush=True)
+        print(f"gripwatch: {note}", file=out if out is not None else sys.stderr, flush=True)
