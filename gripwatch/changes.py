@@ -33,13 +33,20 @@ class Bests:
 
 @dataclass(frozen=True, slots=True)
 class RevisionChange:
-    """The difference from ``previous`` to ``current``; ``first`` when there was none."""
+    """The difference from ``previous`` to ``current``; ``first`` when there was none.
+
+    ``before`` and ``after`` are tidied (rounding noise is 0), as the sentence a person reads
+    compares them; ``before_exact`` and ``after_exact`` are the same values as computed, for
+    ``to_json``.
+    """
 
     first: bool
     before: Bests | None
     after: Bests
     gained: int
     lost: int
+    before_exact: Bests | None
+    after_exact: Bests
 
     def summary(self) -> str:
         """One line, e.g. ``lost 3 grips; best mu_required 0.21 → 0.34 (worse)``."""
@@ -74,30 +81,32 @@ class RevisionChange:
 
         return {
             "first": self.first,
-            "before": b(self.before),
-            "after": b(self.after),
+            "before": b(self.before_exact),
+            "after": b(self.after_exact),
             "gained": self.gained,
             "lost": self.lost,
             "summary": self.summary(),
         }
 
 
-def _min(grips: list[dict[str, Any]], key: str) -> float | None:
+def _min(grips: list[dict[str, Any]], key: str, *, tidied: bool) -> float | None:
     values = [
-        tidy(float(g[key]), float(g.get("width") or 0.0)) for g in grips if g.get(key) is not None
+        tidy(float(g[key]), float(g.get("width") or 0.0)) if tidied else float(g[key])
+        for g in grips
+        if g.get(key) is not None
     ]
     return min(values) if values else None
 
 
-def bests(result: dict[str, Any]) -> Bests:
-    """The headline values of one plan result."""
+def bests(result: dict[str, Any], *, tidied: bool = True) -> Bests:
+    """The headline values of one plan result; ``tidied=False``: exactly as computed."""
     grips = list(result.get("grips", []))
     return Bests(
         grippable=bool(grips),
         grips=len(grips),
-        mu_required=_min(grips, "mu_required"),
-        delta=_min(grips, "delta"),
-        friction_use=_min(grips, "friction_use"),
+        mu_required=_min(grips, "mu_required", tidied=tidied),
+        delta=_min(grips, "delta", tidied=tidied),
+        friction_use=_min(grips, "friction_use", tidied=tidied),
     )
 
 
@@ -138,8 +147,17 @@ def _unmatched(src: list[dict[str, Any]], dst: list[dict[str, Any]], tol: float)
 def compare(previous: dict[str, Any] | None, current: dict[str, Any]) -> RevisionChange:
     """Compare two plan results of the same part (``previous`` None: first revision)."""
     after = bests(current)
+    after_exact = bests(current, tidied=False)
     if previous is None:
-        return RevisionChange(first=True, before=None, after=after, gained=0, lost=0)
+        return RevisionChange(
+            first=True,
+            before=None,
+            after=after,
+            gained=0,
+            lost=0,
+            before_exact=None,
+            after_exact=after_exact,
+        )
     tol = max(match_tolerance(previous), match_tolerance(current))
     prev_grips = list(previous.get("grips", []))
     cur_grips = list(current.get("grips", []))
@@ -149,4 +167,6 @@ def compare(previous: dict[str, Any] | None, current: dict[str, Any]) -> Revisio
         after=after,
         gained=_unmatched(cur_grips, prev_grips, tol),
         lost=_unmatched(prev_grips, cur_grips, tol),
+        before_exact=bests(previous, tidied=False),
+        after_exact=after_exact,
     )

@@ -13,7 +13,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
-from gripwatch.changes import RevisionChange, bests, compare
+from gripwatch.changes import RevisionChange, compare
 from gripwatch.replay import ReplayItem, ReplayPlan
 from gripwatch.text import one_line
 
@@ -31,7 +31,11 @@ HASH_CHARS = 12  # enough to tell revisions apart at a glance; --json has the fu
 
 @dataclass(frozen=True, slots=True)
 class HistoryRow:
-    """One revision. For a plan, ``error`` is None; for an error, the plan fields are None."""
+    """One revision. For a plan, ``error`` is None; for an error, the plan fields are None.
+
+    ``best_mu_required`` and ``best_delta`` are exactly as computed (for ``--json``); the text
+    table shows ``change.after``'s, where rounding noise is 0.
+    """
 
     revision: int | None
     saved_at_ns: int
@@ -82,7 +86,8 @@ def format_time_utc(time_ns: int, *, iso: bool = False) -> str:
 
 def _row(item: ReplayItem) -> HistoryRow:
     if isinstance(item, ReplayPlan):
-        b = bests(item.result)
+        change = compare(item.previous, item.result)
+        b = change.after_exact
         return HistoryRow(
             revision=item.revision,
             saved_at_ns=item.saved_at_ns,
@@ -92,7 +97,7 @@ def _row(item: ReplayItem) -> HistoryRow:
             grips=b.grips,
             best_mu_required=b.mu_required,
             best_delta=b.delta,
-            change=compare(item.previous, item.result),
+            change=change,
             error=None,
         )
     return HistoryRow(
@@ -134,17 +139,19 @@ def _num(value: float | None) -> str:
 def _cells(row: HistoryRow) -> list[str]:
     rev = "-" if row.revision is None else str(row.revision)
     when = format_time_utc(row.saved_at_ns)
-    if row.error is not None:
-        return [rev, when, "", "", "", "", "", f"error at {row.error[0]}: {row.error[1]}"]
+    if row.error is not None or row.change is None:
+        message = "" if row.error is None else f"error at {row.error[0]}: {row.error[1]}"
+        return [rev, when, "", "", "", "", "", message]
+    shown = row.change.after  # tidied: a 3e-15 mm delta reads 0, as in `plan`
     return [
         rev,
         when,
         (row.content_hash or "")[:HASH_CHARS],
         "yes" if row.grippable else "no",
         str(row.grips),
-        _num(row.best_mu_required),
-        _num(row.best_delta),
-        row.change.summary() if row.change is not None else "",
+        _num(shown.mu_required),
+        _num(shown.delta),
+        row.change.summary(),
     ]
 
 

@@ -181,3 +181,25 @@ def test_a_name_with_a_newline_or_an_escape_stays_on_its_line(
     assert lines[0] == "a\\nb \\x1b[31m  (/p/a\\nb \\x1b[31m.stl, lengths in mm)"
     assert "\x1b" not in out and len(lines) == 4  # the header, the column names, 2 rows
     assert lines[3].endswith("bad\\nheader")
+
+
+def test_json_keeps_a_noise_delta_exactly_and_the_table_reads_it_as_0(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # --json said best_delta 0.0 where `check --json` and `plan --json` say 3.48e-15: the
+    # rounding noise the text tidies to 0 was tidied in the JSON too
+    noise_mm = 3.4844460193893546e-15  # pyramids.3mf's best delta, as `plan --json` has it
+    first, second = trapezoid_revisions()[0], trapezoid_revisions()[1]
+    for rev in (first, second):
+        for grip in rev["result"]["grips"]:
+            grip["delta"] = noise_mm
+    with ArchiveWriter(tmp_path / "n.mcap", session=session()) as w:
+        write_revisions(w, [first, second])
+    path = w.paths[0]
+    _code, out, _err = _run([str(path), "--json"], capsys)
+    rows = json.loads(out)["parts"][0]["rows"]
+    assert [r["best_delta"] for r in rows] == [noise_mm, noise_mm]
+    assert rows[1]["change"]["before"]["delta"] == noise_mm
+    assert rows[1]["change"]["after"]["delta"] == noise_mm
+    _code, out, _err = _run([str(path)], capsys)
+    assert [line.split()[7] for line in out.splitlines()[2:]] == ["0", "0"]  # best delta
