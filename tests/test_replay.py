@@ -171,3 +171,28 @@ def test_replay_whose_only_sink_is_skipped_says_so_and_fails(
     assert out == ""
     assert "--spawn ignored" in err
     assert err.splitlines()[-1].startswith("gripwatch replay: nowhere to replay to")
+
+
+def test_replay_counts_only_the_files_it_read(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A folder of 5 .mcap files, 2 of them not MCAP: replay said "from 5 files"."""
+    from gripwatch.commands import replay as replay_command
+
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    r1, r2, _r3, r4 = trapezoid_revisions()
+    for name, rev in (("a", r1), ("b", r2), ("c", r4)):
+        with ArchiveWriter(folder / f"{name}.mcap", session=session()) as w:
+            write_revisions(w, [rev])
+    (folder / "d.mcap").write_bytes(b"")
+    (folder / "e.mcap").write_text("not an archive\n")
+    parser = argparse.ArgumentParser()
+    replay_command.add_arguments(parser)
+    args = parser.parse_args([str(folder), "--rrd", str(tmp_path / "r.rrd")])
+    assert replay_command.run(args) == 0
+    out, err = capsys.readouterr()
+    assert out == (
+        "replayed 3 plans and 0 errors of 1 part from 3 files (2 others not read, see the notes)\n"
+    )
+    assert len(err.splitlines()) == 2  # the two notes

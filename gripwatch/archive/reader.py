@@ -176,8 +176,12 @@ def _scan(stream: IO[bytes], state: _FileState) -> tuple[bool, str | None]:
             footer = True  # the reader goes on to check the closing magic
 
 
-def _read_file(path: Path) -> tuple[list[Any], list[str]]:
-    """All records of one file plus its notes; never raises for a bad file."""
+def _read_file(path: Path) -> tuple[list[Any], list[str], bool]:
+    """All records of one file, its notes, and whether it could be read as MCAP at all.
+
+    Never raises for a bad file. A damaged or unclosed file counts as read: what it holds
+    up to the damage is recovered.
+    """
     name = path.name
     state = _FileState(file=path)
     try:
@@ -188,18 +192,18 @@ def _read_file(path: Path) -> tuple[list[Any], list[str]]:
                 why = (
                     "empty" if size == 0 else "too short" if size < MAGIC_SIZE else "no MCAP magic"
                 )
-                return [], [f"{name}: not an MCAP file ({why})"]
+                return [], [f"{name}: not an MCAP file ({why})"], False
             stream.seek(0)
             footer, failure = _scan(stream, state)
     except OSError as exc:
-        return state.records, [f"{path}: cannot read: {exc.strerror}"]
+        return state.records, [f"{path}: cannot read: {exc.strerror}"], bool(state.messages)
     notes: list[str] = []
     complete = _n(state.messages, "complete message")
     if failure is not None and _ends_with_magic(path, size):
         notes.append(f"{name}: damaged ({failure}); {complete} before the damage recovered")
     elif failure is not None or not footer:
         notes.append(f"{name}: not closed (writer killed?), {complete} recovered")
-    return state.records, notes + state.notes()
+    return state.records, notes + state.notes(), True
 
 
 def _file_order(path: Path) -> tuple[str, int]:
@@ -251,10 +255,13 @@ def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Arc
         paths = [paths]
     files, notes = expand_paths(paths)
     records: list[Any] = []
+    unread: list[Path] = []
     for f in files:
-        got, file_notes = _read_file(f)
+        got, file_notes, read = _read_file(f)
         records.extend(got)
         notes.extend(file_notes)
+        if not read:
+            unread.append(f)
     sessions = [r for r in records if isinstance(r, ArchivedSession)]
     events = [r for r in records if isinstance(r, ArchivedEvent)]
     plans = [r for r in records if isinstance(r, ArchivedPlan)]
@@ -265,5 +272,11 @@ def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Arc
         part_paths = {p.path for p in plans} | {e.path for e in errors}
         events = [e for e in events if e.path in part_paths or Path(e.path).stem == part]
     return Archive(
-        files=files, sessions=sessions, events=events, plans=plans, errors=errors, notes=notes
+        files=files,
+        unread=unread,
+        sessions=sessions,
+        events=events,
+        plans=plans,
+        errors=errors,
+        notes=notes,
     )

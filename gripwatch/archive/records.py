@@ -91,9 +91,12 @@ class Archive:
 
     ``notes`` holds one line per problem met while reading (a file not closed, not MCAP,
     from a newer gripwatch, an unknown channel, ...); a note never stops the reading.
+    ``files`` are all the files found, in reading order; ``unread`` those of them that
+    could not be read as MCAP at all (missing, unreadable, empty, foreign).
     """
 
     files: list[Path]
+    unread: list[Path]
     sessions: list[ArchivedSession]
     events: list[ArchivedEvent]
     plans: list[ArchivedPlan]

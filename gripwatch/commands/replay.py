@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 __all__ = ["add_arguments", "run"]
 
@@ -62,11 +63,20 @@ def run(args: argparse.Namespace) -> int:
             print(f"note: {note}", file=sys.stderr)
         print(
             f"replayed {_n(counts.plans, 'plan')} and {_n(counts.errors, 'error')} of "
-            f"{_n(counts.parts, 'part')} from {_n(len(archive.files), 'file')}"
+            f"{_n(counts.parts, 'part')} from {_files_read(archive)}"
         )
         if options.serve:
             _serve_until_interrupted(recording.viewer_url)
     return 0
+
+
+def _files_read(archive: Any) -> str:
+    """``3 files``, or ``3 files (2 others not read, see the notes)``."""
+    read = len(archive.files) - len(archive.unread)
+    if not archive.unread:
+        return _n(read, "file")
+    others = f"{len(archive.unread)} other{'' if len(archive.unread) == 1 else 's'}"
+    return f"{_n(read, 'file')} ({others} not read, see the notes)"
 
 
 def _n(count: int, word: str) -> str:
