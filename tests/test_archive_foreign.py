@@ -99,21 +99,22 @@ def test_bad_files_give_notes_and_the_rest_is_read(tmp_path: Path) -> None:
     ]
     assert archive.plans[-1].result == u_result()
     assert archive.notes == [
-        "text.mcap: not an MCAP file (no MCAP magic)",
-        "empty.mcap: not an MCAP file (empty)",
-        "future.mcap: /gripwatch/plans schema_version 9 is newer than this gripwatch reads "
+        f"{text}: not an MCAP file (no MCAP magic)",
+        f"{empty}: not an MCAP file (empty)",
+        f"{future}: /gripwatch/plans schema_version 9 is newer than this gripwatch reads "
         "(1); 2 messages skipped",
-        "future.mcap: plan result schema_version 2 is newer than this gripwatch reads (1); "
+        f"{future}: plan result schema_version 2 is newer than this gripwatch reads (1); "
         "1 plan skipped",
-        "foreign.mcap: unknown channel /camera/image skipped (2 messages)",
-        "foreign.mcap: unknown channel /tf skipped (1 message)",
-        "broken.mcap: channel /gripwatch/events has message encoding 'cbor', not the "
+        f"{foreign}: unknown channel /camera/image skipped (2 messages)",
+        f"{foreign}: unknown channel /tf skipped (1 message)",
+        f"{broken}: channel /gripwatch/events has message encoding 'cbor', not the "
         "archive's; its messages were skipped",
-        "broken.mcap: 1 message on /gripwatch/plans skipped: not valid JSON",
-        "broken.mcap: 1 message on /gripwatch/plans skipped: missing key 'revision'",
-        "broken.mcap: 1 message on /gripwatch/plans skipped: 'revision' has the wrong type (str)",
+        f"{broken}: 1 message on /gripwatch/plans skipped: not valid JSON",
+        f"{broken}: 1 message on /gripwatch/plans skipped: missing key 'revision'",
+        f"{broken}: 1 message on /gripwatch/plans skipped: 'revision' has the wrong type (str)",
         f"{missing}: cannot read: No such file or directory",
     ]
+    assert archive.unread == [text, empty, missing]
 
 
 def test_a_folder_without_archives_says_so(tmp_path: Path) -> None:
@@ -195,5 +196,5 @@ def test_a_corrupt_chunk_in_a_finished_file_is_reported_as_damage(tmp_path: Path
         ("ok.mcap", 3),
     ]
     (note,) = archive.notes
-    assert note.startswith("bad.mcap: damaged (crc validation failed in Chunk")
+    assert note.startswith(f"{bad}: damaged (crc validation failed in Chunk")
     assert note.endswith("; 5 complete messages before the damage recovered")

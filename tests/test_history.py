@@ -123,7 +123,7 @@ def test_unknown_part_and_notes(tmp_path: Path, capsys: pytest.CaptureFixture[st
     code, out, err = _run([str(path), str(junk), "--part", "gear"], capsys)
     assert code == 1 and out == ""
     assert err.splitlines() == [
-        "note: junk.mcap: not an MCAP file (no MCAP magic)",
+        f"note: {junk}: not an MCAP file (no MCAP magic)",
         f"gripwatch history: no archived revision of part 'gear' in {path}, {junk}",
     ]
 
@@ -156,12 +156,12 @@ def test_inputs_none_of_which_can_be_read_are_an_error(
         assert (out, err) == ("", f"gripwatch: {missing}: cannot read: No such file or directory\n")
         assert main([*command, str(junk), str(missing)]) == 2
         assert capsys.readouterr().err.splitlines() == [
-            "gripwatch: junk.mcap: not an MCAP file (no MCAP magic)",
+            f"gripwatch: {junk}: not an MCAP file (no MCAP magic)",
             f"gripwatch: {missing}: cannot read: No such file or directory",
         ]
         # a good archive among them is read; a folder with no archive yet only says so
         assert main([*command, str(good), str(junk)]) == 0
-        assert "note: junk.mcap: not an MCAP file" in capsys.readouterr().err
+        assert f"note: {junk}: not an MCAP file" in capsys.readouterr().err
         assert main([*command, str(empty)]) == 1
         assert capsys.readouterr().err.startswith(f"note: {empty}: no .mcap files in this folder")
 
@@ -203,3 +203,25 @@ def test_json_keeps_a_noise_delta_exactly_and_the_table_reads_it_as_0(
     assert rows[1]["change"]["after"]["delta"] == noise_mm
     _code, out, _err = _run([str(path)], capsys)
     assert [line.split()[7] for line in out.splitlines()[2:]] == ["0", "0"]  # best delta
+
+
+def test_notes_name_each_file_by_the_path_given(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # two folders' empty.mcap both read "empty.mcap: not an MCAP file (empty)"
+    from gripwatch.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    for folder in ("mon", "tue"):
+        Path(folder).mkdir()
+        Path(folder, "empty.mcap").write_bytes(b"")
+    _write(tmp_path / "mon")
+    for command in (["history"], ["replay", "--rrd", "r.rrd"]):
+        assert main([*command, "mon", "tue"]) == 0
+        notes = [line for line in capsys.readouterr().err.splitlines() if "empty" in line]
+        assert notes == [
+            "note: mon/empty.mcap: not an MCAP file (empty)",
+            "note: tue/empty.mcap: not an MCAP file (empty)",
+        ]
+    assert main(["history", "tue/empty.mcap"]) == 2
+    assert capsys.readouterr().err == "gripwatch: tue/empty.mcap: not an MCAP file (empty)\n"

@@ -62,7 +62,7 @@ class _FileState:
     bad: Counter[tuple[str, str]] = field(default_factory=Counter)  # (topic, reason)
 
     def notes(self) -> list[str]:
-        name = self.file.name
+        name = str(self.file)  # as given: two folders' run.mcap must not read alike
         out: list[str] = []
         for topic, (version, count) in self.newer.items():
             out.append(
@@ -182,7 +182,7 @@ def _read_file(path: Path) -> tuple[list[Any], list[str], bool]:
     Never raises for a bad file. A damaged or unclosed file counts as read: what it holds
     up to the damage is recovered.
     """
-    name = path.name
+    name = str(path)  # as given (a folder's files under the folder given), never the stem
     state = _FileState(file=path)
     try:
         size = path.stat().st_size
@@ -196,7 +196,7 @@ def _read_file(path: Path) -> tuple[list[Any], list[str], bool]:
             stream.seek(0)
             footer, failure = _scan(stream, state)
     except OSError as exc:
-        return state.records, [f"{path}: cannot read: {exc.strerror}"], bool(state.messages)
+        return state.records, [f"{name}: cannot read: {exc.strerror}"], bool(state.messages)
     notes: list[str] = []
     complete = _n(state.messages, "complete message")
     if failure is not None and _ends_with_magic(path, size):
