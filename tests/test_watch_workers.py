@@ -139,3 +139,27 @@ def test_a_worker_signalled_while_it_starts_still_starts() -> None:
         assert ignored & (1 << (signal.SIGINT - 1)) and ignored & (1 << (signal.SIGTERM - 1))
     finally:
         pool.close(grace_s=0.0)
+
+
+def plan_forever(path: Path, data: bytes, config: Any) -> _Out:
+    """A pathological part: planning never ends."""
+    time.sleep(600)
+    return _Out({})
+
+
+def test_a_timeout_reads_once_in_the_live_view() -> None:
+    # the view read "planning took too long: planning took longer than 1 s (...)"
+    from gripwatch.watch.live_view import error_text
+
+    pool = WorkerPool(plan_forever, load_config(), workers=1, timeout_s=1.0)
+    pool.start()
+    try:
+        _until_idle(pool)
+        pool.submit(1, Path("stuck.geojson"), b"")
+        failed = _outcome(pool)
+    finally:
+        pool.close(grace_s=0.0)
+    assert isinstance(failed, Failed) and failed.stage == "timeout"
+    sentence = "planning took longer than 1 s (watch.part_timeout_s); cancelled"
+    assert failed.message == sentence  # archived as is, stage timeout
+    assert error_text(failed.stage, failed.message) == sentence

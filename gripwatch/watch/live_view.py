@@ -17,6 +17,7 @@ from gripwatch.numbers import tidy
 from gripwatch.text import one_line
 from gripwatch.watch.records import (
     STAGE_WORDS,
+    WHOLE_MESSAGE_STAGES,
     ErrorRecord,
     EventRecord,
     NoteRecord,
@@ -63,7 +64,9 @@ def _best_short(result: dict[str, Any]) -> str:
 def error_text(stage: str, message: str) -> str:
     """An error in plain words: what failed, then the detail."""
     words = STAGE_WORDS.get(stage, stage)
-    return f"{words}: {message}" if message else words
+    if not message:
+        return words
+    return message if stage in WHOLE_MESSAGE_STAGES else f"{words}: {message}"
 
 
 @dataclass(slots=True)

@@ -20,6 +20,7 @@ __all__ = [
     "NoteRecord",
     "Output",
     "STAGE_WORDS",
+    "WHOLE_MESSAGE_STAGES",
 ]
 
 # An error's stage in the words a part designer reads.
@@ -31,6 +32,10 @@ STAGE_WORDS: dict[str, str] = {
     "plan": "could not plan grips",
     "timeout": "planning took too long",
 }
+
+# Stages whose message the watcher writes itself as a whole sentence (``planning took
+# longer than 60 s (watch.part_timeout_s); cancelled``): the words above would say it twice.
+WHOLE_MESSAGE_STAGES: frozenset[str] = frozenset({"timeout"})
 
 
 @dataclass(frozen=True, slots=True)
