@@ -30,13 +30,33 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+class _SubcommandParser(argparse.ArgumentParser):
+    """A subcommand's parser that reports its own unknown arguments.
+
+    argparse hands a subparser's leftovers up to the top-level parser, whose error shows
+    ``usage: gripwatch [-h] [--version] COMMAND ...``; the subcommand's usage is the one
+    that lists the flag the user meant.
+    """
+
+    # typeshed's overloads are generic in the namespace; only plain Namespaces come here
+    def parse_known_args(  # type: ignore[override]
+        self, args: Sequence[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        parsed, extras = super().parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")  # exits with status 2
+        return parsed, extras
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="gripwatch",
         description="Parallel-jaw grip feedback for part designers.",
     )
     parser.add_argument("--version", action="version", version=f"gripwatch {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(
+        dest="command", metavar="COMMAND", parser_class=_SubcommandParser
+    )
     for name, (module_name, help_text) in COMMANDS.items():
         module = importlib.import_module(f"gripwatch.commands.{module_name}")
         p = sub.add_parser(name, help=help_text, description=help_text)

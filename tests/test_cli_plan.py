@@ -207,3 +207,22 @@ def test_files_plan_cannot_read_say_what_they_are(
     for name, problem in expected.items():
         assert main(["plan", str(tmp_path / name)]) == 2
         assert capsys.readouterr().err == f"gripwatch: {tmp_path / name}: {problem}\n"
+
+
+def test_a_misspelled_flag_shows_the_subcommands_usage(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # `plan X --jsn` printed "usage: gripwatch [-h] [--version] COMMAND ..."
+    with pytest.raises(SystemExit) as stopped:
+        main(["plan", str(rect(tmp_path)), "--jsn"])
+    assert stopped.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: gripwatch plan [-h] [--json]")
+    assert err.endswith("\ngripwatch plan: error: unrecognized arguments: --jsn\n")
+    with pytest.raises(SystemExit) as stopped:  # an unknown flag before the command is main's
+        main(["--jsn", "plan", str(rect(tmp_path))])
+    assert stopped.value.code == 2
+    assert capsys.readouterr().err == (
+        "usage: gripwatch [-h] [--version] COMMAND ...\n"
+        "gripwatch: error: unrecognized arguments: --jsn\n"
+    )
