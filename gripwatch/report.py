@@ -27,6 +27,10 @@ def _xy(v: list[float] | None, scale: float) -> str:
     return "(" + ", ".join(_full(c) for c in tidy_point(v, scale)) + ")"
 
 
+def _not_shown(count: int) -> str:
+    return f"{count} grip{'s' if count != 1 else ''} not shown (--all or --json for every grip)"
+
+
 def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     """The plan as a header line, warnings and a ranked table of its grips."""
     part = result.get("part", {})
@@ -42,9 +46,12 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
     ]
     for w in result.get("warnings", []):
         lines.append(f"  warning: {w}")
+    if not result["grips"]:
+        lines.append(f"  not grippable: {why_no_grip(result)}")
+        return "\n".join(lines)
     grips = result["grips"] if top_n is None else result["grips"][:top_n]
     if not grips:
-        lines.append(f"  not grippable: {why_no_grip(result)}")
+        lines.append(f"  {_not_shown(len(result['grips']))}")
         return "\n".join(lines)
     torque = any(g["torque"] is not None for g in grips)
     ps = [_xy(g["p"], scale) for g in grips]

@@ -53,3 +53,14 @@ def test_coordinates_print_at_full_precision() -> None:
     assert f"com ({x!r}, 9.64864864864865) mm" in text
     assert f"({x!r}, 0) " in text and f"({x!r}, 40) " in text
     assert float(repr(x)) == x
+
+
+def test_no_row_shown_of_a_grippable_plan_is_not_a_verdict() -> None:
+    # a table of 0 rows said "not grippable: no pair passes the friction test"
+    result = _result([0.0, 20.0], [0.0, 0.0], 0.0, 0.0)
+    lines = format_plan(result, top_n=0).splitlines()
+    assert lines[1:] == ["  1 grip not shown (--all or --json for every grip)"]
+    assert format_plan({**result, "grips": []}, top_n=0).splitlines()[1:] == [
+        "  not grippable: no pair passes the friction test"
+    ]
+
