@@ -27,6 +27,16 @@ def _xy(v: list[float] | None, scale: float) -> str:
     return "(" + ", ".join(_full(c) for c in tidy_point(v, scale)) + ")"
 
 
+def _tidy_torque(grip: Mapping[str, Any]) -> float:
+    """The grip's torque, 0 when it is rounding noise.
+
+    The torque is m * g * delta, so it is noise exactly when its lever arm is: tidied as
+    the delta column is, a grip never reads delta 0 with torque 1e-22 N·m.
+    """
+    torque_nm = float(grip["torque"])
+    return 0.0 if tidy(float(grip["delta"]), float(grip["width"])) == 0.0 else torque_nm
+
+
 def _not_shown(count: int) -> str:
     return f"{count} grip{'s' if count != 1 else ''} not shown (--all or --json for every grip)"
 
@@ -71,7 +81,7 @@ def format_plan(result: dict[str, Any], *, top_n: int | None = None) -> str:
             f"{p:<{pw}} {q:<{qw}} {g['width']:>9.4g} "
             f"{g['phi_deg']:>6.2f} {g['friction_use']:>6.3f} "
             f"{tidy(g['mu_required']):>7.3f} {tidy(g['delta'], g['width']):>9.4g}"
-            + (f" {g['torque']:>10.4g}" if torque else "")
+            + (f" {_tidy_torque(g):>10.4g}" if torque else "")
             + f"  {flag}"
         )
         lines.append(row)

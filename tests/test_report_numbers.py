@@ -64,3 +64,13 @@ def test_no_row_shown_of_a_grippable_plan_is_not_a_verdict() -> None:
         "  not grippable: no pair passes the friction test"
     ]
 
+
+def test_torque_of_a_noise_delta_reads_as_zero_as_the_delta_does() -> None:
+    # 1008_radial_480.ply's best grip read delta 0, torque 1.041e-22 N·m
+    noisy = _result([0.0, 20.0], [0.0, 0.0], 0.0, 1.394e-17)
+    noisy["grips"][0]["torque"] = 1.041e-22
+    row = format_plan(noisy).splitlines()[-1].split()
+    assert row[-3:] == ["0", "0", "both"]  # delta, torque N·m, objective
+    real = _result([0.0, 20.0], [0.0, 0.0], 0.0, 2e-9)  # 2e-9 mm on 40 mm is no noise
+    real["grips"][0]["torque"] = 1.5e-14
+    assert format_plan(real).splitlines()[-1].split()[-3:] == ["2e-09", "1.5e-14", "both"]
