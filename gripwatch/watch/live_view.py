@@ -13,8 +13,8 @@ import time
 from dataclasses import dataclass
 from typing import Any, TextIO
 
-from gripwatch.report import why_no_grip
 from gripwatch.numbers import tidy
+from gripwatch.report import why_no_grip
 from gripwatch.text import one_line
 from gripwatch.watch.records import (
     STAGE_WORDS,
