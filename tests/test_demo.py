@@ -46,6 +46,7 @@ def test_the_demo_runs_and_archives_the_scripted_revisions(
     assert f"open it with: rerun {rrd_file}" in out
     assert f"archive:   {mcap_file}" in out and "Foxglove" in out
     assert sum(1 for line in out.splitlines() if line.startswith("watching ")) == 1
+    assert "stopped after" not in out
 
     archive = read_archive([mcap_file])
     assert archive.notes == []  # closed properly
@@ -113,6 +114,7 @@ def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path) -> N
     assert archive.notes == []  # finished: summary and index written
     # save 1, and save 2 when it was planned before the stop
     assert [p.name for p in archive.plans] in (["spacer"], ["spacer", "bracket"]), out
+    assert "demo: stopped after save 2 of 8\n" in out  # its report looked like a whole run's
 
 
 def test_a_rotated_session_is_named_and_suggested_whole(tmp_path: Path) -> None:

@@ -143,7 +143,11 @@ def _save(folder: Path, step: Step) -> None:
 
 
 def _play(
-    folder: Path, progress: _Progress, failed: threading.Event, stopped: threading.Event
+    folder: Path,
+    progress: _Progress,
+    failed: threading.Event,
+    stopped: threading.Event,
+    saved: list[int],
 ) -> None:
     for i, step in enumerate(STEPS, start=1):
         if stopped.is_set():
@@ -153,6 +157,7 @@ def _play(
         before = progress.counts[key]
         print(f"-- save {i}/{len(STEPS)}: {step.target}: {step.says}", flush=True)
         _save(folder, step)
+        saved.append(i)
         # a stop signal ends the wait: a Ctrl-C used to wait out this step's 60 s
         if not progress.wait(key, before, STEP_TIMEOUT_S, failed, stopped) and not stopped.is_set():
             if failed.is_set():
@@ -170,6 +175,7 @@ def run(args: argparse.Namespace) -> int:
     progress = _Progress()
     failed, stopped = threading.Event(), threading.Event()
     failure: list[BaseException] = []
+    saved: list[int] = []  # the saves made, by number
     try:
         with open_session(
             folder,
@@ -189,7 +195,7 @@ def run(args: argparse.Namespace) -> int:
                 try:
                     service.ready.wait()
                     if not failed.is_set():
-                        _play(folder, progress, failed, stopped)
+                        _play(folder, progress, failed, stopped, saved)
                 except BaseException as exc:  # handed to the main thread below
                     failure.append(exc)
                 finally:
@@ -208,6 +214,8 @@ def run(args: argparse.Namespace) -> int:
                     thread.join()
             if failure:
                 raise failure[0]
+        if len(saved) < len(STEPS):  # a stop signal: the report would pass for a whole run
+            print(f"demo: stopped after save {len(saved)} of {len(STEPS)}", flush=True)
         _report(session.mcap_paths, session.rrd_path)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
