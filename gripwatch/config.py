@@ -251,16 +251,33 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
         raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
 
 
+_UTF16_MARKS = (b"\xff\xfe", b"\xfe\xff")  # byte-order marks, little- and big-endian
+
+
+def _not_utf8(data: bytes, exc: UnicodeDecodeError) -> str:
+    """What is wrong with a config that is not UTF-8 (TOML allows nothing else)."""
+    if data.startswith(_UTF16_MARKS):
+        # Windows editors save UTF-16 unless told otherwise
+        return "not UTF-8 text: it is UTF-16; save it as UTF-8"
+    bad = data[exc.start]
+    return f"not UTF-8 text: byte 0x{bad:02x} at offset {exc.start}; save it as UTF-8"
+
+
 def _read_toml(path: Path, shown: str) -> dict[str, Any]:
     try:
-        with path.open("rb") as f:
-            return tomllib.load(f)
+        data = path.read_bytes()
     except FileNotFoundError as exc:
         raise ConfigError(shown, "", "file not found") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(shown, "", f"not valid TOML: {exc}") from exc
     except OSError as exc:
         raise ConfigError(shown, "", f"cannot read: {exc.strerror}") from exc
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(shown, "", _not_utf8(data, exc)) from exc
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(shown, "", f"not valid TOML: {exc}") from exc
 
 
 def load_config(path: str | Path | None = None) -> Config:

@@ -90,3 +90,35 @@ def test_the_environment_names_a_config_and_its_errors_say_so(
     assert str(info.value) == f"{tmp_path / 'gone.toml'} (from $GRIPWATCH_CONFIG): file not found"
     # a --config file wins over the environment and is named as given
     assert load_config(good).source == str(good)
+
+
+def test_a_config_that_is_not_utf8_is_named_not_a_traceback(tmp_path: Path) -> None:
+    u16 = tmp_path / "u16.toml"
+    u16.write_text("[planner]\nmu = 0.3\n", encoding="utf-16")  # as a Windows editor saves
+    with pytest.raises(ConfigError) as info:
+        load_config(u16)
+    assert str(info.value) == f"{u16}: not UTF-8 text: it is UTF-16; save it as UTF-8"
+    latin1 = tmp_path / "latin1.toml"
+    latin1.write_bytes("[planner]\nmu = 0.3 # café\n".encode("latin-1"))  # é is byte 0xe9
+    with pytest.raises(ConfigError) as info:
+        load_config(latin1)
+    assert str(info.value) == (
+        f"{latin1}: not UTF-8 text: byte 0xe9 at offset 24; save it as UTF-8"
+    )
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["plan", "part.stl"], ["check", "part.stl"], ["history"], ["replay"], ["demo"],
+     ["watch", "."]],
+)
+def test_every_command_says_a_config_is_not_utf8_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str]
+) -> None:
+    from gripwatch.cli import main
+
+    u16 = tmp_path / "u16.toml"
+    u16.write_text("[planner]\nmu = 0.3\n", encoding="utf-16")
+    assert main([*argv, "--config", str(u16)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"gripwatch: {u16}: not UTF-8 text: it is UTF-16; save it as UTF-8\n"
