@@ -32,14 +32,34 @@ __all__ = [
 _DEFAULT_NAME = "<packaged default.toml>"
 
 
+_UP_AXES = ("x", "y", "z")  # the keys of gripwatch.parts.frames.PLANE_AXES
+
+
+def _finite_at_least_zero(name: str, value: float) -> None:
+    if not value >= 0:
+        raise InvalidParameterError(name, value, "must be >= 0")
+    if math.isinf(value):
+        raise InvalidParameterError(name, value, "must be a finite number")
+
+
 @dataclass(frozen=True, slots=True)
 class PartSettings:
     up_axis: str = "z"
     units: str = "mm"
     density: float = 0.0
     simplify_tolerance: float = 0.005
-    max_file_mb: float = 200.0
+    max_file_mb: float = 200.0  # inf: no limit
     com_override: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.up_axis not in _UP_AXES:
+            raise InvalidParameterError("up_axis", self.up_axis, 'must be "x", "y" or "z"')
+        if not self.units.strip():
+            raise InvalidParameterError("units", self.units, "must name a unit")
+        _finite_at_least_zero("density", self.density)
+        _finite_at_least_zero("simplify_tolerance", self.simplify_tolerance)
+        if not self.max_file_mb > 0:
+            raise InvalidParameterError("max_file_mb", self.max_file_mb, "must be > 0")
 
 
 @dataclass(frozen=True, slots=True)

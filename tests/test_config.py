@@ -122,3 +122,27 @@ def test_every_command_says_a_config_is_not_utf8_in_one_line(
     assert main([*argv, "--config", str(u16)]) == 2
     err = capsys.readouterr().err
     assert err == f"gripwatch: {u16}: not UTF-8 text: it is UTF-16; save it as UTF-8\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        # every file then failed as "over the 0 MB limit"
+        ("[part]\nmax_file_mb = 0\n", "part.max_file_mb: must be > 0"),
+        ("[part]\nmax_file_mb = -5\n", "part.max_file_mb: must be > 0"),
+        # these named "part settings" instead of the file, and only once a part was read
+        ("[part]\ndensity = -1.0\n", "part.density: must be >= 0"),
+        ("[part]\ndensity = inf\n", "part.density: must be a finite number"),
+        ("[part]\nsimplify_tolerance = -0.1\n", "part.simplify_tolerance: must be >= 0"),
+        ("[part]\nup_axis = 'w'\n", 'part.up_axis: must be "x", "y" or "z"'),
+        ("[part]\nunits = ''\n", "part.units: must name a unit"),
+    ],
+)
+def test_part_settings_are_refused_at_load_naming_the_file(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text(text, encoding="utf-8")
+    with pytest.raises(ConfigError) as info:
+        load_config(f)
+    assert str(info.value) == f"{f}: {message}"

@@ -11,7 +11,7 @@ import pytest
 import trimesh
 from parts_helpers import box, settings, write_mesh
 
-from gripwatch.errors import ConfigError, PartError
+from gripwatch.errors import InvalidParameterError, PartError
 from gripwatch.parts import slice_part
 
 GARBAGE = np.random.default_rng(11).bytes(5000)
@@ -156,9 +156,17 @@ def test_degenerate_slice(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     ("key", "value"),
-    [("up_axis", "w"), ("density", -1.0), ("simplify_tolerance", -0.1), ("max_file_mb", 0.0)],
+    [
+        ("up_axis", "w"),
+        ("density", -1.0),
+        ("simplify_tolerance", -0.1),
+        ("max_file_mb", 0.0),
+        ("max_file_mb", -5.0),
+        ("units", " "),
+    ],
 )
-def test_settings_out_of_range(tmp_path: Path, key: str, value: object) -> None:
-    path = write_mesh(box((1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), tmp_path / "cube.stl")
-    with pytest.raises(ConfigError, match=f"part.{key}"):
-        slice_part(path, settings(**{key: value}))
+def test_settings_out_of_range(key: str, value: object) -> None:
+    # refused when made, so no part is read with them (tests/test_config.py: in a file)
+    with pytest.raises(InvalidParameterError) as info:
+        settings(**{key: value})
+    assert info.value.name == key

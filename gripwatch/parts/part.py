@@ -9,10 +9,8 @@ import numpy as np
 import shapely
 
 from gripwatch.config import PartSettings
-from gripwatch.errors import ConfigError
 from gripwatch.parts.com import center_of_mass
 from gripwatch.parts.files import check_signature, format_of, read_part_file
-from gripwatch.parts.frames import PLANE_AXES
 from gripwatch.parts.loading import load_mesh
 from gripwatch.parts.slicing import slice_mesh
 
@@ -60,20 +58,6 @@ class SlicedPart:
     warnings: tuple[str, ...]
 
 
-def _check_settings(settings: PartSettings) -> None:
-    problems = {
-        "up_axis": (settings.up_axis not in PLANE_AXES, 'must be "x", "y" or "z"'),
-        "density": (not settings.density >= 0, "must be >= 0"),
-        "simplify_tolerance": (not settings.simplify_tolerance >= 0, "must be >= 0"),
-        "max_file_mb": (not settings.max_file_mb > 0, "must be > 0"),
-        "units": (not settings.units.strip(), "must name a unit"),
-    }
-    for key, (bad, requirement) in problems.items():
-        if bad:
-            value = getattr(settings, key)
-            raise ConfigError("part settings", f"part.{key}", f"{value!r} {requirement}")
-
-
 def slice_part(
     path: str | Path, settings: PartSettings, *, data: bytes | None = None
 ) -> SlicedPart:
@@ -83,7 +67,7 @@ def slice_part(
     ----------
     path : the part file; its extension names the format
     settings : ``part`` settings (up_axis, units, density, simplify_tolerance,
-        max_file_mb, com_override keyed by file name)
+        max_file_mb, com_override keyed by file name); validated when they were made
     data : the file's content when the caller has read it already (it is not read again)
 
     Returns
@@ -96,10 +80,7 @@ def slice_part(
         With ``stage`` "read" (missing, unreadable, empty, too big, unknown extension),
         "load" (not a valid file of its format, no triangles, NaN coordinates),
         "com" (flat mesh without volume) or "slice" (empty or degenerate slice).
-    ConfigError
-        For settings outside their domain (up_axis not x/y/z, negative density, ...).
     """
-    _check_settings(settings)
     fmt = format_of(path)
     content = read_part_file(path, max_file_mb=settings.max_file_mb, data=data)
     flavour = check_signature(path, content, fmt)
