@@ -20,6 +20,7 @@ from planner.params import PlanParams
 __all__ = [
     "Config",
     "PartSettings",
+    "PART_UNITS",
     "RerunSettings",
     "ArchiveSettings",
     "WatchSettings",
@@ -34,6 +35,35 @@ _DEFAULT_NAME = "<packaged default.toml>"
 
 _UP_AXES = ("x", "y", "z")  # the keys of gripwatch.parts.frames.PLANE_AXES
 
+# Length units gripwatch/parts can convert a file's declared units to (trimesh's table,
+# without its symbols and astronomical units); a test keeps each convertible. Kept here,
+# not asked of trimesh, so that loading a config does not import trimesh.
+_UNIT_ABBREVIATIONS = ("mm", "cm", "m", "in")
+_UNIT_PLURALS = {
+    "angstrom": "angstroms",
+    "nanometer": "nanometers",
+    "micron": "microns",
+    "millimeter": "millimeters",
+    "centimeter": "centimeters",
+    "decimeter": "decimeters",
+    "meter": "meters",
+    "decameter": "decameters",
+    "hectometer": "hectometers",
+    "kilometer": "kilometers",
+    "microinch": "microinches",
+    "mil": "mils",
+    "inch": "inches",
+    "foot": "feet",
+    "yard": "yards",
+    "mile": "miles",
+}
+PART_UNITS: frozenset[str] = frozenset(
+    [*_UNIT_ABBREVIATIONS, *_UNIT_PLURALS, *_UNIT_PLURALS.values()]
+)
+_UNITS_KNOWN = (
+    f"use {', '.join(_UNIT_ABBREVIATIONS)} or {', '.join(_UNIT_PLURALS)} (plurals too)"
+)
+
 
 def _finite_at_least_zero(name: str, value: float) -> None:
     if not value >= 0:
@@ -45,7 +75,7 @@ def _finite_at_least_zero(name: str, value: float) -> None:
 @dataclass(frozen=True, slots=True)
 class PartSettings:
     up_axis: str = "z"
-    units: str = "mm"
+    units: str = "mm"  # trimesh ignores case and blanks, so "MM" and " mm" stay accepted
     density: float = 0.0
     simplify_tolerance: float = 0.005
     max_file_mb: float = 200.0  # inf: no limit
@@ -54,8 +84,9 @@ class PartSettings:
     def __post_init__(self) -> None:
         if self.up_axis not in _UP_AXES:
             raise InvalidParameterError("up_axis", self.up_axis, 'must be "x", "y" or "z"')
-        if not self.units.strip():
-            raise InvalidParameterError("units", self.units, "must name a unit")
+        if self.units.strip().lower() not in PART_UNITS:
+            problem = f"unknown unit {self.units!r}; {_UNITS_KNOWN}"
+            raise InvalidParameterError("units", self.units, problem)
         _finite_at_least_zero("density", self.density)
         _finite_at_least_zero("simplify_tolerance", self.simplify_tolerance)
         if not self.max_file_mb > 0:

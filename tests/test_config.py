@@ -124,6 +124,13 @@ def test_every_command_says_a_config_is_not_utf8_in_one_line(
     assert err == f"gripwatch: {u16}: not UTF-8 text: it is UTF-16; save it as UTF-8\n"
 
 
+_UNITS_KNOWN = (
+    "use mm, cm, m, in or angstrom, nanometer, micron, millimeter, centimeter, decimeter,"
+    " meter, decameter, hectometer, kilometer, microinch, mil, inch, foot, yard, mile"
+    " (plurals too)"
+)
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -135,7 +142,9 @@ def test_every_command_says_a_config_is_not_utf8_in_one_line(
         ("[part]\ndensity = inf\n", "part.density: must be a finite number"),
         ("[part]\nsimplify_tolerance = -0.1\n", "part.simplify_tolerance: must be >= 0"),
         ("[part]\nup_axis = 'w'\n", 'part.up_axis: must be "x", "y" or "z"'),
-        ("[part]\nunits = ''\n", "part.units: must name a unit"),
+        # STL lengths were labelled furlong; a 3MF part failed at load
+        ("[part]\nunits = 'furlong'\n", f"part.units: unknown unit 'furlong'; {_UNITS_KNOWN}"),
+        ("[part]\nunits = ''\n", f"part.units: unknown unit ''; {_UNITS_KNOWN}"),
     ],
 )
 def test_part_settings_are_refused_at_load_naming_the_file(
@@ -146,3 +155,18 @@ def test_part_settings_are_refused_at_load_naming_the_file(
     with pytest.raises(ConfigError) as info:
         load_config(f)
     assert str(info.value) == f"{f}: {message}"
+
+
+def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
+    import trimesh
+
+    from gripwatch.config import PART_UNITS
+    from gripwatch.parts.frames import PLANE_AXES
+
+    factors = {u: trimesh.units.unit_conversion(u, "mm") for u in PART_UNITS}
+    assert (factors["in"], factors["inches"], factors["feet"]) == (25.4, 25.4, 304.8)
+    assert factors["m"] == pytest.approx(1000.0) and factors["micron"] == pytest.approx(1e-3)
+    assert sorted(PLANE_AXES) == ["x", "y", "z"]  # the up axes PartSettings accepts
+    f = tmp_path / "c.toml"
+    f.write_text("[part]\nunits = 'Inches'\n", encoding="utf-8")  # as trimesh: any case
+    assert load_config(f).part.units == "Inches"

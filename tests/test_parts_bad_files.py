@@ -162,7 +162,7 @@ def test_degenerate_slice(tmp_path: Path) -> None:
         ("simplify_tolerance", -0.1),
         ("max_file_mb", 0.0),
         ("max_file_mb", -5.0),
-        ("units", " "),
+        ("units", "furlong"),
     ],
 )
 def test_settings_out_of_range(key: str, value: object) -> None:
