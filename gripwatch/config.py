@@ -23,6 +23,7 @@ __all__ = [
     "PART_UNITS",
     "RerunSettings",
     "ArchiveSettings",
+    "ARCHIVE_COMPRESSIONS",
     "WatchSettings",
     "CheckSettings",
     "ComputeSettings",
@@ -102,12 +103,39 @@ class RerunSettings:
     connect: str = ""
 
 
+# the keys of gripwatch.archive.writer.COMPRESSIONS (a test keeps them equal); named here
+# so that loading a config does not import the MCAP and protobuf libraries
+ARCHIVE_COMPRESSIONS = ("zstd", "lz4", "none")
+
+
+def _finite_above_zero(name: str, value: float) -> None:
+    if not value > 0:
+        raise InvalidParameterError(name, value, "must be > 0")
+    if math.isinf(value):
+        raise InvalidParameterError(name, value, "must be a finite number")
+
+
 @dataclass(frozen=True, slots=True)
 class ArchiveSettings:
+    """Checked as the archive writer checks its options, so that a bad value is named
+    with its setting when the config loads, not with an output file when one opens."""
+
     recordings: str = "recordings"
     rotate_mb: float = 256.0
     chunk_kb: int = 64
     compression: str = "zstd"
+
+    def __post_init__(self) -> None:
+        _finite_above_zero("rotate_mb", self.rotate_mb)  # inf overflows the writer's byte limit
+        if self.chunk_kb < 1:
+            raise InvalidParameterError("chunk_kb", self.chunk_kb, "must be >= 1")
+        if self.compression not in ARCHIVE_COMPRESSIONS:
+            wanted = ", ".join(f'"{c}"' for c in ARCHIVE_COMPRESSIONS[:-1])
+            raise InvalidParameterError(
+                "compression",
+                self.compression,
+                f'must be {wanted} or "{ARCHIVE_COMPRESSIONS[-1]}"',
+            )
 
 
 @dataclass(frozen=True, slots=True)

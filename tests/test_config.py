@@ -170,3 +170,33 @@ def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
     f = tmp_path / "c.toml"
     f.write_text("[part]\nunits = 'Inches'\n", encoding="utf-8")  # as trimesh: any case
     assert load_config(f).part.units == "Inches"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        # these failed only when an archive opened, naming its file, not the setting
+        ("[archive]\nchunk_kb = -1\n", "archive.chunk_kb: must be >= 1"),
+        ("[archive]\nchunk_kb = 0\n", "archive.chunk_kb: must be >= 1"),
+        ("[archive]\ncompression = 'gz'\n", 'archive.compression: must be "zstd", "lz4" or "none"'),
+        ("[archive]\nrotate_mb = 0\n", "archive.rotate_mb: must be > 0"),
+        ("[archive]\nrotate_mb = -1.5\n", "archive.rotate_mb: must be > 0"),
+        # an OverflowError traceback when the archive opened
+        ("[archive]\nrotate_mb = inf\n", "archive.rotate_mb: must be a finite number"),
+    ],
+)
+def test_archive_settings_are_refused_at_load(
+    tmp_path: Path, text: str, message: str
+) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text(text, encoding="utf-8")
+    with pytest.raises(ConfigError) as info:
+        load_config(f)
+    assert str(info.value) == f"{f}: {message}"
+
+
+def test_archive_compressions_are_the_writers() -> None:
+    from gripwatch.archive.writer import COMPRESSIONS
+    from gripwatch.config import ARCHIVE_COMPRESSIONS
+
+    assert ARCHIVE_COMPRESSIONS == tuple(COMPRESSIONS) == ("zstd", "lz4", "none")
