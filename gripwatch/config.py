@@ -96,11 +96,15 @@ class PartSettings:
 
 @dataclass(frozen=True, slots=True)
 class RerunSettings:
-    top_n: int = 5
+    top_n: int = 5  # 0: no grip drawn (all are still in the data)
     rrd: str = ""
     spawn: bool = False
     serve: str = ""
     connect: str = ""
+
+    def __post_init__(self) -> None:
+        if self.top_n < 0:
+            raise InvalidParameterError("top_n", self.top_n, "must be >= 0")
 
 
 # the keys of gripwatch.archive.writer.COMPRESSIONS (a test keeps them equal); named here
@@ -155,17 +159,15 @@ class WatchSettings:
     shutdown_grace_s: float = 5.0
 
     def __post_init__(self) -> None:
-        for name in ("poll_interval_s", "part_timeout_s"):
-            if not getattr(self, name) > 0:
-                raise InvalidParameterError(name, getattr(self, name), "must be > 0")
-        for name in (
-            "debounce_s",
-            "stable_s",
-            "unclosed_stable_s",
-            "polling_stable_s",
-            "shutdown_grace_s",
-            "read_retries",
-        ):
+        # inf is refused where it breaks: the polling observer's sleep overflows, and a
+        # part whose wait before a look never ends is never planned. A part_timeout_s or
+        # shutdown_grace_s of inf means no limit.
+        _finite_above_zero("poll_interval_s", self.poll_interval_s)
+        for name in ("debounce_s", "stable_s", "unclosed_stable_s", "polling_stable_s"):
+            _finite_at_least_zero(name, getattr(self, name))
+        if not self.part_timeout_s > 0:
+            raise InvalidParameterError("part_timeout_s", self.part_timeout_s, "must be > 0")
+        for name in ("shutdown_grace_s", "read_retries"):
             if not getattr(self, name) >= 0:
                 raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
         if self.workers < 1:

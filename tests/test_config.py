@@ -175,6 +175,8 @@ def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("text", "message"),
     [
+        # plan's table then left out its last two grips and the SVG writer refused it
+        ("[rerun]\ntop_n = -1\n", "rerun.top_n: must be >= 0"),
         # these failed only when an archive opened, naming its file, not the setting
         ("[archive]\nchunk_kb = -1\n", "archive.chunk_kb: must be >= 1"),
         ("[archive]\nchunk_kb = 0\n", "archive.chunk_kb: must be >= 1"),
@@ -183,9 +185,15 @@ def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
         ("[archive]\nrotate_mb = -1.5\n", "archive.rotate_mb: must be > 0"),
         # an OverflowError traceback when the archive opened
         ("[archive]\nrotate_mb = inf\n", "archive.rotate_mb: must be a finite number"),
+        # the polling observer's thread died of an OverflowError
+        ("[watch]\npoll_interval_s = inf\n", "watch.poll_interval_s: must be a finite number"),
+        # no part would ever be planned
+        ("[watch]\ndebounce_s = inf\n", "watch.debounce_s: must be a finite number"),
+        ("[watch]\nstable_s = inf\n", "watch.stable_s: must be a finite number"),
+        ("[watch]\nread_retries = -1\n", "watch.read_retries: must be >= 0"),
     ],
 )
-def test_archive_settings_are_refused_at_load(
+def test_rerun_archive_and_watch_settings_are_refused_at_load(
     tmp_path: Path, text: str, message: str
 ) -> None:
     f = tmp_path / "c.toml"
@@ -193,6 +201,18 @@ def test_archive_settings_are_refused_at_load(
     with pytest.raises(ConfigError) as info:
         load_config(f)
     assert str(info.value) == f"{f}: {message}"
+
+
+def test_limits_that_mean_no_limit_and_zero_grips_drawn_are_accepted(tmp_path: Path) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text(
+        "[rerun]\ntop_n = 0\n[archive]\nchunk_kb = 1\n"
+        "[watch]\npart_timeout_s = inf\nshutdown_grace_s = inf\n",
+        encoding="utf-8",
+    )
+    cfg = load_config(f)
+    assert (cfg.rerun.top_n, cfg.archive.chunk_kb) == (0, 1)
+    assert cfg.watch.part_timeout_s == cfg.watch.shutdown_grace_s == float("inf")
 
 
 def test_archive_compressions_are_the_writers() -> None:
