@@ -185,8 +185,11 @@ class CheckSettings:
 
     def __post_init__(self) -> None:
         for name in ("max_mu_required", "max_delta"):
-            if not getattr(self, name) >= 0:
-                raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
+            value = getattr(self, name)
+            if math.isnan(value):  # a flag's "nan" (the file refuses NaN itself)
+                raise InvalidParameterError(name, value, "must be a number (not NaN)")
+            if not value >= 0:
+                raise InvalidParameterError(name, value, "must be >= 0")
         if self.min_grips < 1:
             raise InvalidParameterError("min_grips", self.min_grips, "must be at least 1")
 

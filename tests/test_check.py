@@ -111,6 +111,23 @@ def test_a_bad_threshold_is_a_one_line_error(parts: dict[str, Path],
     assert err.strip().count("\n") == 0 and "--max-mu-required" in err
 
 
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        # NaN was told "must be >= 0", which it is not less than either
+        (["--max-delta", "nan"], "--max-delta: nan: must be a number (not NaN)"),
+        (["--max-mu-required", "NaN"], "--max-mu-required: NaN: must be a number (not NaN)"),
+        (["--max-delta=-inf"], "--max-delta: -inf: must be >= 0"),
+        (["--min-grips", "0"], "--min-grips: 0: must be at least 1"),
+    ],
+)
+def test_a_threshold_out_of_range_is_named_as_typed(
+    parts: dict[str, Path], capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    status, out, err = check(capsys, str(parts["rect"]), *flags)
+    assert (status, out, err) == (2, "", f"gripwatch: command line: {message}\n")
+
+
 def test_evaluate_counts_grips_within_both_thresholds() -> None:
     grips = [{"mu_required": 0.1, "delta": 5.0}, {"mu_required": 0.3, "delta": 0.5},
              {"mu_required": 0.9, "delta": 0.0}]
