@@ -220,3 +220,12 @@ def test_archive_compressions_are_the_writers() -> None:
     from gripwatch.config import ARCHIVE_COMPRESSIONS
 
     assert ARCHIVE_COMPRESSIONS == tuple(COMPRESSIONS) == ("zstd", "lz4", "none")
+
+
+def test_a_users_ignore_list_replaces_the_default_one(tmp_path: Path) -> None:
+    # as docs/watch.md and the default.toml comment say: nothing is merged
+    f = tmp_path / "c.toml"
+    f.write_text('[watch]\nignore = ["skip*"]\n', encoding="utf-8")
+    assert ".*" in load_config().watch.ignore
+    assert load_config(f).watch.ignore == ("skip*",)
+    assert "a list you give replaces the default list" in default_toml_text()
