@@ -73,13 +73,20 @@ def _finite_at_least_zero(name: str, value: float) -> None:
         raise InvalidParameterError(name, value, "must be a finite number")
 
 
+def _finite_above_zero(name: str, value: float) -> None:
+    if not value > 0:
+        raise InvalidParameterError(name, value, "must be > 0")
+    if math.isinf(value):
+        raise InvalidParameterError(name, value, "must be a finite number")
+
+
 @dataclass(frozen=True, slots=True)
 class PartSettings:
     up_axis: str = "z"
     units: str = "mm"  # trimesh ignores case and blanks, so "MM" and " mm" stay accepted
     density: float = 0.0
     simplify_tolerance: float = 0.005
-    max_file_mb: float = 200.0  # inf: no limit
+    max_file_mb: float = 200.0
     com_override: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -90,8 +97,8 @@ class PartSettings:
             raise InvalidParameterError("units", self.units, problem)
         _finite_at_least_zero("density", self.density)
         _finite_at_least_zero("simplify_tolerance", self.simplify_tolerance)
-        if not self.max_file_mb > 0:
-            raise InvalidParameterError("max_file_mb", self.max_file_mb, "must be > 0")
+        # inf would overflow the watcher's byte limit
+        _finite_above_zero("max_file_mb", self.max_file_mb)
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,13 +117,6 @@ class RerunSettings:
 # the keys of gripwatch.archive.writer.COMPRESSIONS (a test keeps them equal); named here
 # so that loading a config does not import the MCAP and protobuf libraries
 ARCHIVE_COMPRESSIONS = ("zstd", "lz4", "none")
-
-
-def _finite_above_zero(name: str, value: float) -> None:
-    if not value > 0:
-        raise InvalidParameterError(name, value, "must be > 0")
-    if math.isinf(value):
-        raise InvalidParameterError(name, value, "must be a finite number")
 
 
 @dataclass(frozen=True, slots=True)

@@ -137,6 +137,8 @@ _UNITS_KNOWN = (
         # every file then failed as "over the 0 MB limit"
         ("[part]\nmax_file_mb = 0\n", "part.max_file_mb: must be > 0"),
         ("[part]\nmax_file_mb = -5\n", "part.max_file_mb: must be > 0"),
+        # the watcher died of an OverflowError sizing its limit
+        ("[part]\nmax_file_mb = inf\n", "part.max_file_mb: must be a finite number"),
         # these named "part settings" instead of the file, and only once a part was read
         ("[part]\ndensity = -1.0\n", "part.density: must be >= 0"),
         ("[part]\ndensity = inf\n", "part.density: must be a finite number"),
