@@ -20,8 +20,10 @@ from planner.params import PlanParams
 __all__ = [
     "Config",
     "PartSettings",
+    "PART_UNITS",
     "RerunSettings",
     "ArchiveSettings",
+    "ARCHIVE_COMPRESSIONS",
     "WatchSettings",
     "CheckSettings",
     "ComputeSettings",
@@ -32,31 +34,112 @@ __all__ = [
 _DEFAULT_NAME = "<packaged default.toml>"
 
 
+_UP_AXES = ("x", "y", "z")  # the keys of gripwatch.parts.frames.PLANE_AXES
+
+# Length units gripwatch/parts can convert a file's declared units to (trimesh's table,
+# without its symbols and astronomical units); a test keeps each convertible. Kept here,
+# not asked of trimesh, so that loading a config does not import trimesh.
+_UNIT_ABBREVIATIONS = ("mm", "cm", "m", "in")
+_UNIT_PLURALS = {
+    "angstrom": "angstroms",
+    "nanometer": "nanometers",
+    "micron": "microns",
+    "millimeter": "millimeters",
+    "centimeter": "centimeters",
+    "decimeter": "decimeters",
+    "meter": "meters",
+    "decameter": "decameters",
+    "hectometer": "hectometers",
+    "kilometer": "kilometers",
+    "microinch": "microinches",
+    "mil": "mils",
+    "inch": "inches",
+    "foot": "feet",
+    "yard": "yards",
+    "mile": "miles",
+}
+PART_UNITS: frozenset[str] = frozenset(
+    [*_UNIT_ABBREVIATIONS, *_UNIT_PLURALS, *_UNIT_PLURALS.values()]
+)
+_UNITS_KNOWN = (
+    f"use {', '.join(_UNIT_ABBREVIATIONS)} or {', '.join(_UNIT_PLURALS)} (plurals too)"
+)
+
+
+def _finite_at_least_zero(name: str, value: float) -> None:
+    if not value >= 0:
+        raise InvalidParameterError(name, value, "must be >= 0")
+    if math.isinf(value):
+        raise InvalidParameterError(name, value, "must be a finite number")
+
+
+def _finite_above_zero(name: str, value: float) -> None:
+    if not value > 0:
+        raise InvalidParameterError(name, value, "must be > 0")
+    if math.isinf(value):
+        raise InvalidParameterError(name, value, "must be a finite number")
+
+
 @dataclass(frozen=True, slots=True)
 class PartSettings:
     up_axis: str = "z"
-    units: str = "mm"
+    units: str = "mm"  # trimesh ignores case and blanks, so "MM" and " mm" stay accepted
     density: float = 0.0
     simplify_tolerance: float = 0.005
     max_file_mb: float = 200.0
     com_override: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        if self.up_axis not in _UP_AXES:
+            raise InvalidParameterError("up_axis", self.up_axis, 'must be "x", "y" or "z"')
+        if self.units.strip().lower() not in PART_UNITS:
+            problem = f"unknown unit {self.units!r}; {_UNITS_KNOWN}"
+            raise InvalidParameterError("units", self.units, problem)
+        _finite_at_least_zero("density", self.density)
+        _finite_at_least_zero("simplify_tolerance", self.simplify_tolerance)
+        # inf would overflow the watcher's byte limit
+        _finite_above_zero("max_file_mb", self.max_file_mb)
+
 
 @dataclass(frozen=True, slots=True)
 class RerunSettings:
-    top_n: int = 5
+    top_n: int = 5  # 0: no grip drawn (all are still in the data)
     rrd: str = ""
     spawn: bool = False
     serve: str = ""
     connect: str = ""
 
+    def __post_init__(self) -> None:
+        if self.top_n < 0:
+            raise InvalidParameterError("top_n", self.top_n, "must be >= 0")
+
+
+# the keys of gripwatch.archive.writer.COMPRESSIONS (a test keeps them equal); named here
+# so that loading a config does not import the MCAP and protobuf libraries
+ARCHIVE_COMPRESSIONS = ("zstd", "lz4", "none")
+
 
 @dataclass(frozen=True, slots=True)
 class ArchiveSettings:
+    """Checked as the archive writer checks its options, so that a bad value is named
+    with its setting when the config loads, not with an output file when one opens."""
+
     recordings: str = "recordings"
     rotate_mb: float = 256.0
     chunk_kb: int = 64
     compression: str = "zstd"
+
+    def __post_init__(self) -> None:
+        _finite_above_zero("rotate_mb", self.rotate_mb)  # inf overflows the writer's byte limit
+        if self.chunk_kb < 1:
+            raise InvalidParameterError("chunk_kb", self.chunk_kb, "must be >= 1")
+        if self.compression not in ARCHIVE_COMPRESSIONS:
+            wanted = ", ".join(f'"{c}"' for c in ARCHIVE_COMPRESSIONS[:-1])
+            raise InvalidParameterError(
+                "compression",
+                self.compression,
+                f'must be {wanted} or "{ARCHIVE_COMPRESSIONS[-1]}"',
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,17 +159,15 @@ class WatchSettings:
     shutdown_grace_s: float = 5.0
 
     def __post_init__(self) -> None:
-        for name in ("poll_interval_s", "part_timeout_s"):
-            if not getattr(self, name) > 0:
-                raise InvalidParameterError(name, getattr(self, name), "must be > 0")
-        for name in (
-            "debounce_s",
-            "stable_s",
-            "unclosed_stable_s",
-            "polling_stable_s",
-            "shutdown_grace_s",
-            "read_retries",
-        ):
+        # inf is refused where it breaks: the polling observer's sleep overflows, and a
+        # part whose wait before a look never ends is never planned. A part_timeout_s or
+        # shutdown_grace_s of inf means no limit.
+        _finite_above_zero("poll_interval_s", self.poll_interval_s)
+        for name in ("debounce_s", "stable_s", "unclosed_stable_s", "polling_stable_s"):
+            _finite_at_least_zero(name, getattr(self, name))
+        if not self.part_timeout_s > 0:
+            raise InvalidParameterError("part_timeout_s", self.part_timeout_s, "must be > 0")
+        for name in ("shutdown_grace_s", "read_retries"):
             if not getattr(self, name) >= 0:
                 raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
         if self.workers < 1:
@@ -104,8 +185,11 @@ class CheckSettings:
 
     def __post_init__(self) -> None:
         for name in ("max_mu_required", "max_delta"):
-            if not getattr(self, name) >= 0:
-                raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
+            value = getattr(self, name)
+            if math.isnan(value):  # a flag's "nan" (the file refuses NaN itself)
+                raise InvalidParameterError(name, value, "must be a number (not NaN)")
+            if not value >= 0:
+                raise InvalidParameterError(name, value, "must be >= 0")
         if self.min_grips < 1:
             raise InvalidParameterError("min_grips", self.min_grips, "must be at least 1")
 
@@ -251,16 +335,33 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
         raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
 
 
+_UTF16_MARKS = (b"\xff\xfe", b"\xfe\xff")  # byte-order marks, little- and big-endian
+
+
+def _not_utf8(data: bytes, exc: UnicodeDecodeError) -> str:
+    """What is wrong with a config that is not UTF-8 (TOML allows nothing else)."""
+    if data.startswith(_UTF16_MARKS):
+        # Windows editors save UTF-16 unless told otherwise
+        return "not UTF-8 text: it is UTF-16; save it as UTF-8"
+    bad = data[exc.start]
+    return f"not UTF-8 text: byte 0x{bad:02x} at offset {exc.start}; save it as UTF-8"
+
+
 def _read_toml(path: Path, shown: str) -> dict[str, Any]:
     try:
-        with path.open("rb") as f:
-            return tomllib.load(f)
+        data = path.read_bytes()
     except FileNotFoundError as exc:
         raise ConfigError(shown, "", "file not found") from exc
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(shown, "", f"not valid TOML: {exc}") from exc
     except OSError as exc:
         raise ConfigError(shown, "", f"cannot read: {exc.strerror}") from exc
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(shown, "", _not_utf8(data, exc)) from exc
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(shown, "", f"not valid TOML: {exc}") from exc
 
 
 def load_config(path: str | Path | None = None) -> Config:
