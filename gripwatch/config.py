@@ -355,7 +355,9 @@ def _read_toml(path: Path, shown: str) -> dict[str, Any]:
     except OSError as exc:
         raise ConfigError(shown, "", f"cannot read: {exc.strerror}") from exc
     try:
-        text = data.decode("utf-8")
+        # -sig: a leading byte-order mark, which Windows Notepad writes, is dropped; TOML
+        # itself has no place for it and stopped at "line 1, column 1"
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise ConfigError(shown, "", _not_utf8(data, exc)) from exc
     try:

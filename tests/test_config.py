@@ -107,6 +107,13 @@ def test_a_config_that_is_not_utf8_is_named_not_a_traceback(tmp_path: Path) -> N
     )
 
 
+def test_a_utf8_config_with_a_byte_order_mark_loads(tmp_path: Path) -> None:
+    # Notepad's "UTF-8" starts with a BOM, which TOML refused at line 1, column 1
+    marked = tmp_path / "bom.toml"
+    marked.write_bytes("[planner]\nmu = 0.3 # café\n".encode("utf-8-sig"))
+    assert load_config(marked).planner.mu == 0.3
+
+
 @pytest.mark.parametrize(
     "argv",
     [["plan", "part.stl"], ["check", "part.stl"], ["history"], ["replay"], ["demo"],
