@@ -42,6 +42,7 @@ from gripwatch.watch.decisions import (
     TooLarge,
     Unchanged,
 )
+from gripwatch.watch.links import LinkIndex
 from gripwatch.watch.observer import Notice, NoticeHandler, RootGuard, make_observer
 from gripwatch.watch.paths import PathRules, part_name
 from gripwatch.watch.payload import split_result
@@ -135,7 +136,7 @@ class WatchService:
         self._next_job = 1
         self._noted_skips: set[str] = set()  # keys not watched after all, said once
         self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
-        self._links: dict[str, str] = {}  # link key -> the watched file it leads to
+        self._links = LinkIndex(self.rules)
         self._guard: RootGuard | None = None  # while run() runs
         self.ready = threading.Event()  # set once the observer runs
 
@@ -264,13 +265,13 @@ class WatchService:
             except queue.Empty:
                 return
             if n.what == "file" and n.change is not None:
-                for key in [n.key, *self._links_to(n.key)]:
+                for key in [n.key, *self._links.to(n.key)]:
                     self.decider.notice(key, n.change, now)
                     self._status(key, "waiting")
             elif n.what == "moved":
-                for key in self._links_to(n.key):  # they now lead nowhere ...
+                for key in self._links.to(n.key):  # they now lead nowhere ...
                     self.decider.notice(key, Change.VANISHED, now)
-                for key in self._links_to(n.dest):  # ... and these to new content
+                for key in self._links.to(n.dest):  # ... and these to new content
                     self.decider.notice(key, Change.ARRIVED, now)
                 known = self.decider.moved(n.key, n.dest, now)
                 if known is not None:
@@ -302,9 +303,6 @@ class WatchService:
                 self._send("note", NoteRecord("", "file events were lost; rescanning"))
                 self._scan("", now, vanish_missing=True)
 
-    def _links_to(self, target: str) -> list[str]:
-        return [link for link, t in self._links.items() if t == target]
-
     def _scan(self, under: str, now: float, *, vanish_missing: bool = False) -> None:
         found = set(self.rules.walk(under))
         for key in sorted(found):
@@ -325,10 +323,10 @@ class WatchService:
                     self._noted_skips.add(key)
                     self._send("note", NoteRecord(*skip))
                 continue
-            self._note_link(key)
+            self._links.look(key)
             verdict = self.decider.observed(key, self._stat(key), now)
             if isinstance(verdict, Gone):
-                self._links.pop(key, None)
+                self._links.forget(key)
                 self.counts["deleted"] += 1
                 known = verdict.known
                 deleted = EventRecord(
@@ -354,13 +352,6 @@ class WatchService:
                 )
             elif isinstance(verdict, Ready):
                 self._status(key, "queued")
-
-    def _note_link(self, key: str) -> None:
-        target = self.rules.link_target(key)
-        if target is None:
-            self._links.pop(key, None)
-        else:
-            self._links[key] = target
 
     def _stat(self, key: str) -> FileSig | None:
         try:

@@ -1,0 +1,35 @@
+"""Which watched files are symbolic links to other watched files.
+
+The observer reports a save to a link's target under the target's name only (inotify
+watches names, not what they lead to), so the watcher asks this index which links lead
+there and plans them again too.
+"""
+
+from __future__ import annotations
+
+from gripwatch.watch.paths import PathRules
+
+__all__ = ["LinkIndex"]
+
+
+class LinkIndex:
+    """Link key -> the key of the watched file it leads to, kept current by looks."""
+
+    def __init__(self, rules: PathRules) -> None:
+        self._rules = rules
+        self._target: dict[str, str] = {}
+
+    def look(self, key: str) -> None:
+        """``key`` was just looked at: note where it leads now (it may have been re-pointed)."""
+        target = self._rules.link_target(key)
+        if target is None:
+            self._target.pop(key, None)
+        else:
+            self._target[key] = target
+
+    def forget(self, key: str) -> None:
+        self._target.pop(key, None)
+
+    def to(self, target: str) -> list[str]:
+        """The links that lead to ``target``."""
+        return [link for link, t in self._target.items() if t == target]
