@@ -159,6 +159,10 @@ _UNITS_KNOWN = (
 def test_part_settings_are_refused_at_load_naming_the_file(
     tmp_path: Path, text: str, message: str
 ) -> None:
+    _refused_naming_the_file(tmp_path, text, message)
+
+
+def _refused_naming_the_file(tmp_path: Path, text: str, message: str) -> None:
     f = tmp_path / "c.toml"
     f.write_text(text, encoding="utf-8")
     with pytest.raises(ConfigError) as info:
@@ -205,11 +209,7 @@ def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
 def test_rerun_archive_and_watch_settings_are_refused_at_load(
     tmp_path: Path, text: str, message: str
 ) -> None:
-    f = tmp_path / "c.toml"
-    f.write_text(text, encoding="utf-8")
-    with pytest.raises(ConfigError) as info:
-        load_config(f)
-    assert str(info.value) == f"{f}: {message}"
+    _refused_naming_the_file(tmp_path, text, message)
 
 
 def test_limits_that_mean_no_limit_and_zero_grips_drawn_are_accepted(tmp_path: Path) -> None:
