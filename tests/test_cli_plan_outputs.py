@@ -181,3 +181,28 @@ def test_parts_of_one_stem_from_two_folders_stay_two_parts(
     assert sorted(p.name for p in tmp_path.glob("p-*.svg")) == ["p-left-x.svg", "p-right-x.svg"]
     entities = {str(c.entity_path).split("/")[1] for c in RrdReader(rrd).stream()}
     assert {"left_x", "right_x"} <= entities
+
+
+def test_part_names_tell_every_file_apart_and_keep_a_links_own_name(tmp_path: Path) -> None:
+    from gripwatch.commands.plan import part_names
+
+    os.symlink("/elsewhere/target.stl", tmp_path / "bracket.stl")
+    names = part_names([
+        Path("/p/x.stl"), Path("/p/x.step"),  # one folder, one stem: naming never ended
+        Path("/a/y.stl"), Path("/b/a/y.stl"),  # one path ends the other
+        tmp_path / "bracket.stl",  # named after its target's file, unlike the watcher
+    ])
+    assert list(names.values()) == ["x.stl", "x.step", "/a/y", "b/a/y", "bracket"]
+
+
+def test_pictures_of_parts_whose_names_read_alike_are_two_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for folder in ("left", "right"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "x.geojson").write_bytes(EXAMPLE.read_bytes())
+    (tmp_path / "left-x.geojson").write_bytes(EXAMPLE.read_bytes())
+    given = [str(tmp_path / f) for f in ("left/x.geojson", "right/x.geojson", "left-x.geojson")]
+    assert main(["plan", *given, "--svg", str(tmp_path / "p.svg")]) == 0  # "left/x", "left-x"
+    pictures = sorted(p.name for p in tmp_path.glob("p-*.svg"))
+    assert pictures == ["p-left-x-2.svg", "p-left-x.svg", "p-right-x.svg"]

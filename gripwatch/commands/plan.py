@@ -7,7 +7,7 @@ import json
 import os
 import sys
 from contextlib import ExitStack
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 from gripwatch.commands import add_config_argument
@@ -186,23 +186,35 @@ def run(args: argparse.Namespace) -> int:
 
 def part_names(paths: list[Path]) -> dict[Path, str]:
     """Each part's name: its file's stem, with as many of its folders in front as it
-    takes to tell parts of the same stem apart (``left/bracket``, ``right/bracket``).
+    takes to tell parts of the same stem apart (``left/bracket``, ``right/bracket``), and
+    its extension where only that tells them apart (``x.stl``, ``x.step``).
 
     One name is one part to the archive, the recording and the pictures: two files of the
-    same stem were taken for two revisions of one part. A file given twice is planned once.
+    same stem were taken for two revisions of one part. A file given twice (or as a link
+    and its target) is planned once; a link is named as given, not after its target.
     """
     first: dict[Path, Path] = {}  # resolved -> as given
     for p in paths:
         first.setdefault(p.resolve(), p)
-    full = {p: r.relative_to(r.anchor).with_suffix("").parts for r, p in first.items()}
-    unique = list(full)
+    given = list(first.values())
+    absolute = {p: Path(os.path.abspath(p)) for p in given}  # ".." folded, links kept
+    with_suffix = {p: a.parts for p, a in absolute.items()}  # from the anchor ("/") on
+    stem_only = {p: (*parts[:-1], absolute[p].stem) for p, parts in with_suffix.items()}
     names: dict[Path, str] = {}
-    for p in unique:
-        depth = 1
-        while any(q != p and full[q][-depth:] == full[p][-depth:] for q in unique):
-            depth += 1
-        names[p] = "/".join(full[p][-depth:])
+    for p in given:
+        name = _shortest_unique(p, stem_only)
+        names[p] = name if name is not None else str(_shortest_unique(p, with_suffix))
     return names
+
+
+def _shortest_unique(p: Path, parts: dict[Path, tuple[str, ...]]) -> str | None:
+    """The fewest trailing parts of ``p``'s path that no other path ends in, joined by
+    "/" (all of them: the absolute path); None when another path has all of them."""
+    mine = parts[p]
+    for depth in range(1, len(mine) + 1):
+        if not any(q != p and parts[q][-depth:] == mine[-depth:] for q in parts):
+            return str(PurePosixPath(*mine[-depth:]))
+    return None
 
 
 def _say(text: str) -> None:
@@ -220,11 +232,16 @@ def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> No
     from gripwatch.svg import write_svg
 
     base = Path(target)
+    taken: set[Path] = set()
     for result in results:
         path = base
         if len(results) > 1:
-            stem = result["part"]["name"].replace("/", "-")
-            path = base.with_name(f"{base.stem}-{stem}{base.suffix or '.svg'}")
+            stem = f"{base.stem}-{result['part']['name'].strip('/').replace('/', '-')}"
+            suffix = base.suffix or ".svg"
+            path, n = base.with_name(f"{stem}{suffix}"), 2
+            while path in taken:  # "left/x" and "left-x" would share a picture
+                path, n = base.with_name(f"{stem}-{n}{suffix}"), n + 1
+        taken.add(path)
         write_svg(result, path, top_n=top_n)
         print(f"wrote {path}", file=sys.stderr)
 
