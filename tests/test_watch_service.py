@@ -199,6 +199,41 @@ def test_a_save_to_a_links_target_plans_the_link_again_too(tmp_path: Path, polli
     assert sorted(e.name for e in out.events if e.kind == "deleted") == ["link", "target"]
 
 
+@pytest.mark.parametrize("polling", [False, True])
+def test_links_follow_a_target_made_again_and_a_chain_re_pointed(
+    tmp_path: Path, polling: bool
+) -> None:
+    # A link was forgotten once its target was deleted, and a link to a link kept the
+    # end of the chain it first saw after the middle link was re-pointed.
+    out = Collect()
+    (tmp_path / "t.geojson").write_bytes(square(3))
+    (tmp_path / "u.geojson").write_bytes(square(4))
+    os.symlink("t.geojson", tmp_path / "l.geojson")
+    os.symlink("l.geojson", tmp_path / "ll.geojson")
+    with running(service(tmp_path, out, polling=polling)):
+        out.wait_for(lambda o: len(o.plans) >= 4)
+        (tmp_path / "t.geojson").unlink()
+        out.wait_for(lambda o: sum(e.kind == "deleted" for e in o.events) >= 3)
+        (tmp_path / "t.geojson").write_bytes(square(5))
+        out.wait_for(lambda o: len(o.plans) >= 7)
+        os.symlink("u.geojson", tmp_path / "l.tmp")  # as ln -sfn re-points a link
+        os.replace(tmp_path / "l.tmp", tmp_path / "l.geojson")
+        out.wait_for(lambda o: len(o.plans) >= 9)
+        (tmp_path / "u.geojson").write_bytes(square(6))
+        out.wait_for(lambda o: len(o.plans) >= 12)
+        settle(out)
+    areas = {
+        name: [p.result["slice"]["area"] for p in out.plans if p.name == name]
+        for name in ("t", "u", "l", "ll")
+    }
+    assert areas == {
+        "t": [9.0, 25.0],
+        "u": [16.0, 36.0],
+        "l": [9.0, 25.0, 16.0, 36.0],
+        "ll": [9.0, 25.0, 16.0, 36.0],
+    }
+
+
 def test_unchanged_resave_deletes_and_renames_are_recorded(tmp_path: Path) -> None:
     out = Collect()
     a = tmp_path / "a.geojson"

@@ -95,15 +95,21 @@ class PathRules:
         return None
 
     def link_target(self, key: str) -> str | None:
-        """The key of the watched file that ``key`` links to, or None (not a link, or not to one).
+        """The key of the watched file ``key`` links to, one hop (a link to a link gives
+        the middle link), or None: not a link, or not to a watched name.
 
         The observer reports a save to the target only, so the watcher needs this to plan
-        the link again too.
+        the link again too. One hop, so that re-pointing the middle link of a chain moves
+        the links before it along (``gripwatch.watch.links``).
         """
         path = self.path_of(key)
-        if not path.is_symlink():
+        try:
+            hop = os.readlink(path)
+        except OSError:  # not a link (or gone)
             return None
-        target = self.key_of(os.path.realpath(path))
+        target = self.key_of(os.path.normpath(os.path.join(path.parent, hop)))
+        if target is None:  # through a folder link or an unwatched name: where it ends
+            target = self.key_of(os.path.realpath(path))
         return target if target != key else None
 
     def why_not_watched(self, key: str) -> tuple[str, str] | None:
