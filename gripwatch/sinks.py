@@ -14,8 +14,10 @@ be visible to the whole network by accident.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import shlex
+import stat
 import sys
 import threading
 import uuid
@@ -259,7 +261,13 @@ class Recording:
             sinks = self._open_sinks(file_sink, connect, serve)
             self.live = bool(sinks)
             if sinks:
-                self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
+                try:
+                    self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
+                except RuntimeError as exc:  # the first write: a full disk shows only here
+                    if file_sink is None:
+                        raise
+                    self.rec.set_sinks()  # drop what was buffered for the sinks, unsaid
+                    raise SinkError("--rrd", options.rrd, f"cannot be written: {exc}") from exc
             else:
                 # Nothing listens: drop data rather than buffer a whole session in memory.
                 self.rec.set_sinks()
@@ -397,9 +405,9 @@ class Recording:
 def check_rrd_target(path: Path, *, option: str = "--rrd") -> None:
     """Make ``path``'s folder and check that the file can be written, before any planning.
 
-    The file is opened for appending, as the one test every kind of refusal answers (a
-    path under /proc, a full or read-only file system, permissions), and removed again
-    when it did not exist.
+    One byte is appended and flushed, the one test every kind of refusal answers (a path
+    under /proc, a full or read-only file system, permissions); the file is then cut back
+    to its size, or removed when it did not exist.
 
     Raises
     ------
@@ -414,12 +422,19 @@ def check_rrd_target(path: Path, *, option: str = "--rrd") -> None:
         raise SinkError(option, str(path), "is a folder, expected a file name")
     existed = path.exists()
     try:
-        with open(path, "ab"):
-            pass
+        with open(path, "ab") as f:
+            size = f.tell()
+            # a byte written and flushed: a full file system (or /dev/full) opens fine
+            f.write(b"\0")
+            f.flush()
+            if stat.S_ISREG(os.fstat(f.fileno()).st_mode):  # not /dev/null, a FIFO
+                f.truncate(size)
     except OSError as exc:
         raise SinkError(option, str(path), f"cannot be written: {exc.strerror}") from exc
-    if not existed:
-        path.unlink(missing_ok=True)
+    finally:
+        if not existed:
+            with contextlib.suppress(OSError):
+                path.unlink()
 
 
 def _file_sink(path: Path, footer: bool) -> rr.FileSink:

@@ -139,6 +139,8 @@ def test_an_archive_folder_names_the_file_it_got(
         # rerun itself refused this one, with a traceback, after the part was planned
         (["--rrd", "/proc/x.rrd"], "--rrd '/proc/x.rrd': cannot be written: No such file or "
          "directory"),
+        # a full disk opens fine; rerun's first write raised after the plan
+        (["--rrd", "/dev/full"], "--rrd '/dev/full': cannot be written: No space left on device"),
     ],
 )
 def test_an_output_that_cannot_work_fails_before_any_planning(
