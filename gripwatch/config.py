@@ -142,6 +142,19 @@ class ArchiveSettings:
             )
 
 
+MAX_WAIT_S = 86400.0
+_WAITS_S = (
+    "poll_interval_s",
+    "debounce_s",
+    "stable_s",
+    "unclosed_stable_s",
+    "polling_stable_s",
+    "part_timeout_s",
+    "shutdown_grace_s",
+)
+_NO_LIMIT_S = ("part_timeout_s", "shutdown_grace_s")
+
+
 @dataclass(frozen=True, slots=True)
 class WatchSettings:
     extensions: tuple[str, ...] = ()
@@ -161,7 +174,8 @@ class WatchSettings:
     def __post_init__(self) -> None:
         # inf is refused where it breaks: the polling observer's sleep overflows, and a
         # part whose wait before a look never ends is never planned. A part_timeout_s or
-        # shutdown_grace_s of inf means no limit.
+        # shutdown_grace_s of inf means no limit. Any other time is at most a day: 1e300
+        # broke the same waits as inf did (a thread's wait has a limit of ~9e9 s).
         _finite_above_zero("poll_interval_s", self.poll_interval_s)
         for name in ("debounce_s", "stable_s", "unclosed_stable_s", "polling_stable_s"):
             _finite_at_least_zero(name, getattr(self, name))
@@ -170,6 +184,13 @@ class WatchSettings:
         for name in ("shutdown_grace_s", "read_retries"):
             if not getattr(self, name) >= 0:
                 raise InvalidParameterError(name, getattr(self, name), "must be >= 0")
+        for name in _WAITS_S:
+            value = getattr(self, name)
+            if MAX_WAIT_S < value < math.inf:
+                raise InvalidParameterError(
+                    name, value, f"must be at most {MAX_WAIT_S:g} s (a day)"
+                    + (", or inf for no limit" if name in _NO_LIMIT_S else "")
+                )
         if self.workers < 1:
             raise InvalidParameterError("workers", self.workers, "must be at least 1")
         for ext in self.extensions:

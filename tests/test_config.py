@@ -204,6 +204,12 @@ def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
         ("[watch]\ndebounce_s = inf\n", "watch.debounce_s: must be a finite number"),
         ("[watch]\nstable_s = inf\n", "watch.stable_s: must be a finite number"),
         ("[watch]\nread_retries = -1\n", "watch.read_retries: must be >= 0"),
+        # a huge finite time broke the waits as inf did: the polling thread died
+        ("[watch]\npoll_interval_s = 1e300\n",
+         "watch.poll_interval_s: must be at most 86400 s (a day)"),
+        ("[watch]\nstable_s = 86400.5\n", "watch.stable_s: must be at most 86400 s (a day)"),
+        ("[watch]\npart_timeout_s = 1e300\n",
+         "watch.part_timeout_s: must be at most 86400 s (a day), or inf for no limit"),
     ],
 )
 def test_rerun_archive_and_watch_settings_are_refused_at_load(
