@@ -170,3 +170,14 @@ def test_settings_out_of_range(key: str, value: object) -> None:
     with pytest.raises(InvalidParameterError) as info:
         settings(**{key: value})
     assert info.value.name == key
+
+
+def test_vertices_too_far_out_for_the_mass_properties(tmp_path: Path) -> None:
+    # at 1e77 trimesh's moments overflowed: warnings, then "the plane does not cut the part"
+    path = tmp_path / "far.obj"
+    corners = [(x, y, z) for x in (-1e77, 1e77) for y in (-1e77, 1e77) for z in (-1e77, 1e77)]
+    faces = [(1, 3, 2), (2, 3, 4), (5, 6, 7), (6, 8, 7), (1, 2, 5), (2, 6, 5),
+             (3, 7, 4), (4, 7, 8), (1, 5, 3), (3, 5, 7), (2, 4, 6), (4, 8, 6)]
+    path.write_text("".join(f"v {x:g} {y:g} {z:g}\n" for x, y, z in corners)
+                    + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
+    _refused(path, "load", "8 of 8 vertices have coordinates beyond ±1e\\+30")

@@ -227,12 +227,27 @@ def load_mesh(
     return _merged(path, vertices, faces, declared, len(chunks_f), units, notes)
 
 
+# The largest vertex coordinate loaded, in the file's units. The mass properties take
+# fourth powers of coordinates: from about 1e77 they overflowed, with numpy warnings, and
+# the part was refused as "the plane does not cut the part". 1e30 leaves room for any unit
+# conversion, and no part in any unit comes near it.
+MAX_VERTEX_COORDINATE = 1e30
+
+
 def _check_finite(path: str | Path, vertices: NDArray[np.float64]) -> None:
     bad = ~np.isfinite(vertices).all(axis=1)
     if bad.any():
         raise PartError(
             path,
             f"{int(bad.sum())} of {len(vertices)} vertices have NaN or infinite coordinates",
+            stage="load",
+        )
+    far = (np.abs(vertices) > MAX_VERTEX_COORDINATE).any(axis=1)
+    if far.any():
+        raise PartError(
+            path,
+            f"{int(far.sum())} of {len(vertices)} vertices have coordinates beyond "
+            f"±{MAX_VERTEX_COORDINATE:g} (its mass properties would overflow)",
             stage="load",
         )
 
