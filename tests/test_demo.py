@@ -79,7 +79,8 @@ def test_the_demo_runs_and_archives_the_scripted_revisions(
     assert rrd_file.stat().st_size > 0
 
 
-def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path) -> None:
+@pytest.mark.parametrize("save", [2, 8])
+def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path, save: int) -> None:
     # The demo waited up to a minute for the save in progress before it noticed.
     import os
     import signal
@@ -97,7 +98,7 @@ def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path) -> N
     )
     assert proc.stdout is not None
     for line in proc.stdout:
-        if line.startswith("-- save 2/"):
+        if line.startswith(f"-- save {save}/"):
             break
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
     t0 = time.monotonic()
@@ -112,9 +113,10 @@ def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path) -> N
     (mcap_file,) = rec.glob("*.mcap")
     archive = read_archive([mcap_file])
     assert archive.notes == []  # finished: summary and index written
-    # save 1, and save 2 when it was planned before the stop
-    assert [p.name for p in archive.plans] in (["spacer"], ["spacer", "bracket"]), out
-    assert "demo: stopped after save 2 of 8\n" in out  # its report looked like a whole run's
+    if save == 2:  # save 1, and save 2 when it was planned before the stop
+        assert [p.name for p in archive.plans] in (["spacer"], ["spacer", "bracket"]), out
+    # its report looked like a whole run's; at the last save it said nothing at all
+    assert f"demo: stopped after save {save} of 8\n" in out
 
 
 def test_a_rotated_session_is_named_and_suggested_whole(tmp_path: Path) -> None:

@@ -214,7 +214,8 @@ def run(args: argparse.Namespace) -> int:
                     thread.join()
             if failure:
                 raise failure[0]
-        if len(saved) < len(STEPS):  # a stop signal: the report would pass for a whole run
+        if stopped.is_set():  # the report would pass for a whole run's
+            # (a stop during the last save leaves all saves made, and that one unplanned)
             print(f"demo: stopped after save {len(saved)} of {len(STEPS)}", flush=True)
         _report(session.mcap_paths, session.rrd_path)
     finally:
