@@ -131,7 +131,7 @@ def test_a_rotated_session_is_named_and_suggested_whole(tmp_path: Path) -> None:
     paths = [folder / "s.mcap", *(folder / f"s-{n}.mcap" for n in range(2, 12))]
     shown, arg = archive_files(paths)
     assert shown == f"{folder}/s.mcap ... s-11.mcap (11 files, one session)"
-    for p in [*paths, folder / "t.mcap"]:
+    for p in [*paths, folder / "t.mcap", folder / "s1.mcap"]:  # s1: a longer pid's session
         p.parent.mkdir(exist_ok=True)
         p.touch()
     expanded = subprocess.run(

@@ -177,14 +177,16 @@ def archive_files(paths: Sequence[Path]) -> tuple[str, str]:
     """The session's MCAP files for a person, and as one argument for ``gripwatch history``.
 
     A session whose archive rotated is ``x.mcap``, ``x-2.mcap``, ...: it is shown as its
-    first and last file, and passed as the shell pattern ``x*.mcap``, so the suggested
-    command reads the whole session rather than its last file. Quoted for the shell.
+    first and last file, and passed as ``x.mcap x-*.mcap``, so the suggested command reads
+    the whole session rather than its last file (``x*.mcap`` would also take in the
+    session of a longer pid started in the same second). Quoted for the shell.
     """
     if len(paths) == 1:
         return str(paths[0]), shlex.quote(str(paths[0]))
     first = paths[0]
     shown = f"{first} ... {paths[-1].name} ({len(paths)} files, one session)"
-    return shown, shlex.quote(str(first.with_suffix(""))) + "*.mcap"
+    stem = shlex.quote(str(first.with_suffix("")))
+    return shown, f"{shlex.quote(str(first))} {stem}-*.mcap"
 
 
 def print_notes(notes: Sequence[str], out: TextIO | None = None) -> None:
