@@ -357,10 +357,13 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
 
 
 _UTF16_MARKS = (b"\xff\xfe", b"\xfe\xff")  # byte-order marks, little- and big-endian
+_UTF32_MARKS = (b"\xff\xfe\x00\x00", b"\x00\x00\xfe\xff")
 
 
 def _not_utf8(data: bytes, exc: UnicodeDecodeError) -> str:
     """What is wrong with a config that is not UTF-8 (TOML allows nothing else)."""
+    if data.startswith(_UTF32_MARKS):  # before UTF-16: its little-endian mark starts alike
+        return "not UTF-8 text: it is UTF-32; save it as UTF-8"
     if data.startswith(_UTF16_MARKS):
         # Windows editors save UTF-16 unless told otherwise
         return "not UTF-8 text: it is UTF-16; save it as UTF-8"

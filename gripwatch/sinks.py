@@ -160,6 +160,7 @@ class SinkOptions:
         settings: RerunSettings,
         *,
         default_rrd: Path | None = None,
+        source: str = "",
     ) -> SinkOptions:
         """Each sink from its flag, else the ``[rerun]`` config, else ``default_rrd`` (file only).
 
@@ -185,14 +186,18 @@ class SinkOptions:
             serve=str(serve) if serve is not None else settings.serve,
             connect=str(connect) if connect is not None else settings.connect,
         )
+        def named(flag_value: object, name: str) -> str:
+            """The flag, or the setting and the config file it came from."""
+            if flag_value is not None:
+                return f"--{name}"
+            return f"{source}: rerun.{name}" if source else f"rerun.{name}"
+
         if options.rrd:
-            check_rrd_target(Path(options.rrd), option="--rrd" if rrd is not None else "rerun.rrd")
+            check_rrd_target(Path(options.rrd), option=named(rrd, "rrd"))
         if options.serve:
-            parse_serve(options.serve, option="--serve" if serve is not None else "rerun.serve")
+            parse_serve(options.serve, option=named(serve, "serve"))
         if options.connect:
-            connect_url(
-                options.connect, option="--connect" if connect is not None else "rerun.connect"
-            )
+            connect_url(options.connect, option=named(connect, "connect"))
         return options
 
     @property

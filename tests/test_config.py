@@ -98,6 +98,11 @@ def test_a_config_that_is_not_utf8_is_named_not_a_traceback(tmp_path: Path) -> N
     with pytest.raises(ConfigError) as info:
         load_config(u16)
     assert str(info.value) == f"{u16}: not UTF-8 text: it is UTF-16; save it as UTF-8"
+    u32 = tmp_path / "u32.toml"
+    u32.write_text("[planner]\nmu = 0.3\n", encoding="utf-32")  # was called UTF-16
+    with pytest.raises(ConfigError) as info:
+        load_config(u32)
+    assert str(info.value) == f"{u32}: not UTF-8 text: it is UTF-32; save it as UTF-8"
     latin1 = tmp_path / "latin1.toml"
     latin1.write_bytes("[planner]\nmu = 0.3 # café\n".encode("latin-1"))  # é is byte 0xe9
     with pytest.raises(ConfigError) as info:

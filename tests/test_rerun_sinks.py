@@ -62,6 +62,12 @@ def test_bad_values_name_their_source() -> None:
         SinkOptions.resolve(parse(), RerunSettings(serve="x:y"))
     with pytest.raises(SinkError, match=r"rerun.connect 'http://h:1/proxy'"):
         SinkOptions.resolve(parse(), RerunSettings(connect="http://h:1/proxy"))
+    # and the config file the setting came from, as every other setting's error does
+    with pytest.raises(SinkError) as info:
+        SinkOptions.resolve(parse(), RerunSettings(rrd="/proc/x.rrd"), source="my.toml")
+    assert str(info.value) == (
+        "my.toml: rerun.rrd '/proc/x.rrd': cannot be written: No such file or directory"
+    )
 
 
 def test_serve_and_connect_forms() -> None:

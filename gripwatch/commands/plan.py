@@ -133,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     config = configured(args)
     # Every output is checked (and the archive opened) before the first part is planned:
     # a wrong flag must not cost the user a whole plan's wait.
-    sinks = SinkOptions.resolve(args, config.rerun)
+    sinks = SinkOptions.resolve(args, config.rerun, source=config.source)
     if args.svg and Path(args.svg).is_dir():
         from gripwatch.svg import SvgWriteError
 

@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     from gripwatch.sinks import Recording, SinkOptions
 
     config = load_config(args.config)
-    options = SinkOptions.resolve(args, config.rerun, default_rrd=None)
+    options = SinkOptions.resolve(args, config.rerun, default_rrd=None, source=config.source)
     if not options.any:
         print(_NOWHERE, file=sys.stderr)
         return 2

@@ -83,7 +83,10 @@ def open_session(
 
     _make_folder(recordings)
     options = SinkOptions.resolve(
-        args, config.rerun, default_rrd=recordings / f"gripwatch-{_stamp()}.rrd"
+        args,
+        config.rerun,
+        default_rrd=recordings / f"gripwatch-{_stamp()}.rrd",
+        source=config.source,
     )
     with ExitStack() as stack:
         writer = stack.enter_context(
