@@ -117,6 +117,8 @@ def test_ctrl_c_during_the_demo_ends_it_at_once_and_cleanly(tmp_path: Path, save
         assert [p.name for p in archive.plans] in (["spacer"], ["spacer", "bracket"]), out
     # its report looked like a whole run's; at the last save it said nothing at all
     assert f"demo: stopped after save {save} of 8\n" in out
+    # its folder is gone with it: no part of it is planned "at the next start"
+    assert "next start" not in out
 
 
 def test_a_rotated_session_is_named_and_suggested_whole(tmp_path: Path) -> None:

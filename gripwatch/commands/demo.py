@@ -186,6 +186,7 @@ def run(args: argparse.Namespace) -> int:
             extra_outputs=[progress],
             live_tty=False,
             rrd_footer=True,  # a few saves: the index costs little and helps readers
+            resumable=False,  # its folder is removed at the end
         ) as session:
             print(f"demo: saving bundled parts into {folder}", flush=True)
             print_notes(session.notes)

@@ -67,8 +67,9 @@ def import_mesh_code() -> None:
     import gripwatch.parts  # noqa: F401
 
 
-def _not_planned(name: str) -> str:
-    return f"{name}: not planned, the watcher stopped first; it is planned at the next start"
+def _not_planned(name: str, resumable: bool) -> str:
+    then = "; it is planned at the next start" if resumable else ""
+    return f"{name}: not planned, the watcher stopped first{then}"
 
 
 class _Unstable(Exception):
@@ -97,6 +98,8 @@ class WatchService:
         workers import the mesh code before they take their first part).
     polling : use the polling observer; None means ``config.watch.polling``.
     out : where the single ``watching DIR`` line goes.
+    resumable : whether a next start will find the folder; the demo's goes with it, and
+        a part left unplanned at the stop is not said to be planned at the next start.
     """
 
     def __init__(
@@ -109,6 +112,7 @@ class WatchService:
         polling: bool | None = None,
         out: TextIO | None = None,
         clock: Callable[[], float] = time.monotonic,
+        resumable: bool = True,
     ) -> None:
         self._root_given = Path(root)
         if not self._root_given.is_dir():
@@ -127,6 +131,7 @@ class WatchService:
         self._plan_fn = plan_fn
         self._out = out if out is not None else sys.stdout
         self._clock = clock
+        self._resumable = resumable  # False: the folder goes with the session (the demo)
         self._inbox: queue.SimpleQueue[Notice] = queue.SimpleQueue()
         self._wake_r = self._wake_w = -1  # the wake-up pipe, open while run() runs
         self._stop = False
@@ -207,7 +212,8 @@ class WatchService:
                 self._outcomes(outcomes)
                 for key in self.decider.pending():  # never handed to a worker
                     if self._stat(key) is not None:  # not for a file deleted meanwhile
-                        self._send("note", NoteRecord(key, _not_planned(part_name(key))))
+                        note = _not_planned(part_name(key), self._resumable)
+                        self._send("note", NoteRecord(key, note))
             finally:
                 self.reporter.close()
                 self._wake_r = self._wake_w = -1  # before closing: the numbers get reused
@@ -429,7 +435,7 @@ class WatchService:
                     size=job.sig.size, saved_at_ns=job.sig.mtime_ns, done=o,
                 )
             elif o.stage == "cancelled":
-                self._send("note", NoteRecord(job.key, _not_planned(job.name)))
+                self._send("note", NoteRecord(job.key, _not_planned(job.name, self._resumable)))
             else:
                 self.reporter.error(
                     key=job.key, name=job.name, path=job.path, saved_at_ns=job.sig.mtime_ns,

@@ -67,6 +67,7 @@ def open_session(
     live_tty: bool | None = None,
     live: bool = True,
     rrd_footer: bool = False,
+    resumable: bool = True,
 ) -> Iterator[Session]:
     """Open the archive and the recording, build the service; close both at the end.
 
@@ -76,6 +77,8 @@ def open_session(
     a terminal, plain lines elsewhere; ``live`` False: no terminal view at all.
     ``rrd_footer``: give the ``.rrd`` its chunk index, which rerun keeps in memory until
     the file is closed (some 0.18 MB per save); only for sessions known to be short.
+    ``resumable`` False: the folder goes when the session ends, so a part left unplanned
+    is not said to be planned at the next start.
     """
     from gripwatch.archive import ArchiveWriter
     from gripwatch.rerun_log import PlanLogger
@@ -116,7 +119,13 @@ def open_session(
             outputs.append(LiveView(out, tty=live_tty))
         outputs.extend(extra_outputs)
         service = WatchService(
-            folder, config, outputs=outputs, plan_fn=plan_fn, polling=polling, out=out
+            folder,
+            config,
+            outputs=outputs,
+            plan_fn=plan_fn,
+            polling=polling,
+            out=out,
+            resumable=resumable,
         )
         yield Session(
             service, writer.paths, Path(options.rrd) if options.rrd else None, list(recording.notes)
