@@ -125,3 +125,22 @@ def test_the_watcher_archives_every_pair_and_its_views_get_the_light_copy(
     assert len(seen.result["pairs"]) < len(want["pairs"])
     assert seen.result["grips"] == want["grips"]
     assert why_no_grip(seen.result) == why_no_grip(want)
+
+
+def test_a_deleted_event_carries_the_last_content_and_one_never_read_carries_none(
+    tmp_path: Path,
+) -> None:
+    # A file deleted before it was ever read was archived with size 0 and no hash.
+    from gripwatch.watch.outputs import ArchiveOutput
+    from gripwatch.watch.records import EventRecord
+
+    mcap = tmp_path / "a.mcap"
+    with ArchiveWriter(mcap, session=session()) as writer:
+        out = ArchiveOutput(writer)
+        out.event(EventRecord("a.stl", "a", Path("/w/a.stl"), "deleted", HASH_A, 120))
+        out.event(EventRecord("b.stl", "b", Path("/w/b.stl"), "deleted", "", 0))
+    events = read_archive([mcap]).events
+    assert [(e.path, e.content_hash, e.size) for e in events] == [
+        ("/w/a.stl", HASH_A, 120),
+        ("/w/b.stl", None, None),
+    ]

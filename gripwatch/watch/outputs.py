@@ -19,7 +19,7 @@ class ArchiveOutput(Output):
         self.writer.write_event(
             path=str(rec.path),
             content_hash=rec.content_hash or None,
-            size=rec.size,
+            size=rec.size if rec.content_hash else None,  # never read: no size either
             kind=rec.kind,
             dest_path=str(rec.dest_path) if rec.dest_path else None,
         )
