@@ -144,7 +144,8 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
                 name=name,
                 path=item.path,
                 stage=item.stage,
-                message=item.message,
+                # an archived message names its file; the error line names it already
+                message=item.message.removeprefix(f"{item.path}: "),
                 revision=item.revision,
                 saved_at_ns=_time_ns(item),
                 file=item.file,
@@ -177,7 +178,8 @@ def log_replay(items: Iterable[ReplayItem], logger: PlanLoggerLike) -> ReplayCou
                 part_name=item.name,
                 path=item.path,
                 stage=item.stage,
-                message=item.message,
+                # an archived message names its file; the error line names it already
+                message=item.message.removeprefix(f"{item.path}: "),
                 revision=revision,
                 saved_at_ns=item.saved_at_ns,
             )

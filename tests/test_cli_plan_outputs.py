@@ -37,7 +37,8 @@ def test_plan_outputs_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert code == 2  # one part failed; the other is still archived and drawn
     docs = json.loads(capsys.readouterr().out)
     result = docs[0]
-    assert docs[1]["error"]["stage"] == "read"
+    assert docs[1]["error"] == {"path": str(missing.resolve()), "stage": "read",
+                                "message": "file not found"}  # absolute, as part.path is
 
     archive = read_archive([mcap])
     assert [p.result for p in archive.plans] == [result]
@@ -54,6 +55,7 @@ def test_plan_outputs_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 
     entities = {str(c.entity_path) for c in RrdReader(rrd).stream()}
     assert any(e.startswith("/bracket") for e in entities)
+    assert "/gone/errors" in entities  # the archive had the failure, the recording did not
 
 
 def _plan_json_lines(tty: bool) -> list[str]:

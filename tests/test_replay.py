@@ -135,8 +135,9 @@ def test_replay_command_relogs_the_archive_into_an_rrd(
         want = {k: [g.get(k) for g in archived["result"]["grips"]] for k in grip_table.GRIP_COLUMNS}
         assert grips[rev] == want
     assert saved_at == {r["revision"]: r["saved_at_ns"] for r in revisions}
-    message = revisions[2]["error"]["message"]
-    assert errors == {3: [f"revision 3: {revisions[2]['path']}: load: {message}"]}
+    # the archived message names the file; the line named it twice
+    assert revisions[2]["error"]["message"] == f"{revisions[2]['path']}: no triangles in the file"
+    assert errors == {3: [f"revision 3: {revisions[2]['path']}: load: no triangles in the file"]}
 
 
 def test_replay_without_any_sink_says_what_to_give(

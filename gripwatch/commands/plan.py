@@ -6,7 +6,9 @@ import argparse
 import json
 import os
 import sys
+import time
 from contextlib import ExitStack
+from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from typing import Any
 
@@ -140,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         raise SvgWriteError(args.svg, "is a folder; give a file name for the picture")
     outputs: list[dict[str, Any]] = []
     planned: list[tuple[dict[str, Any], Any]] = []
-    failed = False
+    errors: list[_Failure] = []
     with ExitStack() as stack:
         writer = None
         if args.mcap:  # one MCAP file per plan call, checked and created before any planning
@@ -152,15 +154,16 @@ def run(args: argparse.Namespace) -> int:
             try:
                 out = plan_part(path, config)
             except GripwatchError as exc:
-                failed = True
                 known = isinstance(exc, PartError | ConfigError)
                 stage = getattr(exc, "stage", "config") if known else "plan"
                 problem = getattr(exc, "problem", str(exc)) if known else str(exc)
-                outputs.append(error_object(str(path), stage, problem))
-                line = str(exc) if known else f"{path}: {exc}"  # names the file
+                failure = _Failure.of(path, name, stage, problem)
+                errors.append(failure)
+                outputs.append(error_object(failure.path, stage, problem))
                 if writer is not None:
-                    _archive_error(writer, path, name, stage, line)
+                    _archive_error(writer, failure)
                 if not args.json:
+                    line = str(exc) if known else f"{path}: {exc}"  # the file as given
                     print(f"gripwatch: {line}", file=sys.stderr)
                 continue
             out.result["part"]["name"] = name
@@ -180,8 +183,8 @@ def run(args: argparse.Namespace) -> int:
         _say(json.dumps(doc, indent=indent, allow_nan=False))
     if args.svg:
         _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
-    _log_to_rerun(sinks, config, planned)
-    return 2 if failed else 0
+    _log_to_rerun(sinks, config, planned, errors)
+    return 2 if errors else 0
 
 
 def part_names(paths: list[Path]) -> dict[Path, str]:
@@ -259,27 +262,54 @@ def _archive_plan(writer: Any, result: dict[str, Any]) -> None:
     )
 
 
-def _archive_error(writer: Any, path: Path, name: str, stage: str, message: str) -> None:
-    """A part that could not be planned, at revision 1, saved at its file's mtime (if any)."""
-    try:
-        saved_at_ns: int | None = path.stat().st_mtime_ns
-    except OSError:
-        saved_at_ns = None  # no such file: archived at the time of writing
+@dataclass(frozen=True, slots=True)
+class _Failure:
+    """A part that could not be planned, as the archive and the recording take it: its
+    path absolute (as a plan's ``part.path``) and named in the message, as the watcher's
+    records are."""
+
+    path: str
+    name: str
+    stage: str
+    message: str
+    saved_at_ns: int | None  # the file's mtime; None when there is no such file
+
+    @classmethod
+    def of(cls, given: Path, name: str, stage: str, problem: str) -> _Failure:
+        path = str(given.resolve())
+        try:
+            saved_at_ns: int | None = given.stat().st_mtime_ns
+        except OSError:
+            saved_at_ns = None
+        return cls(path, name, stage, f"{path}: {problem}", saved_at_ns)
+
+
+def _archive_error(writer: Any, failure: _Failure) -> None:
+    """A part that could not be planned, at revision 1, saved at its file's mtime (if any:
+    else at the time of writing)."""
     writer.write_error(
-        path=str(path), stage=stage, message=message, name=name, revision=1,
-        saved_at_ns=saved_at_ns,
+        path=failure.path,
+        stage=failure.stage,
+        message=failure.message,
+        name=failure.name,
+        revision=1,
+        saved_at_ns=failure.saved_at_ns,
     )
 
 
 def _log_to_rerun(
-    opts: Any, config: Any, planned: list[tuple[dict[str, Any], Any]]
+    opts: Any,
+    config: Any,
+    planned: list[tuple[dict[str, Any], Any]],
+    errors: list[_Failure],
 ) -> None:
-    """One recording per plan call: every part at revision 1, saved at its file's mtime."""
+    """One recording per plan call: every part at revision 1, saved at its file's mtime;
+    a part that failed as an error line, as the archive has it."""
     from gripwatch.rerun_log import PlanLogger
     from gripwatch.sinks import Recording, rrd_hint
     from gripwatch.webviewer import wait_until_stopped
 
-    if not opts.any or not planned:
+    if not opts.any or not (planned or errors):
         return
     with Recording(opts, application_id="gripwatch", recording_name="gripwatch plan") as rec:
         for note in rec.notes:
@@ -288,6 +318,15 @@ def _log_to_rerun(
         for result, mesh in planned:
             saved_at_ns = Path(result["part"]["path"]).stat().st_mtime_ns
             logger.log_plan(result, revision=1, saved_at_ns=saved_at_ns, mesh=mesh)
+        for failure in errors:
+            logger.log_error(
+                part_name=failure.name,
+                path=failure.path,
+                stage=failure.stage,
+                message=failure.message.removeprefix(f"{failure.path}: "),
+                revision=1,
+                saved_at_ns=failure.saved_at_ns or time.time_ns(),
+            )
         if opts.rrd:
             print(f"wrote {opts.rrd}; {rrd_hint(opts.rrd)}", file=sys.stderr)
         if rec.web_viewer is not None:
