@@ -144,8 +144,7 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
                 name=name,
                 path=item.path,
                 stage=item.stage,
-                # an archived message names its file; the error line names it already
-                message=item.message.removeprefix(f"{item.path}: "),
+                message=item.message,
                 revision=item.revision,
                 saved_at_ns=_time_ns(item),
                 file=item.file,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from pathlib import Path
@@ -109,3 +110,20 @@ def test_unlimited_stroke_from_the_planner_is_null(tmp_path: Path) -> None:
         )
     (archived,) = read_archive(w.paths).plans
     assert archived.result == result and archived.result["params"]["max_opening"] is None
+
+
+@pytest.mark.parametrize(
+    "drop",
+    [("grips", 0, "p3"), ("grips", 0, "mode"), ("slice", "area"), ("warnings",), ("mass_kg",)],
+)
+def test_the_schema_requires_every_key_spec_says_a_result_has(drop: tuple[Any, ...]) -> None:
+    # the schema let a result without p3, q3, theta_deg, mode, area, ... pass
+    result = copy.deepcopy(_results()[0][1])
+    jsonschema.Draft202012Validator(result_schema()).validate(result)
+    *path, key = drop
+    holder: Any = result
+    for step in path:
+        holder = holder[step]
+    del holder[key]
+    with pytest.raises(jsonschema.ValidationError, match=repr(key)):
+        jsonschema.Draft202012Validator(result_schema()).validate(result)
