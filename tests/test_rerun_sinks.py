@@ -315,3 +315,19 @@ def test_the_hint_for_a_recording_says_when_this_machine_cannot_open_it(
     assert rrd_hint("r/a.rrd") == "open it with: rerun r/a.rrd"
     # a command to paste: a space used to split it in two
     assert rrd_hint("my recs/a ü.rrd") == "open it with: rerun 'my recs/a ü.rrd'"
+
+
+def test_a_pipe_as_the_rrd_gets_the_recording_and_nothing_before_it(tmp_path: Path) -> None:
+    # the writability probe must not put a byte into a stream read by `rerun -`, nor wait
+    # for the reader of a pipe before it is the recording's turn to write
+    import threading
+
+    fifo = tmp_path / "pipe.rrd"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    with Recording(SinkOptions(rrd=str(fifo))) as recording:
+        PlanLogger(recording).log_plan(load_result("rectangle"), revision=1, saved_at_ns=T0)
+    reader.join(30)
+    assert got and got[0][:4] == b"RRF2"
