@@ -82,3 +82,22 @@ def test_folder_events_and_lost_events(tmp_path: Path) -> None:
     assert got == [Notice("dir_new", "new"), Notice("dir_gone", "old"),
                    Notice("dir_gone", "x"), Notice("dir_new", "y"), Notice("dir_gone", "z"),
                    Notice("lost")]
+
+
+def test_a_link_leads_one_hop_on_with_folder_links_on_its_way_followed(tmp_path: Path) -> None:
+    # Through a folder link the hop was filed under a name no event carries ("dir/b3.stl"),
+    # so a save to the real file did not plan the link again.
+    import os
+
+    root = tmp_path.resolve()
+    (root / "deep" / "er").mkdir(parents=True)
+    for name in ("deep/er/b3.stl", "deep/b2.stl", "b2.stl"):
+        (root / name).write_text("solid x\nendsolid x\n")
+    os.symlink("deep/er", root / "dir")
+    os.symlink("dir/b3.stl", root / "y.stl")
+    os.symlink("dir/../b2.stl", root / "x.stl")  # ".." after a folder link: deep/b2.stl
+    os.symlink("y.stl", root / "yy.stl")  # a link to a link: one hop
+    rules = PathRules.from_settings(root, load_config().watch)
+    assert [rules.link_target(k) for k in ("y.stl", "x.stl", "yy.stl", "b2.stl")] == [
+        "deep/er/b3.stl", "deep/b2.stl", "y.stl", None
+    ]

@@ -107,8 +107,12 @@ class PathRules:
             hop = os.readlink(path)
         except OSError:  # not a link (or gone)
             return None
-        target = self.key_of(os.path.normpath(os.path.join(path.parent, hop)))
-        if target is None:  # through a folder link or an unwatched name: where it ends
+        # the hop's folder with its links followed (and its ".." after them), its last
+        # name kept: a link to a link is one hop, a link through a folder link is not
+        hop_path = os.path.join(path.parent, hop)
+        folder = os.path.realpath(os.path.dirname(hop_path))
+        target = self.key_of(os.path.join(folder, os.path.basename(hop_path)))
+        if target is None:  # an unwatched name on the way: where the chain ends
             target = self.key_of(os.path.realpath(path))
         return target if target != key else None
 
