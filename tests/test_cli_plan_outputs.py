@@ -197,6 +197,17 @@ def test_part_names_tell_every_file_apart_and_keep_a_links_own_name(tmp_path: Pa
         tmp_path / "bracket.stl",  # named after its target's file, unlike the watcher
     ])
     assert list(names.values()) == ["x.stl", "x.step", "/a/y", "b/a/y", "bracket"]
+    # the stem of x.step.stl is the name of x.step: they were both "x.step"
+    mixed = part_names([Path("/m/x.stl"), Path("/m/x.step"), Path("/m/x.step.stl")])
+    assert len(set(mixed.values())) == 3
+    # ".." after a folder link: two files of one text were both named "None"
+    (tmp_path / "a").mkdir()
+    (tmp_path / "other" / "deep").mkdir(parents=True)
+    os.symlink("../other/deep", tmp_path / "a" / "lnk")
+    through = part_names([tmp_path / "a" / "lnk" / ".." / "x.stl", tmp_path / "a" / "x.stl"])
+    assert sorted(through.values()) == sorted(
+        [str((tmp_path / "other" / "x.stl").resolve()), str((tmp_path / "a" / "x.stl").resolve())]
+    )
 
 
 def test_pictures_of_parts_whose_names_read_alike_are_two_files(

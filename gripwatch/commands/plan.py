@@ -205,8 +205,14 @@ def part_names(paths: list[Path]) -> dict[Path, str]:
     stem_only = {p: (*parts[:-1], absolute[p].stem) for p, parts in with_suffix.items()}
     names: dict[Path, str] = {}
     for p in given:
-        name = _shortest_unique(p, stem_only)
-        names[p] = name if name is not None else str(_shortest_unique(p, with_suffix))
+        name = _shortest_unique(p, stem_only) or _shortest_unique(p, with_suffix)
+        names[p] = name if name is not None else str(p.resolve())
+    # Names from the two schemes can still meet ("x.step" the stem of x.step.stl, and the
+    # file x.step); and ".." after a folder link makes two files one text: take the files'
+    # real paths there, which differ.
+    for name in {n for n in names.values() if list(names.values()).count(n) > 1}:
+        for p in [p for p, n in names.items() if n == name]:
+            names[p] = str(p.resolve())
     return names
 
 
@@ -276,7 +282,8 @@ class _Failure:
 
     @classmethod
     def of(cls, given: Path, name: str, stage: str, problem: str) -> _Failure:
-        path = str(given.resolve())
+        # links followed where they lead to a file; a dangling one is named itself
+        path = str(given.resolve() if given.exists() else Path(os.path.abspath(given)))
         try:
             saved_at_ns: int | None = given.stat().st_mtime_ns
         except OSError:
