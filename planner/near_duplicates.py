@@ -70,6 +70,9 @@ class _Cells:
         return out
 
 
+_CELL_INDEX_LIMIT = 2.0**62  # cell numbers, and sums of two, stay within int64
+
+
 def _near_pairs(
     p: FloatArray, q: FloatArray, radius: float, cell: float
 ) -> tuple[IntArray, IntArray] | None:
@@ -79,6 +82,8 @@ def _near_pairs(
     if n < 2:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     pq = np.concatenate([p, q], axis=1)  # (G, 4): px, py, qx, qy
+    if not float(np.abs(pq).max()) + radius < _CELL_INDEX_LIMIT * cell:
+        return None  # cell numbers past int64 (coordinates ~1e19 cells out): not seen
     own = np.floor(pq / cell).astype(np.int64)
     lo = np.floor((pq - radius) / cell).astype(np.int64)
     hi = np.floor((pq + radius) / cell).astype(np.int64)

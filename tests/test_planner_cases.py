@@ -402,6 +402,15 @@ BAD_RINGS = {
 }
 
 
+def test_coordinates_of_1e20_cells_rank_without_an_overflowing_cell_number() -> None:
+    # the near-duplicate grid's int64 cell numbers overflowed ("invalid value in cast")
+    params = planner.PlanParams(mu=0.5, epsilon=0.5, max_opening=float("inf"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = planner.plan(box(0, 0, 1e20, 1e20), params=params).to_json()
+    assert sorted(g["width"] for g in result["grips"]) == [1e20, 1e20]
+
+
 def test_the_largest_coordinates_planned_give_finite_grips() -> None:
     side = MAX_COORDINATE
     params = planner.PlanParams(mu=0.5, epsilon=0.01 * side, max_opening=float("inf"))
