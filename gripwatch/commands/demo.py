@@ -149,6 +149,8 @@ def _play(
     stopped: threading.Event,
     saved: list[int],
 ) -> None:
+    """Make the saves in turn, each waited for until planned; ``saved`` gets each one's
+    number, and ``len(STEPS) + 1`` once the last was planned."""
     for i, step in enumerate(STEPS, start=1):
         if stopped.is_set():
             return
@@ -159,10 +161,13 @@ def _play(
         _save(folder, step)
         saved.append(i)
         # a stop signal ends the wait: a Ctrl-C used to wait out this step's 60 s
-        if not progress.wait(key, before, STEP_TIMEOUT_S, failed, stopped) and not stopped.is_set():
+        arrived = progress.wait(key, before, STEP_TIMEOUT_S, failed, stopped)
+        if not arrived and not stopped.is_set():
             if failed.is_set():
                 return
             raise DemoError(i, f"no {step.expect} of {step.target} within {STEP_TIMEOUT_S:g} s")
+        if arrived and i == len(STEPS):
+            saved.append(len(STEPS) + 1)  # the whole run
 
 
 def run(args: argparse.Namespace) -> int:
@@ -215,9 +220,10 @@ def run(args: argparse.Namespace) -> int:
                     thread.join()
             if failure:
                 raise failure[0]
-        if stopped.is_set():  # the report would pass for a whole run's
-            # (a stop during the last save leaves all saves made, and that one unplanned)
-            print(f"demo: stopped after save {len(saved)} of {len(STEPS)}", flush=True)
+        whole = len(saved) > len(STEPS)  # every save made and waited for
+        if stopped.is_set() and not whole:  # the report would pass for a whole run's
+            made = min(len(saved), len(STEPS))
+            print(f"demo: stopped after save {made} of {len(STEPS)}", flush=True)
         _report(session.mcap_paths, session.rrd_path)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
@@ -234,7 +240,7 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
     archive = read_archive(mcap_paths)
     histories: Any = part_histories(iter_replay(archive))
     print()
-    print(format_history(histories))
+    print(format_history(histories) if histories else "nothing was planned before the stop")
     print()
     shown, arg = archive_files(mcap_paths)
     print(f"archive:   {shown}")
