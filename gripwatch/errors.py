@@ -12,6 +12,7 @@ __all__ = [
     "InvalidParameterError",
     "ConfigError",
     "PartError",
+    "SinkError",
 ]
 
 
@@ -37,3 +38,13 @@ class PartError(GripwatchError):
         self.problem = problem
         self.stage = stage
         super().__init__(f"{self.path}: {problem}")
+
+
+class SinkError(GripwatchError, ValueError):
+    """A rerun sink setting that cannot be used: the option, its value and the problem."""
+
+    def __init__(self, option: str, value: object, problem: str) -> None:
+        self.option = option
+        self.value = value
+        self.problem = problem
+        super().__init__(f"{option} {value!r}: {problem}")
