@@ -260,7 +260,6 @@ class Recording:
                 except RuntimeError as exc:  # the first write: a full disk shows only here
                     if file_sink is None:
                         raise
-                    self.rec.set_sinks()  # drop what was buffered for the sinks, unsaid
                     raise SinkError("--rrd", options.rrd, f"cannot be written: {exc}") from exc
             else:
                 # Nothing listens: drop data rather than buffer a whole session in memory.

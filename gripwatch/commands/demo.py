@@ -148,9 +148,10 @@ def _play(
     failed: threading.Event,
     stopped: threading.Event,
     saved: list[int],
+    whole: threading.Event,
 ) -> None:
     """Make the saves in turn, each waited for until planned; ``saved`` gets each one's
-    number, and ``len(STEPS) + 1`` once the last was planned."""
+    number, and ``whole`` is set once the last was planned."""
     for i, step in enumerate(STEPS, start=1):
         if stopped.is_set():
             return
@@ -167,7 +168,7 @@ def _play(
                 return
             raise DemoError(i, f"no {step.expect} of {step.target} within {STEP_TIMEOUT_S:g} s")
         if arrived and i == len(STEPS):
-            saved.append(len(STEPS) + 1)  # the whole run
+            whole.set()
 
 
 def run(args: argparse.Namespace) -> int:
@@ -181,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
     failed, stopped = threading.Event(), threading.Event()
     failure: list[BaseException] = []
     saved: list[int] = []  # the saves made, by number
+    whole = threading.Event()  # every save made and planned
     try:
         with open_session(
             folder,
@@ -201,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
                 try:
                     service.ready.wait()
                     if not failed.is_set():
-                        _play(folder, progress, failed, stopped, saved)
+                        _play(folder, progress, failed, stopped, saved, whole)
                 except BaseException as exc:  # handed to the main thread below
                     failure.append(exc)
                 finally:
@@ -220,10 +222,8 @@ def run(args: argparse.Namespace) -> int:
                     thread.join()
             if failure:
                 raise failure[0]
-        whole = len(saved) > len(STEPS)  # every save made and waited for
-        if stopped.is_set() and not whole:  # the report would pass for a whole run's
-            made = min(len(saved), len(STEPS))
-            print(f"demo: stopped after save {made} of {len(STEPS)}", flush=True)
+        if stopped.is_set() and not whole.is_set():  # the report would pass for a whole run's
+            print(f"demo: stopped after save {len(saved)} of {len(STEPS)}", flush=True)
         _report(session.mcap_paths, session.rrd_path)
     finally:
         shutil.rmtree(folder, ignore_errors=True)

@@ -7,6 +7,7 @@ import json
 import os
 import sys
 import time
+from collections import Counter
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -159,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
                 problem = getattr(exc, "problem", str(exc)) if known else str(exc)
                 failure = _Failure.of(path, name, stage, problem)
                 errors.append(failure)
-                outputs.append(error_object(failure.path, stage, problem))
+                outputs.append(error_object(failure.path, stage, failure.problem))
                 if writer is not None:
                     _archive_error(writer, failure)
                 if not args.json:
@@ -210,8 +211,9 @@ def part_names(paths: list[Path]) -> dict[Path, str]:
     # Names from the two schemes can still meet ("x.step" the stem of x.step.stl, and the
     # file x.step); and ".." after a folder link makes two files one text: take the files'
     # real paths there, which differ.
-    for name in {n for n in names.values() if list(names.values()).count(n) > 1}:
-        for p in [p for p, n in names.items() if n == name]:
+    uses = Counter(names.values())
+    for p, name in names.items():
+        if uses[name] > 1:
             names[p] = str(p.resolve())
     return names
 
@@ -277,8 +279,12 @@ class _Failure:
     path: str
     name: str
     stage: str
-    message: str
+    problem: str  # without the file's name
     saved_at_ns: int | None  # the file's mtime; None when there is no such file
+
+    @property
+    def message(self) -> str:
+        return f"{self.path}: {self.problem}"
 
     @classmethod
     def of(cls, given: Path, name: str, stage: str, problem: str) -> _Failure:
@@ -288,7 +294,7 @@ class _Failure:
             saved_at_ns: int | None = given.stat().st_mtime_ns
         except OSError:
             saved_at_ns = None
-        return cls(path, name, stage, f"{path}: {problem}", saved_at_ns)
+        return cls(path, name, stage, problem, saved_at_ns)
 
 
 def _archive_error(writer: Any, failure: _Failure) -> None:
@@ -330,7 +336,7 @@ def _log_to_rerun(
                 part_name=failure.name,
                 path=failure.path,
                 stage=failure.stage,
-                message=failure.message.removeprefix(f"{failure.path}: "),
+                message=failure.problem,
                 revision=1,
                 saved_at_ns=failure.saved_at_ns or time.time_ns(),
             )
