@@ -6,8 +6,11 @@ package registry, and the test environment's own setuptools may be older than th
 
 from __future__ import annotations
 
+import ast
 import re
+import sys
 import tomllib
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -33,3 +36,47 @@ def test_the_build_backend_reads_the_license_field() -> None:
     project, build = _pyproject()["project"], _pyproject()["build-system"]
     if isinstance(project.get("license"), str):
         assert _lower_bound(build["requires"], "setuptools") >= (77,)
+
+
+def _normalized(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def _requirement_name(requirement: str) -> str:
+    found = re.match(r"[A-Za-z0-9._-]+", requirement)
+    assert found, requirement
+    return _normalized(found.group(0))
+
+
+def _imported_top_level(folder: Path) -> dict[str, str]:
+    """Every top-level module a file below ``folder`` imports, with one file that does."""
+    found: dict[str, str] = {}
+    for path in sorted(folder.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            else:
+                continue
+            for name in names:
+                found.setdefault(name.split(".")[0], str(path.relative_to(REPO)))
+    return found
+
+
+def test_every_module_the_package_imports_is_a_declared_dependency() -> None:
+    # a module that only arrives as another package's dependency can go away with that
+    # package's next release; the installed gripwatch must ask for what it imports itself
+    project = _pyproject()["project"]
+    declared = {_requirement_name(req) for req in project["dependencies"]}
+    ours = {"gripwatch", "planner"}
+    distributions = metadata.packages_distributions()
+    undeclared = {}
+    for folder in ("gripwatch", "planner"):
+        for module, where in _imported_top_level(REPO / folder).items():
+            if module in sys.stdlib_module_names or module in ours:
+                continue
+            dists = {_normalized(d) for d in distributions.get(module, [module])}
+            if not dists & declared:
+                undeclared[module] = (sorted(dists), where)
+    assert undeclared == {}
