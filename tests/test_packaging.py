@@ -14,6 +14,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -80,3 +82,27 @@ def test_every_module_the_package_imports_is_a_declared_dependency() -> None:
             if not dists & declared:
                 undeclared[module] = (sorted(dists), where)
     assert undeclared == {}
+
+
+def test_the_sdist_holds_the_docs_the_config_the_examples_and_every_test_file(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # MANIFEST.in applied the way setuptools builds the sdist's file list
+    from setuptools.command.egg_info import FileList
+
+    monkeypatch.chdir(REPO)
+    files = FileList()
+    files.findall()
+    for line in (REPO / "MANIFEST.in").read_text(encoding="utf-8").splitlines():
+        if line.strip() and not line.lstrip().startswith("#"):
+            files.process_template_line(line)
+    shipped = set(files.files)
+    wanted = {
+        path.relative_to(REPO).as_posix()
+        for folder in ("docs", "configs", "examples", "tests")
+        for path in (REPO / folder).rglob("*")
+        if path.is_file() and "__pycache__" not in path.parts
+    }
+    assert {"tests/conftest.py", "configs/default.toml", "examples/bracket.geojson"} <= wanted
+    assert sorted(wanted - shipped) == []
+    assert [f for f in shipped if f.endswith(".pyc") or f.startswith("recordings/")] == []
