@@ -106,3 +106,20 @@ def test_the_sdist_holds_the_docs_the_config_the_examples_and_every_test_file(
     assert {"tests/conftest.py", "configs/default.toml", "examples/bracket.geojson"} <= wanted
     assert sorted(wanted - shipped) == []
     assert [f for f in shipped if f.endswith(".pyc") or f.startswith("recordings/")] == []
+
+
+def test_the_parts_page_example_runs_from_any_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # an installed gripwatch has no repository around it: the example must not name a
+    # file relative to the repository's root
+    text = (REPO / "docs" / "parts.md").read_text(encoding="utf-8")
+    block = re.search(r"```python\n(.*?)```", text, re.S)
+    assert block, "docs/parts.md shows no Python example"
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, Any] = {}
+    exec(compile(block.group(1), "docs/parts.md", "exec"), namespace)
+    part = namespace["part"]
+    assert "(20.69..., 15.69..., 5.0), \"mass_properties\"" in block.group(1)
+    assert [f"{v:.2f}" for v in part.com3] == ["20.69", "15.69", "5.00"]
+    assert part.com_source == "mass_properties"
