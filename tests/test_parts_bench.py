@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import pytest
+import trimesh
 from parts_helpers import settings, slice_vertex_count
 
 from gripwatch.bench.parts import _child, _rows, gear_plate
@@ -41,3 +42,24 @@ def test_one_case_in_a_subprocess(shared_parts: Path) -> None:
     )
     assert "slice has 4 vertices" in by_metric["median_ms"]["note"]  # a square, simplified
     assert 0 < by_metric["peak_rss_mb"]["value"] < 2000
+
+
+def test_without_the_shared_part_files_the_bench_says_so(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # an installed gripwatch has no ../shared/parts beside it: the rows must not just
+    # leave the real parts out
+    from gripwatch.bench import parts as bench_parts
+
+    missing = tmp_path / "shared" / "parts"
+    monkeypatch.setattr(bench_parts, "_SHARED", missing)
+    monkeypatch.setattr(bench_parts, "gear_plate", lambda faces: trimesh.creation.box())
+    monkeypatch.setattr(bench_parts, "_child", lambda path, repeats, budget: (None, "skipped"))
+    rows = bench_parts.run(quick=True)
+    notes = [row for row in rows if row["case"] == "shared part files"]
+    assert len(notes) == 1 and str(missing) in notes[0]["note"]
+    assert notes[0]["value"] == 0 and notes[0]["target"] is None
+    assert {row["case"] for row in rows} - {"shared part files"} == {
+        "gear-10k.stl (generated)",
+        "gear-100k.stl (generated)",
+    }

@@ -182,6 +182,19 @@ def run(*, quick: bool = False, budget_s: float = 300.0) -> list[dict[str, Any]]
     rows: list[dict[str, Any]] = []
     repeats = 3 if quick else 5
     shared = sorted(p for p in _SHARED.glob("*.*") if p.suffix.lower() != ".md")
+    if not _SHARED.is_dir():  # an installed gripwatch: the files sit beside a source checkout
+        rows.append(
+            {
+                "section": "parts",
+                "case": "shared part files",
+                "faces": 0,
+                "metric": "files",
+                "value": 0,
+                "target": None,
+                "note": f"{_SHARED} not found (the real part files are ../shared/parts beside "
+                "a source checkout); only the generated meshes are measured",
+            }
+        )
     if quick:
         shared = [p for p in shared if p.stat().st_size < 100_000]
     for path in shared:
