@@ -123,3 +123,27 @@ def test_the_parts_page_example_runs_from_any_folder(
     assert "(20.69..., 15.69..., 5.0), \"mass_properties\"" in block.group(1)
     assert [f"{v:.2f}" for v in part.com3] == ["20.69", "15.69", "5.00"]
     assert part.com_source == "mass_properties"
+
+
+def test_the_version_gripwatch_reports_is_the_distributions() -> None:
+    # `gripwatch --version`, the archive's session record and the MCAP header's library
+    # say gripwatch.__version__; the wheel's metadata says pyproject's
+    import gripwatch
+
+    assert gripwatch.__version__ == _pyproject()["project"]["version"]
+
+
+def test_every_data_file_of_the_packages_is_in_the_wheel() -> None:
+    # the wheel holds the .py files of each package and, of the rest, what package-data
+    # names: a schema, demo part or config added beside them must be named there too
+    package_data = _pyproject()["tool"]["setuptools"]["package-data"]
+    missing = []
+    for package in ("gripwatch", "planner"):
+        root = REPO / package
+        named = {p for pattern in package_data.get(package, []) for p in root.glob(pattern)}
+        for path in sorted(root.rglob("*")):
+            if not path.is_file() or path.suffix in (".py", ".pyc") or "__pycache__" in path.parts:
+                continue
+            if path not in named:
+                missing.append(path.relative_to(REPO).as_posix())
+    assert missing == []
