@@ -87,12 +87,19 @@ def test_every_module_the_package_imports_is_a_declared_dependency() -> None:
 def test_the_sdist_holds_the_docs_the_config_the_examples_and_every_test_file(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    # MANIFEST.in applied the way setuptools builds the sdist's file list
-    from setuptools.command.egg_info import FileList
+    # MANIFEST.in applied the way setuptools builds the sdist's file list (a Python 3.12
+    # venv has no setuptools unless asked for)
+    FileList = pytest.importorskip("setuptools.command.egg_info").FileList
 
     monkeypatch.chdir(REPO)
     files = FileList()
-    files.findall()
+    # the folders in question, not the whole tree (a .venv in the checkout is large)
+    files.allfiles = [
+        path.relative_to(REPO).as_posix()
+        for folder in ("docs", "configs", "examples", "tests", "recordings")
+        for path in sorted((REPO / folder).rglob("*"))
+        if path.is_file()
+    ]
     for line in (REPO / "MANIFEST.in").read_text(encoding="utf-8").splitlines():
         if line.strip() and not line.lstrip().startswith("#"):
             files.process_template_line(line)
