@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from gripwatch.changes import RevisionChange, compare
-from gripwatch.replay import ReplayItem, ReplayPlan
+from gripwatch.replay import ReplayItem, ReplayPlan, Session
 from gripwatch.text import one_line
 
 __all__ = [
@@ -47,6 +47,7 @@ class HistoryRow:
     best_delta: float | None
     change: RevisionChange | None
     error: tuple[str, str] | None  # (stage, message)
+    session: Session | None = None  # the watcher session that archived it
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -63,6 +64,7 @@ class HistoryRow:
             "error": (
                 None if self.error is None else {"stage": self.error[0], "message": self.error[1]}
             ),
+            "session_id": None if self.session is None else self.session.session_id,
         }
 
 
@@ -99,6 +101,7 @@ def _row(item: ReplayItem) -> HistoryRow:
             best_delta=b.delta,
             change=change,
             error=None,
+            session=item.session,
         )
     return HistoryRow(
         revision=item.revision,
@@ -111,6 +114,7 @@ def _row(item: ReplayItem) -> HistoryRow:
         best_delta=None,
         change=None,
         error=(item.stage, item.message),
+        session=item.session,
     )
 
 
@@ -155,6 +159,24 @@ def _cells(row: HistoryRow) -> list[str]:
     ]
 
 
+def _session_marks(rows: list[HistoryRow]) -> list[str]:
+    """Per row, the line that goes before it: ``session started ...`` where a new session's
+    rows begin, when the rows come from more than one session; else ""."""
+    if len({r.session for r in rows}) < 2:
+        return [""] * len(rows)
+    marks: list[str] = []
+    last: Session | None | str = ""  # no row yet
+    for r in rows:
+        if r.session == last:
+            marks.append("")
+        elif r.session is None:
+            marks.append("  session: unknown (a file without a session message)")
+        else:
+            marks.append(f"  session started {format_time_utc(r.session.started_at_ns)}")
+        last = r.session
+    return marks
+
+
 def format_history(histories: Iterable[PartHistory]) -> str:
     """The text a reviewer reads: per part a header line and one table row per revision."""
     blocks: list[str] = []
@@ -174,7 +196,12 @@ def format_history(histories: Iterable[PartHistory]) -> str:
         widths = [max(len(line[i]) for line in table) for i in range(len(head) - 1)]
         right = {0, 4, 5, 6}  # numbers align right
         lines = [one_line(f"{h.name}  ({', '.join(h.paths)}{units})")]
-        for line in table:
+        # revisions count from 1 in every watcher session: where a part's rows come from
+        # more than one, a line tells where each session's rows begin
+        marks = _session_marks(h.rows)
+        for k, line in enumerate(table):
+            if k > 0 and marks[k - 1]:
+                lines.append(marks[k - 1])
             cells = [
                 c.rjust(w) if i in right else c.ljust(w)
                 for i, (c, w) in enumerate(zip(line, widths, strict=False))

@@ -22,6 +22,7 @@ from gripwatch.archive import Archive, ArchivedError, ArchivedPlan
 __all__ = [
     "ReplayPlan",
     "ReplayError",
+    "Session",
     "ReplayItem",
     "ReplayCounts",
     "PlanLoggerLike",
@@ -29,6 +30,14 @@ __all__ = [
     "iter_replay",
     "log_replay",
 ]
+
+
+@dataclass(frozen=True, slots=True)
+class Session:
+    """The session an item was archived in: its id and when it started."""
+
+    session_id: str
+    started_at_ns: int
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,6 +52,7 @@ class ReplayPlan:
     result: dict[str, Any]
     previous: dict[str, Any] | None
     file: Path
+    session: Session | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,6 +66,7 @@ class ReplayError:
     revision: int | None
     saved_at_ns: int
     file: Path
+    session: Session | None = None
 
 
 ReplayItem = ReplayPlan | ReplayError
@@ -117,11 +128,14 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
     ReplayPlan or ReplayError, in archive order (log time, which increases within a
     session; equal times, from two sessions at once, keep file order); each plan
     carries the result of the part's previous plan as ``previous`` (None for its
-    first). An error does not reset ``previous``: the next plan compares with the last
-    good one.
+    first), across sessions too. An error does not reset ``previous``: the next plan
+    compares with the last good one. Each item names its ``session`` (None for a file
+    without a session message).
     """
     items: list[ArchivedPlan | ArchivedError] = [*archive.plans, *archive.errors]
     items.sort(key=lambda i: i.log_time_ns)
+    # every file of a session (a rotated one too) starts with its session message
+    session_of = {s.file: Session(s.session_id, s.started_at_ns) for s in archive.sessions}
     previous: dict[str, dict[str, Any]] = {}
     for item in items:
         name = part_name(item.name, item.path)
@@ -137,6 +151,7 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
                 result=item.result,
                 previous=previous.get(name),
                 file=item.file,
+                session=session_of.get(item.file),
             )
             previous[name] = item.result
         else:
@@ -148,6 +163,7 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
                 revision=item.revision,
                 saved_at_ns=_time_ns(item),
                 file=item.file,
+                session=session_of.get(item.file),
             )
 
 

@@ -20,7 +20,7 @@ from archive_samples import (
 
 from gripwatch.archive import ArchiveWriter, read_archive
 from gripwatch.commands import history as history_command
-from gripwatch.history import part_histories
+from gripwatch.history import format_time_utc, part_histories
 from gripwatch.replay import iter_replay
 
 # bottom/top pair of the 160-wide trapezoid: the axis tilts by half of atan(4 / 160)
@@ -225,3 +225,41 @@ def test_notes_name_each_file_by_the_path_given(
         ]
     assert main(["history", "tue/empty.mcap"]) == 2
     assert capsys.readouterr().err == "gripwatch: tue/empty.mcap: not an MCAP file (empty)\n"
+
+
+def test_rows_of_each_session_begin_with_a_line_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # a watcher restarted on the same folder counts revisions from 1 again: the table
+    # says where each session's rows begin, and --json names each row's session
+    first, second = session("gripwatch watch parts/"), session("gripwatch watch parts/")
+    paths = []
+    for i, record in enumerate((first, second)):
+        with ArchiveWriter(tmp_path / f"s{i}.mcap", session=record) as w:
+            write_revisions(w, trapezoid_revisions()[:2])
+        paths.append(w.paths[0])
+    archive = read_archive(paths)
+    assert len({s.session_id for s in archive.sessions}) == 2
+    started = {s.file: s.started_at_ns for s in archive.sessions}
+    code, out, err = _run([str(p) for p in paths], capsys)
+    assert (code, err) == (0, "")
+    lines = out.splitlines()
+    marks = [i for i, line in enumerate(lines) if line.startswith("  session started ")]
+    assert marks == [2, 5]
+    for i, path in zip(marks, paths, strict=True):
+        assert lines[i] == "  session started " + format_time_utc(started[path])
+    revisions = [line.split()[0] for k, line in enumerate(lines[2:], 2) if k not in marks]
+    assert revisions == ["1", "2", "1", "2"]
+    # the second session's revision 1 is compared with the first session's last plan
+    assert lines[6].endswith("  gained 2 grips; lost 1 grip; best mu_required 0.0125 → 0 (better)")
+    code, out, _ = _run([*map(str, paths), "--json"], capsys)
+    ids = [r["session_id"] for r in json.loads(out)["parts"][0]["rows"]]
+    by_file = {s.file: s.session_id for s in archive.sessions}
+    assert ids == [by_file[paths[0]]] * 2 + [by_file[paths[1]]] * 2
+
+
+def test_rows_of_one_session_have_no_session_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, out, _ = _run([str(_write(tmp_path))], capsys)
+    assert code == 0 and "session" not in out
