@@ -84,6 +84,14 @@ def _path_d(rings: Iterable[np.ndarray]) -> str:
     return " ".join(parts)
 
 
+def _outline_paths(
+    parent: ET.Element, outlines: Iterable[np.ndarray], css_class: str, **attrs: str
+) -> None:
+    """One ``<path>`` per closed outline, so a reader can pick out (and count) each one."""
+    for outline in outlines:
+        _el(parent, "path", class_=css_class, d=_path_d([outline]), **attrs)
+
+
 def _label_layout(g: GripDrawing, font: float) -> tuple[str, float, float, np.ndarray]:
     """(text-anchor, baseline x, baseline y, box corners (2, 2)) of a grip label.
 
@@ -130,25 +138,17 @@ def _grip(parent: ET.Element, g: GripDrawing, pen: _Pen) -> None:
         stroke_linecap="round",
         stroke_linejoin="round",
     )
-    for cone in g.friction_cones:
-        _el(
-            group,
-            "path",
-            class_="friction-cone",
-            d=_path_d([cone]),
-            fill_opacity="0.18",
-            stroke_width=pen.px(1.0),
-        )
-    for cone in g.access_cones:
-        _el(
-            group,
-            "path",
-            class_="access-cone",
-            d=_path_d([cone]),
-            fill_opacity="0.10",
-            stroke_width=pen.px(1.0),
-            stroke_dasharray=pen.dash(3, 2),
-        )
+    _outline_paths(
+        group, g.friction_cones, "friction-cone", fill_opacity="0.18", stroke_width=pen.px(1.0)
+    )
+    _outline_paths(
+        group,
+        g.access_cones,
+        "access-cone",
+        fill_opacity="0.10",
+        stroke_width=pen.px(1.0),
+        stroke_dasharray=pen.dash(3, 2),
+    )
     _el(
         group,
         "line",
@@ -270,25 +270,15 @@ def render_svg(result: dict[str, Any], *, top_n: int = 5) -> str:
         stroke="none",
         d=_path_d([*d.outers, *d.holes]),
     )
-    for ring in d.outers:
-        _el(
-            slice_g,
-            "path",
-            class_="ring outer",
-            d=_path_d([ring]),
-            stroke="#212529",
-            stroke_width=pen.px(1.6),
-        )
-    for ring in d.holes:
-        _el(
-            slice_g,
-            "path",
-            class_="ring hole",
-            d=_path_d([ring]),
-            stroke=_rgb(HOLE_RGB),
-            stroke_width=pen.px(1.6),
-            stroke_dasharray=pen.dash(6, 3),
-        )
+    _outline_paths(slice_g, d.outers, "ring outer", stroke="#212529", stroke_width=pen.px(1.6))
+    _outline_paths(
+        slice_g,
+        d.holes,
+        "ring hole",
+        stroke=_rgb(HOLE_RGB),
+        stroke_width=pen.px(1.6),
+        stroke_dasharray=pen.dash(6, 3),
+    )
     grips_g = _el(plane, "g", id="grips")
     for g in reversed(d.shown):  # rank 1 drawn last, on top
         _grip(grips_g, g, pen)
