@@ -22,6 +22,7 @@ __all__ = [
     "trapezoid_revisions",
     "u_result",
     "write_revisions",
+    "write_u_plan",
 ]
 
 
@@ -337,6 +338,19 @@ def session(command: str = "gripwatch watch parts/") -> dict[str, Any]:
     from gripwatch.config import load_config
 
     return {"config": load_config().to_json(), "command": command}
+
+
+def write_u_plan(writer: Any, *, revision: int = 1, saved_at_ns: int = T0_NS) -> None:
+    """Write ``u_result()`` as part ``u`` (``/p/u.stl``, content ``HASH_A``): the plan of
+    the tests where only its revision and save time matter."""
+    writer.write_plan(
+        u_result(),
+        path="/p/u.stl",
+        name="u",
+        content_hash=HASH_A,
+        revision=revision,
+        saved_at_ns=saved_at_ns,
+    )
 
 
 def trapezoid_revisions() -> list[dict[str, Any]]:

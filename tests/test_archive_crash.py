@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import IO
 
 import pytest
-from archive_samples import HASH_A, T0_NS, session, trapezoid_result, u_result
+from archive_samples import HASH_A, T0_NS, session, trapezoid_result, u_result, write_u_plan
 
 from gripwatch.archive import ArchiveWriter, read_archive
 from gripwatch.commands import history as history_command
@@ -156,14 +156,7 @@ def test_every_truncation_reads_as_a_prefix(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "full.mcap", session=session(), chunk_kb=1) as w:
         for k in range(1, 9):
             w.write_event(path="/p/u.stl", content_hash=HASH_A, size=k, kind="modified")
-            w.write_plan(
-                u_result(),
-                path="/p/u.stl",
-                name="u",
-                content_hash=HASH_A,
-                revision=k,
-                saved_at_ns=T0_NS + k,
-            )
+            write_u_plan(w, revision=k, saved_at_ns=T0_NS + k)
     data = w.paths[0].read_bytes()
     cut = tmp_path / "cut.mcap"
     seen_counts: set[int] = set()

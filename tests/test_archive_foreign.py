@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from archive_samples import HASH_A, T0_NS, session, trapezoid_result, u_result
+from archive_samples import HASH_A, T0_NS, session, trapezoid_result, u_result, write_u_plan
 from mcap.writer import Writer
 
 from gripwatch.archive import ArchiveWriter, read_archive, schemas
@@ -46,14 +46,7 @@ def _js(msg: dict[str, Any]) -> bytes:
 
 def test_bad_files_give_notes_and_the_rest_is_read(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "good.mcap", session=session()) as w:
-        w.write_plan(
-            u_result(),
-            path="/p/u.stl",
-            name="u",
-            content_hash=HASH_A,
-            revision=1,
-            saved_at_ns=T0_NS,
-        )
+        write_u_plan(w)
     text = tmp_path / "text.mcap"
     text.write_text("these are not the bytes you are looking for\n")
     empty = tmp_path / "empty.mcap"
@@ -125,14 +118,7 @@ def test_a_folder_without_archives_says_so(tmp_path: Path) -> None:
 
 def test_the_same_file_twice_is_read_once(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "a.mcap", session=session()) as w:
-        w.write_plan(
-            u_result(),
-            path="/p/u.stl",
-            name="u",
-            content_hash=HASH_A,
-            revision=1,
-            saved_at_ns=T0_NS,
-        )
+        write_u_plan(w)
     archive = read_archive([tmp_path / "a.mcap", tmp_path, tmp_path / "." / "a.mcap"])
     assert archive.files == [tmp_path / "a.mcap"]
     assert len(archive.plans) == 1
@@ -172,14 +158,7 @@ def test_part_filter_keeps_that_parts_plans_errors_and_events(tmp_path: Path) ->
 def test_a_corrupt_chunk_in_a_finished_file_is_reported_as_damage(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "ok.mcap", session=session(), compression="none") as w:
         for k in range(1, 4):
-            w.write_plan(
-                u_result(),
-                path="/p/u.stl",
-                name="u",
-                content_hash=HASH_A,
-                revision=k,
-                saved_at_ns=T0_NS + k,
-            )
+            write_u_plan(w, revision=k, saved_at_ns=T0_NS + k)
     data = bytearray(w.paths[0].read_bytes())
     # flip one byte inside the third plan's JSON (the text is stored as is, uncompressed)
     third = data.find(b'"revision":3')

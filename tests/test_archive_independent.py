@@ -19,7 +19,15 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from archive_samples import HASH_A, T0_NS, session, trapezoid_revisions, u_result, write_revisions
+from archive_samples import (
+    HASH_A,
+    T0_NS,
+    session,
+    trapezoid_revisions,
+    u_result,
+    write_revisions,
+    write_u_plan,
+)
 from rerun.chunk import RrdReader
 
 from gripwatch.archive import ArchiveWriter, read_archive
@@ -162,23 +170,9 @@ def test_rerun_recovers_the_same_messages_from_an_unclosed_file(tmp_path: Path) 
     """Cut inside the last plan's chunk, as a kill would: both readers agree on what is left."""
     with ArchiveWriter(tmp_path / "full.mcap", session=session()) as w:
         for k in range(1, 6):
-            w.write_plan(
-                u_result(),
-                path="/p/u.stl",
-                name="u",
-                content_hash=HASH_A,
-                revision=k,
-                saved_at_ns=T0_NS + k,
-            )
+            write_u_plan(w, revision=k, saved_at_ns=T0_NS + k)
         size_before_last = w.paths[0].stat().st_size
-        w.write_plan(
-            u_result(),
-            path="/p/u.stl",
-            name="u",
-            content_hash=HASH_A,
-            revision=6,
-            saved_at_ns=T0_NS + 6,
-        )
+        write_u_plan(w, revision=6, saved_at_ns=T0_NS + 6)
         size_after_last = w.paths[0].stat().st_size
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(w.paths[0].read_bytes()[: (size_before_last + size_after_last) // 2])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from archive_samples import HASH_A, T0_NS, session, u_result
+from archive_samples import HASH_A, T0_NS, session, u_result, write_u_plan
 from mcap.reader import make_reader
 
 from gripwatch.archive import TOPIC_PLANS, TOPIC_SESSION, ArchiveWriter, read_archive
@@ -17,14 +17,7 @@ def test_rotation_makes_several_valid_files(tmp_path: Path) -> None:
     with ArchiveWriter(tmp_path / "run.mcap", session=session(), rotate_mb=ROTATE_MB) as w:
         for k in range(1, 41):
             w.write_event(path="/p/u.stl", content_hash=HASH_A, size=k, kind="modified")
-            w.write_plan(
-                u_result(),
-                path="/p/u.stl",
-                name="u",
-                content_hash=HASH_A,
-                revision=k,
-                saved_at_ns=T0_NS + k,
-            )
+            write_u_plan(w, revision=k, saved_at_ns=T0_NS + k)
     assert len(w.paths) >= 3
     assert [p.name for p in w.paths] == ["run.mcap"] + [
         f"run-{n}.mcap" for n in range(2, len(w.paths) + 1)
@@ -68,14 +61,7 @@ def test_folder_sessions_rotate_under_their_own_name(tmp_path: Path) -> None:
     """A limit below one plan: every write after the first opens a new file (12 files)."""
     with ArchiveWriter(tmp_path, session=session(), rotate_mb=0.001) as w:
         for k in range(1, 13):
-            w.write_plan(
-                u_result(),
-                path="/p/u.stl",
-                name="u",
-                content_hash=HASH_A,
-                revision=k,
-                saved_at_ns=T0_NS + k,
-            )
+            write_u_plan(w, revision=k, saved_at_ns=T0_NS + k)
     stem = w.paths[0].stem
     assert [p.name for p in w.paths[1:]] == [f"{stem}-{n}.mcap" for n in range(2, 13)]
     assert sorted(tmp_path.iterdir()) == sorted(w.paths)  # no file without a plan

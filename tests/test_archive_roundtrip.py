@@ -18,6 +18,7 @@ from archive_samples import (
     trapezoid_revisions,
     u_result,
     write_revisions,
+    write_u_plan,
 )
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
@@ -269,14 +270,7 @@ def test_folder_target_names_a_new_file_per_session(tmp_path: Path) -> None:
 def test_explicit_path_is_written_exactly_and_never_overwritten(tmp_path: Path) -> None:
     target = tmp_path / "sub" / "run.mcap"
     with ArchiveWriter(target, session=session("gripwatch plan a.stl --mcap run.mcap")) as w:
-        w.write_plan(
-            u_result(),
-            path="/p/u.stl",
-            name="u",
-            content_hash=HASH_A,
-            revision=1,
-            saved_at_ns=T0_NS,
-        )
+        write_u_plan(w)
     assert w.paths == [target]
     before = target.read_bytes()
     with pytest.raises(ArchiveError, match=r"run\.mcap: already exists"):
@@ -396,14 +390,7 @@ def test_from_config_uses_the_archive_settings(tmp_path: Path) -> None:
         tmp_path / "c.mcap", config, command="gripwatch plan x", watched="/designs"
     ) as w:
         for k in (1, 2):
-            w.write_plan(
-                u_result(),
-                path="/p/u.stl",
-                name="u",
-                content_hash=HASH_A,
-                revision=k,
-                saved_at_ns=T0_NS,
-            )
+            write_u_plan(w, revision=k)
     assert len(w.paths) == 2  # rotated at 1 kB
     with w.paths[0].open("rb") as f:
         chunks = [c for c in make_reader(f).get_summary().chunk_indexes]

@@ -8,7 +8,15 @@ from typing import Any
 
 import jsonschema
 import pytest
-from archive_samples import HASH_A, T0_NS, session, trapezoid_revisions, u_result, write_revisions
+from archive_samples import (
+    HASH_A,
+    T0_NS,
+    session,
+    trapezoid_revisions,
+    u_result,
+    write_revisions,
+    write_u_plan,
+)
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 
@@ -50,14 +58,7 @@ def _archive(tmp_path: Path) -> Path:
             path="/p/a.stl", content_hash=HASH_A, size=1, kind="moved", dest_path="/p/b.stl"
         )
         write_revisions(w, trapezoid_revisions())
-        w.write_plan(
-            u_result(),
-            path="/p/u.stl",
-            name="u",
-            content_hash=HASH_A,
-            revision=2,
-            saved_at_ns=T0_NS,
-        )
+        write_u_plan(w, revision=2)
         w.write_error(path="/p/v.stl", stage="read", message="/p/v.stl: permission denied")
     return w.paths[0]
 
