@@ -13,7 +13,7 @@ import pytest
 from archive_samples import HASH_A, T0_NS, session
 from shapely.geometry import Polygon, box
 
-from gripwatch.archive import ArchiveWriter, read_archive, result_schema
+from gripwatch.archive import ArchivedPlan, ArchiveWriter, read_archive, result_schema
 from gripwatch.history import part_histories
 from gripwatch.replay import iter_replay
 from planner import PlanParams, plan
@@ -28,6 +28,21 @@ def _results() -> list[tuple[str, dict[str, Any]]]:
         ("u", plan(U, params=PlanParams(mu=0.4, epsilon=0.5)).to_json()),
         ("plate", plan(PLATE, params=PlanParams(mu=0.5, epsilon=0.5, mode="both")).to_json()),
     ]
+
+
+def _archived_alone(target: Path, result: dict[str, Any]) -> ArchivedPlan:
+    """``result``, written as the one plan of a new archive at ``target``, read back."""
+    with ArchiveWriter(target, session=session()) as w:
+        w.write_plan(
+            result,
+            path="/p/r.geojson",
+            name="r",
+            content_hash=HASH_A,
+            revision=1,
+            saved_at_ns=T0_NS,
+        )
+    (archived,) = read_archive(w.paths).plans
+    return archived
 
 
 def test_planner_results_validate_and_round_trip(tmp_path: Path) -> None:
@@ -80,16 +95,7 @@ def test_infinite_values_are_archived_as_the_string_inf(tmp_path: Path) -> None:
     result["params"]["max_opening"] = math.inf  # as a result made before null was used
     with pytest.raises(ValueError, match="Out of range float"):  # why the writer steps in
         json.dumps(result, allow_nan=False)
-    with ArchiveWriter(tmp_path / "inf.mcap", session=session()) as w:
-        w.write_plan(
-            result,
-            path="/p/r.geojson",
-            name="r",
-            content_hash=HASH_A,
-            revision=1,
-            saved_at_ns=T0_NS,
-        )
-    (archived,) = read_archive(w.paths).plans
+    archived = _archived_alone(tmp_path / "inf.mcap", result)
     assert archived.result["params"]["max_opening"] == "inf"
     jsonschema.Draft202012Validator(result_schema()).validate(archived.result)
     archived.result["params"]["max_opening"] = math.inf
@@ -99,16 +105,7 @@ def test_infinite_values_are_archived_as_the_string_inf(tmp_path: Path) -> None:
 def test_unlimited_stroke_from_the_planner_is_null(tmp_path: Path) -> None:
     result = plan(box(0, 0, 40, 20), params=PlanParams(max_opening=math.inf)).to_json()
     jsonschema.Draft202012Validator(result_schema()).validate(result)
-    with ArchiveWriter(tmp_path / "null.mcap", session=session()) as w:
-        w.write_plan(
-            result,
-            path="/p/r.geojson",
-            name="r",
-            content_hash=HASH_A,
-            revision=1,
-            saved_at_ns=T0_NS,
-        )
-    (archived,) = read_archive(w.paths).plans
+    archived = _archived_alone(tmp_path / "null.mcap", result)
     assert archived.result == result and archived.result["params"]["max_opening"] is None
 
 
