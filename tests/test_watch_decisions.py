@@ -59,6 +59,23 @@ class Disk:
         self.now = t
         return verdicts
 
+    def read_and_finish(self, sha256: str) -> Ready:
+        """Take the queued read, give it content ``sha256`` and finish its plan."""
+        r = self.d.take_ready()
+        assert r is not None
+        self.d.read_ok(r.key, r.sig, sha256, self.now)
+        self.d.finished(r.key)
+        return r
+
+
+def a_stl_ready() -> tuple[Decider, Disk]:
+    """``a.stl`` (10 bytes) arrived by rename; at 1 s its read is queued."""
+    d = Decider(timing())
+    disk = Disk(d)
+    disk.write("a.stl", 10, Change.ARRIVED)
+    disk.run_until(1.0)
+    return d, disk
+
 
 def test_a_burst_of_saves_gives_one_read_after_the_last_one_is_stable() -> None:
     disk = Disk(Decider(timing()))
@@ -148,10 +165,7 @@ def test_newest_content_supersedes_a_queued_older_one() -> None:
 
 
 def test_a_file_with_work_in_flight_waits_for_it() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
+    d, disk = a_stl_ready()
     r = d.take_ready()
     assert isinstance(d.read_ok("a.stl", r.sig, "h1", disk.now), Submit)
     disk.write("a.stl", 20, Change.ARRIVED)
@@ -162,10 +176,7 @@ def test_a_file_with_work_in_flight_waits_for_it() -> None:
 
 
 def test_unchanged_content_is_reported_and_not_planned() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
+    d, disk = a_stl_ready()
     r = d.take_ready()
     assert d.read_ok("a.stl", r.sig, "h1", disk.now) == Submit("a.stl", r.sig, "h1", "created")
     d.finished("a.stl")
@@ -182,23 +193,15 @@ def test_unchanged_content_is_reported_and_not_planned() -> None:
 
 def test_a_scan_of_a_file_as_last_read_does_not_read_it_again() -> None:
     """Looks without a write event (a scan, an own read) never read the same file twice."""
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
-    r = d.take_ready()
-    d.read_ok("a.stl", r.sig, "h1", disk.now)
-    d.finished("a.stl")
+    d, disk = a_stl_ready()
+    disk.read_and_finish("h1")
     d.notice("a.stl", Change.SEEN, disk.now)
     assert disk.run_until(5.0) == []
     assert d.next_due() is None and d.queued() == 0
 
 
 def test_a_changed_signature_during_the_read_looks_again_without_counting_a_failure() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
+    d, disk = a_stl_ready()
     d.take_ready()
     assert d.read_ok("a.stl", FileSig(11, 5, 5), "h", disk.now) == Retry("a.stl", 0)
     disk.sigs["a.stl"] = FileSig(11, 5, 5)
@@ -206,10 +209,7 @@ def test_a_changed_signature_during_the_read_looks_again_without_counting_a_fail
 
 
 def test_failed_reads_are_retried_then_reported_once() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
+    d, disk = a_stl_ready()
     outcomes = []
     for _ in range(3):
         assert d.take_ready() is not None
@@ -222,13 +222,8 @@ def test_failed_reads_are_retried_then_reported_once() -> None:
 
 
 def test_delete_is_reported_only_for_a_file_seen_and_a_quick_recreate_is_a_save() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
-    r = d.take_ready()
-    d.read_ok("a.stl", r.sig, "h1", disk.now)
-    d.finished("a.stl")
+    d, disk = a_stl_ready()
+    r = disk.read_and_finish("h1")
     known = d._entries["a.stl"].known
     # delete then re-create within the quiet time (the polling observer's view of a save)
     del disk.sigs["a.stl"]
@@ -251,13 +246,8 @@ def test_delete_is_reported_only_for_a_file_seen_and_a_quick_recreate_is_a_save(
 
 
 def test_gone_carries_the_last_content_read() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
-    r = d.take_ready()
-    d.read_ok("a.stl", r.sig, "h1", disk.now)
-    d.finished("a.stl")
+    d, disk = a_stl_ready()
+    r = disk.read_and_finish("h1")
     del disk.sigs["a.stl"]
     d.notice("a.stl", Change.VANISHED, disk.now)
     (gone,) = disk.run_until(2.0)
@@ -266,13 +256,8 @@ def test_gone_carries_the_last_content_read() -> None:
 
 
 def test_a_rename_between_parts_moves_the_state_and_reads_the_new_name() -> None:
-    d = Decider(timing())
-    disk = Disk(d)
-    disk.write("a.stl", 10, Change.ARRIVED)
-    disk.run_until(1.0)
-    r = d.take_ready()
-    d.read_ok("a.stl", r.sig, "h1", disk.now)
-    d.finished("a.stl")
+    d, disk = a_stl_ready()
+    disk.read_and_finish("h1")
     disk.sigs["b.stl"] = disk.sigs.pop("a.stl")
     known = d.moved("a.stl", "b.stl", disk.now)
     assert known is not None and known.sha256 == "h1"
