@@ -41,11 +41,20 @@ def plan_then_die_idle(path: Path, data: bytes, config: Any) -> _Out:
 
 
 @contextmanager
-def _first_done(plan_fn: Any) -> Iterator[tuple[WorkerPool, Done]]:
-    """One worker, started, and the outcome of its first job (data b"first")."""
-    pool = WorkerPool(plan_fn, load_config(), workers=1, timeout_s=60.0)
+def _one_worker(plan_fn: Any, *, timeout_s: float = 60.0) -> Iterator[WorkerPool]:
+    """A pool of one worker, started, closed at once when the block ends."""
+    pool = WorkerPool(plan_fn, load_config(), workers=1, timeout_s=timeout_s)
     pool.start()
     try:
+        yield pool
+    finally:
+        pool.close(grace_s=0.0)
+
+
+@contextmanager
+def _first_done(plan_fn: Any) -> Iterator[tuple[WorkerPool, Done]]:
+    """One worker, started, and the outcome of its first job (data b"first")."""
+    with _one_worker(plan_fn) as pool:
         _until_idle(pool)
         pool.submit(1, Path("a.geojson"), b"first")
         done = _outcome(pool)
@@ -53,8 +62,6 @@ def _first_done(plan_fn: Any) -> Iterator[tuple[WorkerPool, Done]]:
         assert isinstance(done, Done), done
         assert (done.job_id, done.result["data"]) == (1, "first")
         yield pool, done
-    finally:
-        pool.close(grace_s=0.0)
 
 
 def _until_idle(pool: WorkerPool, timeout_s: float = 60.0) -> None:
@@ -125,9 +132,7 @@ def test_a_worker_signalled_while_it_starts_still_starts() -> None:
     # Ctrl-C reaches the whole process group: a worker still importing the planner used
     # to die of it, with a KeyboardInterrupt traceback on the terminal.
     before = _children()
-    pool = WorkerPool(plan_then_die_idle, load_config(), workers=1, timeout_s=60.0)
-    pool.start()
-    try:
+    with _one_worker(plan_then_die_idle) as pool:
         (pid,) = _children() - before
         for sig in (signal.SIGINT, signal.SIGTERM):
             os.kill(pid, sig)  # at once: long before its imports are done
@@ -137,8 +142,6 @@ def test_a_worker_signalled_while_it_starts_still_starts() -> None:
         ignored = int(next(ln for ln in status.splitlines() if ln.startswith("SigIgn:"))
                       .split()[1], 16)
         assert ignored & (1 << (signal.SIGINT - 1)) and ignored & (1 << (signal.SIGTERM - 1))
-    finally:
-        pool.close(grace_s=0.0)
 
 
 def plan_forever(path: Path, data: bytes, config: Any) -> _Out:
@@ -151,14 +154,10 @@ def test_a_timeout_reads_once_in_the_live_view() -> None:
     # the view read "planning took too long: planning took longer than 1 s (...)"
     from gripwatch.watch.live_view import error_text
 
-    pool = WorkerPool(plan_forever, load_config(), workers=1, timeout_s=1.0)
-    pool.start()
-    try:
+    with _one_worker(plan_forever, timeout_s=1.0) as pool:
         _until_idle(pool)
         pool.submit(1, Path("stuck.geojson"), b"")
         failed = _outcome(pool)
-    finally:
-        pool.close(grace_s=0.0)
     assert isinstance(failed, Failed) and failed.stage == "timeout"
     sentence = "planning took longer than 1 s (watch.part_timeout_s); cancelled"
     assert failed.message == sentence  # archived as is, stage timeout
