@@ -72,6 +72,10 @@ def _not_planned(name: str, resumable: bool) -> str:
     return f"{name}: not planned, the watcher stopped first{then}"
 
 
+def _file_sig(st: os.stat_result) -> FileSig:
+    return FileSig(st.st_size, st.st_mtime_ns, st.st_ino)
+
+
 class _Unstable(Exception):
     """The file changed while it was read."""
 
@@ -372,7 +376,7 @@ class WatchService:
         self._noted_unseen.discard(key)
         if not stat.S_ISREG(st.st_mode):
             return None
-        return FileSig(st.st_size, st.st_mtime_ns, st.st_ino)
+        return _file_sig(st)
 
     # -- reads and jobs ----------------------------------------------------------------
 
@@ -415,8 +419,8 @@ class WatchService:
             before = os.fstat(f.fileno())
             data = f.read()
             after = os.fstat(f.fileno())
-        sig = FileSig(before.st_size, before.st_mtime_ns, before.st_ino)
-        if sig != FileSig(after.st_size, after.st_mtime_ns, after.st_ino) or len(data) != sig.size:
+        sig = _file_sig(before)
+        if sig != _file_sig(after) or len(data) != sig.size:
             raise _Unstable(key)
         return sig, data
 
