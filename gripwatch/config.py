@@ -14,6 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from gripwatch.config_file import read_toml_file
 from gripwatch.errors import ConfigError, InvalidParameterError
 from planner.params import PlanParams
 
@@ -356,40 +357,6 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
         raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
 
 
-_UTF16_MARKS = (b"\xff\xfe", b"\xfe\xff")  # byte-order marks, little- and big-endian
-_UTF32_MARKS = (b"\xff\xfe\x00\x00", b"\x00\x00\xfe\xff")
-
-
-def _not_utf8(data: bytes, exc: UnicodeDecodeError) -> str:
-    """What is wrong with a config that is not UTF-8 (TOML allows nothing else)."""
-    if data.startswith(_UTF32_MARKS):  # before UTF-16: its little-endian mark starts alike
-        return "not UTF-8 text: it is UTF-32; save it as UTF-8"
-    if data.startswith(_UTF16_MARKS):
-        # Windows editors save UTF-16 unless told otherwise
-        return "not UTF-8 text: it is UTF-16; save it as UTF-8"
-    bad = data[exc.start]
-    return f"not UTF-8 text: byte 0x{bad:02x} at offset {exc.start}; save it as UTF-8"
-
-
-def _read_toml(path: Path, shown: str) -> dict[str, Any]:
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError as exc:
-        raise ConfigError(shown, "", "file not found") from exc
-    except OSError as exc:
-        raise ConfigError(shown, "", f"cannot read: {exc.strerror}") from exc
-    try:
-        # -sig: a leading byte-order mark, which Windows Notepad writes, is dropped; TOML
-        # itself has no place for it and stopped at "line 1, column 1"
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(shown, "", _not_utf8(data, exc)) from exc
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(shown, "", f"not valid TOML: {exc}") from exc
-
-
 def load_config(path: str | Path | None = None) -> Config:
     """Resolve settings from the packaged defaults and an optional user file.
 
@@ -411,7 +378,7 @@ def load_config(path: str | Path | None = None) -> Config:
     file = _DEFAULT_NAME
     if path is not None and shown is not None:
         file = shown
-        user = _read_toml(Path(path), shown)
+        user = read_toml_file(Path(path), shown)
         for section in user:
             if section not in _SECTIONS:
                 raise ConfigError(file, section, "unknown section")
