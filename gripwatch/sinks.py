@@ -1,36 +1,32 @@
 """Where a rerun recording goes: a file, a spawned viewer, a served web viewer, a running viewer.
 
-One :class:`Recording` per ``plan`` call, per watcher session and per replay. Sinks are
-resolved flag, then the ``[rerun]`` config section, then the caller's default (the watcher
-passes a file under ``recordings/``). A sink that cannot start (no display for ``--spawn``,
-nobody listening at ``--connect``, a port in use for ``--serve``) becomes a one-line note in
-``Recording.notes`` and the others keep working; a value that cannot mean anything (a port
-of ``99999``, an unwritable folder) is a :class:`SinkError`.
-
-Network servers bind to 127.0.0.1 unless a host is given: a design under review should not
-be visible to the whole network by accident.
+One :class:`Recording` per ``plan`` call, per watcher session and per replay, with the
+sinks its :class:`~gripwatch.sink_options.SinkOptions` name. A sink that cannot start (no
+display for ``--spawn``, nobody listening at ``--connect``, a port in use for ``--serve``)
+becomes a one-line note in ``Recording.notes`` and the others keep working; a value that
+cannot mean anything (a port of ``99999``, an unwritable folder) is a :class:`SinkError`.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import shlex
 import sys
 import threading
 import uuid
-from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from urllib.parse import urlsplit
 
 from gripwatch.blueprint import MAX_TABS, default_blueprint
-from gripwatch.config import RerunSettings
 from gripwatch.errors import GripwatchError, SinkError
 from gripwatch.rerun_env import rr
 from gripwatch.rrd_target import check_rrd_target
+from gripwatch.sink_options import SinkOptions, add_sink_arguments, connect_url, parse_serve
 from gripwatch.webviewer import WebViewerServer, port_open, rerun_executable
 
+# SinkOptions and its parsers are named from here too, beside the Recording that opens
+# the sinks: the commands and docs/rerun.md import both from gripwatch.sinks
 __all__ = [
     "SPAWN_PORT",
     "Recording",
@@ -47,76 +43,6 @@ __all__ = [
 SPAWN_PORT = 9876  # rerun's own default: a viewer already running there is reused
 _FLUSH_TIMEOUT_S = 5.0  # s: a viewer that stopped answering must not stall the watcher
 _PROBE_TIMEOUT_S = 0.5  # s: is anything listening at --connect?
-_DEFAULT_HOST = "127.0.0.1"
-
-
-def add_sink_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--rrd FILE``, ``--spawn``, ``--serve [HOST:]PORT`` and ``--connect URL``."""
-    group = parser.add_argument_group("rerun viewer")
-    group.add_argument(
-        "--rrd",
-        metavar="FILE",
-        default=None,
-        help="save the rerun recording to FILE (open it later with `rerun FILE`)",
-    )
-    group.add_argument(
-        "--spawn",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="start a native rerun viewer (needs a display)",
-    )
-    group.add_argument(
-        "--serve",
-        metavar="[HOST:]PORT",
-        default=None,
-        help="host a web viewer at http://HOST:PORT (HOST defaults to 127.0.0.1)",
-    )
-    group.add_argument(
-        "--connect",
-        metavar="URL",
-        default=None,
-        help="stream to a running viewer, e.g. rerun+http://127.0.0.1:9876/proxy or just a port",
-    )
-
-
-def parse_serve(text: str, *, option: str = "--serve") -> tuple[str, int]:
-    """``"9090"`` -> ``("127.0.0.1", 9090)``; ``"0.0.0.0:9090"``; ``"[::1]:9090"``.
-
-    Raises
-    ------
-    SinkError
-        when the text is not ``[HOST:]PORT`` with a port in 1..65535.
-    """
-    raw = text.strip()
-    host, sep, port_text = raw.rpartition(":")
-    if not sep:
-        host, port_text = _DEFAULT_HOST, raw
-    host = host.strip("[]") or _DEFAULT_HOST
-    if not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
-        raise SinkError(option, text, "expected [HOST:]PORT with a port in 1..65535")
-    return host, int(port_text)
-
-
-def connect_url(text: str, *, option: str = "--connect") -> str:
-    """A viewer URL from a URL, ``HOST:PORT`` or a port (as the rerun CLI accepts them).
-
-    Raises
-    ------
-    SinkError
-        when the URL's scheme is not rerun://, rerun+http:// or rerun+https://.
-    """
-    raw = text.strip()
-    if "://" not in raw:
-        host, port = parse_serve(raw, option=option)
-        return f"rerun+http://{_url_host(host)}:{port}/proxy"
-    parts = urlsplit(raw)
-    if parts.scheme not in ("rerun", "rerun+http", "rerun+https") or not parts.hostname:
-        raise SinkError(option, text, "expected rerun+http://HOST:PORT/proxy (or a port)")
-    return raw
-
-
-def _url_host(host: str) -> str:
-    return f"[{host}]" if ":" in host else host
 
 
 def display_available() -> bool:
@@ -131,68 +57,6 @@ def rrd_hint(path: str | Path) -> str:
     lack (a recording written on a server is opened on a workstation)."""
     where = "" if display_available() else " (on a machine with a display)"
     return f"open it with: rerun {shlex.quote(str(path))}{where}"
-
-
-@dataclass(frozen=True, slots=True)
-class SinkOptions:
-    """The sinks of one recording; empty strings and False mean "not this one"."""
-
-    rrd: str = ""
-    spawn: bool = False
-    serve: str = ""
-    connect: str = ""
-
-    @classmethod
-    def resolve(
-        cls,
-        args: argparse.Namespace | None,
-        settings: RerunSettings,
-        *,
-        default_rrd: Path | None = None,
-        source: str = "",
-    ) -> SinkOptions:
-        """Each sink from its flag, else the ``[rerun]`` config, else ``default_rrd`` (file only).
-
-        Raises
-        ------
-        SinkError
-            when ``serve`` or ``connect`` cannot be parsed, or the ``.rrd`` file cannot be
-            written (checked here, before any planning or logging).
-        """
-
-        def flag(name: str) -> object:
-            return getattr(args, name, None) if args is not None else None
-
-        rrd = flag("rrd")
-        spawn = flag("spawn")
-        serve = flag("serve")
-        connect = flag("connect")
-        options = cls(
-            rrd=str(rrd)
-            if rrd is not None
-            else (settings.rrd or (str(default_rrd) if default_rrd else "")),
-            spawn=bool(spawn) if spawn is not None else settings.spawn,
-            serve=str(serve) if serve is not None else settings.serve,
-            connect=str(connect) if connect is not None else settings.connect,
-        )
-        def named(flag_value: object, name: str) -> str:
-            """The flag, or the setting and the config file it came from."""
-            if flag_value is not None:
-                return f"--{name}"
-            return f"{source}: rerun.{name}" if source else f"rerun.{name}"
-
-        if options.rrd:
-            check_rrd_target(Path(options.rrd), option=named(rrd, "rrd"))
-        if options.serve:
-            parse_serve(options.serve, option=named(serve, "serve"))
-        if options.connect:
-            connect_url(options.connect, option=named(connect, "connect"))
-        return options
-
-    @property
-    def any(self) -> bool:
-        """Whether any sink is asked for (without one, a Recording logs into the void)."""
-        return bool(self.rrd or self.spawn or self.serve or self.connect)
 
 
 class RecordingClosedError(GripwatchError):
