@@ -92,6 +92,22 @@ def _outline_paths(
         _el(parent, "path", class_=css_class, d=_path_d([outline]), **attrs)
 
 
+def _segment(
+    parent: ET.Element, start: np.ndarray, end: np.ndarray, css_class: str, **attrs: str
+) -> None:
+    """A ``<line>`` from plane point ``start`` to ``end``, at full precision."""
+    _el(
+        parent,
+        "line",
+        class_=css_class,
+        x1=_f(start[0]),
+        y1=_f(start[1]),
+        x2=_f(end[0]),
+        y2=_f(end[1]),
+        **attrs,
+    )
+
+
 def _label_layout(g: GripDrawing, font: float) -> tuple[str, float, float, np.ndarray]:
     """(text-anchor, baseline x, baseline y, box corners (2, 2)) of a grip label.
 
@@ -149,26 +165,13 @@ def _grip(parent: ET.Element, g: GripDrawing, pen: _Pen) -> None:
         stroke_width=pen.px(1.0),
         stroke_dasharray=pen.dash(3, 2),
     )
-    _el(
-        group,
-        "line",
-        class_="axis",
-        x1=_f(g.p[0]),
-        y1=_f(g.p[1]),
-        x2=_f(g.q[0]),
-        y2=_f(g.q[1]),
-        stroke_width=pen.px(2.2),
-    )
+    _segment(group, g.p, g.q, "axis", stroke_width=pen.px(2.2))
     for origin, vector in zip(g.jaw_origins, g.jaw_vectors, strict=True):
-        tip = origin + vector
-        _el(
+        _segment(
             group,
-            "line",
-            class_="jaw",
-            x1=_f(origin[0]),
-            y1=_f(origin[1]),
-            x2=_f(tip[0]),
-            y2=_f(tip[1]),
+            origin,
+            origin + vector,
+            "jaw",
             stroke_width=pen.px(4.0),
             marker_end=f"url(#jaw-{g.rank})",
         )
