@@ -18,10 +18,11 @@ from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
 from planner.pair_solver import PairProblem
 from planner.params import PlanParams
+from planner.pinch_blockers import blockers_of
 from planner.pockets import Pockets, pockets_of
 from planner.slice_model import REL_TOL, SliceModel
 from planner.stayout import contact_pieces
-from planner.touching import pinch_wedges, pinches, touches_of, wedges_touching
+from planner.touching import touches_of, wedges_touching
 
 __all__ = [
     "MIN_WIDTH_REL",
@@ -165,27 +166,13 @@ def plan_context(
     next_edge = _next_edge(model)
     tol = max(REL_TOL * model.diag, 1e-12)
     pieces = _contact_pieces(model, params.epsilon, next_edge, tol)
-    pinch_pairs = pinches(model, tol)
-    wedge_start, wedge_width = pinch_wedges(model, pinch_pairs)
-    # a line crossing a ring's chain at a pinch need not enter the material there, which
-    # the certificate of planner.blocked_arcs assumes of every crossing: its runs stop
-    run_next = next_edge.copy()
-    for v in (v for pair in pinch_pairs for v in pair):
-        run_next[model.prev_edge[v]] = -1
     return PlanContext(
         model=model,
         params=params,
         alpha=params.alpha_rad,
         pieces=pieces,
         piece_table=PieceTable.of(pieces),
-        blockers=Blockers(
-            model.edge_start,
-            model.edge_end,
-            model.edge_start,
-            wedge_start,
-            wedge_width,
-            edge_next=run_next,
-        ),
+        blockers=blockers_of(model, next_edge, tol),
         edge_index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
         tol=tol,
         min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),

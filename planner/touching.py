@@ -6,10 +6,8 @@ enter another island's material at once, crossing no edge and passing no vertex 
 way, so the contact piece carries that island's wedge there (``planner.contact_rows``).
 Where a hole touches its own outer ring, the material is the outer ring's wedge minus the
 hole's: each ring's own vertex wedge bounds it, conservatively, and nothing is added.
-
-As blockers of the paths that pass such a pinch (``pinches``, ``pinch_wedges``), the two
-vertices there share the material exactly, one of its two pieces each, when the pinch is
-a vertex of both rings.
+As blockers of the paths that pass such a pinch, the rings there share the material
+exactly (``planner.pinch_blockers``).
 """
 
 from __future__ import annotations
@@ -20,10 +18,10 @@ import numpy as np
 import shapely
 
 from planner.contact_rows import Wedge
-from planner.geometry import TWO_PI, FloatArray, segment_distance
+from planner.geometry import FloatArray, segment_distance
 from planner.slice_model import SliceModel
 
-__all__ = ["Touch", "pinch_wedges", "pinches", "touches_of", "wedges_touching"]
+__all__ = ["Touch", "touches_of", "wedges_touching"]
 
 # (ring, wedge) of one ring at one touching point
 Touch = tuple[int, Wedge]
@@ -98,42 +96,3 @@ def wedges_touching(
         if float(np.asarray(segment_distance(start, end, x, x))) <= tol:
             out.append(w)
     return tuple(out)
-
-
-def pinches(model: SliceModel, tol: float) -> list[tuple[int, int]]:
-    """The vertex pairs ``(i, j)`` where two rings of one polygon meet at a vertex of each
-    (a hole at its outer ring, two holes at a point), and no third ring is there."""
-    if len(model.rings) < 2:
-        return []
-    points = shapely.points(model.edge_start)
-    near, other = shapely.STRtree(points).query(points, predicate="dwithin", distance=tol)
-    polygon = np.array([r.polygon_id for r in model.rings])[model.edge_ring]
-    pinch = (near < other) & (polygon[near] == polygon[other])
-    pinch &= model.edge_ring[near] != model.edge_ring[other]
-    partners = np.bincount(near, minlength=len(model.edge_start)) - 1  # each finds itself
-    return [
-        (i, j)
-        for i, j in zip(near[pinch].tolist(), other[pinch].tolist(), strict=True)
-        if partners[i] == 1 and partners[j] == 1
-    ]
-
-
-def pinch_wedges(
-    model: SliceModel, pinch_pairs: list[tuple[int, int]]
-) -> tuple[FloatArray, FloatArray]:
-    """Every vertex's material wedge as a blocker of jaw paths ``(start, width)``: its own,
-    but at a pinch (``pinches``) the material is the two wedges' intersection, which falls
-    in two pieces, one given to each vertex. A path through the pinch from the hole to the
-    outside then only touches the material, as it does; with each vertex's own wedge it
-    was blocked. Other pinches (a vertex on an edge, three rings) keep their own wedges.
-    """
-    start = model.wedge_start_rad.copy()
-    width = model.wedge_width_rad.copy()
-    for i, j in pinch_pairs:
-        s_i, w_i, s_j, w_j = start[i], width[i], start[j], width[j]
-        # each wedge holds the other's start (the hole lies inside the material), so the
-        # intersection is [s_i, s_j + w_j] and [s_j, s_i + w_i]
-        if (s_j - s_i) % TWO_PI < w_i and (s_i - s_j) % TWO_PI < w_j:
-            width[i] = min((s_j + w_j - s_i) % TWO_PI, w_i)
-            width[j] = min((s_i + w_i - s_j) % TWO_PI, w_j)
-    return start, width
