@@ -20,6 +20,8 @@ TAB = Polygon([(0, 0), (40, 0), (40, 20), (30, 20), (30, 10), (10, 10), (10, 15)
 VNOTCH = Polygon([(0, 0), (42, 14), (42, 40), (25, 40), (20, 30), (15, 40), (0, 40)])
 TWO_HOLES = Polygon([(0, 0), (40, 0), (40, 40), (0, 40)],
                     [[(5, 5), (5, 35), (15, 35), (15, 5)], [(25, 5), (25, 35), (35, 35), (35, 5)]])
+# a triangular hole whose corner touches the middle of the bottom edge at (5, 0)
+PINCHED = Polygon([(0, 0), (10, 0), (10, 10), (0, 10)], [[(5, 0), (8, 4), (2, 4)]])
 
 
 # Examples are small already and every failure prints its full input; shrinking would only
@@ -118,10 +120,35 @@ PRM = OracleParams(mu=0.5, epsilon=0.5, max_opening=100.0)
     (TWO_HOLES, ((5, 5), (5, 35)), ((35, 35), (35, 5)), (5, 20), (35, 20), "expand", PRM,
      "accessibility"),
     (TWO_HOLES, ((5, 5), (5, 35)), ((15, 35), (15, 5)), (5, 20), (15, 20), "expand", PRM, None),
+    # a jaw leaving the hole through the point where its corner touches the bottom edge
+    # only touches the material; a hundredth beside that point it runs into it
+    (PINCHED, ((10, 10), (0, 10)), ((2, 4), (8, 4)), (5, 10), (5, 4), "squeeze", PRM, None),
+    (PINCHED, ((10, 10), (0, 10)), ((2, 4), (8, 4)), (5.01, 10), (5.01, 4), "squeeze", PRM,
+     "accessibility"),
+    (PINCHED, ((10, 10), (0, 10)), ((2, 4), (8, 4)), (7, 10), (5.8, 4), "squeeze", PRM, None),
 ])
 def test_check_grip_names_the_broken_rule(shape, fa, fb, p, q, mode, prm, rule):  # type: ignore[no-untyped-def]
     model = build_model(shape, corner_angle_deg=20.0)
     assert check_grip(model, (p, q), edge(model, *fa), edge(model, *fb), prm, mode) == rule
+
+
+def test_both_accessibility_tests_let_a_path_through_a_hole_corner_on_an_edge() -> None:
+    """The search's chord midpoints agree with check_grip's shapely rays where a hole's
+    corner touches the middle of an outer edge: through that point, and beside it."""
+    model = build_model(PINCHED, corner_angle_deg=20.0)
+    top, hole_top = edge(model, (10, 10), (0, 10)), edge(model, (2, 4), (8, 4))
+    ev = LineEvaluator(model, PRM)
+    # force at p on the top edge: down, or tilted through the com-side point (7, 10)
+    f = np.array([[0.0, -1.0], [0.0, -1.0], [-1.2, -6.0]])
+    f /= np.linalg.norm(f, axis=1)[:, None]
+    through = np.array([[5.0, 0.0], [5.01, 0.0], [5.0, 0.0]])
+    c = -f[:, 1] * through[:, 0] + f[:, 0] * through[:, 1]
+    ia, ib = np.full(3, top.index), np.full(3, hole_top.index)
+    ok, free, p, q = ev.evaluate(ia, ib, f, c, "squeeze")
+    assert free.all() and ok.tolist() == [True, False, True]
+    for k in range(3):
+        rule = check_grip(model, (p[k], q[k]), top, hole_top, PRM, "squeeze")
+        assert (rule is None) == ok[k], (k, rule)
 
 
 def test_reflex_cone_is_the_minkowski_sum() -> None:
