@@ -67,6 +67,7 @@ def _contact_pieces(
     model: SliceModel, epsilon: float, next_edge: npt.NDArray[np.int64], tol: float
 ) -> list[tuple[ContactPiece, ...]]:
     touches = touches_of(model, tol)
+    polygon_of = [r.polygon_id for r in model.rings]
     reflex = _reflex_wedges(model)
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
@@ -90,7 +91,8 @@ def _contact_pieces(
                     line[1],
                     e,
                     owned,
-                    _own_wedges(reflex, owned, s, t) + wedges_touching(touches, ring, s, t, tol),
+                    _own_wedges(reflex, owned, s, t)
+                    + wedges_touching(touches, ring, s, t, tol, polygon_of),
                 )
                 for s, t in spans
             )

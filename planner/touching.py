@@ -13,6 +13,7 @@ exactly (``planner.pinch_blockers``).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import shapely
@@ -84,13 +85,20 @@ def _distinct(touches: list[Touch]) -> list[Touch]:
 
 
 def wedges_touching(
-    touches: list[Touch], ring: int, start: FloatArray, end: FloatArray, tol: float
+    touches: list[Touch],
+    ring: int,
+    start: FloatArray,
+    end: FloatArray,
+    tol: float,
+    polygon_of: Sequence[int],
 ) -> tuple[Wedge, ...]:
-    """The other rings' wedges at the touching points on the piece ``start..end`` of
-    ``ring``."""
+    """The wedges of other polygons' rings at the touching points on the piece
+    ``start..end`` of ``ring`` (``polygon_of``: each ring's polygon). Where an island
+    touches a point at which rings of the piece's own polygon meet, those rings' wedges
+    are left out too: the piece's own corner bounds its polygon's material there."""
     out: list[Wedge] = []
     for r, w in touches:
-        if r == ring:
+        if polygon_of[r] == polygon_of[ring]:
             continue
         x = np.array(w[:2])
         if float(np.asarray(segment_distance(start, end, x, x))) <= tol:

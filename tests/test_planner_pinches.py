@@ -22,11 +22,11 @@ from oracle_compare import disagreements
 from oracle_pinch_shapes import pinch_cases
 from oracle_shapes import Case
 from shapely import affinity
-from shapely.geometry import Polygon
+from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 from test_planner_batched import _problems, _same
 from test_planner_blocked_arcs import _valid_in_certified
-from test_planner_cases import check, edge, grip_with, pair
+from test_planner_cases import check, edge, grip_with, pair, reflex
 
 import planner
 from planner.access_batch import search_accessible
@@ -268,3 +268,16 @@ def test_batched_search_and_certificate_agree_with_the_exact_test_at_pinches(
         assert _same(acc_delta, ref[1], tol), (acc_delta, ref[1])
     _, missed = _valid_in_certified(probs)
     assert missed == 0
+
+
+def test_an_island_touching_a_pinch_adds_only_its_own_material_there() -> None:
+    """A triangle below the square touching X from outside: a jaw path through X must
+    not enter it, but the contacts at X carry only its wedge, not the bottom edge's
+    half-plane too (which hid the hole from an expand jaw at the hole's corner X)."""
+    island = Polygon([(5.0, 0.0), (6.0, -3.0), (4.0, -3.0)])
+    geom = MultiPolygon([TRI, island])
+    _agrees(geom, None, mu=1.0, epsilon=0.0)
+    doc = _agrees(geom, None, mu=0.6, epsilon=0.0, mode="expand")
+    # the hole's corners X and (2, 4): the jaws push apart along the hole's edge between
+    pr = pair(doc, reflex((5, 0)), reflex((2, 4)), mode="expand")
+    assert pr["grips"], pr["reason"]
