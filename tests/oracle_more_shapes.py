@@ -12,9 +12,10 @@ and machined plates (hypothesis strategies).
   from 1e-3 to 1e3 and drawn up to 5e4 of its size away from the origin, as a CAD frame
   may place a part.
 
-Slices whose rings of one polygon touch other than at a vertex of both are left out: the
-planner documents a path through such a point as refused, conservatively
-(docs/grip-model.md).
+Slices whose rings of one polygon come within 1e-7 of the diagonal of each other without
+touching, or touch along more than isolated points, are left out: walls of next to no
+width are where the oracle's slacks and the planner's differ, not the grip model. Rings
+touching at isolated points (pinches, docs/grip-model.md) stay in.
 """
 
 from __future__ import annotations
@@ -43,7 +44,8 @@ def _vertex_count(geom: BaseGeometry) -> int:
 
 
 def _usable(geom: BaseGeometry, max_vertices: int) -> bool:
-    """Valid polygons, within the oracle's budget, without an undocumented pinch."""
+    """Valid polygons, within the oracle's budget, whose rings of one polygon touch at
+    isolated points if at all."""
     if not geom.is_valid or geom.is_empty or _vertex_count(geom) > max_vertices:
         return False
     if not all(p.geom_type == "Polygon" and p.area > 0.2 for p in _polygons(geom)):
@@ -62,10 +64,6 @@ def _usable(geom: BaseGeometry, max_vertices: int) -> bool:
                 points = list(getattr(meet, "geoms", [meet]))
                 if meet.is_empty or any(q.geom_type != "Point" for q in points):
                     return False
-                for q in points:
-                    for r in (rings[i], rings[j]):
-                        if np.min(np.hypot(*(r - [q.x, q.y]).T)) > 1e-12 * diag:
-                            return False
     return True
 
 
