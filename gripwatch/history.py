@@ -165,15 +165,13 @@ def _session_marks(rows: list[HistoryRow]) -> list[str]:
     if len({r.session for r in rows}) < 2:
         return [""] * len(rows)
     marks: list[str] = []
-    last: Session | None | str = ""  # no row yet
-    for r in rows:
-        if r.session == last:
+    for k, r in enumerate(rows):
+        if k > 0 and r.session == rows[k - 1].session:
             marks.append("")
         elif r.session is None:
             marks.append("  session: unknown (a file without a session message)")
         else:
             marks.append(f"  session started {format_time_utc(r.session.started_at_ns)}")
-        last = r.session
     return marks
 
 
