@@ -263,3 +263,30 @@ def test_rows_of_one_session_have_no_session_line(
 ) -> None:
     code, out, _ = _run([str(_write(tmp_path))], capsys)
     assert code == 0 and "session" not in out
+
+
+def test_rows_from_a_file_without_a_session_message_say_their_session_is_unknown(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from mcap.writer import Writer
+
+    with ArchiveWriter(tmp_path / "s.mcap", session=session()) as w:
+        write_revisions(w, trapezoid_revisions()[:1])
+    plan = {**trapezoid_revisions()[1], "schema_version": "1"}
+    foreign = tmp_path / "foreign.mcap"
+    with foreign.open("wb") as f:  # another tool's file: a plan, and no session message
+        mw = Writer(f)
+        mw.start(profile="", library="another tool")
+        channel = mw.register_channel(
+            "/gripwatch/plans", "json", mw.register_schema("x", "jsonschema", b"{}")
+        )
+        mw.add_message(channel, 1, json.dumps(plan).encode(), 1)  # log time 1 ns: first
+        mw.finish()
+    code, out, _ = _run([str(foreign), str(w.paths[0])], capsys)
+    assert code == 0
+    lines = out.splitlines()
+    started = read_archive([w.paths[0]]).sessions[0].started_at_ns
+    assert lines[2] == "  session: unknown (a file without a session message)"
+    assert lines[3].split()[0] == "2"  # the foreign file's plan is revision 2
+    assert lines[4] == "  session started " + format_time_utc(started)
+    assert lines[5].split()[0] == "1"
