@@ -290,3 +290,16 @@ def test_rows_from_a_file_without_a_session_message_say_their_session_is_unknown
     assert lines[3].split()[0] == "2"  # the foreign file's plan is revision 2
     assert lines[4] == "  session started " + format_time_utc(started)
     assert lines[5].split()[0] == "1"
+
+
+def test_the_files_of_one_rotated_session_are_one_session(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # each rotated file starts with its own session message; they share the session's id
+    # and start, so a history over all of them has no session lines
+    with ArchiveWriter(tmp_path, session=session(), rotate_mb=0.001) as w:
+        write_revisions(w, trapezoid_revisions())
+    assert len(w.paths) > 1
+    code, out, _ = _run([str(p) for p in w.paths], capsys)
+    assert code == 0 and "session" not in out
+    assert [line.split()[0] for line in out.splitlines()[2:]] == ["1", "2", "3", "4"]
