@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from planner.geometry import FloatArray, signed_angle_float, wrap_pi_float
 
@@ -54,7 +55,9 @@ def pair_angles(
     return PairAngles(nu_a, alpha_a, alpha_b, beta, gamma, half_fan_a, half_fan_b)
 
 
-def friction_ok(beta: FloatArray, alpha_a: FloatArray, alpha_b: FloatArray) -> FloatArray:
+def friction_ok(
+    beta: FloatArray, alpha_a: FloatArray, alpha_b: FloatArray
+) -> npt.NDArray[np.bool_]:
     """The paper's pair test ``|beta| <= alpha_a + alpha_b`` (section 3.1), vectorized."""
     return np.asarray(np.abs(beta) <= alpha_a + alpha_b + ANGLE_SLACK_RAD)
 

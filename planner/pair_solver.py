@@ -131,7 +131,7 @@ def _candidates(
     hi = np.array([[y - prob.angles.nu_a for _, y in arcs]])
     theta = onto_arcs(theta[None, :], lo, hi, np.ones(lo.shape, dtype=bool))[0]
     theta = theta[np.isfinite(theta)]
-    return np.unique(theta) + prob.angles.nu_a
+    return np.asarray(np.unique(theta) + prob.angles.nu_a)
 
 
 def _evaluate(
