@@ -221,3 +221,47 @@ def test_pictures_of_parts_whose_names_read_alike_are_two_files(
     assert main(["plan", *given, "--svg", str(tmp_path / "p.svg")]) == 0  # "left/x", "left-x"
     pictures = sorted(p.name for p in tmp_path.glob("p-*.svg"))
     assert pictures == ["p-left-x-2.svg", "p-left-x.svg", "p-right-x.svg"]
+
+
+def test_a_part_deleted_while_the_next_is_planned_is_still_recorded_at_its_mtime(
+    tmp_path: Path,
+) -> None:
+    """The recording is written after every part is planned. It used to take each part's
+    time from its file then, so a file deleted meanwhile ended the command in a
+    traceback (and one saved again got the new version's time)."""
+    import subprocess
+    import sys
+
+    import trimesh
+
+    first = tmp_path / "first.geojson"
+    square = [[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]
+    first.write_text(json.dumps({"type": "Feature", "properties": {},
+                                 "geometry": {"type": "Polygon", "coordinates": [square]}}))
+    mtime_ns = 1_000_000_000_000_000_000
+    os.utime(first, ns=(mtime_ns, mtime_ns))
+    # a part that takes a while to load and slice, planned second
+    big = tmp_path / "big.stl"
+    big.write_bytes(trimesh.creation.icosphere(subdivisions=7, radius=20.0).export(
+        file_type="stl"))
+    mcap, rrd = tmp_path / "p.mcap", tmp_path / "p.rrd"
+    proc = subprocess.Popen(
+        [sys.executable, "-u", "-m", "gripwatch", "plan", str(first), str(big),
+         "--mcap", str(mcap), "--rrd", str(rrd)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+    )
+    assert proc.stdout is not None
+    seen = []
+    for line in proc.stdout:  # the first part's table comes as soon as it is planned
+        seen.append(line)
+        if "first" in line:
+            first.unlink()
+            break
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, "".join(seen) + out + err
+    assert "Traceback" not in err
+    assert not first.exists()
+    archive = read_archive([mcap])
+    assert [(p.name, p.saved_at_ns) for p in archive.plans][0] == ("first", mtime_ns)
+    entities = {str(c.entity_path).split("/")[1] for c in RrdReader(rrd).stream()}
+    assert {"first", "big"} <= entities

@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
 
         raise SvgWriteError(args.svg, "is a folder; give a file name for the picture")
     outputs: list[dict[str, Any]] = []
-    planned: list[tuple[dict[str, Any], Any]] = []
+    planned: list[_Planned] = []
     errors: list[_Failure] = []
     with ExitStack() as stack:
         writer = None
@@ -152,6 +152,9 @@ def run(args: argparse.Namespace) -> int:
             archive = ArchiveWriter.from_config(args.mcap, config, command="plan")
             writer = stack.enter_context(archive)
         for path, name in part_names([Path(p) for p in args.parts]).items():
+            # the version planned was saved at this time: taken before reading, since the
+            # file may be saved again, or deleted, while it is planned
+            saved_at_ns = _mtime_ns(path)
             try:
                 out = plan_part(path, config)
             except GripwatchError as exc:
@@ -169,9 +172,10 @@ def run(args: argparse.Namespace) -> int:
                 continue
             out.result["part"]["name"] = name
             outputs.append(out.result)
-            planned.append((out.result, out.mesh))
+            done = _Planned(out.result, out.mesh, saved_at_ns or time.time_ns())
+            planned.append(done)
             if writer is not None:
-                _archive_plan(writer, out.result)
+                _archive_plan(writer, done)
             if not args.json:
                 _say(format_plan(out.result, top_n=None if args.all else TABLE_ROWS))
     if writer is not None:
@@ -183,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
         indent = 1 if sys.stdout.isatty() else None
         _say(json.dumps(doc, indent=indent, allow_nan=False))
     if args.svg:
-        _write_svgs(args.svg, [r for r, _ in planned], top_n=config.rerun.top_n)
+        _write_svgs(args.svg, [p.result for p in planned], top_n=config.rerun.top_n)
     _log_to_rerun(sinks, config, planned, errors)
     return 2 if errors else 0
 
@@ -257,16 +261,34 @@ def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> No
         print(f"wrote {path}", file=sys.stderr)
 
 
-def _archive_plan(writer: Any, result: dict[str, Any]) -> None:
+def _mtime_ns(path: Path) -> int | None:
+    """The file's mtime; None when there is no such file."""
+    try:
+        return path.stat().st_mtime_ns
+    except OSError:
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class _Planned:
+    """A part planned: its result, its mesh (for meshes) and its file's mtime before it
+    was read (the time of planning where the file had none)."""
+
+    result: dict[str, Any]
+    mesh: Any
+    saved_at_ns: int
+
+
+def _archive_plan(writer: Any, planned: _Planned) -> None:
     """A plan in the call's archive: every part at revision 1, saved at its file's mtime."""
-    part = result["part"]
+    part = planned.result["part"]
     writer.write_plan(
-        result,
+        planned.result,
         path=part["path"],
         name=part["name"],
         content_hash=part["sha256"],
         revision=1,
-        saved_at_ns=Path(part["path"]).stat().st_mtime_ns,
+        saved_at_ns=planned.saved_at_ns,
     )
 
 
@@ -290,11 +312,7 @@ class _Failure:
     def of(cls, given: Path, name: str, stage: str, problem: str) -> _Failure:
         # links followed where they lead to a file; a dangling one is named itself
         path = str(given.resolve() if given.exists() else Path(os.path.abspath(given)))
-        try:
-            saved_at_ns: int | None = given.stat().st_mtime_ns
-        except OSError:
-            saved_at_ns = None
-        return cls(path, name, stage, problem, saved_at_ns)
+        return cls(path, name, stage, problem, _mtime_ns(given))
 
 
 def _archive_error(writer: Any, failure: _Failure) -> None:
@@ -313,7 +331,7 @@ def _archive_error(writer: Any, failure: _Failure) -> None:
 def _log_to_rerun(
     opts: Any,
     config: Any,
-    planned: list[tuple[dict[str, Any], Any]],
+    planned: list[_Planned],
     errors: list[_Failure],
 ) -> None:
     """One recording per plan call: every part at revision 1, saved at its file's mtime;
@@ -328,9 +346,10 @@ def _log_to_rerun(
         for note in rec.notes:
             print(f"gripwatch: {note}", file=sys.stderr)
         logger = PlanLogger(rec, top_n=config.rerun.top_n)
-        for result, mesh in planned:
-            saved_at_ns = Path(result["part"]["path"]).stat().st_mtime_ns
-            logger.log_plan(result, revision=1, saved_at_ns=saved_at_ns, mesh=mesh)
+        for done in planned:
+            logger.log_plan(
+                done.result, revision=1, saved_at_ns=done.saved_at_ns, mesh=done.mesh
+            )
         for failure in errors:
             logger.log_error(
                 part_name=failure.name,
