@@ -12,7 +12,7 @@ be visible to the whole network by accident.
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -102,6 +102,8 @@ class SinkOptions:
     spawn: bool = False
     serve: str = ""
     connect: str = ""
+    # how errors name the .rrd file's source: the flag, or the setting and its config file
+    rrd_named: str = field(default="--rrd", compare=False)
 
     @classmethod
     def resolve(
@@ -128,6 +130,13 @@ class SinkOptions:
         spawn = flag("spawn")
         serve = flag("serve")
         connect = flag("connect")
+
+        def named(flag_value: object, name: str) -> str:
+            """The flag, or the setting and the config file it came from."""
+            if flag_value is not None:
+                return f"--{name}"
+            return f"{source}: rerun.{name}" if source else f"rerun.{name}"
+
         options = cls(
             rrd=str(rrd)
             if rrd is not None
@@ -135,15 +144,10 @@ class SinkOptions:
             spawn=bool(spawn) if spawn is not None else settings.spawn,
             serve=str(serve) if serve is not None else settings.serve,
             connect=str(connect) if connect is not None else settings.connect,
+            rrd_named=named(rrd, "rrd") if rrd is not None or settings.rrd else "--rrd",
         )
-        def named(flag_value: object, name: str) -> str:
-            """The flag, or the setting and the config file it came from."""
-            if flag_value is not None:
-                return f"--{name}"
-            return f"{source}: rerun.{name}" if source else f"rerun.{name}"
-
         if options.rrd:
-            check_rrd_target(Path(options.rrd), option=named(rrd, "rrd"))
+            check_rrd_target(Path(options.rrd), option=options.rrd_named)
         if options.serve:
             parse_serve(options.serve, option=named(serve, "serve"))
         if options.connect:

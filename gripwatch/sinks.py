@@ -114,7 +114,9 @@ class Recording:
         # Every value is checked before a process is started or a file is opened.
         connect = connect_url(options.connect) if options.connect else ""
         serve = parse_serve(options.serve) if options.serve else None
-        file_sink = _file_sink(Path(options.rrd), footer) if options.rrd else None
+        file_sink = (
+            _file_sink(Path(options.rrd), footer, options.rrd_named) if options.rrd else None
+        )
         try:
             sinks = self._open_sinks(file_sink, connect, serve)
             self.live = bool(sinks)
@@ -124,7 +126,9 @@ class Recording:
                 except RuntimeError as exc:  # the first write: a full disk shows only here
                     if file_sink is None:
                         raise
-                    raise SinkError("--rrd", options.rrd, f"cannot be written: {exc}") from exc
+                    raise SinkError(
+                        options.rrd_named, options.rrd, f"cannot be written: {exc}"
+                    ) from exc
             else:
                 # Nothing listens: drop data rather than buffer a whole session in memory.
                 self.rec.set_sinks()
@@ -259,12 +263,12 @@ class Recording:
         self.close()
 
 
-def _file_sink(path: Path, footer: bool) -> rr.FileSink:
-    check_rrd_target(path)
+def _file_sink(path: Path, footer: bool, option: str) -> rr.FileSink:
+    check_rrd_target(path, option=option)
     # The footer (an index of every chunk, for random access) is kept in memory until the
     # file is closed, some 6 kB per chunk: a watcher logging ~27 chunks per plan grew by
     # 0.18 MB per save with it.
     try:
         return rr.FileSink(path, write_footer=footer)
     except RuntimeError as exc:  # what rerun raises when it cannot create the file
-        raise SinkError("--rrd", str(path), f"cannot be written: {exc}") from exc
+        raise SinkError(option, str(path), f"cannot be written: {exc}") from exc

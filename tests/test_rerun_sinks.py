@@ -70,6 +70,33 @@ def test_bad_values_name_their_source() -> None:
     )
 
 
+def test_a_config_s_rrd_refused_at_rerun_s_first_write_is_named_as_the_setting(
+    tmp_path: Path,
+) -> None:
+    """The byte written before planning passes, rerun's first write does not (a file size
+    limit of one byte, as a disk that fills between the two): the error names the
+    setting and its config file, not a flag the user never gave."""
+    import resource
+
+    config = tmp_path / "c.toml"
+    config.write_text(f'[rerun]\nrrd = "{tmp_path / "out.rrd"}"\n')
+    example = Path(__file__).resolve().parents[1] / "examples" / "bracket.geojson"
+
+    def one_byte_files() -> None:
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails instead
+        resource.setrlimit(resource.RLIMIT_FSIZE, (1, 1))
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "gripwatch", "plan", str(example), "--config", str(config)],
+        preexec_fn=one_byte_files, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )
+    assert proc.returncode == 2
+    first = proc.stderr.splitlines()[0]
+    assert first.startswith(f"gripwatch: {config}: rerun.rrd '{tmp_path / 'out.rrd'}': "
+                            "cannot be written: "), proc.stderr
+    assert "File too large" in first
+
+
 def test_serve_and_connect_forms() -> None:
     assert parse_serve("9090") == ("127.0.0.1", 9090)
     assert parse_serve("0.0.0.0:9090") == ("0.0.0.0", 9090)
