@@ -154,3 +154,12 @@ def test_every_data_file_of_the_packages_is_in_the_wheel() -> None:
             if path not in named:
                 missing.append(path.relative_to(REPO).as_posix())
     assert missing == []
+
+
+def test_the_license_file_is_the_license_the_metadata_names() -> None:
+    project = _pyproject()["project"]
+    files = project.get("license-files", [])
+    assert files, "the metadata names a license but ships no license text"
+    for name in files:
+        text = (REPO / name).read_text(encoding="utf-8")
+        assert text.splitlines()[0] == f"{project['license']} License"
