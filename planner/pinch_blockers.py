@@ -33,11 +33,20 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from planner.contact_rows import Wedge
 from planner.geometry import TWO_PI, FloatArray
 from planner.lines import Blockers
 from planner.slice_model import SliceModel
 
-__all__ = ["blockers_of", "pinch_groups", "shared_wedges", "split_points"]
+__all__ = [
+    "Pinch",
+    "PinchLayout",
+    "blockers_of",
+    "pinch_groups",
+    "pinch_layout",
+    "shared_wedges",
+    "split_points",
+]
 
 IntArray = npt.NDArray[np.int64]
 
@@ -152,37 +161,61 @@ def pinch_groups(
 
 def shared_wedges(
     start: FloatArray, width: FloatArray, groups: list[list[int]]
-) -> tuple[FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, list[bool]]:
     """Every vertex's material wedge as a blocker ``(start, width)``: its own, but at a
     point where rings meet (``pinch_groups``) the material is the intersection of the
     vertices' wedges. Each ring's non-material side there lies inside the others' wedges,
     so every vertex's wedge starts inside all the others, and the intersection is one
     piece per vertex: from its own start to the first end of a wedge. A group where that
-    does not hold keeps its own wedges (which block more)."""
+    does not hold keeps its own wedges (which block more). The third value says, per
+    group, whether it was shared."""
     start, width = start.copy(), width.copy()
+    shared: list[bool] = []
     for group in groups:
         s, w = start[group], width[group]
         others = [[j for j in range(len(group)) if j != i] for i in range(len(group))]
-        if not all((s[i] - s[j]) % TWO_PI < w[j] for i in range(len(group)) for j in others[i]):
+        ok = all((s[i] - s[j]) % TWO_PI < w[j] for i in range(len(group)) for j in others[i])
+        shared.append(ok)
+        if not ok:
             continue
         for i, v in enumerate(group):
             width[v] = min([*((s[j] + w[j] - s[i]) % TWO_PI for j in others[i]), w[i]])
-    return start, width
+    return start, width, shared
 
 
-def blockers_of(model: SliceModel, next_edge: IntArray, tol: float) -> Blockers:
-    """The plan's blockers: the slice's edges (split at pinches) and vertices (with the
-    split points), their wedges shared at pinches, and each edge's next one along its
-    ring for the certificate's runs, none across a pinch."""
+@dataclass(frozen=True, slots=True)
+class Pinch:
+    """A point where rings of one polygon meet, and the material there: ``wedges`` is
+    the intersection of the rings' wedges, one piece per vertex meeting there (split
+    points included); ``vertices`` are the slice's own vertices among them."""
+
+    polygon: int
+    vertices: tuple[int, ...]
+    wedges: tuple[Wedge, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class PinchLayout:
+    """The blockers' edge table with its pinches: what ``blockers_of`` returns, and the
+    material at each pinch for the contacts lying there (``planner.plan_context``)."""
+
+    blockers: Blockers
+    pinches: tuple[Pinch, ...]
+
+
+def pinch_layout(model: SliceModel, next_edge: IntArray, tol: float) -> PinchLayout:
+    """The plan's blockers (see ``blockers_of``) and its pinches whose material is shared
+    out exactly (a group ``shared_wedges`` leaves alone has no ``Pinch``)."""
     table = _split_table(model, next_edge, tol)
-    polygon = np.array([r.polygon_id for r in model.rings], dtype=np.int64)[table.ring]
+    polygon_of = np.array([r.polygon_id for r in model.rings], dtype=np.int64)
+    polygon = polygon_of[table.ring]
     groups = pinch_groups(table.start, table.ring, polygon, tol)
-    wedge_start, wedge_width = shared_wedges(table.wedge_start, table.wedge_width, groups)
+    wedge_start, wedge_width, shared = shared_wedges(table.wedge_start, table.wedge_width, groups)
     run_next = table.next_edge.copy()
     for v in (v for group in groups for v in group):
         run_next[table.prev_edge[v]] = -1
     split = len(table.start) > len(model.edge_start)
-    return Blockers(
+    blockers = Blockers(
         table.start,
         table.end,
         table.start,
@@ -191,3 +224,29 @@ def blockers_of(model: SliceModel, next_edge: IntArray, tol: float) -> Blockers:
         edge_id=table.parent if split else None,
         edge_next=run_next,
     )
+    n = len(model.edge_start)
+    pinches = tuple(
+        Pinch(
+            int(polygon[group[0]]),
+            tuple(v for v in group if v < n),
+            tuple(
+                (
+                    float(table.start[v, 0]),
+                    float(table.start[v, 1]),
+                    float(wedge_start[v]),
+                    float(wedge_width[v]),
+                )
+                for v in group
+            ),
+        )
+        for group, ok in zip(groups, shared, strict=True)
+        if ok
+    )
+    return PinchLayout(blockers, pinches)
+
+
+def blockers_of(model: SliceModel, next_edge: IntArray, tol: float) -> Blockers:
+    """The plan's blockers: the slice's edges (split at pinches) and vertices (with the
+    split points), their wedges shared at pinches, and each edge's next one along its
+    ring for the certificate's runs, none across a pinch."""
+    return pinch_layout(model, next_edge, tol).blockers

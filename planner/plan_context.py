@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from planner.contact_rows import Wedge
+from planner.contact_rows import MAX_WEDGES, Wedge
 from planner.early import PieceTable
 from planner.friction import PairAngles, pair_angles
 from planner.geometry import FloatArray
@@ -18,11 +18,11 @@ from planner.jaw_paths import EdgeIndex
 from planner.lines import Blockers, ContactPiece
 from planner.pair_solver import PairProblem
 from planner.params import PlanParams
-from planner.pinch_blockers import blockers_of
+from planner.pinch_blockers import Pinch, pinch_layout
 from planner.pockets import Pockets, pockets_of
 from planner.slice_model import REL_TOL, SliceModel
 from planner.stayout import contact_pieces
-from planner.touching import touches_of, wedges_touching
+from planner.touching import touches_at_pinches, touches_of, wedges_touching
 
 __all__ = [
     "MIN_WIDTH_REL",
@@ -64,11 +64,19 @@ def _next_edge(model: SliceModel) -> npt.NDArray[np.int64]:
 
 
 def _contact_pieces(
-    model: SliceModel, epsilon: float, next_edge: npt.NDArray[np.int64], tol: float
+    model: SliceModel,
+    epsilon: float,
+    next_edge: npt.NDArray[np.int64],
+    tol: float,
+    pinches: tuple[Pinch, ...],
 ) -> list[tuple[ContactPiece, ...]]:
-    touches = touches_of(model, tol)
     polygon_of = [r.polygon_id for r in model.rings]
+    # each ring's own wedge where it touches another ring (blocks at least the material
+    # there), and the exact material where the touching point is a pinch
+    ring_touches = touches_of(model, tol)
+    touches = touches_at_pinches(ring_touches, pinches, polygon_of, tol)
     reflex = _reflex_wedges(model)
+    at_pinch = {v: p.wedges for p in pinches for v in p.vertices}
     out: list[tuple[ContactPiece, ...]] = []
     for f, spans in enumerate(contact_pieces(model, epsilon)):
         e = int(model.feat_edge[f])
@@ -81,22 +89,19 @@ def _contact_pieces(
             owned = (v,)
             line = (model.edge_start[v], model.edge_start[v])
         ring = int(model.edge_ring[owned[0]])
-        out.append(
-            tuple(
-                ContactPiece(
-                    f,
-                    s,
-                    t,
-                    line[0],
-                    line[1],
-                    e,
-                    owned,
-                    _own_wedges(reflex, owned, s, t)
-                    + wedges_touching(touches, ring, s, t, tol, polygon_of),
-                )
-                for s, t in spans
+        pieces = []
+        for s, t in spans:
+            wedges = _own_wedges(reflex, owned, s, t, at_pinch) + wedges_touching(
+                touches, ring, s, t, tol, polygon_of
             )
-        )
+            if len(wedges) > MAX_WEDGES:
+                # more pieces of material than a contact holds: each ring's own wedge
+                # holds its share of the material there, so these block more, never less
+                wedges = _own_wedges(reflex, owned, s, t, {}) + wedges_touching(
+                    ring_touches, ring, s, t, tol, polygon_of
+                )
+            pieces.append(ContactPiece(f, s, t, line[0], line[1], e, owned, wedges))
+        out.append(tuple(pieces))
     return out
 
 
@@ -115,21 +120,27 @@ def _reflex_wedges(model: SliceModel) -> dict[int, Wedge]:
 
 
 def _own_wedges(
-    reflex: dict[int, Wedge], owned: tuple[int, ...], start: FloatArray, end: FloatArray
+    reflex: dict[int, Wedge],
+    owned: tuple[int, ...],
+    start: FloatArray,
+    end: FloatArray,
+    at_pinch: dict[int, tuple[Wedge, ...]],
 ) -> tuple[Wedge, ...]:
     """The wedges of the owned reflex vertices the piece ``start..end`` reaches (its ends
-    within a rounding margin of the vertex: a piece's ends are computed along its edge)."""
-    wedges = [reflex[v] for v in owned if v in reflex]
+    within a rounding margin of the vertex: a piece's ends are computed along its edge).
+    At a pinch (``at_pinch``, by vertex) the material there replaces the vertex's wedge:
+    the intersection of the wedges of the rings meeting there, in pieces."""
+    wedges = [(v, reflex[v]) for v in owned if v in reflex]
     if not wedges:
         return ()
     (sx, sy), (ex, ey) = start.tolist(), end.tolist()
     span = math.hypot(ex - sx, ey - sy)
     out: list[Wedge] = []
-    for w in wedges:
+    for v, w in wedges:
         x, y = w[0], w[1]
         near = min(math.hypot(sx - x, sy - y), math.hypot(ex - x, ey - y))
         if near <= 1e-12 * max(span, abs(x), abs(y), 1.0):
-            out.append(w)
+            out.extend(at_pinch.get(v, (w,)))
     return tuple(out)
 
 
@@ -167,14 +178,15 @@ def plan_context(
 ) -> PlanContext:
     next_edge = _next_edge(model)
     tol = max(REL_TOL * model.diag, 1e-12)
-    pieces = _contact_pieces(model, params.epsilon, next_edge, tol)
+    layout = pinch_layout(model, next_edge, tol)
+    pieces = _contact_pieces(model, params.epsilon, next_edge, tol, layout.pinches)
     return PlanContext(
         model=model,
         params=params,
         alpha=params.alpha_rad,
         pieces=pieces,
         piece_table=PieceTable.of(pieces),
-        blockers=blockers_of(model, next_edge, tol),
+        blockers=layout.blockers,
         edge_index=EdgeIndex(model.edge_start, model.edge_end, model.diag),
         tol=tol,
         min_width=max(params.min_opening, MIN_WIDTH_REL * model.diag),

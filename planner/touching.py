@@ -4,10 +4,10 @@ Rings of a valid slice may touch at isolated points: two islands at a corner, a 
 outer ring. A contact at such a point belongs to one ring, but the jaw path leaving it can
 enter another island's material at once, crossing no edge and passing no vertex on its
 way, so the contact piece carries that island's wedge there (``planner.contact_rows``).
-Where a hole touches its own outer ring, the material is the outer ring's wedge minus the
-hole's: each ring's own vertex wedge bounds it, conservatively, and nothing is added.
-As blockers of the paths that pass such a pinch, the rings there share the material
-exactly (``planner.pinch_blockers``).
+Where rings of one polygon meet (a hole at its outer ring: a pinch), the material is the
+intersection of their wedges, in pieces (``planner.pinch_blockers``), and a contact there,
+or another island's contact touching that point, carries those pieces
+(``touches_at_pinches``; the contacts' own corners in ``planner.plan_context``).
 """
 
 from __future__ import annotations
@@ -20,9 +20,10 @@ import shapely
 
 from planner.contact_rows import Wedge
 from planner.geometry import FloatArray, segment_distance
+from planner.pinch_blockers import Pinch
 from planner.slice_model import SliceModel
 
-__all__ = ["Touch", "touches_of", "wedges_touching"]
+__all__ = ["Touch", "touches_at_pinches", "touches_of", "wedges_touching"]
 
 # (ring, wedge) of one ring at one touching point
 Touch = tuple[int, Wedge]
@@ -81,6 +82,32 @@ def _distinct(touches: list[Touch]) -> list[Touch]:
         if key not in seen:
             seen.add(key)
             out.append((r, w))
+    return out
+
+
+def touches_at_pinches(
+    touches: list[Touch], pinches: Sequence[Pinch], polygon_of: Sequence[int], tol: float
+) -> list[Touch]:
+    """``touches`` with each ring's wedge at a pinch of its own polygon replaced by the
+    material there (``Pinch.wedges``): every ring's own wedge there holds directions of
+    the other rings' sides, which are no material at all."""
+    out: list[Touch] = []
+    seen: set[tuple[int, tuple[float, ...]]] = set()
+    for r, w in touches:
+        pinch = next(
+            (
+                p
+                for p in pinches
+                if p.polygon == polygon_of[r]
+                and min(math.hypot(x - w[0], y - w[1]) for x, y, _, _ in p.wedges) <= tol
+            ),
+            None,
+        )
+        for piece in (w,) if pinch is None else pinch.wedges:
+            key = (polygon_of[r], tuple(round(x, 9) for x in piece))
+            if key not in seen:
+                seen.add(key)
+                out.append((r, piece))
     return out
 
 

@@ -86,9 +86,19 @@ def test_three_vertices_at_one_point_share_the_material_in_three_pieces() -> Non
     points = np.zeros((3, 2))
     (group,) = pinch_groups(points, np.array([0, 1, 2]), np.array([0, 0, 0]), 1e-9)
     assert sorted(group) == [0, 1, 2]
-    s, w = shared_wedges(start, width, [group])
+    s, w, shared = shared_wedges(start, width, [group])
+    assert shared == [True]
     assert np.degrees(s) == pytest.approx([0.0, 60.0, 150.0])
     assert np.degrees(w) == pytest.approx([30.0, 40.0, 30.0])
+
+
+def test_wedges_that_do_not_overlap_as_at_a_pinch_are_kept() -> None:
+    # the second wedge's start (200 deg) lies outside the first ([0, 180)): no pinch of
+    # one polygon's rings looks so, and the group keeps its own wedges
+    start, width = np.radians([0.0, 200.0]), np.radians([180.0, 300.0])
+    s, w, shared = shared_wedges(start, width, [[0, 1]])
+    assert shared == [False]
+    assert np.array_equal(s, start) and np.array_equal(w, width)
 
 
 def test_vertices_of_one_ring_or_of_other_islands_are_no_pinch() -> None:

@@ -30,7 +30,11 @@ from test_planner_cases import check, edge, grip_with, pair, reflex
 
 import planner
 from planner.access_batch import search_accessible
+from planner.contact_rows import ContactPiece
+from planner.geometry import TWO_PI
 from planner.pair_solver import _search, arcs_psi
+from planner.plan_context import plan_context
+from planner.slice_model import build_slice_model
 
 SQUARE = [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)]
 # a triangular hole whose corner X = (5, 0) touches the middle of the bottom edge; its
@@ -217,12 +221,14 @@ HAND_SHAPES = {
     "an arm under the pinch": C_SHAPE,
 }
 HAND_PARAMS = [{"mu": 0.3, "epsilon": 0.2}, {"mu": 1.0, "epsilon": 0.0},
-               {"mu": 0.6, "epsilon": 0.2, "corner_angle_deg": 0.0, "rank_by": "torque"}]
+               {"mu": 0.6, "epsilon": 0.2, "corner_angle_deg": 0.0, "rank_by": "torque"},
+               {"mu": 0.6, "epsilon": 0.0, "mode": "expand"},
+               {"mu": 1.0, "epsilon": 0.1, "mode": "both"}]
 
 
 @pytest.mark.parametrize("kw", HAND_PARAMS)
 @pytest.mark.parametrize("name", sorted(HAND_SHAPES))
-def test_squeeze_grips_at_pinches_agree_with_the_oracle(name: str, kw: dict[str, Any]) -> None:
+def test_grips_at_pinches_agree_with_the_oracle(name: str, kw: dict[str, Any]) -> None:
     _agrees(HAND_SHAPES[name], None, **kw)
 
 
@@ -238,19 +244,15 @@ def test_planner_agrees_with_the_oracle_on_holes_touching_an_outer_edge(case: Ca
     _agrees(case.geometry, case.com, **case.params)
 
 
-@settings(PINCHES, max_examples=30)
+@settings(PINCHES, max_examples=40)
 @given(pinch_cases(modes=("expand", "both")))
-def test_expand_grips_and_cones_at_pinches_are_valid(case: Case) -> None:
-    """In expand mode a contact at a pinch keeps its own ring's wedge there, so the
-    planner may miss a grip the oracle finds (docs/grip-model.md); but every grip it
-    reports, and every sampled axis of every cone, must be valid."""
+def test_expand_grips_at_pinches_agree_with_the_oracle(case: Case) -> None:
+    """A contact at a pinch judges the material by the pieces of the rings' intersection
+    there, so an expand segment may leave it through the pinch into another ring's side:
+    the per-pair optima are the exhaustive search's, and every grip and every sampled axis
+    of every cone is valid."""
     note(case.describe())
-    params = planner.PlanParams(**case.params)
-    doc = planner.plan(case.geometry, params=params, com=case.com).to_json()
-    model = build_model(case.geometry, com=case.com, corner_angle_deg=params.corner_angle_deg)
-    invalid = ("breaks", "misses a feature", "q behind p", "is empty", "recomputed")
-    problems = [p for p in disagreements(model, doc, params) if any(w in p for w in invalid)]
-    assert not problems, "\n".join(problems)
+    _agrees(case.geometry, case.com, **case.params)
 
 
 @settings(PINCHES, max_examples=60)
@@ -281,3 +283,75 @@ def test_an_island_touching_a_pinch_adds_only_its_own_material_there() -> None:
     # the hole's corners X and (2, 4): the jaws push apart along the hole's edge between
     pr = pair(doc, reflex((5, 0)), reflex((2, 4)), mode="expand")
     assert pr["grips"], pr["reason"]
+
+
+# an island below the square touching X with a corner, its top edges nearly flat
+ISLAND = Polygon([(5.0, 0.0), (1.0, -1.0), (1.0, -3.0), (9.0, -3.0), (9.0, -1.0)])
+
+
+def test_an_expand_segment_leaves_an_island_s_contact_at_the_pinch_up_into_the_hole() -> None:
+    """The island's edge (5, 0)-(1, -1) and the hole's corner (2, 4), in expand mode: the
+    segment between the jaws leaves the island's contact at X up through the pinch into
+    the hole. The material at X is the square's half-plane minus the hole's cone, so the
+    segment only touches it. It used to be refused: the island's contact carried the
+    bottom edge's half-plane and the hole's wedge one by one, which cover every
+    direction."""
+    doc = _agrees(MultiPolygon([TRI, ISLAND]), None, mu=0.6, epsilon=0.0, mode="expand")
+    # com: the square (100 at (5, 5)) minus the hole (12 at (5, 8/3)) plus the island (a
+    # 8 x 2 rectangle at (5, -2) and a triangle of 4 at (5, -2/3)): (5, 325/81)
+    com_y = 325.0 / 81.0
+    assert doc["slice"]["com"] == pytest.approx([5.0, com_y])
+    pr = pair(doc, edge((5, 0), (1, -1)), reflex((2, 4)), mode="expand")
+    # q is the corner (2, 4), so the only axis through the pinch is the line X-(2, 4),
+    # direction (-3, 4)/5 from X. The island edge's normal is (1, -4)/sqrt(17); the force
+    # at X, (3, -4)/5, is theta = 22.83 deg from it (tan = 8/19). The corner's normal fan
+    # runs from 90 deg (the hole's top edge) to 216.87 deg, middle 153.43 deg, half-fan
+    # 63.43 deg: beta = 49.40 deg, gamma = beta * alpha / (alpha + alpha + 63.43 deg)
+    alpha = math.degrees(math.atan(0.6))
+    theta = math.degrees(math.atan(8.0 / 19.0))
+    fan_lo, fan_hi = 90.0, math.degrees(math.atan2(-3.0, -4.0)) % 360.0
+    middle, half_fan = 0.5 * (fan_lo + fan_hi), 0.5 * (fan_hi - fan_lo)
+    beta = (middle - 180.0) - math.degrees(math.atan2(-4.0, 1.0))
+    gamma = beta * alpha / (2.0 * alpha + half_fan)
+    assert pr["beta_deg"] == pytest.approx(beta, abs=1e-6)
+    (g,) = pr["grips"]
+    # delta: the com's distance from the line, 0.6 * com_y
+    check(grip_with(pr, (5, 0), (2, 4)), phi_deg=theta - gamma, delta=0.6 * com_y, width=5,
+          objective="both", perturbed=True, friction_use=theta / alpha, mu_required=8 / 19)
+
+
+def test_a_contact_with_more_wedges_than_it_holds_keeps_each_ring_s_own_wedge() -> None:
+    """TWO with the island below X: the hole edge from X to (6, 4) would carry the three
+    pieces of the material at X, its corner (6, 4) and the island's wedge, five in all,
+    more than a contact holds. It falls back to each ring's own wedge at X, which holds
+    the material there and more: the plan goes on, and every grip it reports is valid
+    (grips through X from that edge may be missed, docs/grip-model.md)."""
+    geom = MultiPolygon([TWO, Polygon([(5.0, 0.0), (6.0, -3.0), (4.0, -3.0)])])
+    params = planner.PlanParams(mu=0.6, epsilon=0.0, mode="both")
+    model = build_slice_model(geom, com=None, corner_angle_rad=0.0, collinear_tol=1e-9)
+    ctx = plan_context(model, params, None)
+    pieces = dict(zip(model.feat_ids, ctx.pieces, strict=True))
+    x = [v for v in range(len(model.edge_start)) if model.edge_start[v].tolist() == [5.0, 0.0]]
+    own = {(round(float(model.wedge_start_rad[v]) % TWO_PI, 9),
+            round(float(model.wedge_width_rad[v]), 9)) for v in x}
+
+    def at_x(piece: ContactPiece) -> list[tuple[float, float]]:
+        return [(round(w[2] % TWO_PI, 9), round(w[3], 9)) for w in piece.wedges
+                if (w[0], w[1]) == (5.0, 0.0)]
+
+    # the hole's corner X as a contact: the three pieces of the material at X (the
+    # half-plane less the holes' cones, atan(4) - atan(4/3) wide each), and the island's
+    (corner,) = pieces["r1v0"]
+    assert len(corner.wedges) == 4
+    holes_cone = math.atan2(4, 1) - math.atan2(4, 3)
+    assert sum(w[3] for w in corner.wedges[:3]) == pytest.approx(math.pi - 2 * holes_cone)
+    # the hole's edge from X: its own corner's wedge at X, not the pieces
+    (side,) = pieces["r1e0"]
+    assert len(side.wedges) == 3
+    assert set(at_x(side)) & own
+    doc = planner.plan(geom, params=params).to_json()
+    oracle_model = build_model(geom, com=None, corner_angle_deg=params.corner_angle_deg)
+    invalid = ("breaks", "misses a feature", "q behind p", "is empty", "recomputed")
+    problems = [p for p in disagreements(oracle_model, doc, params)
+                if any(w in p for w in invalid)]
+    assert not problems, "\n".join(problems)
