@@ -112,7 +112,9 @@ def bests(result: dict[str, Any], *, tidied: bool = True) -> Bests:
 
 def match_tolerance(result: dict[str, Any]) -> float:
     """Contact distance under which two grips of two revisions count as the same grip."""
-    points = [pt for ring in result.get("slice", {}).get("rings", []) for pt in ring["points"]]
+    # the outer rings span the slice: its holes lie inside them (half the points to read)
+    rings = result.get("slice", {}).get("rings", [])
+    points = [pt for ring in rings if ring.get("kind") != "hole" for pt in ring["points"]]
     diag = 0.0
     if points:
         xs = [p[0] for p in points]

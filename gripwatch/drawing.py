@@ -366,8 +366,13 @@ def plan_drawing(result: Mapping[str, Any], *, top_n: int = 5) -> PlanDrawing:
     needed = {
         fid for g in grips[:top_n] for fid in (g.get("features") or []) if isinstance(fid, str)
     }
-    # Only the shown grips' features: a large slice has tens of thousands of them.
-    features = {f["id"]: f for f in result.get("features", []) if f.get("id") in needed}
+    # Only the shown grips' features: a large slice has tens of thousands of them, and
+    # ``f["id"]`` takes half the time of ``f.get("id")``: the tolerant way only if needed
+    all_features = result.get("features", [])
+    try:
+        features = {f["id"]: f for f in all_features if f["id"] in needed}
+    except (KeyError, TypeError):  # a feature without an id is named below, if shown
+        features = {f["id"]: f for f in all_features if f.get("id") in needed}
     pairs = list(result.get("pairs", []))
     shown: list[GripDrawing] = []
     drawn: set[int] = set()

@@ -50,21 +50,27 @@ def _vertex_normals(
     vertices: npt.NDArray[np.float32], faces: npt.NDArray[Any]
 ) -> npt.NDArray[np.float64]:
     """Area-weighted vertex normals (n, 3), unit length; zero for unused vertices."""
-    v0 = vertices[faces[:, 0]]
-    e1 = vertices[faces[:, 1]] - v0
-    e2 = vertices[faces[:, 2]] - v0
-    # Cross product by components: numpy's cross is several times slower on (m, 3) arrays.
-    face_n = np.empty_like(e1)  # length = 2 * triangle area, so big faces weigh more
-    face_n[:, 0] = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
-    face_n[:, 1] = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
-    face_n[:, 2] = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    # Coordinates and corners as contiguous rows, each corner's coordinates taken with
+    # ``take``: the same arithmetic on (m, 3) columns (strided) took a third longer.
+    x, y, z = np.ascontiguousarray(vertices.T)
+    corner = np.ascontiguousarray(faces.T)
+    x0, y0, z0 = (np.take(c, corner[0]) for c in (x, y, z))
+    ax, ay, az = (np.take(c, corner[1]) - c0 for c, c0 in ((x, x0), (y, y0), (z, z0)))
+    bx, by, bz = (np.take(c, corner[2]) - c0 for c, c0 in ((x, x0), (y, y0), (z, z0)))
+    # the cross product's length is twice the triangle's area, so big faces weigh more
+    # (bincount takes its weights as float64: converted once here, not once per corner)
+    face_n = [
+        (p * q - r * s).astype(np.float64)
+        for p, q, r, s in ((ay, bz, az, by), (az, bx, ax, bz), (ax, by, ay, bx))
+    ]
     n = len(vertices)
     normals = np.empty((n, 3))
     for k in range(3):
         normals[:, k] = sum(
-            np.bincount(faces[:, c], weights=face_n[:, k], minlength=n) for c in range(3)
+            np.bincount(corner[c], weights=face_n[k], minlength=n) for c in range(3)
         )
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    nx, ny, nz = normals.T
+    length = np.sqrt(nx * nx + ny * ny + nz * nz)[:, None]  # half linalg.norm's time
     unit: npt.NDArray[np.float64] = np.divide(
         normals, length, out=np.zeros_like(normals), where=length > 0
     )
