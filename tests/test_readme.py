@@ -50,3 +50,13 @@ def test_the_bad_input_example_prints_what_the_readme_shows(
     assert main(["plan", "examples/bowtie.geojson"]) == 2
     out, err = capsys.readouterr()
     assert (out + err).splitlines() == shown
+
+
+def test_ci_runs_exactly_the_readme_s_test_command() -> None:
+    text = (REPO / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```sh\n(.*?)\n```", text, re.S)
+    readme = blocks[1].split("&&")[-1].strip()  # the second command: install, then test
+    assert readme.startswith("python -m pytest")
+    ci = [line.strip() for line in (REPO / ".ci" / "run").read_text().splitlines()
+          if line.strip().startswith("python -m pytest")]
+    assert ci == [readme]
