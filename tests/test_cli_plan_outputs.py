@@ -265,3 +265,16 @@ def test_a_part_deleted_while_the_next_is_planned_is_still_recorded_at_its_mtime
     assert [(p.name, p.saved_at_ns) for p in archive.plans][0] == ("first", mtime_ns)
     entities = {str(c.entity_path).split("/")[1] for c in RrdReader(rrd).stream()}
     assert {"first", "big"} <= entities
+
+
+def test_a_file_saved_at_the_epoch_keeps_that_time(tmp_path: Path) -> None:
+    """An mtime of 0 (as some archives and build tools leave) is a time, not a missing
+    one: it was replaced by the time of planning."""
+    part = tmp_path / "epoch.geojson"
+    square = [[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]
+    part.write_text(json.dumps({"type": "Feature", "properties": {},
+                                "geometry": {"type": "Polygon", "coordinates": [square]}}))
+    os.utime(part, ns=(0, 0))
+    mcap = tmp_path / "p.mcap"
+    assert main(["plan", str(part), "--json", "--mcap", str(mcap)]) == 0
+    assert [p.saved_at_ns for p in read_archive([mcap]).plans] == [0]

@@ -172,7 +172,9 @@ def run(args: argparse.Namespace) -> int:
                 continue
             out.result["part"]["name"] = name
             outputs.append(out.result)
-            done = _Planned(out.result, out.mesh, saved_at_ns or time.time_ns())
+            done = _Planned(
+                out.result, out.mesh, time.time_ns() if saved_at_ns is None else saved_at_ns
+            )
             planned.append(done)
             if writer is not None:
                 _archive_plan(writer, done)
@@ -357,7 +359,9 @@ def _log_to_rerun(
                 stage=failure.stage,
                 message=failure.problem,
                 revision=1,
-                saved_at_ns=failure.saved_at_ns or time.time_ns(),
+                saved_at_ns=time.time_ns()
+                if failure.saved_at_ns is None
+                else failure.saved_at_ns,
             )
         if opts.rrd:
             print(f"wrote {opts.rrd}; {rrd_hint(opts.rrd)}", file=sys.stderr)
