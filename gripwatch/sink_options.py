@@ -144,7 +144,9 @@ class SinkOptions:
             spawn=bool(spawn) if spawn is not None else settings.spawn,
             serve=str(serve) if serve is not None else settings.serve,
             connect=str(connect) if connect is not None else settings.connect,
-            rrd_named=named(rrd, "rrd") if rrd is not None or settings.rrd else "--rrd",
+            rrd_named=named(rrd, "rrd")
+            if rrd is not None or settings.rrd
+            else ("recording" if default_rrd else "--rrd"),  # a default: no flag to name
         )
         if options.rrd:
             check_rrd_target(Path(options.rrd), option=options.rrd_named)

@@ -21,6 +21,7 @@ from urllib.parse import urlsplit
 from gripwatch.blueprint import MAX_TABS, default_blueprint
 from gripwatch.errors import GripwatchError, SinkError
 from gripwatch.rerun_env import rr
+from gripwatch.rrd_pump import RrdPump, pump_available
 from gripwatch.rrd_target import check_rrd_target
 from gripwatch.sink_options import SinkOptions, add_sink_arguments, connect_url, parse_serve
 from gripwatch.webviewer import WebViewerServer, port_open, rerun_executable
@@ -107,23 +108,22 @@ class Recording:
         self._closed = False
         self._parts: list[str] = []
         self._server: WebViewerServer | None = None
-        self._flush_failures: set[str] = set()
+        self._noted: set[str] = set()
         self.rec = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
         if recording_name:
             self.rec.send_recording_name(recording_name)
         # Every value is checked before a process is started or a file is opened.
         connect = connect_url(options.connect) if options.connect else ""
         serve = parse_serve(options.serve) if options.serve else None
-        file_sink = (
-            _file_sink(Path(options.rrd), footer, options.rrd_named) if options.rrd else None
-        )
+        self._pump: RrdPump | None = None
+        file_sink = self._file_sink(Path(options.rrd), footer) if options.rrd else None
         try:
             sinks = self._open_sinks(file_sink, connect, serve)
             self.live = bool(sinks)
             if sinks:
                 try:
                     self.rec.set_sinks(*sinks, default_blueprint=default_blueprint(()))
-                except RuntimeError as exc:  # the first write: a full disk shows only here
+                except RuntimeError as exc:  # without a pump, a full disk shows only here
                     if file_sink is None:
                         raise
                     raise SinkError(
@@ -134,7 +134,25 @@ class Recording:
                 self.rec.set_sinks()
         except BaseException:
             self._stop_server()
+            if self._pump is not None:
+                self._pump.close(timeout_s=0.0)
             raise
+        if self._pump is not None:
+            self._pump.release()
+
+    def _file_sink(self, path: Path, footer: bool) -> rr.FileSink:
+        option = self.options.rrd_named
+        check_rrd_target(path, option=option)
+        if pump_available(path):
+            self._pump = RrdPump(path, option=option)
+            return self._pump.sink(footer=footer)
+        # The footer (an index of every chunk, for random access) is kept in memory until
+        # the file is closed, some 6 kB per chunk: a watcher logging ~27 chunks per plan
+        # grew by 0.18 MB per save with it.
+        try:
+            return rr.FileSink(path, write_footer=footer)
+        except RuntimeError as exc:  # what rerun raises when it cannot create the file
+            raise SinkError(option, str(path), f"cannot be written: {exc}") from exc
 
     def _open_sinks(
         self, file_sink: rr.FileSink | None, connect: str, serve: tuple[str, int] | None
@@ -231,10 +249,21 @@ class Recording:
             try:
                 self.rec.flush(timeout_sec=_FLUSH_TIMEOUT_S)
             except RuntimeError as exc:
-                text = str(exc)
-                if text not in self._flush_failures:
-                    self._flush_failures.add(text)
-                    self.notes.append(f"rerun: {text}")
+                self._note_once(f"rerun: {exc}")
+            if self._pump is not None:
+                self._pump.drain(_FLUSH_TIMEOUT_S)
+
+    @property
+    def file_error(self) -> SinkError | None:
+        """The ``.rrd`` file's failed write (a full disk), if any; nothing after it was
+        written, and the recording goes on without the file. Known after each flush and
+        after close; not one of ``notes``, the command decides what it means."""
+        return self._pump.error if self._pump is not None else None
+
+    def _note_once(self, text: str) -> None:
+        if text not in self._noted:
+            self._noted.add(text)
+            self.notes.append(text)
 
     def close(self) -> None:
         """Flush, disconnect every sink (a file gets its footer) and stop a served viewer."""
@@ -243,7 +272,9 @@ class Recording:
                 return
             self.flush()
             self._closed = True
-            self.rec.disconnect()
+            self.rec.disconnect()  # a file gets its footer, into the pump's pipe
+            if self._pump is not None:
+                self._pump.close(timeout_s=_FLUSH_TIMEOUT_S)
             self._stop_server()
 
     def _stop_server(self) -> None:
@@ -262,13 +293,3 @@ class Recording:
     ) -> None:
         self.close()
 
-
-def _file_sink(path: Path, footer: bool, option: str) -> rr.FileSink:
-    check_rrd_target(path, option=option)
-    # The footer (an index of every chunk, for random access) is kept in memory until the
-    # file is closed, some 6 kB per chunk: a watcher logging ~27 chunks per plan grew by
-    # 0.18 MB per save with it.
-    try:
-        return rr.FileSink(path, write_footer=footer)
-    except RuntimeError as exc:  # what rerun raises when it cannot create the file
-        raise SinkError(option, str(path), f"cannot be written: {exc}") from exc

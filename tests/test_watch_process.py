@@ -11,6 +11,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
@@ -28,7 +29,7 @@ class Watcher:
 
     def __init__(
         self, folder: Path, recordings: Path, *extra: str, group: bool = False,
-        unset: tuple[str, ...] = (),
+        unset: tuple[str, ...] = (), preexec: Callable[[], None] | None = None,
     ) -> None:
         env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
         for name in unset:
@@ -38,6 +39,7 @@ class Watcher:
              str(recordings), *extra],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO,
             start_new_session=group,  # its own process group, as under a service manager
+            preexec_fn=preexec,
         )
         self.lines: list[str] = []
         self._cv = threading.Condition()

@@ -224,13 +224,13 @@ def run(args: argparse.Namespace) -> int:
                 raise failure[0]
         if stopped.is_set() and not whole.is_set():  # the report would pass for a whole run's
             print(f"demo: stopped after save {len(saved)} of {len(STEPS)}", flush=True)
-        _report(session.mcap_paths, session.rrd_path)
+        _report(session.mcap_paths, session.rrd_path, session.recording.file_error)
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     return 0
 
 
-def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
+def _report(mcap_paths: list[Path], rrd_path: Path | None, rrd_error: Any = None) -> None:
     from gripwatch.archive import read_archive
     from gripwatch.history import format_history, part_histories
     from gripwatch.replay import iter_replay
@@ -251,7 +251,9 @@ def _report(mcap_paths: list[Path], rrd_path: Path | None) -> None:
     # --spawn needs a display; without one the web viewer is the way to look
     viewer = "--spawn" if display_available() else "--serve 9876"
     print(f"           or: gripwatch history {arg}   /   gripwatch replay {arg} {viewer}")
-    if rrd_path is not None:
+    if rrd_path is not None and rrd_error is not None:
+        print(f"recording: {rrd_path} stops short: {rrd_error.problem}")
+    elif rrd_path is not None:
         print(f"recording: {rrd_path}")
         print(f"           {rrd_hint(rrd_path)}")
     sys.stdout.flush()

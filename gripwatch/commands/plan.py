@@ -339,7 +339,7 @@ def _log_to_rerun(
     """One recording per plan call: every part at revision 1, saved at its file's mtime;
     a part that failed as an error line, as the archive has it."""
     from gripwatch.rerun_log import PlanLogger
-    from gripwatch.sinks import Recording, rrd_hint
+    from gripwatch.sinks import Recording
     from gripwatch.webviewer import wait_until_stopped
 
     if not opts.any or not (planned or errors):
@@ -363,7 +363,18 @@ def _log_to_rerun(
                 if failure.saved_at_ns is None
                 else failure.saved_at_ns,
             )
-        if opts.rrd:
-            print(f"wrote {opts.rrd}; {rrd_hint(opts.rrd)}", file=sys.stderr)
-        if rec.web_viewer is not None:
+        served = rec.web_viewer is not None
+        if served:  # said before the wait, which lasts until Ctrl-C
+            _say_written(opts.rrd, rec)
             wait_until_stopped(f"serving the viewer at {rec.viewer_url}; Ctrl-C to stop")
+    if rec.file_error is not None:  # a full disk: the results above stand, the file does not
+        raise rec.file_error
+    if not served:
+        _say_written(opts.rrd, rec)
+
+
+def _say_written(rrd: str, rec: Any) -> None:
+    from gripwatch.sinks import rrd_hint
+
+    if rrd and rec.file_error is None:
+        print(f"wrote {rrd}; {rrd_hint(rrd)}", file=sys.stderr)

@@ -67,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
         )
         if options.serve:
             _serve_until_interrupted(recording.viewer_url)
+    if recording.file_error is not None:  # a full disk: the archive itself is untouched
+        raise recording.file_error
     return 0
 
 

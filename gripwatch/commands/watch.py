@@ -34,7 +34,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from gripwatch.config import load_config
     from gripwatch.errors import PartError
-    from gripwatch.sinks import rrd_hint
     from gripwatch.watch.session import archive_files, open_session, print_notes, stop_on_signals
 
     config = load_config(args.config)
@@ -52,5 +51,5 @@ def run(args: argparse.Namespace) -> int:
         status = session.service.run()
     print(f"archive: {archive_files(session.mcap_paths)[0]}", flush=True)
     if session.rrd_path is not None:
-        print(f"recording: {session.rrd_path}; {rrd_hint(session.rrd_path)}", flush=True)
+        print(session.rrd_line(), flush=True)
     return status

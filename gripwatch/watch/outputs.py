@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from gripwatch.watch.records import ErrorRecord, EventRecord, Output, PlanRecord
@@ -50,10 +51,17 @@ class ArchiveOutput(Output):
 
 
 class RerunOutput(Output):
-    """Logs plans and errors to rerun through ``PlanLogger`` (one recording per session)."""
+    """Logs plans and errors to rerun through ``PlanLogger`` (one recording per session).
 
-    def __init__(self, logger: Any) -> None:
+    A note the recording makes while it logs (the ``.rrd`` file's disk is full, a viewer
+    stopped answering) goes to ``notify``, once; the session prints it on stderr.
+    """
+
+    def __init__(self, logger: Any, notify: Callable[[str], None] | None = None) -> None:
         self.logger = logger
+        self.notify = notify
+        self._told = len(logger.recording.notes)  # those at the start are printed then
+        self._told_file_error = False
 
     def plan(self, rec: PlanRecord) -> None:
         self.logger.log_plan(
@@ -63,6 +71,7 @@ class RerunOutput(Output):
             mesh=rec.mesh,
             previous=rec.previous,
         )
+        self._tell()
 
     def error(self, rec: ErrorRecord) -> None:
         self.logger.log_error(
@@ -73,3 +82,14 @@ class RerunOutput(Output):
             revision=rec.revision,
             saved_at_ns=rec.saved_at_ns,
         )
+        self._tell()
+
+    def _tell(self) -> None:
+        recording = self.logger.recording
+        new, self._told = recording.notes[self._told :], len(recording.notes)
+        if recording.file_error is not None and not self._told_file_error:
+            self._told_file_error = True
+            new.append(f"{recording.file_error}; the recording stops there, the archive goes on")
+        if self.notify is not None:
+            for text in new:
+                self.notify(text)

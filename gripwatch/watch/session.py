@@ -34,6 +34,18 @@ class Session:
     mcap_paths: list[Path]  # grows when the archive rotates
     rrd_path: Path | None
     notes: list[str] = field(default_factory=list)  # from the recording (viewer address...)
+    recording: Any = None  # the gripwatch.sinks.Recording, for its file_error at the end
+
+    def rrd_line(self) -> str:
+        """Where the recording went, or why it stops short; "" without a file."""
+        from gripwatch.sinks import rrd_hint
+
+        if self.rrd_path is None:
+            return ""
+        error = None if self.recording is None else self.recording.file_error
+        if error is not None:
+            return f"recording: {self.rrd_path} stops short: {error.problem}"
+        return f"recording: {self.rrd_path}; {rrd_hint(self.rrd_path)}"
 
 
 def _make_folder(recordings: Path) -> None:
@@ -114,7 +126,8 @@ def open_session(
             )
         )
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
-        outputs: list[Output] = [ArchiveOutput(writer), RerunOutput(logger)]
+        rerun_output = RerunOutput(logger)
+        outputs: list[Output] = [ArchiveOutput(writer), rerun_output]
         if live:
             outputs.append(LiveView(out, tty=live_tty))
         outputs.extend(extra_outputs)
@@ -127,8 +140,14 @@ def open_session(
             out=out,
             resumable=resumable,
         )
+        # on stderr as the notes at the start: stdout carries one line per happening only
+        rerun_output.notify = lambda text: print_notes([text])
         yield Session(
-            service, writer.paths, Path(options.rrd) if options.rrd else None, list(recording.notes)
+            service,
+            writer.paths,
+            Path(options.rrd) if options.rrd else None,
+            list(recording.notes),
+            recording,
         )
 
 
