@@ -100,7 +100,8 @@ def test_sigkill_mid_stream_keeps_every_plan_returned_a_second_before(tmp_path: 
     (note,) = archive.notes
     complete = 1 + 3 * len(revisions) + (len(archive.events) - len(revisions))
     assert (
-        note == f"{path}: not closed (writer killed?), {complete} complete messages recovered"
+        note == f"{path}: not closed (writer killed or disk full?), "
+        f"{complete} complete messages recovered"
     )
 
     # replay and history work on the unfinished file
@@ -127,7 +128,7 @@ def test_history_command_says_the_file_was_not_closed(
     history_command.add_arguments(parser)
     assert history_command.run(parser.parse_args([str(path)])) == 0
     out, err = capsys.readouterr()
-    assert f"note: {path}: not closed (writer killed?)" in err
+    assert f"note: {path}: not closed (writer killed or disk full?)" in err
     assert out.splitlines()[0] == "trap  (/p/trap.stl, lengths in mm)"
     assert out.splitlines()[2].split()[:3] == [
         "1",
@@ -147,7 +148,7 @@ def test_an_event_survives_sigkill_once_the_flush_interval_passed(tmp_path: Path
     assert [(e.kind, e.size, e.time_ns) for e in archive.events] == [("created", 7, 7)]
     assert len(archive.sessions) == 1
     assert archive.notes == [
-        f"{path}: not closed (writer killed?), 2 complete messages recovered"
+        f"{path}: not closed (writer killed or disk full?), 2 complete messages recovered"
     ]
 
 
@@ -170,6 +171,6 @@ def test_every_truncation_reads_as_a_prefix(tmp_path: Path) -> None:
         if length < 8:  # not even the magic: nothing says this was ever an archive
             assert archive.notes[0].startswith(f"{cut}: not an MCAP file")
         else:
-            assert archive.notes[0].startswith(f"{cut}: not closed (writer killed?)")
+            assert archive.notes[0].startswith(f"{cut}: not closed (writer killed or disk full?)")
         seen_counts.add(len(revisions))
     assert seen_counts == set(range(0, 9))  # every prefix length was met

@@ -178,7 +178,9 @@ def test_rerun_recovers_the_same_messages_from_an_unclosed_file(tmp_path: Path) 
     cut.write_bytes(w.paths[0].read_bytes()[: (size_before_last + size_after_last) // 2])
     ours = read_archive([cut])
     assert [p.revision for p in ours.plans] == [1, 2, 3, 4, 5]
-    assert ours.notes == [f"{cut}: not closed (writer killed?), 11 complete messages recovered"]
+    assert ours.notes == [
+        f"{cut}: not closed (writer killed or disk full?), 11 complete messages recovered"
+    ]
     theirs = _run("info", "--recover", str(cut))
     assert theirs.returncode == 0, theirs.stderr
     table = _channel_table(theirs.stdout)

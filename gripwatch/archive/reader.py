@@ -202,7 +202,7 @@ def _read_file(path: Path) -> tuple[list[Any], list[str], bool]:
     if failure is not None and _ends_with_magic(path, size):
         notes.append(f"{name}: damaged ({failure}); {complete} before the damage recovered")
     elif failure is not None or not footer:
-        notes.append(f"{name}: not closed (writer killed?), {complete} recovered")
+        notes.append(f"{name}: not closed (writer killed or disk full?), {complete} recovered")
     return state.records, notes + state.notes(), True
 
 

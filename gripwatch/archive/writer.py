@@ -11,6 +11,7 @@ of a file whose writer died; only ``close`` writes the summary and index.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 import time
@@ -146,7 +147,7 @@ class ArchiveWriter:
         self._last_log_ns = 0
         self._dirty = False
         self._closed = False
-        self._failure: BaseException | None = None
+        self._failure: ArchiveError | None = None  # a failed write stops the file
         self._file = self._open(1)
         self._stop = threading.Event()
         self._flusher = threading.Thread(
@@ -216,6 +217,19 @@ class ArchiveWriter:
 
     def _open(self, file_index: int) -> _OpenFile:
         path, stream = self._create()
+        try:
+            opened = self._start(path, stream, file_index)
+        except OSError as exc:  # a full disk: nothing is left of the new file
+            with contextlib.suppress(OSError):
+                stream.close()
+            with contextlib.suppress(OSError):
+                path.unlink()
+            self._next_n -= 1
+            raise ArchiveError(path, f"cannot write: {exc.strerror}") from exc
+        self.paths.append(path)
+        return opened
+
+    def _start(self, path: Path, stream: IO[bytes], file_index: int) -> _OpenFile:
         mcap = McapWriter(stream, chunk_size=self._chunk_bytes, compression=self._compression)
         library = f"gripwatch {self._session['versions']['gripwatch']} / {LIBRARY_IDENTIFIER}"
         mcap.start(profile=PROFILE, library=library)
@@ -226,7 +240,6 @@ class ArchiveWriter:
             channels[topic] = mcap.register_channel(topic, "json", schema_id, dict(meta))
         scene_schema = register_protobuf_schema(mcap, SceneUpdate)
         channels[TOPIC_SCENE] = mcap.register_channel(TOPIC_SCENE, "protobuf", scene_schema)
-        self.paths.append(path)
         opened = _OpenFile(path=path, stream=stream, mcap=mcap, channels=channels)
         session = {**self._session, "file_index": file_index}
         self._add(opened, TOPIC_SESSION, encode("session", session))
@@ -242,9 +255,42 @@ class ArchiveWriter:
         os.fsync(opened.stream.fileno())
         opened.stream.close()
 
+    def _abandon(self, opened: _OpenFile) -> None:
+        """Close a file whose write failed, without its summary: its complete chunks stay
+        readable front to back, as a killed writer's do."""
+        opened.finished = True
+        with contextlib.suppress(OSError):
+            opened.stream.close()
+
     def _rotate(self) -> None:
         self._finish(self._file)
         self._file = self._open(len(self.paths) + 1)
+
+    @property
+    def failure(self) -> ArchiveError | None:
+        """The failed write (a full disk) that stopped the current file, if any: every
+        later write raises until :meth:`resume` succeeds."""
+        return self._failure
+
+    def resume(self) -> Path:
+        """After a failed write, go on in the session's next file (``<stem>-<n>.mcap``,
+        starting with the session message, as after a rotation); return its path.
+
+        Raises
+        ------
+        ArchiveError
+            when the new file cannot be written either; nothing is left of it, and the
+            writer stays failed.
+        """
+        with self._lock:
+            if self._closed:
+                raise ArchiveError(self._file.path, "the archive writer is closed")
+            if self._failure is None:
+                return self._file.path
+            self._abandon(self._file)
+            self._file = self._open(len(self.paths) + 1)
+            self._failure = None
+            return self._file.path
 
     # ------------------------------------------------------------------ writing
 
@@ -269,7 +315,9 @@ class ArchiveWriter:
             if self._closed:
                 raise ArchiveError(self._file.path, "the archive writer is closed")
             if self._failure is not None:
-                raise ArchiveError(self._file.path, f"writing failed earlier: {self._failure}")
+                raise ArchiveError(
+                    self._file.path, f"writing failed earlier: {self._failure.problem}"
+                )
             try:
                 # rotate before writing, and only a file holding more than its session
                 # message, so no file is left without data
@@ -281,8 +329,8 @@ class ArchiveWriter:
                 if durable:
                     self._sync(self._file, fsync=True)
             except OSError as exc:
-                self._failure = exc
-                raise ArchiveError(self._file.path, f"cannot write: {exc.strerror}") from exc
+                self._failure = ArchiveError(self._file.path, f"cannot write: {exc.strerror}")
+                raise self._failure from exc
             except ArchiveError as exc:  # the next rotated file could not be created
                 self._failure = exc
                 raise
@@ -395,7 +443,9 @@ class ArchiveWriter:
                 try:
                     self._sync(self._file, fsync=False)
                 except OSError as exc:  # reported by the next write call
-                    self._failure = exc
+                    self._failure = ArchiveError(
+                        self._file.path, f"cannot write: {exc.strerror}"
+                    )
 
     # ------------------------------------------------------------------ closing
 
@@ -406,10 +456,15 @@ class ArchiveWriter:
                 return
             self._closed = True
             self._stop.set()
-            try:
-                self._finish(self._file)
-            except OSError as exc:
-                raise ArchiveError(self._file.path, f"cannot finish: {exc.strerror}") from exc
+            if self._failure is not None:  # said when it happened; finishing would fail too
+                self._abandon(self._file)
+            else:
+                try:
+                    self._finish(self._file)
+                except OSError as exc:
+                    raise ArchiveError(
+                        self._file.path, f"cannot finish: {exc.strerror}"
+                    ) from exc
         self._flusher.join()
 
     def __enter__(self) -> ArchiveWriter:

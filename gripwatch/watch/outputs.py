@@ -2,22 +2,43 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from typing import Any
 
+from gripwatch.archive.errors import ArchiveError
 from gripwatch.watch.records import ErrorRecord, EventRecord, Output, PlanRecord
 
 __all__ = ["ArchiveOutput", "RerunOutput"]
 
 
 class ArchiveOutput(Output):
-    """Writes events, plans and errors to an ``ArchiveWriter`` (closed with the session)."""
+    """Writes events, plans and errors to an ``ArchiveWriter`` (closed with the session).
 
-    def __init__(self, writer: Any) -> None:
+    A write that fails (a full disk) does not stop the watcher. ``notify`` says so once,
+    the records that follow are not archived, and every ``RESUME_EVERY_S`` a new file of
+    the session is tried; once one can be written, ``notify`` says where archiving goes
+    on and how many records were not archived. Everything archived before the failure
+    stays readable.
+    """
+
+    RESUME_EVERY_S = 10.0
+
+    def __init__(
+        self,
+        writer: Any,
+        notify: Callable[[str], None] | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.writer = writer
+        self.notify = notify
+        self._clock = clock
+        self._lost = 0  # records not archived since the failure
+        self._next_try = 0.0
 
     def event(self, rec: EventRecord) -> None:
-        self.writer.write_event(
+        self._archive(
+            self.writer.write_event,
             path=str(rec.path),
             content_hash=rec.content_hash or None,
             size=rec.size if rec.content_hash else None,  # never read: no size either
@@ -26,7 +47,8 @@ class ArchiveOutput(Output):
         )
 
     def plan(self, rec: PlanRecord) -> None:
-        self.writer.write_plan(
+        self._archive(
+            self.writer.write_plan,
             rec.result,
             path=str(rec.path),
             name=rec.name,
@@ -37,7 +59,8 @@ class ArchiveOutput(Output):
         )
 
     def error(self, rec: ErrorRecord) -> None:
-        self.writer.write_error(
+        self._archive(
+            self.writer.write_error,
             path=str(rec.path),
             stage=rec.stage,
             message=f"{rec.path}: {rec.message}",
@@ -47,7 +70,41 @@ class ArchiveOutput(Output):
         )
 
     def close(self) -> None:
+        if self.writer.failure is not None and self._lost:
+            self._say(f"{self._lost} records of this session were not archived")
         self.writer.close()
+
+    def _archive(self, write: Callable[..., None], *args: Any, **kwargs: Any) -> None:
+        if self.writer.failure is not None and not self._resumed():
+            self._lost += 1
+            return
+        try:
+            write(*args, **kwargs)
+        except ArchiveError:
+            if self.writer.failure is None:
+                raise  # not the disk but the record: a bug, to be seen
+            self._lost += 1
+            self._next_try = self._clock() + self.RESUME_EVERY_S
+            self._say(
+                f"{self.writer.failure}; the watcher goes on, and archives again when "
+                "a new file can be written"
+            )
+
+    def _resumed(self) -> bool:
+        if self._clock() < self._next_try:
+            return False
+        self._next_try = self._clock() + self.RESUME_EVERY_S
+        try:
+            path = self.writer.resume()
+        except ArchiveError:
+            return False
+        self._say(f"archiving again in {path}; {self._lost} records were not archived")
+        self._lost = 0
+        return True
+
+    def _say(self, text: str) -> None:
+        if self.notify is not None:
+            self.notify(text)
 
 
 class RerunOutput(Output):

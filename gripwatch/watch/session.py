@@ -126,8 +126,9 @@ def open_session(
             )
         )
         logger = PlanLogger(recording, top_n=config.rerun.top_n)
-        rerun_output = RerunOutput(logger)
-        outputs: list[Output] = [ArchiveOutput(writer), rerun_output]
+        # on stderr as the notes at the start: stdout carries one line per happening only
+        rerun_output = RerunOutput(logger, notify=_print_note)
+        outputs: list[Output] = [ArchiveOutput(writer, notify=_print_note), rerun_output]
         if live:
             outputs.append(LiveView(out, tty=live_tty))
         outputs.extend(extra_outputs)
@@ -140,8 +141,6 @@ def open_session(
             out=out,
             resumable=resumable,
         )
-        # on stderr as the notes at the start: stdout carries one line per happening only
-        rerun_output.notify = lambda text: print_notes([text])
         yield Session(
             service,
             writer.paths,
@@ -218,6 +217,10 @@ def archive_files(paths: Sequence[Path]) -> tuple[str, str]:
     shown = f"{first} ... {paths[-1].name} ({len(paths)} files, one session)"
     stem = shlex.quote(str(first.with_suffix("")))
     return shown, f"{shlex.quote(str(first))} {stem}-*.mcap"
+
+
+def _print_note(text: str) -> None:
+    print_notes([text])
 
 
 def print_notes(notes: Sequence[str], out: TextIO | None = None) -> None:

@@ -1,0 +1,87 @@
+"""An archive whose disk fills up under a watcher: said once, the watcher goes on, and
+archiving resumes in a new file of the session once one can be written.
+
+A file size limit (``RLIMIT_FSIZE``, SIGXFSZ ignored so that a write past it fails with
+EFBIG) stands in for a full disk, in a real subprocess with the real ``ArchiveWriter``
+and the watcher's ``ArchiveOutput``: the first file fills up; a new file starts from
+nothing, so it can be written, as a disk that has space again. The files are read back
+with the mcap library's readers.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from mcap.reader import make_reader
+
+from gripwatch.archive import read_archive
+
+REPO = Path(__file__).resolve().parents[1]
+
+_CHILD = r"""
+import json, os, resource, signal, sys
+from pathlib import Path
+from gripwatch.archive import ArchiveWriter
+from gripwatch.watch.outputs import ArchiveOutput
+from gripwatch.watch.records import ErrorRecord
+
+folder, limit = Path(sys.argv[1]), int(sys.argv[2])
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+notes, now = [], [0.0]
+writer = ArchiveWriter(folder, session={"command": "test", "config": {}}, compression="none")
+output = ArchiveOutput(writer, notify=notes.append, clock=lambda: now[0])
+notes_after = []
+for i in range(23):
+    if i == 20:
+        now[0] = ArchiveOutput.RESUME_EVERY_S  # the wait before a new file is tried
+    output.error(ErrorRecord(
+        key=f"p{i}", name=f"p{i}", path=Path(f"p{i}.stl"), revision=1, saved_at_ns=i,
+        stage="load", message=os.urandom(1500).hex(),  # 3 kB that do not compress
+    ))
+    notes_after.append(len(notes))
+output.close()
+print(json.dumps({"notes": notes, "notes_after": notes_after,
+                  "paths": [str(p) for p in writer.paths]}))
+"""
+
+
+def test_a_full_archive_disk_is_said_once_and_archiving_resumes_in_a_new_file(
+    tmp_path: Path,
+) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-c", _CHILD, str(tmp_path), "60000"],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    first, second = (Path(p) for p in out["paths"])
+    assert second.name == first.stem + "-2.mcap"  # named as a rotation of the session
+
+    # the first file: a prefix of the records, every complete chunk readable
+    names_1 = [e.name for e in read_archive([first]).errors]
+    kept = len(names_1)
+    assert 5 < kept < 20 and names_1 == [f"p{i}" for i in range(kept)]
+    # the second: the records from the resume on, closed with its summary
+    names_2 = [e.name for e in read_archive([second]).errors]
+    assert names_2 == ["p20", "p21", "p22"]
+    with open(second, "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.message_count == 1 + 3  # its session message, 3 errors
+
+    # said once when it failed (not again for each record lost), once when it resumed
+    lost = 20 - kept
+    assert out["notes"] == [
+        f"{first}: cannot write: File too large; the watcher goes on, and archives again "
+        "when a new file can be written",
+        f"archiving again in {second}; {lost} records were not archived",
+    ]
+    assert out["notes_after"] == [0] * kept + [1] * (20 - kept) + [2, 2, 2]
+    # both files of the session are read together, with a note on the one cut short
+    archive = read_archive([first, second])
+    assert [e.name for e in archive.errors] == names_1 + names_2
+    assert len({s.session_id for s in archive.sessions}) == 1
