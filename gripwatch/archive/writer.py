@@ -11,21 +11,16 @@ of a file whose writer died; only ``close`` writes the summary and index.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import threading
 import time
 import uuid
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
-from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType
-from mcap.writer import Writer as McapWriter
-from mcap_protobuf.schema import register_schema as register_protobuf_schema
 
 from gripwatch.archive.errors import ArchiveError
 from gripwatch.archive.messages import (
@@ -38,44 +33,25 @@ from gripwatch.archive.messages import (
 )
 from gripwatch.archive.scene import scene_update
 from gripwatch.archive.schemas import (
-    JSON_TOPICS,
-    SCHEMA_VERSION,
     TOPIC_ERRORS,
     TOPIC_EVENTS,
     TOPIC_PLANS,
     TOPIC_SCENE,
     TOPIC_SESSION,
-    schema_bytes,
 )
+from gripwatch.archive.session_files import PROFILE, McapFile, SessionFiles, session_file_name
 
 if TYPE_CHECKING:
     from gripwatch.config import Config
 
 __all__ = ["ArchiveWriter", "COMPRESSIONS", "PROFILE", "session_file_name"]
 
-PROFILE = ""  # no MCAP profile: the channels are self-describing (JSON Schema, protobuf)
 COMPRESSIONS: dict[str, CompressionType] = {
     "zstd": CompressionType.ZSTD,
     "lz4": CompressionType.LZ4,
     "none": CompressionType.NONE,
 }
 _MB = 1_000_000
-
-
-def session_file_name(started_at_ns: int, pid: int) -> str:
-    """``gripwatch-<UTC yyyymmddTHHMMSSZ>-<pid>.mcap``; a taken name gets ``-2``, ``-3``..."""
-    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime(started_at_ns // 1_000_000_000))
-    return f"gripwatch-{stamp}-{pid}.mcap"
-
-
-@dataclass(slots=True)
-class _OpenFile:
-    path: Path
-    stream: IO[bytes]
-    mcap: McapWriter
-    channels: dict[str, int]
-    sequence: int = 0
-    finished: bool = False
 
 
 class ArchiveWriter:
@@ -139,10 +115,10 @@ class ArchiveWriter:
             versions=library_versions(),
         )
         encode("ArchiveWriter(session=...)", self._session)
-        self._explicit = Path(target).suffix.lower() == ".mcap"
-        self._first = self._first_path(Path(target))
+        self._files = SessionFiles(
+            Path(target), started_at_ns=self._started_at_ns, pid=self._pid
+        )
         self.paths: list[Path] = []
-        self._next_n = 1
         self._lock = threading.RLock()
         self._last_log_ns = 0
         self._dirty = False
@@ -153,7 +129,7 @@ class ArchiveWriter:
         self._flusher = threading.Thread(
             target=self._flush_loop,
             args=(float(flush_interval_s),),
-            name=f"gripwatch-archive-flush-{self._first.name}",
+            name=f"gripwatch-archive-flush-{self._files.first.name}",
             daemon=True,
         )
         self._flusher.start()
@@ -178,92 +154,25 @@ class ArchiveWriter:
 
     # ------------------------------------------------------------------ files
 
-    def _first_path(self, target: Path) -> Path:
-        if self._explicit:
-            if target.exists():
-                raise ArchiveError(
-                    target,
-                    "already exists; an archive is never overwritten "
-                    "(choose a new file name or a folder)",
-                )
-            return target
-        if target.exists() and not target.is_dir():
-            raise ArchiveError(target, "is a file but not .mcap; give a folder or a .mcap path")
-        return target / session_file_name(self._started_at_ns, self._pid)
-
-    def _candidate(self, n: int) -> Path:
-        if n == 1:
-            return self._first
-        return self._first.with_name(f"{self._first.stem}-{n}{self._first.suffix}")
-
-    def _create(self) -> tuple[Path, IO[bytes]]:
+    def _open(self, file_index: int) -> McapFile:
+        path, stream = self._files.create()
+        library = f"gripwatch {self._session['versions']['gripwatch']} / {LIBRARY_IDENTIFIER}"
         try:
-            self._first.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ArchiveError(self._first.parent, f"cannot create folder: {exc.strerror}") from exc
-        while True:
-            path = self._candidate(self._next_n)
-            self._next_n += 1
-            try:
-                return path, open(path, "xb")  # noqa: SIM115 - closed by _finish()
-            except FileExistsError:
-                if self._explicit and path == self._first:
-                    raise ArchiveError(
-                        path, "already exists; an archive is never overwritten"
-                    ) from None
-                # another session or process took this name: try the next, never share
-            except OSError as exc:
-                raise ArchiveError(path, f"cannot create: {exc.strerror}") from exc
-
-    def _open(self, file_index: int) -> _OpenFile:
-        path, stream = self._create()
-        try:
-            opened = self._start(path, stream, file_index)
+            opened = McapFile.start(
+                path, stream, chunk_bytes=self._chunk_bytes, compression=self._compression,
+                library=library,
+            )
+            session = {**self._session, "file_index": file_index}
+            self._add(opened, TOPIC_SESSION, encode("session", session))
+            self._sync(opened, fsync=True)
         except OSError as exc:  # a full disk: nothing is left of the new file
-            with contextlib.suppress(OSError):
-                stream.close()
-            with contextlib.suppress(OSError):
-                path.unlink()
-            self._next_n -= 1
+            self._files.give_back(path, stream)
             raise ArchiveError(path, f"cannot write: {exc.strerror}") from exc
         self.paths.append(path)
         return opened
 
-    def _start(self, path: Path, stream: IO[bytes], file_index: int) -> _OpenFile:
-        mcap = McapWriter(stream, chunk_size=self._chunk_bytes, compression=self._compression)
-        library = f"gripwatch {self._session['versions']['gripwatch']} / {LIBRARY_IDENTIFIER}"
-        mcap.start(profile=PROFILE, library=library)
-        channels: dict[str, int] = {}
-        meta = {"schema_version": str(SCHEMA_VERSION)}
-        for topic, (name, _file) in JSON_TOPICS.items():
-            schema_id = mcap.register_schema(name, "jsonschema", schema_bytes(topic))
-            channels[topic] = mcap.register_channel(topic, "json", schema_id, dict(meta))
-        scene_schema = register_protobuf_schema(mcap, SceneUpdate)
-        channels[TOPIC_SCENE] = mcap.register_channel(TOPIC_SCENE, "protobuf", scene_schema)
-        opened = _OpenFile(path=path, stream=stream, mcap=mcap, channels=channels)
-        session = {**self._session, "file_index": file_index}
-        self._add(opened, TOPIC_SESSION, encode("session", session))
-        self._sync(opened, fsync=True)
-        return opened
-
-    def _finish(self, opened: _OpenFile) -> None:
-        if opened.finished:
-            return
-        opened.finished = True
-        opened.mcap.finish()  # type: ignore[no-untyped-call]
-        opened.stream.flush()
-        os.fsync(opened.stream.fileno())
-        opened.stream.close()
-
-    def _abandon(self, opened: _OpenFile) -> None:
-        """Close a file whose write failed, without its summary: its complete chunks stay
-        readable front to back, as a killed writer's do."""
-        opened.finished = True
-        with contextlib.suppress(OSError):
-            opened.stream.close()
-
     def _rotate(self) -> None:
-        self._finish(self._file)
+        self._file.finish()
         self._file = self._open(len(self.paths) + 1)
 
     @property
@@ -287,27 +196,23 @@ class ArchiveWriter:
                 raise ArchiveError(self._file.path, "the archive writer is closed")
             if self._failure is None:
                 return self._file.path
-            self._abandon(self._file)
+            self._file.abandon()
             self._file = self._open(len(self.paths) + 1)
             self._failure = None
             return self._file.path
 
     # ------------------------------------------------------------------ writing
 
-    def _add(self, opened: _OpenFile, topic: str, data: bytes) -> None:
+    def _add(self, opened: McapFile, topic: str, data: bytes) -> None:
         # log times increase within a session, even if the wall clock steps back: they
         # order a session's plans as they were made (gripwatch.replay)
         now = max(time.time_ns(), self._last_log_ns + 1)
         self._last_log_ns = now
-        opened.sequence += 1
-        opened.mcap.add_message(opened.channels[topic], now, data, now, opened.sequence)
+        opened.add(topic, data, now)
         self._dirty = True
 
-    def _sync(self, opened: _OpenFile, *, fsync: bool) -> None:
-        # closes the open chunk and flushes the Python buffer to the operating system
-        opened.mcap.flush()  # type: ignore[no-untyped-call]
-        if fsync:
-            os.fsync(opened.stream.fileno())
+    def _sync(self, opened: McapFile, *, fsync: bool) -> None:
+        opened.sync(fsync=fsync)
         self._dirty = False
 
     def _write(self, items: list[tuple[str, bytes]], *, durable: bool) -> None:
@@ -457,10 +362,10 @@ class ArchiveWriter:
             self._closed = True
             self._stop.set()
             if self._failure is not None:  # said when it happened; finishing would fail too
-                self._abandon(self._file)
+                self._file.abandon()
             else:
                 try:
-                    self._finish(self._file)
+                    self._file.finish()
                 except OSError as exc:
                     raise ArchiveError(
                         self._file.path, f"cannot finish: {exc.strerror}"
