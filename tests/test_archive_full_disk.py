@@ -85,3 +85,28 @@ def test_a_full_archive_disk_is_said_once_and_archiving_resumes_in_a_new_file(
     archive = read_archive([first, second])
     assert [e.name for e in archive.errors] == names_1 + names_2
     assert len({s.session_id for s in archive.sessions}) == 1
+
+
+def test_an_archive_that_cannot_be_started_is_one_line_and_leaves_no_file(
+    tmp_path: Path,
+) -> None:
+    """The session message and schemas (some 15 kB) do not fit: before, a traceback
+    with status 1 and an empty file that the next try with the same name refused."""
+    target = tmp_path / "out.mcap"
+    proc = subprocess.run(
+        [sys.executable, "-c", _LIMITED_PLAN, str(target)],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr == f"gripwatch: {target}: cannot write: File too large\n"
+    assert proc.stdout == ""  # refused before any planning
+    assert not target.exists()
+
+
+_LIMITED_PLAN = r"""
+import resource, signal, sys
+from gripwatch.cli import main
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (1000, 1000))
+sys.exit(main(["plan", "examples/bracket.geojson", "--mcap", sys.argv[1]]))
+"""
