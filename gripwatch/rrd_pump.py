@@ -31,7 +31,7 @@ from gripwatch.rerun_env import rr
 
 __all__ = ["RrdPump", "pump_available"]
 
-_READ_BYTES = 1 << 20
+_SPLICE = getattr(os, "splice", None)  # Linux: pipe to file without a copy through Python
 _PIPE_BYTES = 1 << 20  # Linux's default limit for an unprivileged pipe
 _POLL_S = 0.0005  # s between looks at the pipe while a flush waits for it to empty
 
@@ -114,19 +114,26 @@ class RrdPump:
         while True:
             select.select([self._read_fd], [], [])
             with self._lock:
-                data = os.read(self._read_fd, _READ_BYTES)
-                if not data:
+                pending = self._pending()
+                if pending == 0:  # readable with nothing in it: rerun closed its end
                     return
-                if self.error is None:
-                    self._write(data)
+                if self.error is not None:
+                    os.read(self._read_fd, pending)  # dropped: rerun must never block
+                    continue
+                try:
+                    self._move(pending)
+                except OSError as exc:
+                    problem = f"cannot be written: {exc.strerror}"
+                    self.error = SinkError(self.option, str(self.path), problem)
+                    with contextlib.suppress(OSError):
+                        self._file.close()
 
-    def _write(self, data: bytes) -> None:
-        view = memoryview(data)
-        try:
-            while view:
-                view = view[self._file.write(view) :]
-        except OSError as exc:
-            problem = f"cannot be written: {exc.strerror}"
-            self.error = SinkError(self.option, str(self.path), problem)
-            with contextlib.suppress(OSError):
-                self._file.close()
+    def _move(self, count: int) -> None:
+        """``count`` bytes from the pipe into the file; in the kernel where it can."""
+        if _SPLICE is not None:
+            while count > 0:
+                count -= _SPLICE(self._read_fd, self._file.fileno(), count)
+            return
+        view = memoryview(os.read(self._read_fd, count))
+        while view:
+            view = view[self._file.write(view) :]
