@@ -110,3 +110,53 @@ signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 resource.setrlimit(resource.RLIMIT_FSIZE, (1000, 1000))
 sys.exit(main(["plan", "examples/bracket.geojson", "--mcap", sys.argv[1]]))
 """
+
+
+_FLUSHER_CHILD = r"""
+import json, os, resource, signal, sys, time
+from pathlib import Path
+from gripwatch.archive import ArchiveWriter
+from gripwatch.watch.outputs import ArchiveOutput
+from gripwatch.watch.records import ErrorRecord, EventRecord
+
+folder = Path(sys.argv[1])
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (40_000, 40_000))
+notes, now = [], [0.0]
+writer = ArchiveWriter(folder, session={"command": "test", "config": {}}, compression="none")
+output = ArchiveOutput(writer, notify=notes.append, clock=lambda: now[0])
+for i in range(9):  # 27 kB of events wait in the open chunk: each write returns
+    output.event(EventRecord(key=f"e{i}", name=f"e{i}", path=Path(os.urandom(1500).hex()),
+                             kind="modified", content_hash="0" * 64, size=1))
+calls = len(notes)
+time.sleep(1.0)  # the writer's flusher hands the chunk over, and that write fails
+failed_in_background = writer.failure is not None
+def error(i):
+    output.error(ErrorRecord(key=f"p{i}", name=f"p{i}", path=Path(f"p{i}.stl"), revision=1,
+                             saved_at_ns=i, stage="load", message="m"))
+error(0)
+now[0] = ArchiveOutput.RESUME_EVERY_S
+error(1)
+output.close()
+print(json.dumps({"notes": notes, "calls": calls, "background": failed_in_background,
+                  "paths": [str(p) for p in writer.paths]}))
+"""
+
+
+def test_a_failure_the_flusher_found_is_said_before_archiving_resumes(tmp_path: Path) -> None:
+    """Events wait in memory; the background flush that fails raises in no call. The
+    next record must say the failure, not resume as if nothing had been lost."""
+    proc = subprocess.run(
+        [sys.executable, "-c", _FLUSHER_CHILD, str(tmp_path)],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["background"] and out["calls"] == 0
+    first, second = out["paths"]
+    assert out["notes"] == [
+        f"{first}: cannot write: File too large; the watcher goes on, and archives again "
+        "when a new file can be written",
+        f"archiving again in {second}; 1 records were not archived",
+    ]
+    assert [e.name for e in read_archive([Path(second)]).errors] == ["p1"]

@@ -35,6 +35,7 @@ class ArchiveOutput(Output):
         self._clock = clock
         self._lost = 0  # records not archived since the failure
         self._next_try = 0.0
+        self._said_failure = False
 
     def event(self, rec: EventRecord) -> None:
         self._archive(
@@ -75,20 +76,29 @@ class ArchiveOutput(Output):
         self.writer.close()
 
     def _archive(self, write: Callable[..., None], *args: Any, **kwargs: Any) -> None:
-        if self.writer.failure is not None and not self._resumed():
-            self._lost += 1
-            return
+        if self.writer.failure is not None:  # found by this output or the writer's flusher
+            self._failed()
+            if not self._resumed():
+                self._lost += 1
+                return
         try:
             write(*args, **kwargs)
         except ArchiveError:
             if self.writer.failure is None:
                 raise  # not the disk but the record: a bug, to be seen
             self._lost += 1
-            self._next_try = self._clock() + self.RESUME_EVERY_S
-            self._say(
-                f"{self.writer.failure}; the watcher goes on, and archives again when "
-                "a new file can be written"
-            )
+            self._failed()
+
+    def _failed(self) -> None:
+        """Say the failure, once, and wait before the first try of a new file."""
+        if self._said_failure:
+            return
+        self._said_failure = True
+        self._next_try = self._clock() + self.RESUME_EVERY_S
+        self._say(
+            f"{self.writer.failure}; the watcher goes on, and archives again when "
+            "a new file can be written"
+        )
 
     def _resumed(self) -> bool:
         if self._clock() < self._next_try:
@@ -100,6 +110,7 @@ class ArchiveOutput(Output):
             return False
         self._say(f"archiving again in {path}; {self._lost} records were not archived")
         self._lost = 0
+        self._said_failure = False
         return True
 
     def _say(self, text: str) -> None:
