@@ -78,7 +78,8 @@ def test_a_full_archive_disk_is_said_once_and_archiving_resumes_in_a_new_file(
     assert out["notes"] == [
         f"{first}: cannot write: File too large; the watcher goes on, and archives again "
         "when a new file can be written",
-        f"archiving again in {second}; {lost} records were not archived",
+        f"archiving again in {second}; "
+        f"{'1 record was' if lost == 1 else f'{lost} records were'} not archived",
     ]
     assert out["notes_after"] == [0] * kept + [1] * (20 - kept) + [2, 2, 2]
     # both files of the session are read together, with a note on the one cut short
@@ -157,6 +158,6 @@ def test_a_failure_the_flusher_found_is_said_before_archiving_resumes(tmp_path: 
     assert out["notes"] == [
         f"{first}: cannot write: File too large; the watcher goes on, and archives again "
         "when a new file can be written",
-        f"archiving again in {second}; 1 records were not archived",
+        f"archiving again in {second}; 1 record was not archived",
     ]
     assert [e.name for e in read_archive([Path(second)]).errors] == ["p1"]

@@ -72,7 +72,7 @@ class ArchiveOutput(Output):
 
     def close(self) -> None:
         if self.writer.failure is not None and self._lost:
-            self._say(f"{self._lost} records of this session were not archived")
+            self._say(f"{_records(self._lost)} of this session not archived")
         self.writer.close()
 
     def _archive(self, write: Callable[..., None], *args: Any, **kwargs: Any) -> None:
@@ -108,7 +108,7 @@ class ArchiveOutput(Output):
             path = self.writer.resume()
         except ArchiveError:
             return False
-        self._say(f"archiving again in {path}; {self._lost} records were not archived")
+        self._say(f"archiving again in {path}; {_records(self._lost)} not archived")
         self._lost = 0
         self._said_failure = False
         return True
@@ -116,6 +116,10 @@ class ArchiveOutput(Output):
     def _say(self, text: str) -> None:
         if self.notify is not None:
             self.notify(text)
+
+
+def _records(n: int) -> str:
+    return "1 record was" if n == 1 else f"{n} records were"
 
 
 class RerunOutput(Output):
