@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from gripwatch.archive import Archive, ArchivedError, ArchivedPlan
+from gripwatch.summary import saved_at_text
 
 __all__ = [
     "ReplayPlan",
@@ -26,6 +27,7 @@ __all__ = [
     "ReplayItem",
     "ReplayCounts",
     "PlanLoggerLike",
+    "RevisionTimeline",
     "part_name",
     "iter_replay",
     "log_replay",
@@ -92,6 +94,7 @@ class PlanLoggerLike(Protocol):
         saved_at_ns: int,
         mesh: Any = None,
         previous: dict[str, Any] | None = None,
+        note: str = "",
     ) -> Any: ...
 
     def log_error(
@@ -103,6 +106,7 @@ class PlanLoggerLike(Protocol):
         message: str,
         revision: int,
         saved_at_ns: int,
+        note: str = "",
     ) -> Any: ...
 
 
@@ -167,37 +171,83 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
             )
 
 
+class RevisionTimeline:
+    """Where replay puts each item on the ``revision`` timeline: a part's revisions one
+    after the other, session after session.
+
+    A watcher session counts every part's revisions from 1, so logging them as archived
+    put a later session's revision 3 on the earlier one's, and the viewer showed only
+    one of them. A session's revisions therefore go after the part's last one so far,
+    their gaps kept; numbers that already follow on (one session, or sessions numbered
+    on) stay as archived. ``note`` says the archived number where it differs.
+    """
+
+    def __init__(self) -> None:
+        self._latest: dict[str, int] = {}  # per part: the last place given
+        self._offset: dict[str, tuple[str | None, int]] = {}  # per part: session, offset
+
+    def place(self, name: str, session: Session | None, revision: int | None) -> int:
+        """The timeline's revision for an item; one without a revision (a file that could
+        not be read before it got one) at the part's latest, 0 before any."""
+        latest = self._latest.get(name, 0)
+        if revision is None:
+            return latest
+        key = session.session_id if session is not None else None
+        known = self._offset.get(name)
+        if known is None or known[0] != key:  # the part's first item of this session
+            offset = 0 if known is None else max(0, latest + 1 - revision)
+            known = self._offset[name] = (key, offset)
+        placed = known[1] + revision
+        self._latest[name] = max(latest, placed)
+        return placed
+
+    @staticmethod
+    def note(item: ReplayItem, placed: int) -> str:
+        """The archived number, when the timeline's differs ("" otherwise)."""
+        if item.revision is None or placed == item.revision:
+            return ""
+        if item.session is None:
+            return f"Revision {item.revision} of its session (a file without a session record)."
+        started = saved_at_text(item.session.started_at_ns)
+        return f"Revision {item.revision} of the watcher session started {started}."
+
+
 def log_replay(items: Iterable[ReplayItem], logger: PlanLoggerLike) -> ReplayCounts:
     """Log replay items through the live plan logger, on their original timelines.
 
     Plans are logged exactly as archived (the logger names the part from the result, as
-    it did live). An error archived without a revision (the file could not be read before
-    one was given) is logged at the part's latest revision so far, 0 before any.
+    it did live), each at its place on the ``revision`` timeline
+    (:class:`RevisionTimeline`) and its save time on ``saved_at``. An error archived
+    without a revision (the file could not be read before one was given) is logged at
+    the part's latest revision so far, 0 before any.
     """
     plans = errors = 0
-    latest: dict[str, int] = {}
+    timeline = RevisionTimeline()
+    parts: set[str] = set()
     for item in items:
+        placed = timeline.place(item.name, item.session, item.revision)
+        note = timeline.note(item, placed)
+        parts.add(item.name)
         if isinstance(item, ReplayPlan):
             logger.log_plan(
                 item.result,
-                revision=item.revision,
+                revision=placed,
                 saved_at_ns=item.saved_at_ns,
                 mesh=None,
                 previous=item.previous,
+                note=note,
             )
-            latest[item.name] = item.revision
             plans += 1
         else:
-            revision = item.revision if item.revision is not None else latest.get(item.name, 0)
             logger.log_error(
                 part_name=item.name,
                 path=item.path,
                 stage=item.stage,
                 # an archived message names its file; the error line names it already
                 message=item.message.removeprefix(f"{item.path}: "),
-                revision=revision,
+                revision=placed,
                 saved_at_ns=item.saved_at_ns,
+                note=note,
             )
-            latest[item.name] = revision
             errors += 1
-    return ReplayCounts(plans=plans, errors=errors, parts=len(latest))
+    return ReplayCounts(plans=plans, errors=errors, parts=len(parts))

@@ -234,6 +234,7 @@ class PlanLogger:
         saved_at_ns: int,
         mesh: Mesh | None = None,
         previous: dict[str, Any] | None = None,
+        note: str = "",
     ) -> None:
         """Log one revision of a part; flushed to every sink before returning.
 
@@ -244,6 +245,8 @@ class PlanLogger:
         saved_at_ns : the file's save time, ns since the Unix epoch (``saved_at``).
         mesh : (vertices (n, 3) float, faces (m, 3) int) in part coordinates, if known.
         previous : the part's previous result, for "what changed" in the summary.
+        note : a line under the summary's title (replay: the revision's number in its
+            session, when the timeline's differs).
 
         Raises
         ------
@@ -259,7 +262,12 @@ class PlanLogger:
         world_from_plane = part_from_plane(result)
         arrays = mesh_arrays(mesh) if mesh is not None else None
         summary = summary_markdown(
-            result, revision=revision, saved_at_ns=saved_at_ns, previous=previous, top_n=self.top_n
+            result,
+            revision=revision,
+            saved_at_ns=saved_at_ns,
+            previous=previous,
+            top_n=self.top_n,
+            note=note,
         )
         grips = grips_values(result)
         plan = plan_values(result)
@@ -314,6 +322,7 @@ class PlanLogger:
         message: str,
         revision: int,
         saved_at_ns: int,
+        note: str = "",
     ) -> None:
         """Log a revision that failed: an error line and a summary saying so.
 
@@ -340,6 +349,7 @@ class PlanLogger:
                 revision=revision,
                 saved_at_ns=saved_at_ns,
                 last_good=self._last_good.get(part),
+                note=note,
             )
             rec.log(paths.summary, rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN))
             self.recording.flush()

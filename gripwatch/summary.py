@@ -27,6 +27,10 @@ def saved_at_text(saved_at_ns: int) -> str:
     return when.strftime("%Y-%m-%d %H:%M:%S.") + f"{when.microsecond // 1000:03d} UTC"
 
 
+def _note(note: str) -> list[str]:
+    return [note, ""] if note else []
+
+
 def _num(value: Any, digits: int = 4, scale: float = 1.0) -> str:
     if value is None:
         return "–"
@@ -119,13 +123,16 @@ def summary_markdown(
     saved_at_ns: int,
     previous: Mapping[str, Any] | None = None,
     top_n: int = 5,
+    note: str = "",
 ) -> str:
-    """The summary of one revision (markdown). ``result`` is only read."""
+    """The summary of one revision (markdown). ``result`` is only read; ``note``, if
+    any, is a line under the title (a replay: the revision's number in its session)."""
     name = str((result.get("part") or {}).get("name") or "part")
     units = str(result.get("units", ""))
     grips = list(result.get("grips", []))
     change = compare(dict(previous) if previous is not None else None, dict(result))
-    lines = [f"# {name} · revision {revision}", "", f"saved {saved_at_text(saved_at_ns)}", ""]
+    lines = [f"# {name} · revision {revision}", "", *_note(note)]
+    lines += [f"saved {saved_at_text(saved_at_ns)}", ""]
     if grips:
         shown = min(top_n, len(grips))
         lines.append(
@@ -152,11 +159,13 @@ def error_markdown(
     revision: int,
     saved_at_ns: int,
     last_good: tuple[int, str] | None,
+    note: str = "",
 ) -> str:
     """The summary of a revision that failed; ``last_good`` = (revision, its summary)."""
     lines = [
         f"# {part_name} · revision {revision} failed",
         "",
+        *_note(note),
         f"saved {saved_at_text(saved_at_ns)}",
         "",
         f"**Error** while `{stage}`: {message}",

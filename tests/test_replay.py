@@ -197,3 +197,74 @@ def test_replay_counts_only_the_files_it_read(
         "replayed 3 plans and 0 errors of 1 part from 3 files (2 others not read, see the notes)\n"
     )
     assert len(err.splitlines()) == 2  # the two notes
+
+
+def test_revision_timeline_puts_each_session_after_the_last_by_hand() -> None:
+    from gripwatch.replay import RevisionTimeline, Session
+
+    a, b = Session("a" * 32, T0_NS), Session("b" * 32, T0_NS + 10**12)
+    t = RevisionTimeline()
+    # one session: as archived, gaps and all; an item without a revision at the latest
+    assert [t.place("x", a, r) for r in (1, 2, 4)] == [1, 2, 4]
+    assert t.place("x", a, None) == 4
+    # the next session counts from 1 again: it goes on after 4, its gap kept
+    assert [t.place("x", b, r) for r in (1, 3)] == [5, 7]
+    # another part has its own timeline
+    assert t.place("y", b, 1) == 1
+    # sessions numbered on already (revisions 3, 4 after 1, 2) stay as archived
+    t = RevisionTimeline()
+    assert [t.place("x", a, 1), t.place("x", a, 2), t.place("x", b, 3)] == [1, 2, 3]
+    # two sessions interleaved in archive order still never share a number
+    t = RevisionTimeline()
+    placed = [t.place("x", s, r) for s, r in ((a, 1), (b, 1), (a, 2), (b, 2))]
+    assert placed == [1, 2, 3, 4]
+    # a file without a session record is a session of its own
+    assert t.place("x", None, 1) == 5
+
+
+def test_replaying_two_watcher_sessions_shows_every_revision(tmp_path: Path) -> None:
+    """Each session counts from 1: replayed as archived, the second session's plans hid
+    the first's at the same numbers. Now they follow on, read back from a real .rrd,
+    and the summary says the number each had in its session."""
+    from rrd_readback import read_recording
+
+    from gripwatch.replay import log_replay
+    from gripwatch.rerun_log import PlanLogger
+    from gripwatch.sinks import Recording, SinkOptions
+    from gripwatch.summary import saved_at_text
+
+    r1, r2, _r3, r4 = trapezoid_revisions()
+    first, second = tmp_path / "first.mcap", tmp_path / "second.mcap"
+    with ArchiveWriter(first, session=session()) as w:
+        write_revisions(w, [r1, r2])
+    with ArchiveWriter(second, session=session()) as w:  # a restart: 1 and 2 again
+        write_revisions(w, [{**r4, "revision": 1}, {**r1, "revision": 2}])
+    archive = read_archive([first, second])
+    rrd = tmp_path / "replay.rrd"
+    with Recording(SinkOptions(rrd=str(rrd))) as recording:
+        counts = log_replay(iter_replay(archive), PlanLogger(recording))
+    assert (counts.plans, counts.errors, counts.parts) == (4, 0, 1)
+    recorded = read_recording(rrd)  # the sample results carry no part name: "part"
+    rows = recorded["/part/summary"]
+    text = {r["revision"]: r["TextDocument:text"][0] for r in rows}
+    assert sorted(text) == [1, 2, 3, 4]
+    started = saved_at_text(archive.sessions[1].started_at_ns)
+    for placed, in_session in ((3, 1), (4, 2)):
+        assert text[placed].startswith(
+            f"# part · revision {placed}\n\n"
+            f"Revision {in_session} of the watcher session started {started}.\n"
+        ), text[placed]
+    assert "Revision" not in text[1].split("\n")[2] and "Revision" not in text[2]
+    # each place holds its own plan, compared with the one before it across the restart
+    since = {i: next(line for line in t.splitlines() if line.startswith("**Since"))
+             for i, t in text.items()}
+    assert since == {
+        1: "**Since the previous revision**: first revision",
+        2: "**Since the previous revision**: gained 1 grip; lost 2 grips; "
+           "best mu_required 0 → 0.0125 (worse)",
+        3: "**Since the previous revision**: gained 2 grips; lost 1 grip; "
+           "best mu_required 0.0125 → 0 (better)",
+        4: "**Since the previous revision**: gained 2 grips; lost 2 grips",
+    }
+    plans = {r["revision"]: r for r in recorded["/part/plan"]}
+    assert sorted(plans) == [1, 2, 3, 4]
