@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -30,12 +31,13 @@ class Watcher:
     def __init__(
         self, folder: Path, recordings: Path, *extra: str, group: bool = False,
         unset: tuple[str, ...] = (), preexec: Callable[[], None] | None = None,
+        prefix: tuple[str, ...] = (),
     ) -> None:
         env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
         for name in unset:
             env.pop(name, None)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings",
+            [*prefix, sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings",
              str(recordings), *extra],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO,
             start_new_session=group,  # its own process group, as under a service manager
@@ -221,3 +223,39 @@ def test_recordings_that_cannot_be_a_folder_are_a_one_line_error(
                else "cannot create folder: Not a directory")
     assert done.stderr.strip() == f"gripwatch: {tmp_path / recordings}: {problem}"
     assert (tmp_path / "a-file").read_text() == "not a folder"
+
+
+def without_permission_override() -> tuple[str, ...]:
+    """A command prefix under which file permissions hold: root reads any folder unless
+    it drops its override capabilities (setpriv, util-linux); others need nothing."""
+    if os.geteuid() != 0:
+        return ()
+    setpriv = shutil.which("setpriv")
+    if setpriv is None:
+        pytest.fail("as root this test needs setpriv (util-linux) to make a folder unreadable")
+    return (setpriv, "--bounding-set=-dac_override,-dac_read_search", "--inh-caps=-all")
+
+
+def test_a_subfolder_that_cannot_be_listed_is_said_once_and_the_rest_is_watched(
+    tmp_path: Path,
+) -> None:
+    """os.walk skips a folder it cannot list without a word: its parts were silently not
+    watched."""
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    secret = folder / "secret"
+    secret.mkdir(parents=True)
+    (secret / "hidden.geojson").write_bytes(square(2))
+    (folder / "open.geojson").write_bytes(square(3))
+    secret.chmod(0)
+    try:
+        w = Watcher(folder, rec, prefix=without_permission_override())
+        w.wait_line("open r1:")
+        write_atomic(folder / "later.geojson", square(4))  # and the watcher goes on
+        w.wait_line("later r1:")
+        status, err = w.finish(signal.SIGTERM)
+    finally:
+        secret.chmod(0o755)
+    assert status == 0, err
+    assert [line for line in w.lines if "secret" in line or "hidden" in line] == [
+        "cannot look into secret/: Permission denied; its parts are not watched"
+    ]

@@ -18,7 +18,7 @@ A symbolic link is followed only when its target lies inside the watched folder.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
 from pathlib import Path, PurePosixPath
@@ -135,10 +135,22 @@ class PathRules:
             return key, f"ignored {key}: it links to {outside}, outside the watched folder"
         return None
 
-    def walk(self, under: str = "") -> Iterator[str]:
-        """Keys of the watched files under the directory ``under`` (links not descended)."""
+    def walk(
+        self, under: str = "", *, unreadable: Callable[[str, str], None] | None = None
+    ) -> Iterator[str]:
+        """Keys of the watched files under the directory ``under`` (links not descended).
+
+        A folder that cannot be listed (no permission) is passed to ``unreadable`` as
+        (its key, the reason); os.walk would skip it without a word.
+        """
         top = self.path_of(under) if under else self.root
-        for dirpath, dirnames, filenames in os.walk(top, followlinks=False):
+
+        def refused(exc: OSError) -> None:
+            dkey = self.dir_key(exc.filename) if exc.filename is not None else None
+            if unreadable is not None and dkey is not None:
+                unreadable(dkey, exc.strerror or type(exc).__name__)
+
+        for dirpath, dirnames, filenames in os.walk(top, onerror=refused, followlinks=False):
             dkey = self.dir_key(dirpath)
             if dkey is None:
                 dirnames[:] = []

@@ -314,13 +314,21 @@ class WatchService:
                 self._scan("", now, vanish_missing=True)
 
     def _scan(self, under: str, now: float, *, vanish_missing: bool = False) -> None:
-        found = set(self.rules.walk(under))
+        found = set(self.rules.walk(under, unreadable=self._unreadable))
         for key in sorted(found):
             self.decider.notice(key, Change.SEEN, now)
         if vanish_missing:
             for key in self.decider.tracked():
                 if key not in found:
                     self.decider.notice(key, Change.VANISHED, now)
+
+    def _unreadable(self, dkey: str, reason: str) -> None:
+        """A folder the scan could not list: said once, as a file that cannot be looked at."""
+        if f"{dkey}/" not in self._noted_unseen:
+            self._noted_unseen.add(f"{dkey}/")
+            where = f"{dkey}/" if dkey else "the watched folder"
+            text = f"cannot look into {where}: {reason}; its parts are not watched"
+            self._send("note", NoteRecord(dkey, text))
 
     # -- looks -------------------------------------------------------------------------
 
