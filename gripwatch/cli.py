@@ -12,9 +12,11 @@ import importlib
 import select
 import sys
 from collections.abc import Sequence
+from typing import TextIO, cast
 
 from gripwatch import __version__
 from gripwatch.errors import GripwatchError
+from gripwatch.stdout_guard import GuardedStdout
 
 __all__ = ["main", "build_parser"]
 
@@ -75,11 +77,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
+    guard = GuardedStdout(sys.stdout)  # a full disk under `> out.json`: one line
+    sys.stdout = cast(TextIO, guard)
     try:
-        return int(args._run(args))
+        status = int(args._run(args))
     except GripwatchError as exc:
         print(f"gripwatch: {exc}", file=sys.stderr)
-        return 2
+        status = 2
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:
@@ -88,6 +92,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         # the reader of our output went away (e.g. `| head`): not an error of ours
         sys.stderr.close()
         return 0
+    finally:
+        sys.stdout = guard.stream
+    if guard.error is not None:
+        print(f"gripwatch: {guard.error}", file=sys.stderr)
+        return 2
+    return status
 
 
 def _stdout_gone() -> bool:

@@ -278,3 +278,30 @@ def test_a_file_saved_at_the_epoch_keeps_that_time(tmp_path: Path) -> None:
     mcap = tmp_path / "p.mcap"
     assert main(["plan", str(part), "--json", "--mcap", str(mcap)]) == 0
     assert [p.saved_at_ns for p in read_archive([mcap]).plans] == [0]
+
+
+@pytest.mark.parametrize("as_json", [False, True])
+def test_stdout_on_a_full_disk_is_one_line_and_the_files_are_still_written(
+    tmp_path: Path, as_json: bool
+) -> None:
+    """``gripwatch plan ... > out.json`` on a full disk (/dev/full): before, a traceback
+    from print with status 1, and the parts after the first were never planned."""
+    import subprocess
+    import sys
+
+    full = Path("/dev/full")
+    if not full.exists():
+        pytest.fail("this test needs /dev/full (Linux)")
+    second = tmp_path / "bracket2.geojson"
+    second.write_bytes(EXAMPLE.read_bytes())
+    mcap = tmp_path / "f.mcap"
+    cmd = [sys.executable, "-m", "gripwatch", "plan", str(EXAMPLE), str(second),
+           "--mcap", str(mcap), *(["--json"] if as_json else [])]
+    with full.open("w") as out:
+        proc = subprocess.run(cmd, stdout=out, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [
+        f"wrote {mcap}",
+        "gripwatch: standard output: cannot be written: No space left on device",
+    ]
+    assert sorted(p.name for p in read_archive([mcap]).plans) == ["bracket", "bracket2"]
