@@ -63,7 +63,7 @@ class RrdPump:
         self.option = option
         self.error: SinkError | None = None
         try:
-            self._file = open(path, "wb", buffering=0)  # noqa: SIM115 - closed by close()
+            self._file = open(path, "wb", buffering=0)  # noqa: SIM115 - closed by the thread
         except OSError as exc:
             raise SinkError(option, str(path), f"cannot be written: {exc.strerror}") from exc
         self._read_fd, self._write_fd = os.pipe()
@@ -72,6 +72,7 @@ class RrdPump:
             with contextlib.suppress(OSError):  # a lower system limit: the default size
                 fcntl.fcntl(self._write_fd, set_size, _PIPE_BYTES)
         self._lock = threading.Lock()  # held while bytes read from the pipe are written
+        self._done = False  # the thread has ended: file and pipe closed
         self._thread = threading.Thread(target=self._run, name="gripwatch-rrd", daemon=True)
         self._thread.start()
 
@@ -89,30 +90,44 @@ class RrdPump:
         """Wait until every byte rerun has written is in the file (or dropped after an
         error), at most ``timeout_s``."""
         deadline = time.monotonic() + timeout_s
-        while self._thread.is_alive():
+        while True:
             with self._lock:  # the pipe is empty and nothing read from it is unwritten
-                if self._pending() == 0:
+                if self._done or self._pending() == 0:
                     return
             if time.monotonic() > deadline:
                 return
             time.sleep(_POLL_S)
 
     def close(self, timeout_s: float) -> None:
-        """After rerun closed its end: write what is left, close the file."""
+        """After rerun closed its end: wait up to ``timeout_s`` for the rest to be written.
+        The thread closes the file and the pipe when rerun's end is closed, so nothing
+        leaks even when that comes later."""
         self.release()
         self._thread.join(timeout_s)
-        if not self._thread.is_alive():
-            os.close(self._read_fd)
-        with contextlib.suppress(OSError):
-            self._file.close()
 
     def _pending(self) -> int:
         raw = fcntl.ioctl(self._read_fd, termios.FIONREAD, b"\0\0\0\0")
         return int(struct.unpack("i", raw)[0])
 
     def _run(self) -> None:
+        try:
+            self._pump()
+        except BaseException as exc:  # nobody reading the pipe would stall rerun for ever
+            self._fail(f"cannot be written: {type(exc).__name__}: {exc}")
+            self._discard()
+        finally:
+            with self._lock:
+                self._done = True
+                with contextlib.suppress(OSError):
+                    self._file.close()
+                with contextlib.suppress(OSError):
+                    os.close(self._read_fd)
+
+    def _pump(self) -> None:
+        poller = select.poll()  # not select(): it refuses descriptors past 1023
+        poller.register(self._read_fd, select.POLLIN)
         while True:
-            select.select([self._read_fd], [], [])
+            poller.poll()
             with self._lock:
                 pending = self._pending()
                 if pending == 0:  # readable with nothing in it: rerun closed its end
@@ -123,10 +138,19 @@ class RrdPump:
                 try:
                     self._move(pending)
                 except OSError as exc:
-                    problem = f"cannot be written: {exc.strerror}"
-                    self.error = SinkError(self.option, str(self.path), problem)
-                    with contextlib.suppress(OSError):
-                        self._file.close()
+                    self._fail(f"cannot be written: {exc.strerror}")
+
+    def _fail(self, problem: str) -> None:
+        if self.error is None:
+            self.error = SinkError(self.option, str(self.path), problem)
+        with contextlib.suppress(OSError):
+            self._file.close()
+
+    def _discard(self) -> None:
+        """Read the rest of the stream and drop it, until rerun closes its end."""
+        with contextlib.suppress(OSError):
+            while os.read(self._read_fd, 1 << 16):
+                pass
 
     def _move(self, count: int) -> None:
         """``count`` bytes from the pipe into the file; in the kernel where it can."""

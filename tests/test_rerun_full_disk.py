@@ -111,3 +111,39 @@ def test_a_watcher_whose_rrd_fills_the_disk_keeps_planning_and_archiving(
     )
     assert cut.returncode == 2
     assert cut.stderr.splitlines()[-1] == f"gripwatch: --rrd '{replayed}': {TOO_LARGE}"
+
+
+_MANY_FDS = r"""
+import json, os, resource, sys
+from pathlib import Path
+sys.path.insert(0, sys.argv[2])
+from rrd_readback import load_result
+from gripwatch.rerun_log import PlanLogger
+from gripwatch.sinks import Recording, SinkOptions
+
+soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+resource.setrlimit(resource.RLIMIT_NOFILE, (min(hard, 4096), hard))
+held = [os.open(os.devnull, os.O_RDONLY) for _ in range(1100)]
+out = Path(sys.argv[1])
+with Recording(SinkOptions(rrd=str(out))) as recording:
+    PlanLogger(recording).log_plan(load_result("rectangle"), revision=1, saved_at_ns=1)
+print(json.dumps({"size": out.stat().st_size, "error": str(recording.file_error),
+                  "max_fd": max(held)}))
+"""
+
+
+def test_the_pump_works_with_descriptors_past_1023(tmp_path: Path) -> None:
+    """select() refuses a descriptor past 1023: the pump's thread died, and every flush
+    waited its 5 s, the file stayed empty and closing the recording waited for ever."""
+    import json
+
+    out = tmp_path / "many.rrd"
+    proc = subprocess.run(
+        [sys.executable, "-c", _MANY_FDS, str(out), str(REPO / "tests")],
+        capture_output=True, text=True, timeout=60, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout)
+    assert got["max_fd"] > 1024
+    assert got["error"] == "None" and got["size"] == out.stat().st_size > 1000
+    assert proc.stderr == ""
