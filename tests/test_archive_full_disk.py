@@ -74,12 +74,11 @@ def test_a_full_archive_disk_is_said_once_and_archiving_resumes_in_a_new_file(
     assert summary.statistics.message_count == 1 + 3  # its session message, 3 errors
 
     # said once when it failed (not again for each record lost), once when it resumed
-    lost = 20 - kept
     assert out["notes"] == [
         f"{first}: cannot write: File too large; the watcher goes on, and archives again "
         "when a new file can be written",
-        f"archiving again in {second}; "
-        f"{'1 record was' if lost == 1 else f'{lost} records were'} not archived",
+        f"archiving again in {second}; what happened since the failure is not in the "
+        "archive",
     ]
     assert out["notes_after"] == [0] * kept + [1] * (20 - kept) + [2, 2, 2]
     # both files of the session are read together, with a note on the one cut short
@@ -158,6 +157,54 @@ def test_a_failure_the_flusher_found_is_said_before_archiving_resumes(tmp_path: 
     assert out["notes"] == [
         f"{first}: cannot write: File too large; the watcher goes on, and archives again "
         "when a new file can be written",
-        f"archiving again in {second}; 1 record was not archived",
+        f"archiving again in {second}; what happened since the failure is not in the "
+        "archive",
     ]
     assert [e.name for e in read_archive([Path(second)]).errors] == ["p1"]
+    assert read_archive([Path(first)]).events == []  # they were in the chunk that failed
+
+
+_CLOSE_CHILD = _FLUSHER_CHILD.split("def error(i):")[0] + r"""
+output.close()
+print(json.dumps({"notes": notes, "background": failed_in_background,
+                  "paths": [str(p) for p in writer.paths]}))
+"""
+
+
+def test_a_failure_the_flusher_found_after_the_last_record_is_said_at_the_end(
+    tmp_path: Path,
+) -> None:
+    """No record came after the failed flush: the session ended without a word of it."""
+    proc = subprocess.run(
+        [sys.executable, "-c", _CLOSE_CHILD, str(tmp_path)],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    (first,) = out["paths"]
+    assert out["background"]
+    assert out["notes"] == [
+        f"{first}: cannot write: File too large; the session's last records are not archived"
+    ]
+
+
+_NO_ROOM_CHILD = _CHILD.replace("range(23)", "range(3)").replace(
+    "    if i == 20:\n        now[0] = ArchiveOutput.RESUME_EVERY_S",
+    "    now[0] = i * ArchiveOutput.RESUME_EVERY_S  # a new file is tried for each record",
+)
+
+
+def test_new_files_with_no_room_for_a_record_are_not_said_each_time(tmp_path: Path) -> None:
+    """Room for a new file's session message, none for a record: the failure is said
+    once, not 'archiving again' and the failure anew every 10 s."""
+    proc = subprocess.run(
+        [sys.executable, "-c", _NO_ROOM_CHILD, str(tmp_path), "17000"],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert len(out["paths"]) == 3  # the first, and a new one tried for each later record
+    assert out["notes"] == [
+        f"{out['paths'][0]}: cannot write: File too large; the watcher goes on, and "
+        "archives again when a new file can be written"
+    ]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from gripwatch.archive.errors import ArchiveError
@@ -17,9 +18,9 @@ class ArchiveOutput(Output):
 
     A write that fails (a full disk) does not stop the watcher. ``notify`` says so once,
     the records that follow are not archived, and every ``RESUME_EVERY_S`` a new file of
-    the session is tried; once one can be written, ``notify`` says where archiving goes
-    on and how many records were not archived. Everything archived before the failure
-    stays readable.
+    the session is tried; once a record is archived in one, ``notify`` says where
+    archiving goes on. Everything archived before the failure stays readable; events
+    still in memory when it happened (``flush_interval_s``) are lost with it.
     """
 
     RESUME_EVERY_S = 10.0
@@ -33,7 +34,6 @@ class ArchiveOutput(Output):
         self.writer = writer
         self.notify = notify
         self._clock = clock
-        self._lost = 0  # records not archived since the failure
         self._next_try = 0.0
         self._said_failure = False
 
@@ -71,23 +71,31 @@ class ArchiveOutput(Output):
         )
 
     def close(self) -> None:
-        if self.writer.failure is not None and self._lost:
-            self._say(f"{_records(self._lost)} of this session not archived")
+        if self.writer.failure is not None and not self._said_failure:
+            # found by the writer's flusher after the last record: nothing said it yet
+            self._say(f"{self.writer.failure}; the session's last records are not archived")
         self.writer.close()
 
     def _archive(self, write: Callable[..., None], *args: Any, **kwargs: Any) -> None:
+        resumed: Path | None = None
         if self.writer.failure is not None:  # found by this output or the writer's flusher
             self._failed()
-            if not self._resumed():
-                self._lost += 1
+            resumed = self._resume()
+            if resumed is None:
                 return
         try:
             write(*args, **kwargs)
         except ArchiveError:
             if self.writer.failure is None:
                 raise  # not the disk but the record: a bug, to be seen
-            self._lost += 1
-            self._failed()
+            self._failed()  # said once: a new file that fails at once is not said again
+            return
+        if resumed is not None:
+            self._said_failure = False
+            self._say(
+                f"archiving again in {resumed}; what happened since the failure is not "
+                "in the archive"
+            )
 
     def _failed(self) -> None:
         """Say the failure, once, and wait before the first try of a new file."""
@@ -100,26 +108,20 @@ class ArchiveOutput(Output):
             "a new file can be written"
         )
 
-    def _resumed(self) -> bool:
+    def _resume(self) -> Path | None:
+        """The session's next file, if it is time to try one and it can be started."""
         if self._clock() < self._next_try:
-            return False
+            return None
         self._next_try = self._clock() + self.RESUME_EVERY_S
         try:
-            path = self.writer.resume()
+            path: Path = self.writer.resume()
         except ArchiveError:
-            return False
-        self._say(f"archiving again in {path}; {_records(self._lost)} not archived")
-        self._lost = 0
-        self._said_failure = False
-        return True
+            return None
+        return path
 
     def _say(self, text: str) -> None:
         if self.notify is not None:
             self.notify(text)
-
-
-def _records(n: int) -> str:
-    return "1 record was" if n == 1 else f"{n} records were"
 
 
 class RerunOutput(Output):
