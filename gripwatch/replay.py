@@ -184,15 +184,18 @@ class RevisionTimeline:
 
     def __init__(self) -> None:
         self._latest: dict[str, int] = {}  # per part: the last place given
-        self._offset: dict[str, tuple[str | None, int]] = {}  # per part: session, offset
+        self._offset: dict[str, tuple[str, int]] = {}  # per part: its session, the offset
 
-    def place(self, name: str, session: Session | None, revision: int | None) -> int:
+    def place(
+        self, name: str, session: Session | None, revision: int | None, file: Path | None = None
+    ) -> int:
         """The timeline's revision for an item; one without a revision (a file that could
-        not be read before it got one) at the part's latest, 0 before any."""
+        not be read before it got one) at the part's latest, 0 before any. Items of a
+        ``file`` without a session message count as a session of their own."""
         latest = self._latest.get(name, 0)
         if revision is None:
             return latest
-        key = session.session_id if session is not None else None
+        key = session.session_id if session is not None else f"file {file}"
         known = self._offset.get(name)
         if known is None or known[0] != key:  # the part's first item of this session
             offset = 0 if known is None else max(0, latest + 1 - revision)
@@ -225,7 +228,7 @@ def log_replay(items: Iterable[ReplayItem], logger: PlanLoggerLike) -> ReplayCou
     timeline = RevisionTimeline()
     parts: set[str] = set()
     for item in items:
-        placed = timeline.place(item.name, item.session, item.revision)
+        placed = timeline.place(item.name, item.session, item.revision, item.file)
         note = timeline.note(item, placed)
         parts.add(item.name)
         if isinstance(item, ReplayPlan):

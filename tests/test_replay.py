@@ -220,6 +220,9 @@ def test_revision_timeline_puts_each_session_after_the_last_by_hand() -> None:
     assert placed == [1, 2, 3, 4]
     # a file without a session record is a session of its own
     assert t.place("x", None, 1) == 5
+    t = RevisionTimeline()
+    one, two = Path("one.mcap"), Path("two.mcap")
+    assert [t.place("z", None, r, f) for r, f in ((1, one), (2, one), (1, two))] == [1, 2, 3]
 
 
 def test_replaying_two_watcher_sessions_shows_every_revision(tmp_path: Path) -> None:

@@ -259,3 +259,22 @@ def test_a_subfolder_that_cannot_be_listed_is_said_once_and_the_rest_is_watched(
     assert [line for line in w.lines if "secret" in line or "hidden" in line] == [
         "cannot look into secret/: Permission denied; its parts are not watched"
     ]
+
+
+def test_a_folder_gone_before_it_is_scanned_is_not_said_unreadable(tmp_path: Path) -> None:
+    """An exporter's scratch folder, made and removed at once: the scan of a new folder
+    that is already gone is no folder the watcher cannot look into."""
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    folder.mkdir()
+    w = Watcher(folder, rec)
+    w.wait_line("watching ")
+    for i in range(30):
+        scratch = folder / f"tmp{i}"
+        scratch.mkdir()
+        (scratch / "x.geojson").write_bytes(square(1))
+        shutil.rmtree(scratch)
+    write_atomic(folder / "after.geojson", square(2))
+    w.wait_line("after r1:")
+    status, err = w.finish(signal.SIGTERM)
+    assert status == 0, err
+    assert [line for line in w.lines if "cannot look" in line] == []

@@ -146,6 +146,8 @@ class PathRules:
         top = self.path_of(under) if under else self.root
 
         def refused(exc: OSError) -> None:
+            if isinstance(exc, FileNotFoundError | NotADirectoryError):
+                return  # gone (or replaced) since its parent was listed: nothing to say
             dkey = self.dir_key(exc.filename) if exc.filename is not None else None
             if unreadable is not None and dkey is not None:
                 unreadable(dkey, exc.strerror or type(exc).__name__)

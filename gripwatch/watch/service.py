@@ -314,7 +314,9 @@ class WatchService:
                 self._scan("", now, vanish_missing=True)
 
     def _scan(self, under: str, now: float, *, vanish_missing: bool = False) -> None:
-        found = set(self.rules.walk(under, unreadable=self._unreadable))
+        refused: list[tuple[str, str]] = []
+        found = set(self.rules.walk(under, unreadable=lambda *r: refused.append(r)))
+        self._say_unreadable(under, refused)
         for key in sorted(found):
             self.decider.notice(key, Change.SEEN, now)
         if vanish_missing:
@@ -322,13 +324,20 @@ class WatchService:
                 if key not in found:
                     self.decider.notice(key, Change.VANISHED, now)
 
-    def _unreadable(self, dkey: str, reason: str) -> None:
-        """A folder the scan could not list: said once, as a file that cannot be looked at."""
-        if f"{dkey}/" not in self._noted_unseen:
-            self._noted_unseen.add(f"{dkey}/")
-            where = f"{dkey}/" if dkey else "the watched folder"
-            text = f"cannot look into {where}: {reason}; its parts are not watched"
-            self._send("note", NoteRecord(dkey, text))
+    def _say_unreadable(self, under: str, refused: list[tuple[str, str]]) -> None:
+        """The folders a scan could not list, each said once while it stays so: one that
+        was listed again is said again if it is refused later."""
+        inside = f"{under}/" if under else ""
+        now_refused = {f"{dkey}/" for dkey, _ in refused}
+        for noted in [k for k in self._noted_unseen if k.endswith("/")]:
+            if noted.startswith(inside) and noted not in now_refused:
+                self._noted_unseen.discard(noted)
+        for dkey, reason in refused:
+            if f"{dkey}/" not in self._noted_unseen:
+                self._noted_unseen.add(f"{dkey}/")
+                where = f"{dkey}/" if dkey else "the watched folder"
+                text = f"cannot look into {where}: {reason}; its parts are not watched"
+                self._send("note", NoteRecord(dkey, text))
 
     # -- looks -------------------------------------------------------------------------
 
