@@ -8,7 +8,9 @@ Each subcommand lives in its own module under ``gripwatch.commands`` with two fu
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import select
 import sys
 from collections.abc import Sequence
@@ -77,19 +79,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
+    if sys.stdout is None:  # closed (`>&-`) or absent: print() writes nowhere, as before
+        return _run(args)
     guard = GuardedStdout(sys.stdout)  # a full disk under `> out.json`: one line
     sys.stdout = cast(TextIO, guard)
     try:
-        status = int(args._run(args))
-    except GripwatchError as exc:
-        print(f"gripwatch: {exc}", file=sys.stderr)
-        status = 2
-    except KeyboardInterrupt:
-        return 130
+        status = _run(args)
+        guard.flush()  # what the command left in the buffer fails here, not at exit
     except BrokenPipeError:
         if not _stdout_gone():
             raise  # another pipe broke (a bug): its traceback, not a silent exit 0
-        # the reader of our output went away (e.g. `| head`): not an error of ours
+        # the reader of our output went away (e.g. `| head`): not an error of ours; what
+        # is still buffered goes to the null device, so the exit's flush cannot fail
+        _stdout_to_null()
         sys.stderr.close()
         return 0
     finally:
@@ -98,6 +100,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"gripwatch: {guard.error}", file=sys.stderr)
         return 2
     return status
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The command's status; a known error as its one line on stderr and status 2."""
+    try:
+        return int(args._run(args))
+    except GripwatchError as exc:
+        print(f"gripwatch: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+def _stdout_to_null() -> None:
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
 
 
 def _stdout_gone() -> bool:

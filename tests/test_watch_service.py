@@ -564,3 +564,30 @@ def test_a_part_deleted_while_it_is_planned_is_said_deleted_after_its_plan(
     said = [(type(r).__name__, getattr(r, "kind", None)) for r in out.order
             if isinstance(r, EventRecord | PlanRecord)]
     assert said == [("EventRecord", "created"), ("PlanRecord", None), ("EventRecord", "deleted")]
+
+
+def test_unreadable_folders_are_said_once_while_they_stay_so(tmp_path: Path) -> None:
+    """The scans' findings by hand (as root, permissions refuse nothing to make them):
+    a folder is said once; while the watched folder itself cannot be listed the notes
+    under it are kept; a folder listed again is said again when it is refused later."""
+    out = Collect()
+    svc = service(tmp_path, out)
+    denied = "Permission denied"
+    for under, refused in (
+        ("", [("secret", denied)]),
+        ("", [("secret", denied)]),  # still so: not said again
+        ("", [("", denied)]),  # the root refused: nothing under it was listed
+        ("", [("secret", denied)]),  # the root is back, secret/ never was: not said again
+        ("", []),  # secret/ listed again
+        ("", [("secret", denied)]),  # and refused anew: said
+        ("a", [("a/b", denied)]),  # a scan of a subfolder
+        ("a", []),
+        ("", [("secret", denied)]),  # a scan of a/ forgets only what is under a/
+    ):
+        svc._say_unreadable(under, refused)
+    assert [n.text for n in out.notes] == [
+        "cannot look into secret/: Permission denied; its parts are not watched",
+        "cannot look into the watched folder: Permission denied; its parts are not watched",
+        "cannot look into secret/: Permission denied; its parts are not watched",
+        "cannot look into a/b/: Permission denied; its parts are not watched",
+    ]

@@ -329,9 +329,10 @@ class WatchService:
         was listed again is said again if it is refused later."""
         inside = f"{under}/" if under else ""
         now_refused = {f"{dkey}/" for dkey, _ in refused}
-        for noted in [k for k in self._noted_unseen if k.endswith("/")]:
-            if noted.startswith(inside) and noted not in now_refused:
-                self._noted_unseen.discard(noted)
+        if f"{under}/" not in now_refused:  # else nothing under it was listed: keep all
+            for noted in [k for k in self._noted_unseen if k.endswith("/")]:
+                if noted.startswith(inside) and noted not in now_refused:
+                    self._noted_unseen.discard(noted)
         for dkey, reason in refused:
             if f"{dkey}/" not in self._noted_unseen:
                 self._noted_unseen.add(f"{dkey}/")
