@@ -21,6 +21,14 @@ from gripwatch.archive import read_archive
 
 REPO = Path(__file__).resolve().parents[1]
 
+
+def run_child(script: str, *argv: str) -> subprocess.CompletedProcess[str]:
+    """``script`` in a new interpreter (a file size limit must not touch the tests')."""
+    return subprocess.run(
+        [sys.executable, "-c", script, *argv],
+        capture_output=True, text=True, timeout=120, cwd=REPO,
+    )
+
 _CHILD = r"""
 import json, os, resource, signal, sys
 from pathlib import Path
@@ -52,10 +60,7 @@ print(json.dumps({"notes": notes, "notes_after": notes_after,
 def test_a_full_archive_disk_is_said_once_and_archiving_resumes_in_a_new_file(
     tmp_path: Path,
 ) -> None:
-    proc = subprocess.run(
-        [sys.executable, "-c", _CHILD, str(tmp_path), "60000"],
-        capture_output=True, text=True, timeout=120, cwd=REPO,
-    )
+    proc = run_child(_CHILD, str(tmp_path), "60000")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     first, second = (Path(p) for p in out["paths"])
@@ -93,10 +98,7 @@ def test_an_archive_that_cannot_be_started_is_one_line_and_leaves_no_file(
     """The session message and schemas (some 15 kB) do not fit: before, a traceback
     with status 1 and an empty file that the next try with the same name refused."""
     target = tmp_path / "out.mcap"
-    proc = subprocess.run(
-        [sys.executable, "-c", _LIMITED_PLAN, str(target)],
-        capture_output=True, text=True, timeout=120, cwd=REPO,
-    )
+    proc = run_child(_LIMITED_PLAN, str(target))
     assert proc.returncode == 2
     assert proc.stderr == f"gripwatch: {target}: cannot write: File too large\n"
     assert proc.stdout == ""  # refused before any planning
@@ -146,10 +148,7 @@ print(json.dumps({"notes": notes, "calls": calls, "background": failed_in_backgr
 def test_a_failure_the_flusher_found_is_said_before_archiving_resumes(tmp_path: Path) -> None:
     """Events wait in memory; the background flush that fails raises in no call. The
     next record must say the failure, not resume as if nothing had been lost."""
-    proc = subprocess.run(
-        [sys.executable, "-c", _FLUSHER_CHILD, str(tmp_path)],
-        capture_output=True, text=True, timeout=120, cwd=REPO,
-    )
+    proc = run_child(_FLUSHER_CHILD, str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert out["background"] and out["calls"] == 0
@@ -175,10 +174,7 @@ def test_a_failure_the_flusher_found_after_the_last_record_is_said_at_the_end(
     tmp_path: Path,
 ) -> None:
     """No record came after the failed flush: the session ended without a word of it."""
-    proc = subprocess.run(
-        [sys.executable, "-c", _CLOSE_CHILD, str(tmp_path)],
-        capture_output=True, text=True, timeout=120, cwd=REPO,
-    )
+    proc = run_child(_CLOSE_CHILD, str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     (first,) = out["paths"]
@@ -197,10 +193,7 @@ _NO_ROOM_CHILD = _CHILD.replace("range(23)", "range(3)").replace(
 def test_new_files_with_no_room_for_a_record_are_not_said_each_time(tmp_path: Path) -> None:
     """Room for a new file's session message, none for a record: the failure is said
     once, not 'archiving again' and the failure anew every 10 s."""
-    proc = subprocess.run(
-        [sys.executable, "-c", _NO_ROOM_CHILD, str(tmp_path), "17000"],
-        capture_output=True, text=True, timeout=120, cwd=REPO,
-    )
+    proc = run_child(_NO_ROOM_CHILD, str(tmp_path), "17000")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
     assert len(out["paths"]) == 3  # the first, and a new one tried for each later record
