@@ -96,8 +96,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     finally:
         sys.stdout = guard.stream
-    if guard.error is not None:
-        print(f"gripwatch: {guard.error}", file=sys.stderr)
+    if guard.error is not None:  # said on stderr when it happened
         return 2
     return status
 

@@ -2,16 +2,17 @@
 full disk.
 
 A write to stdout that fails (not a reader gone away: that is ``BrokenPipeError``, handled
-by the commands) is kept as :class:`StdoutError`, and stdout then points at the null
-device: the command goes on and still writes the files it was asked for (as when the
-reader of a pipe goes away), the interpreter's last flush prints no second error, and the
-CLI ends with the error in one line and status 2.
+by the commands) is said at once in one line on stderr and kept as :class:`StdoutError`,
+and stdout then points at the null device: the command goes on and still writes the
+files it was asked for (as when the reader of a pipe goes away), the interpreter's last
+flush prints no second error, and the CLI ends with status 2.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import sys
 from typing import Any, TextIO
 
 from gripwatch.errors import GripwatchError
@@ -56,6 +57,9 @@ class GuardedStdout:
     def _fail(self, exc: OSError) -> None:
         if self.error is None:
             self.error = StdoutError(exc.strerror or type(exc).__name__)
+            # said at once: a watcher goes on for hours after its first line
+            with contextlib.suppress(OSError, ValueError, AttributeError):
+                print(f"gripwatch: {self.error}", file=sys.stderr, flush=True)
         with contextlib.suppress(OSError, ValueError, AttributeError):
             null = os.open(os.devnull, os.O_WRONLY)
             os.dup2(null, self.stream.fileno())

@@ -300,8 +300,8 @@ def test_stdout_on_a_full_disk_is_one_line_and_the_files_are_still_written(
     with full.open("w") as out:
         proc = subprocess.run(cmd, stdout=out, stderr=subprocess.PIPE, text=True, timeout=120)
     assert proc.returncode == 2
-    assert proc.stderr.splitlines() == [
-        f"wrote {mcap}",
-        "gripwatch: standard output: cannot be written: No space left on device",
-    ]
+    # said when it happened: at the first part's table, or at the JSON printed at the end
+    said = "gripwatch: standard output: cannot be written: No space left on device"
+    wrote = f"wrote {mcap}"
+    assert proc.stderr.splitlines() == ([wrote, said] if as_json else [said, wrote])
     assert sorted(p.name for p in read_archive([mcap]).plans) == ["bracket", "bracket2"]
