@@ -41,7 +41,6 @@ from planner.slice_model import SliceModel
 __all__ = [
     "Pinch",
     "PinchLayout",
-    "blockers_of",
     "pinch_groups",
     "pinch_layout",
     "shared_wedges",
@@ -196,16 +195,18 @@ class Pinch:
 
 @dataclass(frozen=True, slots=True)
 class PinchLayout:
-    """The blockers' edge table with its pinches: what ``blockers_of`` returns, and the
-    material at each pinch for the contacts lying there (``planner.plan_context``)."""
+    """The plan's blockers with its pinches: the material at each pinch for the contacts
+    lying there (``planner.plan_context``)."""
 
     blockers: Blockers
     pinches: tuple[Pinch, ...]
 
 
 def pinch_layout(model: SliceModel, next_edge: IntArray, tol: float) -> PinchLayout:
-    """The plan's blockers (see ``blockers_of``) and its pinches whose material is shared
-    out exactly (a group ``shared_wedges`` leaves alone has no ``Pinch``)."""
+    """The plan's blockers: the slice's edges (split at pinches) and vertices (with the
+    split points), their wedges shared at pinches, and each edge's next one along its
+    ring for the certificate's runs, none across a pinch; and its pinches whose material
+    is shared out exactly (a group ``shared_wedges`` leaves alone has no ``Pinch``)."""
     table = _split_table(model, next_edge, tol)
     polygon_of = np.array([r.polygon_id for r in model.rings], dtype=np.int64)
     polygon = polygon_of[table.ring]
@@ -244,9 +245,3 @@ def pinch_layout(model: SliceModel, next_edge: IntArray, tol: float) -> PinchLay
     )
     return PinchLayout(blockers, pinches)
 
-
-def blockers_of(model: SliceModel, next_edge: IntArray, tol: float) -> Blockers:
-    """The plan's blockers: the slice's edges (split at pinches) and vertices (with the
-    split points), their wedges shared at pinches, and each edge's next one along its
-    ring for the certificate's runs, none across a pinch."""
-    return pinch_layout(model, next_edge, tol).blockers

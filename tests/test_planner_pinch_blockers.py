@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from planner.pinch_blockers import blockers_of, pinch_groups, shared_wedges
+from planner.pinch_blockers import pinch_groups, pinch_layout, shared_wedges
 from planner.plan_context import _next_edge
 from planner.slice_model import build_slice_model
 
@@ -21,7 +21,7 @@ TRI = Polygon(SQUARE, [[(5.0, 0.0), (8.0, 4.0), (2.0, 4.0)]])
 
 def test_blockers_split_the_edge_at_the_pinch_and_share_its_material() -> None:
     model = build_slice_model(TRI, com=None, corner_angle_rad=0.0, collinear_tol=1e-9)
-    b = blockers_of(model, _next_edge(model), 1e-9 * model.diag)
+    b = pinch_layout(model, _next_edge(model), 1e-9 * model.diag).blockers
     # the bottom edge (0) ends at X, and a piece of it (id 0) runs on from X
     assert b.edge_end[0].tolist() == [5.0, 0.0]
     assert b.edge_start[7].tolist() == [5.0, 0.0] and b.edge_end[7].tolist() == [10.0, 0.0]
@@ -40,7 +40,7 @@ def test_blockers_split_the_edge_at_the_pinch_and_share_its_material() -> None:
 
 def _blockers(geom: Polygon):  # type: ignore[no-untyped-def]
     model = build_slice_model(geom, com=None, corner_angle_rad=0.0, collinear_tol=1e-9)
-    return model, blockers_of(model, _next_edge(model), 1e-9 * model.diag)
+    return model, pinch_layout(model, _next_edge(model), 1e-9 * model.diag).blockers
 
 
 def test_without_a_pinch_the_blockers_are_the_slice_s_edges_and_vertices() -> None:
