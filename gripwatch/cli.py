@@ -8,9 +8,7 @@ Each subcommand lives in its own module under ``gripwatch.commands`` with two fu
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib
-import os
 import select
 import sys
 from collections.abc import Sequence
@@ -18,7 +16,7 @@ from typing import TextIO, cast
 
 from gripwatch import __version__
 from gripwatch.errors import GripwatchError
-from gripwatch.stdout_guard import GuardedStdout
+from gripwatch.stdout_guard import GuardedStdout, stdout_to_null
 
 __all__ = ["main", "build_parser"]
 
@@ -91,7 +89,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise  # another pipe broke (a bug): its traceback, not a silent exit 0
         # the reader of our output went away (e.g. `| head`): not an error of ours; what
         # is still buffered goes to the null device, so the exit's flush cannot fail
-        _stdout_to_null()
+        stdout_to_null()
         sys.stderr.close()
         return 0
     finally:
@@ -110,13 +108,6 @@ def _run(args: argparse.Namespace) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
-
-
-def _stdout_to_null() -> None:
-    with contextlib.suppress(OSError, ValueError, AttributeError):
-        null = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(null, sys.stdout.fileno())
-        os.close(null)
 
 
 def _stdout_gone() -> bool:

@@ -17,7 +17,16 @@ from typing import Any, TextIO
 
 from gripwatch.errors import GripwatchError
 
-__all__ = ["GuardedStdout", "StdoutError"]
+__all__ = ["GuardedStdout", "StdoutError", "stdout_to_null"]
+
+
+def stdout_to_null(stream: TextIO | None = None) -> None:
+    """Point standard output's descriptor at the null device: what is written or still
+    buffered goes nowhere, and the interpreter's last flush cannot fail."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, (stream if stream is not None else sys.stdout).fileno())
+        os.close(null)
 
 
 class StdoutError(GripwatchError):
@@ -60,10 +69,7 @@ class GuardedStdout:
             # said at once: a watcher goes on for hours after its first line
             with contextlib.suppress(OSError, ValueError, AttributeError):
                 print(f"gripwatch: {self.error}", file=sys.stderr, flush=True)
-        with contextlib.suppress(OSError, ValueError, AttributeError):
-            null = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(null, self.stream.fileno())
-            os.close(null)
+        stdout_to_null(self.stream)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.stream, name)

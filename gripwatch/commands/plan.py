@@ -15,6 +15,7 @@ from typing import Any
 
 from gripwatch.commands import add_config_argument
 from gripwatch.errors import ConfigError, GripwatchError, PartError
+from gripwatch.stdout_guard import stdout_to_null
 
 __all__ = ["add_arguments", "run", "add_planner_arguments", "as_typed", "configured", "number"]
 
@@ -240,9 +241,7 @@ def _say(text: str) -> None:
     try:
         print(text, flush=True)
     except BrokenPipeError:
-        null = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(null, sys.stdout.fileno())
-        os.close(null)
+        stdout_to_null()
 
 
 def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> None:
