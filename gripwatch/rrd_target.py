@@ -1,8 +1,8 @@
 """Whether an ``.rrd`` path can be written, found out before any planning.
 
-rerun opens its file sink and writes on a thread of its own, so a file it cannot write
-shows as a RuntimeError at the first write or only as a line of its log: gripwatch asks
-first, and names the flag (or the setting) and the path.
+A file that cannot be written would otherwise show only once the recording is written,
+after the planning (``gripwatch.rrd_pump``): gripwatch asks first, and names the flag (or
+the setting) and the path.
 """
 
 from __future__ import annotations
