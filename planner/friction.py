@@ -96,8 +96,10 @@ def friction_measures(theta: float, angles: PairAngles) -> FrictionMeasures:
     dev_a_axis = abs(theta)
     dev_b_axis = abs(wrap_pi_float(theta - angles.beta))
     friction_use = max(_share(dev_a_axis, angles.alpha_a), _share(dev_b_axis, angles.alpha_b))
-    # deviation from the fan of normals: 0 inside a reflex vertex's fan
+    # deviation from the fan of normals: 0 inside a reflex vertex's fan, and 0 within the
+    # slack that let the pair pass, as friction_use is (mu = 0 passes near-parallel edges)
     dev = max(dev_a_axis - angles.half_fan_a, dev_b_axis - angles.half_fan_b, 0.0)
+    dev = 0.0 if dev <= ANGLE_SLACK_RAD else dev
     return FrictionMeasures(
         phi_rad=abs(theta - angles.gamma),
         friction_use=min(friction_use, 1.0) if friction_use <= 1.0 + 1e-9 else friction_use,

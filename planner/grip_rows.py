@@ -223,4 +223,5 @@ def _measures(
     use = np.maximum(_share(dev_a, angles.alpha_a[k]), _share(dev_b, angles.alpha_b[k]))
     use = np.where(use <= 1.0 + 1e-9, np.minimum(use, 1.0), use)
     dev = np.maximum(np.maximum(dev_a - angles.half_fan_a[k], dev_b - angles.half_fan_b[k]), 0.0)
+    dev = np.where(dev <= ANGLE_SLACK_RAD, 0.0, dev)
     return np.abs(theta - angles.gamma[k]), use, dev

@@ -137,6 +137,26 @@ def test_rectangle_with_a_given_com_and_openings() -> None:
     assert bt["grips"] == [] and bt["reason"] == "opening"
 
 
+def test_mu_0_edges_parallel_within_the_slack_need_no_friction() -> None:
+    # A 100 x 20 plate whose top edge turns 4e-10 rad off the bottom's direction, as an
+    # exporter leaves it: within the 1e-9 rad slack, so with mu = 0 the pair passes. Its
+    # grip along the common normal needs no friction: friction_use 0 and mu_required 0
+    # alike (a check with max_mu_required = 0 must accept it).
+    plate = Polygon([(0, 0), (100, 0), (100, 20), (0, 20 + 100 * 4e-10)])
+    doc = plan(plate, mu=0.0, epsilon=0.5, max_opening=150.0)
+    (g,) = [g for g in doc["grips"] if g["width"] < 50]
+    assert g["phi_deg"] == pytest.approx(0.0, abs=1e-7)
+    assert (g["friction_use"], g["mu_required"]) == (0.0, 0.0)
+    # A deviation past the slack is reported: mu = 0.01 and a tilt of 2e-3 rad.
+    plate = Polygon([(0, 0), (100, 0), (100, 20), (0, 20 + 100 * 2e-3)])
+    doc = plan(plate, mu=0.01, epsilon=0.5, max_opening=150.0)
+    (g,) = [g for g in doc["grips"] if g["width"] < 50]
+    # the balanced axis splits the atan(2e-3) rad between the normals equally
+    dev = math.atan(2e-3) / 2
+    assert g["mu_required"] == pytest.approx(math.tan(dev), rel=1e-6)
+    assert g["friction_use"] == pytest.approx(dev / math.atan(0.01), rel=1e-6)
+
+
 def test_geojson_feature_gives_the_same_slice_com_and_units() -> None:
     feature = {"type": "Feature", "properties": {"com": [10.0, 5.0], "units": "mm"},
                "geometry": {"type": "Polygon",
