@@ -192,11 +192,17 @@ _NO_ROOM_CHILD = _CHILD.replace("range(23)", "range(3)").replace(
 
 def test_new_files_with_no_room_for_a_record_are_not_said_each_time(tmp_path: Path) -> None:
     """Room for a new file's session message, none for a record: the failure is said
-    once, not 'archiving again' and the failure anew every 10 s."""
+    once, not 'archiving again' and the failure anew every 10 s; and each new file tried,
+    holding only its session message, is removed again, so a disk that stays full is not
+    left a file per try."""
     proc = run_child(_NO_ROOM_CHILD, str(tmp_path), "17000")
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)
-    assert len(out["paths"]) == 3  # the first, and a new one tried for each later record
+    (first,) = out["paths"]  # a new file was tried for each later record, and removed
+    assert sorted(tmp_path.iterdir()) == [Path(first)]
+    # the first file keeps its session message: the session is still in the history
+    sessions = read_archive([Path(first)]).sessions
+    assert len(sessions) == 1
     assert out["notes"] == [
         f"{out['paths'][0]}: cannot write: File too large; the watcher goes on, and "
         "archives again when a new file can be written"

@@ -96,6 +96,7 @@ class McapFile:
     mcap: McapWriter
     channels: dict[str, int]
     sequence: int = 0
+    synced: int = 0  # the sequence number of the last message handed to the disk
     finished: bool = False
 
     @classmethod
@@ -124,6 +125,7 @@ class McapFile:
         self.mcap.flush()  # type: ignore[no-untyped-call]
         if fsync:
             os.fsync(self.stream.fileno())
+        self.synced = self.sequence
 
     def finish(self) -> None:
         """Summary, indexes and footer, on disk; then closed."""

@@ -196,10 +196,20 @@ class ArchiveWriter:
                 raise ArchiveError(self._file.path, "the archive writer is closed")
             if self._failure is None:
                 return self._file.path
-            self._file.abandon()
+            self._abandon()
             self._file = self._open(len(self.paths) + 1)
             self._failure = None
             return self._file.path
+
+    def _abandon(self) -> None:
+        """Close the failed file as it is; one that holds nothing but its session message
+        and is not the session's first is removed, and its name is the next one again: a
+        disk that stays full would otherwise be left one such file per try."""
+        failed = self._file
+        failed.abandon()
+        if failed.synced <= 1 and failed.path != self.paths[0]:
+            self._files.give_back(failed.path, failed.stream)
+            self.paths.remove(failed.path)
 
     # ------------------------------------------------------------------ writing
 
@@ -362,7 +372,7 @@ class ArchiveWriter:
             self._closed = True
             self._stop.set()
             if self._failure is not None:  # said when it happened; finishing would fail too
-                self._file.abandon()
+                self._abandon()
             else:
                 try:
                     self._file.finish()
