@@ -207,3 +207,50 @@ def test_new_files_with_no_room_for_a_record_are_not_said_each_time(tmp_path: Pa
         f"{out['paths'][0]}: cannot write: File too large; the watcher goes on, and "
         "archives again when a new file can be written"
     ]
+
+
+_FINISH_CHILD = r"""
+import json, os, resource, signal, sys
+from pathlib import Path
+from gripwatch.archive import ArchiveWriter
+from gripwatch.watch.outputs import ArchiveOutput
+from gripwatch.watch.records import ErrorRecord
+
+folder = Path(sys.argv[1])
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+notes = []
+writer = ArchiveWriter(folder, session={"command": "test", "config": {}}, compression="none")
+output = ArchiveOutput(writer, notify=notes.append)
+for i in range(3):
+    output.error(ErrorRecord(
+        key=f"p{i}", name=f"p{i}", path=Path(f"p{i}.stl"), revision=1, saved_at_ns=i,
+        stage="load", message="x" * 100,
+    ))
+# every record is on disk (errors are written durably); the disk is full from here on
+(path,) = writer.paths
+size = path.stat().st_size
+resource.setrlimit(resource.RLIMIT_FSIZE, (size, resource.RLIM_INFINITY))
+output.close()
+writer.close()  # as the session's own exit does: said once, not raised
+print(json.dumps({"notes": notes, "path": str(path), "size": size}))
+"""
+
+
+def test_an_archive_whose_summary_does_not_fit_is_said_and_the_session_ends_as_usual(
+    tmp_path: Path,
+) -> None:
+    """The disk fills up as the session ends: the file cannot be finished. That is said on
+    stderr, not raised (it ended the watcher with status 2 and hid its last lines), and
+    every record stays readable front to back."""
+    proc = run_child(_FINISH_CHILD, str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    path = Path(out["path"])
+    assert out["notes"] == [
+        f"{path}: cannot finish: File too large; every plan and error is in it, but no "
+        "summary (it is read front to back)"
+    ]
+    assert path.stat().st_size == out["size"]  # nothing of the summary got in
+    archive = read_archive([path])
+    assert [e.name for e in archive.errors] == ["p0", "p1", "p2"]
+    assert any("not closed" in n for n in archive.notes)

@@ -365,7 +365,15 @@ class ArchiveWriter:
     # ------------------------------------------------------------------ closing
 
     def close(self) -> None:
-        """Finish the current file (summary, index, footer) and stop; safe to call twice."""
+        """Finish the current file (summary, index, footer) and stop; safe to call twice.
+
+        Raises
+        ------
+        ArchiveError
+            when the summary cannot be written (a full disk); the file is then left as a
+            killed writer leaves it, every complete chunk readable front to back.
+        """
+        unfinished: ArchiveError | None = None
         with self._lock:
             if self._closed:
                 return
@@ -374,13 +382,19 @@ class ArchiveWriter:
             if self._failure is not None:  # said when it happened; finishing would fail too
                 self._abandon()
             else:
-                try:
-                    self._file.finish()
-                except OSError as exc:
-                    raise ArchiveError(
-                        self._file.path, f"cannot finish: {exc.strerror}"
-                    ) from exc
+                unfinished = self._finish_last()
         self._flusher.join()
+        if unfinished is not None:
+            raise unfinished
+
+    def _finish_last(self) -> ArchiveError | None:
+        try:
+            self._file.finish()
+        except OSError as exc:
+            self._file.abandon()
+            self._failure = ArchiveError(self._file.path, f"cannot finish: {exc.strerror}")
+            return self._failure
+        return None
 
     def __enter__(self) -> ArchiveWriter:
         return self

@@ -20,7 +20,8 @@ class ArchiveOutput(Output):
     the records that follow are not archived, and every ``RESUME_EVERY_S`` a new file of
     the session is tried; once a record is archived in one, ``notify`` says where
     archiving goes on. Everything archived before the failure stays readable; events
-    still in memory when it happened (``flush_interval_s``) are lost with it.
+    still in memory when it happened (``flush_interval_s``) are lost with it. A file
+    whose summary cannot be written at the end is said too, and the session ends as usual.
     """
 
     RESUME_EVERY_S = 10.0
@@ -74,7 +75,11 @@ class ArchiveOutput(Output):
         if self.writer.failure is not None and not self._said_failure:
             # found by the writer's flusher after the last record: nothing said it yet
             self._say(f"{self.writer.failure}; the session's last records are not archived")
-        self.writer.close()
+        try:
+            self.writer.close()
+        except ArchiveError as exc:  # the summary did not fit: the records are all there
+            self._say(f"{exc}; every plan and error is in it, but no summary (it is read "
+                      "front to back)")
 
     def _archive(self, write: Callable[..., None], *args: Any, **kwargs: Any) -> None:
         resumed: Path | None = None
