@@ -18,6 +18,7 @@ from watch_support import Collect, plan_with_delay, running, square, write_atomi
 
 from gripwatch.config import Config, load_config
 from gripwatch.watch.service import WatchService
+from gripwatch.watch.unseen import Unseen
 
 
 def config(**watch: object) -> Config:
@@ -566,12 +567,12 @@ def test_a_part_deleted_while_it_is_planned_is_said_deleted_after_its_plan(
     assert said == [("EventRecord", "created"), ("PlanRecord", None), ("EventRecord", "deleted")]
 
 
-def test_unreadable_folders_are_said_once_while_they_stay_so(tmp_path: Path) -> None:
+def test_unreadable_folders_are_said_once_while_they_stay_so() -> None:
     """The scans' findings by hand (as root, permissions refuse nothing to make them):
     a folder is said once; while the watched folder itself cannot be listed the notes
     under it are kept; a folder listed again is said again when it is refused later."""
-    out = Collect()
-    svc = service(tmp_path, out)
+    unseen = Unseen()
+    texts: list[str] = []
     denied = "Permission denied"
     for under, refused in (
         ("", [("secret", denied)]),
@@ -584,8 +585,8 @@ def test_unreadable_folders_are_said_once_while_they_stay_so(tmp_path: Path) -> 
         ("a", []),
         ("", [("secret", denied)]),  # a scan of a/ forgets only what is under a/
     ):
-        svc._say_unreadable(under, refused)
-    assert [n.text for n in out.notes] == [
+        texts += [text for _, text in unseen.folders_refused(under, refused)]
+    assert texts == [
         "cannot look into secret/: Permission denied; its parts are not watched",
         "cannot look into the watched folder: Permission denied; its parts are not watched",
         "cannot look into secret/: Permission denied; its parts are not watched",

@@ -46,8 +46,10 @@ from gripwatch.watch.links import LinkIndex
 from gripwatch.watch.observer import Notice, NoticeHandler, RootGuard, make_observer
 from gripwatch.watch.paths import PathRules, part_name
 from gripwatch.watch.payload import split_result
+from gripwatch.watch.reads import Unstable, file_sig, read_stable
 from gripwatch.watch.records import EventRecord, NoteRecord, Output
 from gripwatch.watch.reporter import Reporter
+from gripwatch.watch.unseen import Unseen
 from gripwatch.watch.workers import Done, Failed, PlanFn, WorkerPool
 
 __all__ = ["WatchService", "default_plan_fn", "import_mesh_code"]
@@ -70,14 +72,6 @@ def import_mesh_code() -> None:
 def _not_planned(name: str, resumable: bool) -> str:
     then = "; it is planned at the next start" if resumable else ""
     return f"{name}: not planned, the watcher stopped first{then}"
-
-
-def _file_sig(st: os.stat_result) -> FileSig:
-    return FileSig(st.st_size, st.st_mtime_ns, st.st_ino)
-
-
-class _Unstable(Exception):
-    """The file changed while it was read."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -144,7 +138,7 @@ class WatchService:
         self._deleted_after: dict[str, EventRecord] = {}  # deleted while being planned
         self._next_job = 1
         self._noted_skips: set[str] = set()  # keys not watched after all, said once
-        self._noted_unseen: set[str] = set()  # paths that could not be looked at, said once
+        self._unseen = Unseen()  # files and folders that could not be looked at
         self._links = LinkIndex(self.rules)
         self._guard: RootGuard | None = None  # while run() runs
         self.ready = threading.Event()  # set once the observer runs
@@ -316,29 +310,14 @@ class WatchService:
     def _scan(self, under: str, now: float, *, vanish_missing: bool = False) -> None:
         refused: list[tuple[str, str]] = []
         found = set(self.rules.walk(under, unreadable=lambda *r: refused.append(r)))
-        self._say_unreadable(under, refused)
+        for dkey, text in self._unseen.folders_refused(under, refused):
+            self._send("note", NoteRecord(dkey, text))
         for key in sorted(found):
             self.decider.notice(key, Change.SEEN, now)
         if vanish_missing:
             for key in self.decider.tracked():
                 if key not in found:
                     self.decider.notice(key, Change.VANISHED, now)
-
-    def _say_unreadable(self, under: str, refused: list[tuple[str, str]]) -> None:
-        """The folders a scan could not list, each said once while it stays so: one that
-        was listed again is said again if it is refused later."""
-        inside = f"{under}/" if under else ""
-        now_refused = {f"{dkey}/" for dkey, _ in refused}
-        if f"{under}/" not in now_refused:  # else nothing under it was listed: keep all
-            for noted in [k for k in self._noted_unseen if k.endswith("/")]:
-                if noted.startswith(inside) and noted not in now_refused:
-                    self._noted_unseen.discard(noted)
-        for dkey, reason in refused:
-            if f"{dkey}/" not in self._noted_unseen:
-                self._noted_unseen.add(f"{dkey}/")
-                where = f"{dkey}/" if dkey else "the watched folder"
-                text = f"cannot look into {where}: {reason}; its parts are not watched"
-                self._send("note", NoteRecord(dkey, text))
 
     # -- looks -------------------------------------------------------------------------
 
@@ -387,14 +366,14 @@ class WatchService:
         except (FileNotFoundError, NotADirectoryError):
             return None
         except OSError as exc:  # a symlink loop, a folder without permission: say so once
-            if key not in self._noted_unseen:
-                self._noted_unseen.add(key)
-                self._send("note", NoteRecord(key, f"cannot look at {key}: {exc.strerror}"))
+            text = self._unseen.file_refused(key, str(exc.strerror))
+            if text is not None:
+                self._send("note", NoteRecord(key, text))
             return None
-        self._noted_unseen.discard(key)
+        self._unseen.file_seen(key)
         if not stat.S_ISREG(st.st_mode):
             return None
-        return _file_sig(st)
+        return file_sig(st)
 
     # -- reads and jobs ----------------------------------------------------------------
 
@@ -405,8 +384,8 @@ class WatchService:
                 return
             key = ready.key
             try:
-                sig, data = self._read(key)
-            except _Unstable:
+                sig, data = read_stable(self.rules.path_of(key))
+            except Unstable:
                 self._read_failed(
                     key,
                     self.decider.read_failed(key, "the file kept changing while it was read", now),
@@ -431,16 +410,6 @@ class WatchService:
                 self._jobs[job_id] = _Job(key, name, path, sha, sig, now)
                 pool.submit(job_id, path, data, name)
                 self._status(key, "planning")
-
-    def _read(self, key: str) -> tuple[FileSig, bytes]:
-        with open(self.rules.path_of(key), "rb") as f:
-            before = os.fstat(f.fileno())
-            data = f.read()
-            after = os.fstat(f.fileno())
-        sig = _file_sig(before)
-        if sig != _file_sig(after) or len(data) != sig.size:
-            raise _Unstable(key)
-        return sig, data
 
     def _read_failed(self, key: str, verdict: Retry | ReadFailed) -> None:
         if isinstance(verdict, ReadFailed):
