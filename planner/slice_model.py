@@ -30,9 +30,12 @@ __all__ = [
     "MAX_COORDINATE",
 ]
 
-# a turn this close below ``corner_angle_deg`` still makes a corner: a 45-degree chamfer
-# computes as 44.99999999999999 degrees as often as 45.00000000000001
-CORNER_SLACK_RAD = 1e-9
+# a turn this close below ``corner_angle_deg`` still makes a corner. A 45-degree chamfer
+# computes as 44.99999999999999 degrees as often as 45.00000000000001, and an export in
+# single precision (STL, most meshes) turns it by 44.999995 degrees on a part 1.4 across, or
+# by about 0.01 degrees less for a 0.5 mm chamfer a metre from the part's origin: 0.05
+# degrees absorbs that. Erring this way only adds stay-out, never lets a contact on a corner.
+CORNER_SLACK_RAD = math.radians(0.05)
 # Length slack for "touching", relative to the slice's bounding-box diagonal; points of a
 # ring closer than it are one vertex
 REL_TOL = 1e-9

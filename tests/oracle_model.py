@@ -289,7 +289,7 @@ def build_model(geometry: BaseGeometry, *, com: Sequence[float] | None = None,
                                     wrap(math.atan2(dy, dx) + math.pi / 2), 0.0))
             edges.append(np.array([r[i], nxt[i]]))
         for i in range(len(r)):
-            if turn[i] > 0 and turn[i] >= corner_rad - 1e-9:  # the documented slack
+            if turn[i] > 0 and turn[i] >= corner_rad - math.radians(0.05):  # documented
                 corners.append(r[i])
             elif turn[i] < 0:
                 dx, dy = r[i] - r[i - 1]

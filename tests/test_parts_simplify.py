@@ -1,14 +1,18 @@
-"""Simplification of the slice: the default tolerance, its bound, thin holes."""
+"""Slices of tessellated parts: the default simplification, its bound, thin holes, and
+corners as single-precision exports round them."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 import shapely
 import trimesh
 from parts_helpers import settings, slice_vertex_count, write_mesh
+from shapely.geometry.polygon import orient
 
+import planner
 from gripwatch.config import load_config
 from gripwatch.parts import slice_part
 
@@ -43,3 +47,33 @@ def test_holes_thinner_than_the_tolerance_are_removed(tmp_path: Path) -> None:
     assert len(polygon.interiors) == 1
     assert shapely.Polygon(polygon.interiors[0]).area == pytest.approx(bore.area, rel=1e-3)
     assert "1 hole or island thinner than that removed" in simple.warnings[0]
+
+
+def _turns_deg(ring: np.ndarray) -> np.ndarray:
+    """Each vertex's turn, degrees, counter-clockwise positive (ring closed, CCW)."""
+    pts = ring[:-1]
+    d_in = pts - np.roll(pts, 1, axis=0)
+    d_out = np.roll(pts, -1, axis=0) - pts
+    cross = d_in[:, 0] * d_out[:, 1] - d_in[:, 1] * d_out[:, 0]
+    dot = (d_in * d_out).sum(axis=1)
+    return np.degrees(np.arctan2(cross, dot))
+
+
+def test_a_45_degree_chamfer_in_an_stl_is_a_corner_at_corner_angle_45(
+    shared_parts: Path,
+) -> None:
+    """angle_block's chamfers turn by 45 degrees as designed, but its single-precision
+    coordinates round the turns of two of them down by 5e-6 degrees: they must still be
+    corners at corner_angle_deg = 45 (docs/grip-model.md), or contacts sit on them."""
+    part = slice_part(shared_parts / "angle_block.STL", load_config().part)
+    rings = [np.asarray(orient(p, 1.0).exterior.coords) for p in part.polygons]
+    pts = np.concatenate([r[:-1] for r in rings])
+    turns = np.concatenate([_turns_deg(r) for r in rings])
+    near_45 = np.abs(turns - 45.0) < 1e-3
+    assert near_45.sum() >= 2 and (turns[near_45] < 45.0).any()  # rounded below 45
+    for angle in (44.0, 45.0):
+        params = planner.PlanParams(mu=0.5, epsilon=0.02, corner_angle_deg=angle)
+        res = planner.plan(part.polygons, params=params, com=tuple(part.com2))
+        corners = {tuple(c) for c in np.round(res.model.corners, 9).tolist()}
+        for x, y in pts[near_45]:
+            assert (round(x, 9), round(y, 9)) in corners, (angle, x, y)

@@ -157,6 +157,21 @@ def test_mu_0_edges_parallel_within_the_slack_need_no_friction() -> None:
     assert g["friction_use"] == pytest.approx(dev / math.atan(0.01), rel=1e-6)
 
 
+@pytest.mark.parametrize(("short_deg", "corner"), [(0.0, True), (0.04, True), (0.06, False)])
+def test_a_turn_within_005_degrees_below_the_corner_angle_is_a_corner(
+    short_deg: float, corner: bool
+) -> None:
+    # (20, 0) turns by 45 - short_deg degrees; a mesh exported in single precision rounds
+    # a 45-degree chamfer's turn by up to about 0.01 degrees (docs/grip-model.md)
+    t = math.radians(45.0 - short_deg)
+    c = (20.0 + 5.0 * math.cos(t), 5.0 * math.sin(t))
+    poly = Polygon([(0, 0), (20, 0), c, (0, c[1])])
+    res = planner.plan(poly, params=planner.PlanParams(corner_angle_deg=45.0))
+    corners = {(round(x, 9), round(y, 9)) for x, y in res.model.corners.tolist()}
+    assert ((20.0, 0.0) in corners) is corner
+    assert (0.0, 0.0) in corners and (0.0, round(c[1], 9)) in corners  # the 90s, always
+
+
 def test_geojson_feature_gives_the_same_slice_com_and_units() -> None:
     feature = {"type": "Feature", "properties": {"com": [10.0, 5.0], "units": "mm"},
                "geometry": {"type": "Polygon",

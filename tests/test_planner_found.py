@@ -526,7 +526,8 @@ def test_a_chamfer_of_exactly_the_corner_angle_is_a_corner_in_any_frame(turn_deg
     geom = affinity.rotate(octagon, turn_deg, origin=(0.3, 0.1))
     params = planner.PlanParams(mu=0.25, epsilon=1.0, corner_angle_deg=45.0)
     assert len(planner.plan(geom, params=params).to_json()["corners"]) == 8
-    steeper = planner.PlanParams(mu=0.25, epsilon=1.0, corner_angle_deg=45.001)
+    # past the documented 0.05 degrees of slack (a single-precision export's rounding)
+    steeper = planner.PlanParams(mu=0.25, epsilon=1.0, corner_angle_deg=45.06)
     assert len(planner.plan(geom, params=steeper).to_json()["corners"]) == 0
 
 
