@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -128,14 +130,68 @@ def test_a_threshold_out_of_range_is_named_as_typed(
     assert (status, out, err) == (2, "", f"gripwatch: command line: {message}\n")
 
 
+def grip(mu: float, delta: float, p: tuple[float, float], rank: int | None = 1) -> dict[str, Any]:
+    """A grip of a result as far as check reads it: its measures and contacts."""
+    return {"mu_required": mu, "friction_use": mu, "delta": delta, "width": 10.0,
+            "p": list(p), "q": [p[0] + 10.0, p[1]], "rank": rank}
+
+
 def test_evaluate_counts_grips_within_both_thresholds() -> None:
-    grips = [{"mu_required": 0.1, "delta": 5.0}, {"mu_required": 0.3, "delta": 0.5},
-             {"mu_required": 0.9, "delta": 0.0}]
-    result = {"units": "mm", "grips": grips}
+    grips = [grip(0.1, 5.0, (0, 0)), grip(0.3, 0.5, (0, 20)), grip(0.9, 0.0, (0, 40))]
+    result = {"units": "mm", "grips": grips, "params": {"epsilon": 0.5}}
     v = evaluate(result, CheckSettings(max_mu_required=0.3, max_delta=1.0, min_grips=1))
     assert (v.passed, v.within, v.grips, v.best_mu_required, v.best_delta) == (
         True, 1, 3, 0.1, 0.0)
+    assert v.reason.startswith("1 grip with mu_required <= 0.3 and delta <= 1 mm")
     v = evaluate(result, CheckSettings(max_mu_required=0.05, max_delta=1.0, min_grips=1))
-    assert not v.passed and v.within == 0 and "0.1" in v.reason
+    assert not v.passed and v.within == 0
+    assert v.reason.endswith("the least friction any grip needs is mu_required 0.1")
+    v = evaluate(result, CheckSettings(max_mu_required=1.0, max_delta=0.0, min_grips=1))
+    assert (v.passed, v.within) == (True, 1)
+    # each threshold is met by some grip, none meets both: say so, not "friction"
+    v = evaluate(result, CheckSettings(max_mu_required=0.1, max_delta=0.1, min_grips=1))
+    assert not v.passed and v.reason == (
+        "no grip with mu_required <= 0.1 and delta <= 0.1 mm; some grips need little "
+        "enough friction (mu_required 0.1) and some pass close enough to the com (delta "
+        "0 mm), but none does both")
+    v = evaluate(result, CheckSettings(max_mu_required=1.0, max_delta=1e-3, min_grips=1))
+    assert (v.passed, v.within) == (True, 1)
     v = evaluate({"grips": []}, CheckSettings())
     assert not v.passed and v.reason == "no valid grip at all: no pair passes the friction test"
+
+
+def test_a_grip_the_ranked_list_dropped_as_a_near_duplicate_counts() -> None:
+    """Rank 1 needs mu 0.5; 0.1 mm beside it (within epsilon of both its contacts) the
+    same pair holds a grip needing 0.04, dropped from the ranked list as its
+    near-duplicate. It is within the thresholds, so the part passes; and two such grips
+    near one another count once."""
+    rank_1 = grip(0.5, 0.6, (0.0, 0.0))
+    near = grip(0.04, 0.0, (0.1, 0.0), rank=None)
+    near_too = grip(0.05, 0.0, (0.2, 0.0), rank=None)
+    result = {"units": "mm", "grips": [rank_1], "params": {"epsilon": 0.5},
+              "pairs": [{"grips": [rank_1, near]}, {"grips": [near_too]}]}
+    limits = CheckSettings(max_mu_required=0.1, max_delta=0.1, min_grips=1)
+    v = evaluate(result, limits)
+    assert (v.passed, v.within, v.grips, v.best_mu_required) == (True, 1, 1, 0.04)
+    v = evaluate(result, replace(limits, min_grips=2))
+    assert not v.passed and v.reason.startswith("only 1 grip(s)")
+    # farther apart than epsilon: two grips
+    result["pairs"][1]["grips"] = [grip(0.05, 0.0, (3.0, 0.0), rank=None)]
+    assert evaluate(result, replace(limits, min_grips=2)).within == 2
+
+
+def test_the_bracket_in_expand_mode_passes_on_a_dropped_near_duplicate(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """The real case: no ranked grip of the bracket in expand mode has delta <= 0.1 and
+    mu_required <= 0.1, but a pair's grip dropped as a near-duplicate does."""
+    bracket = str(Path(__file__).resolve().parents[1] / "examples" / "bracket.geojson")
+    assert main(["plan", bracket, "--mode", "expand", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    within = [g for pair in doc["pairs"] for g in pair["grips"]
+              if g["mu_required"] <= 0.1 and g["delta"] <= 0.1]
+    assert within and all(g["rank"] is None for g in within)
+    assert not [g for g in doc["grips"] if g["mu_required"] <= 0.1 and g["delta"] <= 0.1]
+    status, out, _ = check(capsys, bracket, "--mode", "expand", "--max-delta", "0.1",
+                           "--max-mu-required", "0.1")
+    assert status == 0 and out.startswith("pass ") and "1 grip with" in out

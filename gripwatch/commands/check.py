@@ -2,7 +2,8 @@
 
 A grip is *within the thresholds* when its ``mu_required`` is at most
 ``--max-mu-required`` and its ``delta`` (distance from the com to the grip axis) at most
-``--max-delta``; a part passes when at least ``--min-grips`` of its grips are. Each
+``--max-delta``; a part passes when at least ``--min-grips`` of its grips are, counting
+every pair's grips and near-duplicates of one another once. Each
 threshold comes from its flag, else from the config's ``[check]`` section.
 
 Exit status: 0 when every part passes, 1 when some part fails, 2 when some part could
@@ -50,18 +51,76 @@ def _fmt(x: float, scale: float = 1.0) -> str:
     return "inf" if math.isinf(x) else f"{tidy(x, scale):.4g}"
 
 
+def _every_grip(result: dict[str, Any]) -> list[dict[str, Any]]:
+    """The grips of every pair: the ranked list leaves out those near a better-ranked
+    grip, which may be within the thresholds where the better one is not. The ranked
+    list itself when the result has no pairs."""
+    pairs = result.get("pairs")
+    if not pairs:
+        return list(result.get("grips") or [])
+    return [g for pair in pairs for g in pair.get("grips") or []]
+
+
+def _distinct(grips: list[dict[str, Any]], result: dict[str, Any]) -> list[dict[str, Any]]:
+    """``grips`` in rank order without their near-duplicates, as the planner ranks and
+    thins its list (SPEC section 5), among these grips only."""
+    if not grips:
+        return []
+    import numpy as np
+
+    from planner.ranking import rank_rows
+    from planner.slice_model import REL_TOL
+
+    params = result.get("params") or {}
+    p = np.array([g["p"] for g in grips], dtype=np.float64)
+    q = np.array([g["q"] for g in grips], dtype=np.float64)
+    span = np.ptp(np.concatenate([p, q]), axis=0)
+    ranks = rank_rows(
+        p,
+        q,
+        np.array([float(g["friction_use"]) for g in grips]),
+        np.array([float(g["delta"]) for g in grips]),
+        rank_by=str(params.get("rank_by") or "friction"),
+        epsilon=float(params.get("epsilon") or 0.0),
+        delta_tie=REL_TOL * float(np.hypot(*span)),
+    )
+    kept = sorted((r, i) for i, r in enumerate(ranks) if r is not None)
+    return [grips[i] for _, i in kept]
+
+
+def _why_none_within(best_mu: float, best_delta: float, limits: CheckSettings, units: str) -> str:
+    """Which threshold no grip meets, or that grips meet each but none both."""
+    if best_mu > limits.max_mu_required:
+        return f"the least friction any grip needs is mu_required {_fmt(best_mu)}"
+    if best_delta > limits.max_delta:
+        return f"the least delta of any grip is {_fmt(best_delta)} {units}".rstrip()
+    return (
+        f"some grips need little enough friction (mu_required {_fmt(best_mu)}) and some "
+        f"pass close enough to the com (delta {_fmt(best_delta)} {units}), but none does both"
+    ).replace(" )", ")")
+
+
 def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
-    """Check a plan result (docs/result-format.md) against ``limits``."""
-    grips = list(result.get("grips") or [])
+    """Check a plan result (docs/result-format.md) against ``limits``.
+
+    Every grip of every pair counts, near-duplicates of one another once: a grip the
+    ranked list dropped as near a better-ranked one still holds the part, and that one
+    may be outside the thresholds.
+    """
+    ranked = list(result.get("grips") or [])
+    every = _every_grip(result)
     units = result.get("units") or ""
-    ok = [
-        g
-        for g in grips
-        if float(g["mu_required"]) <= limits.max_mu_required
-        and float(g["delta"]) <= limits.max_delta
-    ]
-    best_mu = min((float(g["mu_required"]) for g in grips), default=None)
-    best_delta = min((float(g["delta"]) for g in grips), default=None)
+    ok = _distinct(
+        [
+            g
+            for g in every
+            if float(g["mu_required"]) <= limits.max_mu_required
+            and float(g["delta"]) <= limits.max_delta
+        ],
+        result,
+    )
+    best_mu = min((float(g["mu_required"]) for g in every), default=None)
+    best_delta = min((float(g["delta"]) for g in every), default=None)
     wanted = f"mu_required <= {_fmt(limits.max_mu_required)}" + (
         f" and delta <= {_fmt(limits.max_delta)} {units}".rstrip()
         if math.isfinite(limits.max_delta)
@@ -70,23 +129,21 @@ def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
     if len(ok) >= limits.min_grips:
         best = min(ok, key=lambda g: float(g["mu_required"]))
         reason = (
-            f"{len(ok)} of {len(grips)} grips with {wanted} (best mu_required "
+            f"{len(ok)} grip{'s' if len(ok) != 1 else ''} with {wanted} (best mu_required "
             f"{_fmt(float(best['mu_required']))}, delta "
-            f"{_fmt(float(best['delta']), float(best.get('width') or 1.0))} {units})"
-        ).replace(" )", ")")
-        return Verdict(True, len(ok), len(grips), best_mu, best_delta, reason)
-    if not grips:
+            f"{_fmt(float(best['delta']), float(best.get('width') or 1.0))} {units}; "
+            f"{len(ranked)} grips ranked)"
+        )
+        return Verdict(True, len(ok), len(ranked), best_mu, best_delta, reason)
+    if best_mu is None or best_delta is None:
         from gripwatch.report import why_no_grip
 
         reason = f"no valid grip at all: {why_no_grip(result)}"
     elif not ok:
-        reason = (
-            f"no grip with {wanted}; the least friction any grip needs is mu_required "
-            f"{_fmt(best_mu or 0.0)}"
-        )
+        reason = f"no grip with {wanted}; " + _why_none_within(best_mu, best_delta, limits, units)
     else:
         reason = f"only {len(ok)} grip(s) with {wanted}, {limits.min_grips} required"
-    return Verdict(False, len(ok), len(grips), best_mu, best_delta, reason)
+    return Verdict(False, len(ok), len(ranked), best_mu, best_delta, reason)
 
 
 def thresholds_from(args: argparse.Namespace, settings: CheckSettings) -> CheckSettings:
