@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from gripwatch.config_file import read_toml_file
-from gripwatch.errors import ConfigError, InvalidParameterError
+from gripwatch.errors import ConfigError, InvalidParameterError, OpeningsClashError
 from planner.params import PlanParams
 
 __all__ = [
@@ -30,6 +30,8 @@ __all__ = [
     "ComputeSettings",
     "load_config",
     "default_toml_text",
+    "shown_number",
+    "exceeds_max_opening",
 ]
 
 _DEFAULT_NAME = "<packaged default.toml>"
@@ -242,6 +244,12 @@ class Config:
     check: CheckSettings
     compute: ComputeSettings
     source: str = _DEFAULT_NAME
+    planner_in_file: frozenset[str] = frozenset()  # the [planner] keys ``source`` set
+
+    def planner_origin(self, key: str) -> str:
+        """Where the planner's ``key`` was set: the user's file or the packaged defaults
+        (flags are the command's to name)."""
+        return self.source if key in self.planner_in_file else _DEFAULT_NAME
 
     def with_planner(self, **changes: Any) -> Config:
         """A copy with planner parameters changed (flags); validated like the file."""
@@ -290,6 +298,17 @@ _SECTIONS: dict[str, type] = {
     "check": CheckSettings,
     "compute": ComputeSettings,
 }
+
+
+def shown_number(value: float) -> str:
+    """A setting's number as a person reads it: ``20`` for 20.0, else its repr."""
+    return repr(float(value)).removesuffix(".0")
+
+
+def exceeds_max_opening(max_opening: str, origin: str) -> str:
+    """The problem of a min_opening above ``max_opening``, which may have been set
+    elsewhere than min_opening: it names where, so the user knows which one to change."""
+    return f"must not exceed max_opening = {max_opening} (from {origin})"
 
 
 def _coerce(file: str, key: str, default: Any, value: Any) -> Any:
@@ -353,6 +372,11 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
         values[key] = _coerce(where, f"{name}.{key}", defaults.get(key, value), value)
     try:
         return cls(**values)
+    except OpeningsClashError as exc:
+        origin = file if "max_opening" in user else _DEFAULT_NAME
+        problem = exceeds_max_opening(shown_number(exc.max_opening), origin)
+        value = shown_number(values["min_opening"])
+        raise ConfigError(file, "planner.min_opening", f"{value}: {problem}") from exc
     except InvalidParameterError as exc:
         raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
 
@@ -388,4 +412,5 @@ def load_config(path: str | Path | None = None) -> Config:
         name: _build_section(file, name, defaults.get(name, {}), user.get(name, {}))
         for name in _SECTIONS
     }
-    return Config(**built, source=file)
+    in_file = frozenset(user.get("planner", {}))
+    return Config(**built, source=file, planner_in_file=in_file)

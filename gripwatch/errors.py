@@ -4,12 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from planner.errors import GripwatchError, InvalidGeometryError, InvalidParameterError
+from planner.errors import (
+    GripwatchError,
+    InvalidGeometryError,
+    InvalidParameterError,
+    OpeningsClashError,
+)
 
 __all__ = [
     "GripwatchError",
     "InvalidGeometryError",
     "InvalidParameterError",
+    "OpeningsClashError",
     "ConfigError",
     "PartError",
     "SinkError",

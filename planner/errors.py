@@ -6,7 +6,12 @@ so a caller can both print a one-line message and inspect what went wrong.
 
 from __future__ import annotations
 
-__all__ = ["GripwatchError", "InvalidGeometryError", "InvalidParameterError"]
+__all__ = [
+    "GripwatchError",
+    "InvalidGeometryError",
+    "InvalidParameterError",
+    "OpeningsClashError",
+]
 
 
 class GripwatchError(Exception):
@@ -38,3 +43,15 @@ class InvalidParameterError(GripwatchError, ValueError):
         self.value = value
         self.requirement = requirement
         super().__init__(f"parameter {name} = {value!r}: {requirement}")
+
+
+class OpeningsClashError(InvalidParameterError):
+    """``min_opening`` above ``max_opening``: two parameters that are each valid but not
+    together. Both values are kept, since each may have been set in a different place.
+    """
+
+    def __init__(self, min_opening: object, max_opening: float) -> None:
+        self.max_opening = max_opening
+        super().__init__(
+            "min_opening", min_opening, f"must not exceed max_opening = {max_opening}"
+        )

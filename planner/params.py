@@ -6,7 +6,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
-from planner.errors import InvalidParameterError
+from planner.errors import InvalidParameterError, OpeningsClashError
 
 __all__ = ["PlanParams", "RankBy", "Mode", "MAX_ALPHA_RAD"]
 
@@ -68,9 +68,7 @@ class PlanParams:
         if max_opening <= 0:
             raise InvalidParameterError("max_opening", self.max_opening, "must be > 0")
         if self.min_opening > max_opening:
-            raise InvalidParameterError(
-                "min_opening", self.min_opening, f"must not exceed max_opening = {max_opening}"
-            )
+            raise OpeningsClashError(self.min_opening, max_opening)
         if self.corner_angle_deg >= 180:
             raise InvalidParameterError(
                 "corner_angle_deg", self.corner_angle_deg, "must be below 180"

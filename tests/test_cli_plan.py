@@ -164,7 +164,7 @@ def test_bad_input_one_line_exit_2(
         (["--epsilon", "-1"], "command line: --epsilon: -1: must be >= 0"),
         (["--epsilon=-1e0"], "command line: --epsilon: -1e0: must be >= 0"),
         (["--min-opening", "10", "--max-opening", "5"],
-         "command line: --min-opening: 10: must not exceed max_opening = 5.0"),
+         "command line: --min-opening: 10: must not exceed max_opening = 5 (from --max-opening)"),
         (["--corner-angle", "-5"], "command line: --corner-angle: -5: must be >= 0"),
         (["--mu", "nan"], "--mu"),
     ],
@@ -182,6 +182,37 @@ def test_bad_parameters_exit_2(
         assert main(["check", str(rect(tmp_path)), "--max-mu-required", "-1"]) == 2
         err = capsys.readouterr().err
         assert err == "gripwatch: command line: --max-mu-required: -1: must be >= 0\n"
+
+
+@pytest.mark.parametrize(
+    ("planner", "flags", "expected"),
+    [
+        # the config's value was blamed on the flag never given: "--min-opening: None"
+        ("min_opening = 20", ["--max-opening", "10"],
+         "{toml}: planner.min_opening: 20: must not exceed max_opening = 10 (from --max-opening)"),
+        ("max_opening = 10", ["--min-opening", "20"],
+         "command line: --min-opening: 20: must not exceed max_opening = 10 (from {toml})"),
+        ("", ["--min-opening", "200"],
+         "command line: --min-opening: 200: must not exceed max_opening = 150 "
+         "(from <packaged default.toml>)"),
+        ("min_opening = 20\nmax_opening = 10", [],
+         "{toml}: planner.min_opening: 20: must not exceed max_opening = 10 (from {toml})"),
+    ],
+)
+def test_an_opening_clash_names_where_each_value_came_from(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    planner: str,
+    flags: list[str],
+    expected: str,
+) -> None:
+    toml = tmp_path / "c.toml"
+    toml.write_text(f"[planner]\n{planner}\n")
+    line = f"gripwatch: {expected.format(toml=toml)}\n"
+    for command in ("plan", "check"):
+        assert main([command, str(rect(tmp_path)), "--config", str(toml), *flags]) == 2
+        captured = capsys.readouterr()
+        assert (captured.out, captured.err) == ("", line)
 
 
 def test_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

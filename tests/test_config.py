@@ -39,7 +39,16 @@ def test_user_file_overrides_one_key(tmp_path: Path) -> None:
         ("[planner]\nmuu = 1\n", r"c\.toml: planner\.muu: unknown setting"),
         ("[nope]\n", r"c\.toml: nope: unknown section"),
         ("[planner]\nmu = 'high'\n", r"c\.toml: planner\.mu: expected a number"),
-        ("[planner]\nmin_opening = 9\nmax_opening = 5\n", r"planner\.min_opening: must not exceed"),
+        (
+            "[planner]\nmin_opening = 9\nmax_opening = 5\n",
+            r"c\.toml: planner\.min_opening: 9: must not exceed max_opening = 5 "
+            r"\(from .*c\.toml\)$",
+        ),
+        (
+            "[planner]\nmin_opening = 200\n",
+            r"planner\.min_opening: 200: must not exceed max_opening = 150 "
+            r"\(from <packaged default\.toml>\)$",
+        ),
         ("[planner\n", r"c\.toml: not valid TOML"),
         ("[compute]\nthreads = -1\n", r"c\.toml: compute\.threads: must be >= 0"),
         ("[compute]\nthreads = 1.5\n", r"c\.toml: compute\.threads: expected a whole number"),
