@@ -13,6 +13,8 @@ drawn outside the flipped group (at ``(x, -y)``) so it is not mirrored.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -22,8 +24,9 @@ import numpy as np
 
 from gripwatch.drawing import HOLE_RGB, GripDrawing, PlanDrawing, plan_drawing
 from gripwatch.errors import GripwatchError
+from gripwatch.write_probe import probe_writable
 
-__all__ = ["SVG_NS", "SvgWriteError", "render_svg", "write_svg"]
+__all__ = ["SVG_NS", "SvgWriteError", "check_svg_target", "render_svg", "write_svg"]
 
 SVG_NS = "http://www.w3.org/2000/svg"
 _WIDTH_PX = 900  # rendered width; strokes and text are sized for it
@@ -352,3 +355,42 @@ def write_svg(result: dict[str, Any], path: str | Path, *, top_n: int = 5) -> No
         target.write_text(text, encoding="utf-8")
     except OSError as exc:
         raise SvgWriteError(target, exc.strerror or str(exc)) from exc
+
+
+def check_svg_target(path: str | Path) -> None:
+    """Refuse, before any planning, a picture that :func:`write_svg` could not write.
+
+    A folder is refused, whether it exists or is only named so (``pictures/``: pathlib
+    drops the slash, and a file named like the folder was written). The file is probed
+    as written (:func:`gripwatch.write_probe.probe_writable`); folders made for the probe
+    are removed again, so nothing is left behind when the planning then fails.
+
+    Raises
+    ------
+    SvgWriteError
+        naming the path as given and the problem.
+    """
+    target = Path(path)
+    if target.is_dir():
+        raise SvgWriteError(path, "is a folder; give a file name for the picture")
+    if os.path.basename(os.fspath(path)) in ("", ".", ".."):
+        raise SvgWriteError(path, "names a folder; give a file name for the picture")
+    made = _missing_folders(target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        probe_writable(target)
+    except OSError as exc:
+        raise SvgWriteError(path, exc.strerror or str(exc)) from exc
+    finally:
+        for folder in made:  # deepest first
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+
+
+def _missing_folders(folder: Path) -> list[Path]:
+    """``folder`` and those of its parents that do not exist yet, deepest first."""
+    missing = []
+    while not os.path.lexists(folder) and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    return missing

@@ -137,6 +137,13 @@ def test_an_archive_folder_names_the_file_it_got(
          "(choose a new file name or a folder)"),
         (["--svg", "{tmp}"], "{tmp}: cannot write the picture: is a folder; give a file name "
          "for the picture"),
+        # found only after the plan, once the table was printed
+        (["--svg", "/proc/nope/x.svg"], "/proc/nope/x.svg: cannot write the picture: No such "
+         "file or directory"),
+        (["--svg", "/dev/full"], "/dev/full: cannot write the picture: No space left on device"),
+        # the slash was dropped, and a file named like the folder was written
+        (["--svg", "{tmp}/pictures/"], "{tmp}/pictures/: cannot write the picture: names a "
+         "folder; give a file name for the picture"),
         (["--serve", "99999"], "--serve '99999': expected [HOST:]PORT with a port in 1..65535"),
         # rerun itself refused this one, with a traceback, after the part was planned
         (["--rrd", "/proc/x.rrd"], "--rrd '/proc/x.rrd': cannot be written: No such file or "
@@ -155,6 +162,33 @@ def test_an_output_that_cannot_work_fails_before_any_planning(
     assert out == ""  # no table: the part was not planned
     assert err == f"gripwatch: {problem.format(tmp=tmp_path)}\n"
     assert (tmp_path / "old.mcap").read_bytes() == b"an archive of yesterday"
+    assert os.listdir(tmp_path) == ["old.mcap"]  # no file, nor folder, was left
+
+
+def test_every_picture_of_several_parts_is_checked_before_any_planning(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    second = tmp_path / "bracket2.geojson"
+    second.write_bytes(EXAMPLE.read_bytes())
+    (tmp_path / "p-bracket2.svg").mkdir()
+    assert main(["plan", str(EXAMPLE), str(second), "--svg", str(tmp_path / "p.svg")]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    assert err == (f"gripwatch: {tmp_path}/p-bracket2.svg: cannot write the picture: is a "
+                   "folder; give a file name for the picture\n")
+    assert sorted(os.listdir(tmp_path)) == ["bracket2.geojson", "p-bracket2.svg"]
+
+
+def test_a_picture_not_drawn_leaves_no_file_or_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    picture = tmp_path / "new" / "deeper" / "p.svg"
+    assert main(["plan", str(tmp_path / "gone.geojson"), "--svg", str(picture)]) == 2
+    assert capsys.readouterr().err == f"gripwatch: {tmp_path}/gone.geojson: file not found\n"
+    assert os.listdir(tmp_path) == []  # the probe's file and folders are gone again
+    assert main(["plan", str(EXAMPLE), "--svg", str(picture)]) == 0
+    assert capsys.readouterr().err == f"wrote {picture}\n"
+    assert os.listdir(picture.parent) == ["p.svg"]
 
 
 def test_parts_of_one_stem_from_two_folders_stay_two_parts(

@@ -159,10 +159,9 @@ def run(args: argparse.Namespace) -> int:
     # Every output is checked (and the archive opened) before the first part is planned:
     # a wrong flag must not cost the user a whole plan's wait.
     sinks = SinkOptions.resolve(args, config.rerun, source=config.source)
-    if args.svg and Path(args.svg).is_dir():
-        from gripwatch.svg import SvgWriteError
-
-        raise SvgWriteError(args.svg, "is a folder; give a file name for the picture")
+    names = part_names([Path(p) for p in args.parts])
+    if args.svg:
+        _check_svg_targets(args.svg, list(names.values()))
     outputs: list[dict[str, Any]] = []
     planned: list[_Planned] = []
     errors: list[_Failure] = []
@@ -173,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
 
             archive = ArchiveWriter.from_config(args.mcap, config, command="plan")
             writer = stack.enter_context(archive)
-        for path, name in part_names([Path(p) for p in args.parts]).items():
+        for path, name in names.items():
             # the version planned was saved at this time: taken before reading, since the
             # file may be saved again, or deleted, while it is planned
             saved_at_ns = _mtime_ns(path)
@@ -265,20 +264,39 @@ def _say(text: str) -> None:
         stdout_to_null()
 
 
+def _svg_paths(target: str, names: list[str]) -> list[Path]:
+    """The pictures of the parts ``names`` planned, in order: ``target`` itself for one,
+    else its stem with ``-<part>`` appended for each."""
+    base = Path(target)
+    if len(names) == 1:
+        return [base]
+    paths: list[Path] = []
+    for name in names:
+        stem = f"{base.stem}-{name.strip('/').replace('/', '-')}"
+        suffix = base.suffix or ".svg"
+        path, n = base.with_name(f"{stem}{suffix}"), 2
+        while path in paths:  # "left/x" and "left-x" would share a picture
+            path, n = base.with_name(f"{stem}-{n}{suffix}"), n + 1
+        paths.append(path)
+    return paths
+
+
+def _check_svg_targets(target: str, names: list[str]) -> None:
+    """Refuse, before any planning, a picture that could not be written. Which are
+    written depends on the parts that plan: ``target`` itself when only one does, so it
+    is checked too."""
+    from gripwatch.svg import check_svg_target
+
+    check_svg_target(target)  # as given: a trailing "/" names a folder
+    for path in _svg_paths(target, names)[len(names) == 1 :]:
+        check_svg_target(path)
+
+
 def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> None:
     from gripwatch.svg import write_svg
 
-    base = Path(target)
-    taken: set[Path] = set()
-    for result in results:
-        path = base
-        if len(results) > 1:
-            stem = f"{base.stem}-{result['part']['name'].strip('/').replace('/', '-')}"
-            suffix = base.suffix or ".svg"
-            path, n = base.with_name(f"{stem}{suffix}"), 2
-            while path in taken:  # "left/x" and "left-x" would share a picture
-                path, n = base.with_name(f"{stem}-{n}{suffix}"), n + 1
-        taken.add(path)
+    paths = _svg_paths(target, [result["part"]["name"] for result in results])
+    for result, path in zip(results, paths, strict=True):
         write_svg(result, path, top_n=top_n)
         print(f"wrote {path}", file=sys.stderr)
 
