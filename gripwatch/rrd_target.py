@@ -7,6 +7,7 @@ the setting) and the path.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from gripwatch.errors import SinkError
@@ -15,7 +16,7 @@ from gripwatch.write_probe import probe_writable
 __all__ = ["check_rrd_target"]
 
 
-def check_rrd_target(path: Path, *, option: str = "--rrd") -> None:
+def check_rrd_target(path: str | Path, *, option: str = "--rrd") -> None:
     """Make ``path``'s folder and check that the file can be written, before any planning
     (:func:`gripwatch.write_probe.probe_writable`: the file is left as it was).
 
@@ -24,13 +25,17 @@ def check_rrd_target(path: Path, *, option: str = "--rrd") -> None:
     SinkError
         naming ``option`` and the path.
     """
+    shown, path = str(path), Path(path)
+    if path.is_dir():
+        raise SinkError(option, shown, "is a folder, expected a file name")
+    # "out/" names a folder; pathlib drops the slash, and a file "out" was written
+    if os.path.basename(shown) in ("", ".", ".."):
+        raise SinkError(option, shown, "names a folder, expected a file name")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise SinkError(option, str(path), f"cannot create its folder: {exc.strerror}") from exc
-    if path.is_dir():
-        raise SinkError(option, str(path), "is a folder, expected a file name")
+        raise SinkError(option, shown, f"cannot create its folder: {exc.strerror}") from exc
     try:
         probe_writable(path)
     except OSError as exc:
-        raise SinkError(option, str(path), f"cannot be written: {exc.strerror}") from exc
+        raise SinkError(option, shown, f"cannot be written: {exc.strerror}") from exc

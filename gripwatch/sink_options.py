@@ -149,7 +149,7 @@ class SinkOptions:
             else ("recording" if default_rrd else "--rrd"),  # a default: no flag to name
         )
         if options.rrd:
-            check_rrd_target(Path(options.rrd), option=options.rrd_named)
+            check_rrd_target(options.rrd, option=options.rrd_named)
         if options.serve:
             parse_serve(options.serve, option=named(serve, "serve"))
         if options.connect:

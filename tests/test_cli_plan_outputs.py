@@ -148,6 +148,8 @@ def test_an_archive_folder_names_the_file_it_got(
         # rerun itself refused this one, with a traceback, after the part was planned
         (["--rrd", "/proc/x.rrd"], "--rrd '/proc/x.rrd': cannot be written: No such file or "
          "directory"),
+        # the slash was dropped, and the recording was written to a file "recs"
+        (["--rrd", "{tmp}/recs/"], "--rrd '{tmp}/recs/': names a folder, expected a file name"),
         # a full disk opens fine; rerun's first write raised after the plan
         (["--rrd", "/dev/full"], "--rrd '/dev/full': cannot be written: No space left on device"),
     ],
