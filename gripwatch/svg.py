@@ -242,6 +242,7 @@ def render_svg(result: dict[str, Any], *, top_n: int = 5) -> str:
     svg = ET.Element(
         f"{{{SVG_NS}}}svg",
         {
+            "version": "1.1",  # docs/rerun.md promises plain SVG 1.1
             "width": str(_WIDTH_PX),
             "height": str(max(1, round(_WIDTH_PX * h / w))),
             "viewBox": f"{_f(x0)} {_f(top)} {_f(w)} {_f(h)}",

@@ -38,6 +38,18 @@ def by_class(root: ET.Element, tag: str, cls: str) -> list[ET.Element]:
     return [e for e in root.iter(f"{{{SVG_NS}}}{tag}") if cls in e.get("class", "").split()]
 
 
+def test_the_picture_says_it_is_svg_1_1() -> None:
+    # docs/rerun.md calls it plain SVG 1.1; the root element did not say so
+    text = render_svg(load_result("rectangle"))
+    assert text.startswith('<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="900" ')
+
+
+def test_the_docs_pictures_are_what_the_renderer_draws() -> None:
+    docs = Path(__file__).resolve().parents[1] / "docs" / "images"
+    shown = (docs / "slotted_block.svg").read_text(encoding="utf-8")
+    assert render_svg(load_result("slotted_block"), top_n=5) == shown
+
+
 @pytest.mark.parametrize("name", ["rectangle", "plate_hole", "slotted_block"])
 def test_slice_rings_are_drawn_exactly(name: str) -> None:
     result = load_result(name)
