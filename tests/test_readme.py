@@ -60,3 +60,54 @@ def test_ci_runs_exactly_the_readme_s_test_command() -> None:
     ci = [line.strip() for line in (REPO / ".ci" / "run").read_text().splitlines()
           if line.strip().startswith("python -m pytest")]
     assert ci == [readme]
+
+
+_SYNOPSIS = re.compile(r"^gripwatch (plan|watch|demo|replay|history|check) .*\[-")
+
+
+def _synopses() -> list[tuple[str, str, str]]:
+    """Every command synopsis in the docs, as (file, command, text): a code block or an
+    inline code span that starts with ``gripwatch COMMAND`` and shows a flag."""
+    found = []
+    for doc in sorted((REPO / "docs").glob("*.md")):
+        text = doc.read_text(encoding="utf-8")
+        spans = re.findall(r"```\n(.*?)```", text, re.S) + re.findall(r"`([^`\n]+)`", text)
+        for span in spans:
+            joined = " ".join(span.split())
+            match = _SYNOPSIS.match(joined)
+            if match:
+                found.append((doc.name, match.group(1), joined))
+    return found
+
+
+def _flag_groups(synopsis: str) -> list[str]:
+    """The top-level ``[--...]`` groups of a synopsis (``[--serve [HOST:]PORT]`` whole)."""
+    groups, depth, start = [], 0, 0
+    for i, c in enumerate(synopsis):
+        if c == "[":
+            depth, start = depth + 1, i if depth == 0 else start
+        elif c == "]":
+            depth -= 1
+            if depth == 0 and synopsis.startswith("[--", start):
+                groups.append(synopsis[start : i + 1])
+    return groups
+
+
+def _usage(command: str, capsys: pytest.CaptureFixture[str]) -> str:
+    """``gripwatch COMMAND --help``'s usage, on one line."""
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    return " ".join(capsys.readouterr().out.split("\n\n")[0].split())
+
+
+def test_the_docs_synopses_show_the_flags_as_the_commands_take_them(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # docs/watch.md showed `[--spawn]` where watch takes `--spawn | --no-spawn`
+    synopses = _synopses()
+    assert {command for _, command, _ in synopses} >= {"watch", "demo", "check", "history",
+                                                       "replay"}
+    for doc, command, synopsis in synopses:
+        usage = _usage(command, capsys)
+        for group in _flag_groups(synopsis):
+            assert group in usage, f"{doc}: {group} is not in {usage!r}"
