@@ -7,7 +7,6 @@ Everything here is picklable and pure CPU, to run in worker processes.
 from __future__ import annotations
 
 import hashlib
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -66,28 +65,22 @@ def _part_info(path: Path, data: bytes, fmt: str, **extra: Any) -> dict[str, Any
 
 
 def _plan_geojson(path: Path, data: bytes, config: Config) -> PlanOutput:
+    from gripwatch.parts.geojson import read_geojson_slice
+
+    part = read_geojson_slice(path, data, config.part)
     try:
-        doc = json.loads(data.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise PartError(path, f"not valid JSON: {exc}", stage="read") from exc
-    try:
-        polygons, com, units = planner.slice_from_geojson(doc)
         result = planner.plan(
-            polygons,
+            part.polygons,
             params=config.planner,
-            com=com,
-            units=units or config.part.units,
+            com=part.com,
+            units=part.units,
             threads=config.compute.plan_threads,
         ).to_json()
     except GripwatchError as exc:
         raise PartError(path, str(exc), stage="plan") from exc
+    result["warnings"] = [*part.warnings, *result["warnings"]]
     result["part"] = _part_info(
-        path,
-        data,
-        "geojson",
-        up_axis=None,
-        com3=None,
-        com_source="given" if com is not None else "area_centroid",
+        path, data, "geojson", up_axis=None, com3=None, com_source=part.com_source
     )
     return PlanOutput(result, None)
 

@@ -1,7 +1,9 @@
 """GeoJSON slices (docs/result-format.md): a Feature with a Polygon or MultiPolygon geometry.
 
 ``properties`` may hold ``com`` (``[x, y]``) and ``units``. Parsing only: the caller reads
-the file.
+the file. ``units`` is returned as the file spells it and nothing is converted: to the
+planner a unit is the label of the numbers it is given (see ``plan``'s ``units``).
+gripwatch converts a slice's declared units to ``part.units`` when it loads a file.
 """
 
 from __future__ import annotations

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 import gripwatch
+import planner
 from gripwatch.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
@@ -56,6 +57,65 @@ def test_plan_file_api_equals_cli(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert json.loads(capsys.readouterr().out) == api
     assert api["slice"]["com"] == [10.0, 5.0]
     assert api["part"]["com_source"] == "given"
+
+
+def test_declared_units_are_converted_to_part_units(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A 40 x 20 cm rectangle, com given at (10, 5) cm, planned in mm: 400 x 200 with the
+    # com at (100, 50), and the two grips across it through the com, 200 and 400 wide.
+    path = rect(tmp_path, units="cm", com=[10, 5])
+    assert main(["plan", str(path), "--json", "--max-opening", "1000"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["units"] == "mm"
+    assert doc["slice"]["rings"][0]["points"] == [[0, 0], [400, 0], [400, 200], [0, 200]]
+    assert doc["slice"]["com"] == [100.0, 50.0] and doc["part"]["com_source"] == "given"
+    assert sorted(g["width"] for g in doc["grips"]) == pytest.approx([200.0, 400.0], abs=1e-9)
+    assert doc["warnings"] == ["the file declares cm; converted to mm (x10)"]
+    assert gripwatch.plan_file(path, max_opening=1000.0) == doc  # the Python API: the same
+    # the planner takes the units as the label of the numbers it gets, and converts nothing
+    polygons, com, units = planner.slice_from_geojson(json.loads(path.read_text()))
+    assert (polygons.bounds, com, units) == ((0.0, 0.0, 40.0, 20.0), (10.0, 5.0), "cm")
+
+
+def test_the_bracket_in_inches_plans_in_millimetres(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # its area centroid: base 720 at (30, 6), tower 216 at (32, 21), hole -48 at (12, 6);
+    # area 888, so (27936 / 888, 8568 / 888) in, times 25.4 in mm
+    doc = json.loads(EXAMPLE.read_text())
+    doc["properties"]["units"] = "in"
+    path = tmp_path / "bracket_in.geojson"
+    path.write_text(json.dumps(doc))
+    assert main(["plan", str(path), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["units"] == "mm" and result["part"]["com_source"] == "area_centroid"
+    want = [27936 / 888 * 25.4, 8568 / 888 * 25.4]
+    assert result["slice"]["com"] == pytest.approx(want, rel=1e-12)
+    assert result["slice"]["area"] == pytest.approx(888 * 25.4**2, rel=1e-12)
+    assert result["warnings"] == ["the file declares in; converted to mm (x25.4)"]
+    assert main(["plan", str(path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].endswith(" mm")
+    assert out[1] == "  warning: the file declares in; converted to mm (x25.4)"
+
+
+def test_units_spelled_otherwise_but_equal_give_no_warning(tmp_path: Path) -> None:
+    result = gripwatch.plan_file(rect(tmp_path, units="Millimeters"))
+    assert result["units"] == "mm" and result["warnings"] == []
+    assert result["slice"]["rings"][0]["points"] == [[0, 0], [40, 0], [40, 20], [0, 20]]
+
+
+def test_unknown_units_are_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = rect(tmp_path, "x.geojson", units="furlong")
+    problem = "declares units 'furlong' (properties.units) that cannot be converted to 'mm'"
+    assert main(["plan", str(path)]) == 2
+    assert capsys.readouterr().err == f"gripwatch: {path}: {problem}\n"
+    assert main(["plan", str(path), "--json"]) == 2
+    error = json.loads(capsys.readouterr().out)["error"]
+    assert error == {"path": str(path), "stage": "load", "message": problem}
 
 
 def test_plan_table_and_several_parts(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -155,6 +215,7 @@ def test_bad_input_one_line_exit_2(
     assert main(["plan", str(path), "--json"]) == 2
     doc = json.loads(capsys.readouterr().out)
     assert doc["error"]["path"] == str(path) and match in doc["error"]["message"]
+    assert doc["error"]["stage"] == ("read" if match == "not valid JSON" else "plan")
 
 
 @pytest.mark.parametrize(

@@ -44,6 +44,7 @@ from gripwatch.parts.topology import (
     drop_unreferenced_vertices,
     merge_vertices,
 )
+from gripwatch.parts.units import conversion_note, unit_scale
 
 __all__ = ["LoadedMesh", "load_mesh"]
 
@@ -132,18 +133,6 @@ def _scene(path: str | Path, data: bytes, fmt: str) -> trimesh.Scene:
             raise PartError(path, problem, stage="load") from exc
 
 
-def _scale(path: str | Path, declared: str, units: str) -> float:
-    try:
-        factor = trimesh.units.unit_conversion(declared, units)
-    except Exception as exc:  # trimesh raises a bare ValueError/KeyError for unknown names
-        raise PartError(
-            path,
-            f"declares units {declared!r} that cannot be converted to {units!r}",
-            stage="load",
-        ) from exc
-    return float(f"{factor:.12g}")  # 1000.0, not 999.9999999999999
-
-
 _OBJ_LINES_POINTS = re.compile(rb"^[ \t]*[lp][ \t]", re.MULTILINE)
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
 
@@ -207,7 +196,7 @@ def load_mesh(
             f = f[:, ::-1]
         if geometry.units:
             declared.add(str(geometry.units))
-            v = v * _scale(path, str(geometry.units), units)
+            v = v * unit_scale(path, str(geometry.units), units)
         chunks_v.append(v)
         chunks_f.append(f + offset)
         offset += len(v)
@@ -272,9 +261,9 @@ def _merged(
     # them changes neither volume, com nor slice, so it is not worth a warning
     merged_v, kept_f = drop_unreferenced_vertices(merged_v, kept_f)
     for name in sorted(declared):
-        factor = _scale(path, name, units)
+        factor = unit_scale(path, name, units)
         if factor != 1.0:
-            notes.append(f"the file declares {name}; converted to {units} (x{factor:g})")
+            notes.append(conversion_note(name, units, factor))
     return LoadedMesh(
         vertices=merged_v,
         faces=kept_f,
