@@ -118,6 +118,35 @@ def test_unknown_units_are_refused_in_one_line(
     assert error == {"path": str(path), "stage": "load", "message": problem}
 
 
+def test_com_override_names_a_geojson_slice(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The override is in part.units (mm), like the converted slice (a 400 x 200 mm
+    # rectangle), and wins over properties.com; its z has no use in a 2D slice. Through
+    # the com (100, 50): the grip across the height at x = 100, the one along at y = 50.
+    path = rect(tmp_path, "r.geojson", units="cm", com=[1, 1])
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(
+        '[planner]\nmax_opening = 1000.0\n[part.com_override]\n"r.geojson" = [100, 50, 7]\n'
+    )
+    assert main(["plan", str(path), "--json", "--config", str(cfg)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["slice"]["com"] == [100.0, 50.0] and doc["part"]["com_source"] == "override"
+    assert doc["warnings"] == [
+        "the file declares cm; converted to mm (x10)",
+        "part.com_override's third number (7) is not used: a GeoJSON slice is 2D, "
+        "its com is (100, 50)",
+    ]
+    ends = sorted([*g["p"], *g["q"]] for g in doc["grips"])
+    assert ends[0] == pytest.approx([100, 0, 100, 200], abs=1e-9)
+    assert ends[1] == pytest.approx([400, 50, 0, 50], abs=1e-9)
+    assert [g["delta"] for g in doc["grips"]] == pytest.approx([0.0, 0.0], abs=1e-9)
+    cfg.write_text('[part.com_override]\n"r.geojson" = [100, 50, 0]\n')  # z = 0: no word
+    assert gripwatch.plan_file(path, config=cfg, max_opening=1000.0)["warnings"] == [
+        "the file declares cm; converted to mm (x10)"
+    ]
+
+
 def test_plan_table_and_several_parts(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     a = rect(tmp_path, "a.geojson")
     assert main(["plan", str(a), str(EXAMPLE)]) == 0

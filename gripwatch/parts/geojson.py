@@ -34,9 +34,10 @@ class GeoJsonSlice:
     polygons : the slice, plane coordinates in ``units``
     com : the com to plan with (plane coordinates in ``units``), or None for the area
         centroid
-    com_source : "given" (``properties.com``) or "area_centroid"
+    com_source : "override" (``part.com_override``), "given" (``properties.com``) or
+        "area_centroid"
     units : config ``part.units``: every length above is in it
-    warnings : user-visible notes (a unit conversion)
+    warnings : user-visible notes (a unit conversion, an unused override coordinate)
     """
 
     polygons: MultiPolygon
@@ -53,6 +54,27 @@ def _document(path: str | Path, data: bytes) -> Any:
         raise PartError(path, f"not valid JSON: {exc}", stage="read") from exc
 
 
+def _override(
+    path: str | Path, settings: PartSettings, notes: list[str]
+) -> tuple[float, float] | None:
+    """The com ``part.com_override`` gives this file, in plane coordinates, or None.
+
+    The override is a 3-vector for every part; a slice is the plane itself, so its x and
+    y are the com and a z has nowhere to go. A z other than 0 is said, not refused: the
+    user's com is used either way.
+    """
+    xyz = settings.com_override.get(Path(path).name)
+    if xyz is None:
+        return None
+    x, y, z = xyz
+    if z != 0.0:
+        notes.append(
+            f"part.com_override's third number ({z:g}) is not used: a GeoJSON slice is 2D, "
+            f"its com is ({x:g}, {y:g})"
+        )
+    return (x, y)
+
+
 def read_geojson_slice(path: str | Path, data: bytes, settings: PartSettings) -> GeoJsonSlice:
     """Parse the content of a GeoJSON file and convert its declared units.
 
@@ -60,7 +82,7 @@ def read_geojson_slice(path: str | Path, data: bytes, settings: PartSettings) ->
     ----------
     path : the file (for messages)
     data : its content
-    settings : ``part`` settings (``units``)
+    settings : ``part`` settings (``units``, ``com_override``)
 
     Raises
     ------
@@ -81,4 +103,9 @@ def read_geojson_slice(path: str | Path, data: bytes, settings: PartSettings) ->
             com = None if com is None else (com[0] * factor, com[1] * factor)
             notes.append(conversion_note(declared, settings.units, factor))
     source = "given" if com is not None else "area_centroid"
+    # in part.units like the converted slice, and it wins over properties.com, as it wins
+    # over a mesh's own com
+    override = _override(path, settings, notes)
+    if override is not None:
+        com, source = override, "override"
     return GeoJsonSlice(polygons, com, source, settings.units, tuple(notes))
