@@ -147,6 +147,20 @@ def test_com_override_names_a_geojson_slice(
     ]
 
 
+def test_a_density_gives_a_geojson_slice_no_mass_and_says_so(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[part]\ndensity = 7.85e-6\n")
+    assert main(["plan", str(rect(tmp_path)), "--json", "--config", str(cfg)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["mass_kg"] is None and [g["torque"] for g in doc["grips"]] == [None, None]
+    assert doc["warnings"] == ["no mass: a GeoJSON slice has no volume, so part.density is unused"]
+    assert main(["plan", str(rect(tmp_path)), "--config", str(cfg)]) == 0
+    shown = capsys.readouterr().out.splitlines()[1]
+    assert shown == "  warning: no mass: a GeoJSON slice has no volume, so part.density is unused"
+
+
 def test_plan_table_and_several_parts(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     a = rect(tmp_path, "a.geojson")
     assert main(["plan", str(a), str(EXAMPLE)]) == 0

@@ -37,7 +37,8 @@ class GeoJsonSlice:
     com_source : "override" (``part.com_override``), "given" (``properties.com``) or
         "area_centroid"
     units : config ``part.units``: every length above is in it
-    warnings : user-visible notes (a unit conversion, an unused override coordinate)
+    warnings : user-visible notes (a unit conversion, an unused override coordinate, a
+        density that gives no mass)
     """
 
     polygons: MultiPolygon
@@ -82,7 +83,7 @@ def read_geojson_slice(path: str | Path, data: bytes, settings: PartSettings) ->
     ----------
     path : the file (for messages)
     data : its content
-    settings : ``part`` settings (``units``, ``com_override``)
+    settings : ``part`` settings (``units``, ``com_override``, ``density``)
 
     Raises
     ------
@@ -108,4 +109,6 @@ def read_geojson_slice(path: str | Path, data: bytes, settings: PartSettings) ->
     override = _override(path, settings, notes)
     if override is not None:
         com, source = override, "override"
+    if settings.density > 0:  # a mesh says so when its volume is unknown; a slice has none
+        notes.append("no mass: a GeoJSON slice has no volume, so part.density is unused")
     return GeoJsonSlice(polygons, com, source, settings.units, tuple(notes))
