@@ -1,4 +1,4 @@
-"""GeoJSON slices (docs/result-format.md): a Feature with a Polygon or MultiPolygon geometry.
+"""GeoJSON slices (docs/parts.md, "GeoJSON slices"): a Polygon or MultiPolygon Feature.
 
 ``properties`` may hold ``com`` (``[x, y]``) and ``units``. Parsing only: the caller reads
 the file. ``units`` is returned as the file spells it and nothing is converted: to the

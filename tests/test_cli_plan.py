@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -159,6 +160,38 @@ def test_a_density_gives_a_geojson_slice_no_mass_and_says_so(
     assert main(["plan", str(rect(tmp_path)), "--config", str(cfg)]) == 0
     shown = capsys.readouterr().out.splitlines()[1]
     assert shown == "  warning: no mass: a GeoJSON slice has no volume, so part.density is unused"
+
+
+def test_the_geojson_example_of_docs_parts_md_plans_as_described(tmp_path: Path) -> None:
+    section = (REPO / "docs" / "parts.md").read_text(encoding="utf-8").split(
+        "## GeoJSON slices", 1
+    )[1]
+    block = re.search(r"```json\n(.*?)```", section, re.S)
+    assert block
+    feature = json.loads(block.group(1))
+    path = tmp_path / "plate.geojson"
+    path.write_text(block.group(1))
+    result = gripwatch.plan_file(path)
+    assert result["slice"]["area"] == 700.0  # 40 x 20 - 10 x 10
+    assert result["slice"]["com"] == [20.0, 10.0] and result["part"]["com_source"] == "given"
+    assert [r["kind"] for r in result["slice"]["rings"]] == ["outer", "hole"]
+    assert result["part"]["up_axis"] is None and result["slice"]["part_from_plane"] is None
+    # the same Feature in a FeatureCollection, or with an unclosed outline wound the
+    # other way, plans the same grips
+    collection = {"type": "FeatureCollection", "features": [feature]}
+    (tmp_path / "c.geojson").write_text(json.dumps(collection))
+    assert gripwatch.plan_file(tmp_path / "c.geojson")["grips"] == result["grips"]
+    feature["geometry"]["coordinates"][0] = [[0, 0], [0, 20], [40, 20], [40, 0]]
+    (tmp_path / "u.geojson").write_text(json.dumps(feature))
+    unclosed = gripwatch.plan_file(tmp_path / "u.geojson")
+    assert unclosed["slice"]["area"] == 700.0
+    ends = sorted([*g["p"], *g["q"]] for g in unclosed["grips"])
+    assert ends == sorted([*g["p"], *g["q"]] for g in result["grips"])
+    # a bare Polygon has no properties: the area centroid, (15000 / 700, 10)
+    (tmp_path / "b.geojson").write_text(json.dumps(feature["geometry"]))
+    bare = gripwatch.plan_file(tmp_path / "b.geojson")
+    assert bare["part"]["com_source"] == "area_centroid"
+    assert bare["slice"]["com"] == pytest.approx([15000 / 700, 10.0], rel=1e-12)
 
 
 def test_plan_table_and_several_parts(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
