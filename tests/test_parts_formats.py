@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 import zipfile
 from pathlib import Path
 
@@ -12,6 +13,7 @@ import shapely
 import trimesh
 from parts_helpers import L_BRACKET, box, l_bracket_boxes, l_bracket_extruded, settings, write_mesh
 
+from gripwatch.cli import main
 from gripwatch.parts import slice_part
 
 
@@ -147,6 +149,30 @@ def test_given_bytes_are_used_and_the_file_is_not_read(tmp_path: Path) -> None:
 def test_touching_bodies_unite_in_the_slice(tmp_path: Path) -> None:
     path = write_mesh(l_bracket_boxes(), tmp_path / "two.stl")
     _check_bracket(path)
+
+
+def test_separate_bodies_are_one_part_with_a_warning(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # two 10 mm cubes 100 mm apart: one part, com halfway between them, and a warning in
+    # the CLI and the JSON, since a grip may hold both across the empty space
+    cubes = trimesh.util.concatenate(
+        [box((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)), box((10.0, 10.0, 10.0), (100.0, 0.0, 0.0))]
+    )
+    assert len(cubes.split(only_watertight=False)) == 2  # trimesh's count
+    path = write_mesh(cubes, tmp_path / "two_cubes.stl")
+    part = slice_part(path, settings())
+    assert part.com3 == pytest.approx((50.0, 0.0, 0.0), abs=1e-12)
+    note = "2 separate bodies are planned as one rigid part (com of them all)"
+    assert part.warnings == (note,)
+    assert main(["plan", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["warnings"][0] == note
+    assert main(["plan", str(path)]) == 0
+    assert capsys.readouterr().out.splitlines()[1] == f"  warning: {note}"
+    given = slice_part(path, settings(com_override={"two_cubes.stl": (0.0, 0.0, 0.0)}))
+    assert given.warnings == ("2 separate bodies are planned as one rigid part",)
+    one = slice_part(write_mesh(cubes.split()[0], tmp_path / "one.stl"), settings())
+    assert one.warnings == ()
 
 
 def test_lines_and_points_in_an_obj_are_ignored_with_a_warning(tmp_path: Path) -> None:

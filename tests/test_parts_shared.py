@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import trimesh
 from parts_helpers import settings, slice_vertex_count
 
 from gripwatch.errors import PartError
@@ -58,8 +59,15 @@ def test_closed_parts_slice_as_sources_md_says(shared_parts: Path, name: str) ->
             ["re-oriented 105 faces", "bodies overlap"],
         ),
         # 100+ bodies meeting along 242 shared edges: closed, so mass properties hold;
-        # pins overlap the disc, and the slice shows the union
-        ("cycloidal.ply", "mass_properties", None, ["bodies overlap"]),
+        # pins overlap the disc, and the slice shows the union. Faces joined through
+        # edges make 112 bodies (SOURCES.md's 100 joins them through vertices too)
+        (
+            "cycloidal.ply",
+            "mass_properties",
+            None,
+            ["112 separate bodies are planned as one rigid part (com of them all)",
+             "bodies overlap"],
+        ),
     ],
 )
 def test_open_or_odd_parts(
@@ -74,6 +82,15 @@ def test_open_or_odd_parts(
         assert expected in note
     assert all(p.is_valid for p in part.polygons)
     assert sum(p.area for p in part.polygons) > 0
+
+
+def test_a_file_of_separate_objects_says_so(shared_parts: Path) -> None:
+    # pyramids.3mf: 6 objects that trimesh splits into 12 disconnected bodies
+    path = shared_parts / "pyramids.3mf"
+    bodies = trimesh.load_mesh(path).split(only_watertight=False)
+    assert len(bodies) == 12
+    part = slice_part(path, settings())
+    assert part.warnings == ("12 separate bodies are planned as one rigid part (com of them all)",)
 
 
 @pytest.mark.parametrize("up_axis", ["x", "y"])

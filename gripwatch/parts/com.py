@@ -45,6 +45,8 @@ class MassResult:
     vertices : (n, 3) float64, the mesh to slice (the repaired one when a repair closed it)
     faces : (m, 3) int64
     closed : that mesh is a closed volume, so its winding can be trusted by the slice
+    bodies : that mesh's connected bodies (faces joined through shared edges), counted
+        by the topology the com needs anyway, so knowing it costs nothing
     warnings : user-visible notes
     """
 
@@ -54,6 +56,7 @@ class MassResult:
     vertices: NDArray[np.float64]
     faces: NDArray[np.int64]
     closed: bool
+    bodies: int
     warnings: tuple[str, ...]
 
 
@@ -125,13 +128,16 @@ def center_of_mass(
         if _trusted(topo, integrals):
             com = integrals.center if override is None else np.asarray(override, np.float64)
             source = "mass_properties" if override is None else "override"
-            return MassResult(com, source, integrals.volume, vertices, faces, True, ())
+            return MassResult(
+                com, source, integrals.volume, vertices, faces, True, topo.bodies, ()
+            )
     fixed = repair_mesh(vertices, faces)
     what = _openness(topo)
     done = "; ".join(fixed.steps) or "nothing could be repaired"
     # slice the repaired mesh when it is closed, even if its com is not trusted: its
     # patches close loops that would otherwise be dropped
     mesh_v, mesh_f = (fixed.vertices, fixed.faces) if fixed.topology.closed else (vertices, faces)
+    bodies = fixed.topology.bodies if fixed.topology.closed else topo.bodies
     if fixed.trusted:
         repaired = volume_integrals(
             fixed.vertices, fixed.faces, fixed.topology.body, fixed.topology.bodies
@@ -162,5 +168,6 @@ def center_of_mass(
         vertices=mesh_v,
         faces=mesh_f,
         closed=fixed.topology.closed,
+        bodies=bodies,
         warnings=(note,),
     )

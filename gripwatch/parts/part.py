@@ -58,6 +58,16 @@ class SlicedPart:
     warnings: tuple[str, ...]
 
 
+def _bodies_note(bodies: int, com_source: str) -> list[str]:
+    """A file is one part however many bodies it holds (docs/parts.md); a user must know
+    when they are not connected, since a grip may then hold two of them across empty
+    space, and the com is that of them all."""
+    if bodies < 2:
+        return []
+    com = "" if com_source == "override" else " (com of them all)"
+    return [f"{bodies} separate bodies are planned as one rigid part{com}"]
+
+
 def slice_part(
     path: str | Path, settings: PartSettings, *, data: bytes | None = None
 ) -> SlicedPart:
@@ -96,7 +106,8 @@ def slice_part(
         closed=mass.closed,
         simplify_tolerance=settings.simplify_tolerance,
     )
-    notes = [*loaded.warnings, *mass.warnings, *cut.warnings]
+    notes = [*loaded.warnings, *_bodies_note(mass.bodies, mass.source), *mass.warnings]
+    notes += cut.warnings
     mass_kg = None
     if settings.density > 0:
         if mass.volume is None:
