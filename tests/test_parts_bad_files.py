@@ -151,7 +151,22 @@ def test_empty_slice_when_the_plane_misses_the_part(tmp_path: Path) -> None:
 def test_degenerate_slice(tmp_path: Path) -> None:
     # a needle: thick enough to be a solid, its slice is 1.6e-11 of the squared diagonal
     path = write_mesh(box((4e-6, 4e-6, 1.0), (0.0, 0.0, 0.0)), tmp_path / "needle.stl")
-    _refused(path, "slice", "encloses no area")
+    _refused(
+        path,
+        "slice",
+        r"encloses no area \(1 piece of area below 1e-10 of the squared bounding-box "
+        r"diagonal dropped\)$",
+    )
+
+
+def test_an_open_sheet_slices_into_open_segments_only(tmp_path: Path) -> None:
+    # half a 16-facet tube, no caps: its surface centroid is at mid-height, where the
+    # plane cuts each of the 8 facets' two triangles once: 16 segments in an open arc
+    tube = trimesh.creation.cylinder(radius=10.0, height=20.0, sections=16)
+    half = (np.abs(tube.face_normals[:, 2]) < 0.5) & (tube.triangles_center[:, 0] > 0)
+    sheet = trimesh.Trimesh(tube.vertices, tube.faces[half], process=False)
+    path = write_mesh(sheet, tmp_path / "half_tube.stl")
+    _refused(path, "slice", r"encloses no area \(16 open segments dropped\)$")
 
 
 @pytest.mark.parametrize(

@@ -26,7 +26,7 @@ from gripwatch.pipeline import plan_part
 SLOW = {"counterXP.3MF"}
 ODD = {
     "empty.stl": "contains no triangles",
-    "soup.stl": "encloses no area",
+    "soup.stl": r"encloses no area \(72 open segments dropped\)$",
 }
 
 

@@ -115,9 +115,16 @@ def test_odd_empty_stl_has_no_triangles(shared_parts: Path) -> None:
 
 
 def test_odd_soup_has_no_slice(shared_parts: Path) -> None:
-    with pytest.raises(PartError, match="soup.stl: the slice .* encloses no area") as info:
-        slice_part(shared_parts / "odd" / "soup.stl", settings())
+    # SOURCES.md: 72 open segments. The repair closes each triangle with its back face,
+    # so every segment comes twice, once each way; that is still one segment dropped
+    path = shared_parts / "odd" / "soup.stl"
+    with pytest.raises(PartError) as info:
+        slice_part(path, settings())
     assert info.value.stage == "slice"
+    assert str(info.value) == (
+        f"{path}: the slice through the com normal to z encloses no area "
+        "(72 open segments dropped)"
+    )
 
 
 def test_odd_shared_edge_gives_two_squares_touching_at_a_corner(shared_parts: Path) -> None:

@@ -131,7 +131,10 @@ def _material(
     area_floor: float,
     notes: list[str],
 ) -> tuple[tuple[shapely.Polygon, ...], int]:
-    """Bridge gaps, drop open chains, fill by the rule; notes what was done. (polygons, dropped)"""
+    """Bridge gaps, drop open chains, fill by the rule; notes what was done.
+
+    Returns the polygons and the number of material pieces dropped as slivers.
+    """
     segments = section.segments
     if section.open_ends:
         gaps = close_gaps(xy, segments)
@@ -160,7 +163,20 @@ def _material(
             "bodies overlap in the slice: it shows their union, but the com and the mass "
             "count the shared material once per body"
         )
-    return regions.polygons, dropped
+    return regions.polygons, regions.slivers
+
+
+def _no_area(section: Section, slivers: int) -> str:
+    """Why a slice has no polygons, for its error: the slivers dropped, or the segments.
+
+    With nothing left, every segment of the section was dropped; a segment and its
+    reverse (the two sides of a sheet, as a repaired triangle soup has them) are one.
+    """
+    if slivers:
+        pieces = f"{slivers} piece{'s' * (slivers != 1)} of area below {SLIVER_AREA:g}"
+        return f"{pieces} of the squared bounding-box diagonal dropped"
+    n = len(np.unique(np.sort(section.segments, axis=1), axis=0))
+    return f"{n} open segment{'s' * (n != 1)} dropped"
 
 
 def slice_mesh(
@@ -204,10 +220,10 @@ def slice_mesh(
     notes: list[str] = []
     xy = (section.points - origin) @ axes[:, :2]
     area_floor = SLIVER_AREA * diag * diag
-    polygons, dropped = _material(xy, section, closed=closed, area_floor=area_floor, notes=notes)
+    polygons, slivers = _material(xy, section, closed=closed, area_floor=area_floor, notes=notes)
     if not polygons:
-        detail = f" ({dropped} open segments dropped)" if dropped else ""
-        raise PartError(path, f"{where} encloses no area{detail}", stage="slice")
+        why = _no_area(section, slivers)
+        raise PartError(path, f"{where} encloses no area ({why})", stage="slice")
     if simplify_tolerance > 0:
         # collinear points (tessellation seams) carry no shape: dropping them is no change
         before = _vertex_count([p.simplify(0.0, preserve_topology=True) for p in polygons])
