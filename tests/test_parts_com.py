@@ -128,3 +128,83 @@ def test_com_override_on_an_open_mesh_says_the_volume_is_unknown(tmp_path: Path)
     part = slice_part(path, settings(com_override={"open.off": (0.1, 0.0, 0.0)}))
     assert part.com_source == "override" and part.com3 == (0.1, 0.0, 0.0)
     assert part.warnings[0].endswith("its volume is unknown")
+
+
+def _hollow(cavity_center: tuple[float, float, float]) -> trimesh.Trimesh:
+    """A 10 mm cube at the origin with a 4 mm cubic cavity (its wall wound inward)."""
+    cavity = box((4.0, 4.0, 4.0), cavity_center)
+    cavity.invert()
+    return trimesh.util.concatenate([box((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)), cavity])
+
+
+def test_a_hollow_part_keeps_its_cavity(tmp_path: Path) -> None:
+    """A cavity is a body wound inward inside another: it was taken for a body exported
+    inside out and turned outward, which gave the mass of 1000 + 64 mm^3, not 1000 - 64,
+    a com off by the cavity's moment, a slice without the hole, and '2 separate
+    bodies'. Cavity 2 mm right of centre: com x = -(64 * 2) / 936."""
+    part = slice_part(write_mesh(_hollow((2.0, 0.0, 0.0)), tmp_path / "hollow.stl"),
+                      settings(density=1e-6))
+    assert part.com_source == "mass_properties" and part.warnings == ()
+    assert part.mass_kg == pytest.approx(936e-6, rel=1e-9)
+    assert part.com3 == pytest.approx((-128.0 / 936.0, 0.0, 0.0), abs=1e-9)
+    (slab,) = part.polygons
+    assert slab.area == pytest.approx(100.0 - 16.0)
+    (hole,) = slab.interiors
+    # the plane's frame keeps the part's x and y here (z is up, the com on the z axis)
+    assert part.com2 == pytest.approx((-128.0 / 936.0, 0.0), abs=1e-9)
+    assert hole.bounds == pytest.approx((0.0, -2.0, 4.0, 2.0))
+    assert slab.exterior.bounds == pytest.approx((-5.0, -5.0, 5.0, 5.0))
+
+
+def test_a_hollow_part_with_an_open_face_is_repaired_and_keeps_its_cavity(
+    tmp_path: Path,
+) -> None:
+    """The repair path judges cavities as the closed path does: the outer wall's hole is
+    filled and the cavity is left wound inward."""
+    mesh = _hollow((0.0, 0.0, 0.0))
+    top = np.flatnonzero(mesh.face_normals[:, 2] > 0.99)[:1]  # one triangle of the top
+    part = slice_part(write_mesh(_without(mesh, top.tolist()), tmp_path / "open.off",
+                                 digits=17), settings(density=1e-6))
+    assert part.com_source == "repaired"
+    assert part.mass_kg == pytest.approx(936e-6, rel=1e-9)
+    assert part.com3 == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
+    assert "inside-out" not in part.warnings[0] and "separate bodies" not in str(part.warnings)
+    (slab,) = part.polygons
+    assert slab.area == pytest.approx(84.0) and len(slab.interiors) == 1
+
+
+def test_a_ball_in_a_cavity_is_a_body_of_its_own_and_an_inside_out_one_is_turned(
+    tmp_path: Path,
+) -> None:
+    """Outer cube 10, cavity 6, and in it a loose 2 mm cube (a rattle): 1000 - 216 + 8
+    mm^3 in two solids. The same inner cube wound inward is a body inside out, since the
+    walls around it (1 - 1) enclose nothing there: it is turned outward, as before."""
+    cavity = box((6.0, 6.0, 6.0), (0.0, 0.0, 0.0))
+    cavity.invert()
+    ball = box((2.0, 2.0, 2.0), (1.0, 0.0, 0.0))
+    shells = [box((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)), cavity]
+    rattle = trimesh.util.concatenate([*shells, ball])
+    part = slice_part(write_mesh(rattle, tmp_path / "rattle.ply"), settings(density=1e-6))
+    assert part.com_source == "mass_properties"
+    assert part.mass_kg == pytest.approx(792e-6, rel=1e-9)
+    assert part.com3 == pytest.approx((8.0 / 792.0, 0.0, 0.0), abs=1e-9)
+    assert part.warnings == (
+        "2 separate bodies are planned as one rigid part (com of them all)",)
+    ball.invert()
+    inverted = trimesh.util.concatenate([*shells, ball])
+    part = slice_part(write_mesh(inverted, tmp_path / "inverted.ply"), settings(density=1e-6))
+    assert part.com_source == "repaired"
+    assert part.mass_kg == pytest.approx(792e-6, rel=1e-9)
+    assert "turned 1 inside-out body outward" in part.warnings[-1]
+
+
+def test_the_winding_number_is_1_inside_0_outside_and_minus_1_inside_out() -> None:
+    from gripwatch.parts.cavities import winding_number
+
+    cube = box((2.0, 2.0, 2.0), (0.0, 0.0, 0.0))
+    v, f = np.asarray(cube.vertices), np.asarray(cube.faces, dtype=np.int64)
+    for point, expected in (((0.0, 0.0, 0.0), 1.0), ((0.9, -0.9, 0.5), 1.0),
+                            ((3.0, 0.0, 0.0), 0.0), ((0.0, 0.0, -1.5), 0.0)):
+        assert winding_number(np.array(point), v, f) == pytest.approx(expected, abs=1e-12)
+        assert winding_number(np.array(point), v, f[:, ::-1]) == pytest.approx(
+            -expected, abs=1e-12)

@@ -5,8 +5,10 @@ In order of preference:
 1. ``"override"``: ``part.com_override`` names the file; its com is used as given.
 2. ``"mass_properties"``: the mesh is a closed volume (every edge traversed equally often
    both ways, see :class:`~gripwatch.parts.topology.Topology`) and no body encloses
-   negative volume: the com and volume of the solid it bounds, by the divergence theorem
-   (the same integrals as trimesh's ``mass_properties``).
+   negative volume outside the others (a cavity, wound inward inside another body, is
+   part of the solid: :mod:`gripwatch.parts.cavities`): the com and volume of the solid
+   it bounds, by the divergence theorem (the same integrals as trimesh's
+   ``mass_properties``).
 3. ``"repaired"``: the mesh is not a closed volume, :func:`~gripwatch.parts.repair.repair_mesh`
    made one, and the repair is trusted; the result carries a warning listing the repairs.
 4. ``"surface_centroid"``: otherwise, the area-weighted centroid of the surface
@@ -24,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gripwatch.errors import PartError
+from gripwatch.parts.cavities import cavity_bodies
 from gripwatch.parts.mass import VolumeIntegrals, surface_centroid, volume_integrals
 from gripwatch.parts.repair import repair_mesh
 from gripwatch.parts.topology import Topology, diagonal, edge_topology
@@ -72,15 +75,31 @@ def _check_not_flat(path: str | Path, vertices: NDArray[np.float64], diag: float
         )
 
 
-def _trusted(topo: Topology, integrals: VolumeIntegrals) -> bool:
-    # a body of zero volume (a closed double-sided sheet) adds nothing and is harmless
-    floor = -1e-12 * abs(integrals.volume)
+def _negative(integrals: VolumeIntegrals) -> NDArray[np.bool_]:
+    """The bodies enclosing negative volume; one of zero volume (a closed double-sided
+    sheet) adds nothing and is harmless."""
+    return integrals.body_volumes < -1e-12 * abs(integrals.volume)
+
+
+def _trusted(topo: Topology, integrals: VolumeIntegrals, cavity: NDArray[np.bool_]) -> bool:
     return (
         topo.closed
         and integrals.volume > 0
-        and bool(np.all(integrals.body_volumes >= floor))
+        and not bool(np.any(_negative(integrals) & ~cavity))
         and bool(np.all(np.isfinite(integrals.center)))
     )
+
+
+def _cavities(
+    vertices: NDArray[np.float64], faces: NDArray[np.int64], topo: Topology,
+    integrals: VolumeIntegrals,
+) -> NDArray[np.bool_]:
+    """Which bodies are cavities (looked for only when a body encloses negative volume)."""
+    negative = _negative(integrals)
+    if not negative.any():
+        return negative
+    volumes = np.where(negative, integrals.body_volumes, 0.0)
+    return cavity_bodies(vertices, faces, topo.body, volumes)
 
 
 def _openness(topo: Topology) -> str:
@@ -125,12 +144,12 @@ def center_of_mass(
     topo = edge_topology(faces, len(vertices))
     if topo.closed:
         integrals = volume_integrals(vertices, faces, topo.body, topo.bodies)
-        if _trusted(topo, integrals):
+        cavity = _cavities(vertices, faces, topo, integrals)
+        if _trusted(topo, integrals, cavity):
             com = integrals.center if override is None else np.asarray(override, np.float64)
             source = "mass_properties" if override is None else "override"
-            return MassResult(
-                com, source, integrals.volume, vertices, faces, True, topo.bodies, ()
-            )
+            solids = topo.bodies - int(cavity.sum())  # a cavity is no body of its own
+            return MassResult(com, source, integrals.volume, vertices, faces, True, solids, ())
     fixed = repair_mesh(vertices, faces)
     what = _openness(topo)
     done = "; ".join(fixed.steps) or "nothing could be repaired"
@@ -142,6 +161,7 @@ def center_of_mass(
         repaired = volume_integrals(
             fixed.vertices, fixed.faces, fixed.topology.body, fixed.topology.bodies
         )
+        bodies -= fixed.cavities
         com, source, volume = repaired.center, "repaired", repaired.volume
         note = f"the mesh is not a closed volume ({what}); repaired ({done})"
         note += "; the com is taken from the repaired mesh" if override is None else ""

@@ -3,7 +3,8 @@
 The steps, in order: merge vertices closer than 1e-6 of the part's bounding-box diagonal
 (cracks left by exporters), re-orient faces so neighbours agree (trimesh's
 ``repair.fix_winding``), fill holes (trimesh's ``repair.fill_holes``), and turn bodies
-that enclose negative volume inside out.
+that enclose negative volume inside out (not the cavities: bodies wound inward inside
+another body).
 
 A filled hole is a guess: ``fill_holes`` may report a closed mesh whose com is far off
 (a corner of a box filled by a diagonal patch). The repaired com is trusted only when
@@ -24,6 +25,7 @@ import trimesh
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
+from gripwatch.parts.cavities import cavity_bodies
 from gripwatch.parts.mass import volume_integrals
 from gripwatch.parts.topology import (
     Topology,
@@ -52,6 +54,8 @@ class Repair:
     trusted : the repaired mesh is a closed volume whose com can be used
     steps : what was done, in words ("merged 12 vertices", "filled 2 holes", ...)
     reason : why the result is not trusted ("" when trusted)
+    cavities : bodies of the repaired mesh that are cavities (wound inward inside another
+        body, :mod:`gripwatch.parts.cavities`), left as they are
     """
 
     vertices: NDArray[np.float64]
@@ -60,6 +64,7 @@ class Repair:
     trusted: bool
     steps: tuple[str, ...]
     reason: str
+    cavities: int = 0
 
 
 def _plural(n: int, word: str, words: str = "") -> str:
@@ -138,7 +143,9 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
         why = f"{_plural(topo.unbalanced_edges, 'edge')} still open or mis-wound after repair"
         return Repair(v, f, topo, False, tuple(steps), why)
     integrals = volume_integrals(v, f, topo.body, topo.bodies)
-    inverted = integrals.body_volumes < 0
+    negative = integrals.body_volumes < 0
+    cavity = cavity_bodies(v, f, topo.body, integrals.body_volumes) if negative.any() else negative
+    inverted = negative & ~cavity
     if inverted.any():
         f = f.copy()
         f[inverted[topo.body]] = f[inverted[topo.body]][:, ::-1]
@@ -151,4 +158,4 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
         share = 100.0 * at_stake / integrals.volume
         why = f"the filled holes leave {share:.2g} % of the volume uncertain"
         return Repair(v, f, topo, False, tuple(steps), why)
-    return Repair(v, f, topo, True, tuple(steps), "")
+    return Repair(v, f, topo, True, tuple(steps), "", int(cavity.sum()))
