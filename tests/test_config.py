@@ -199,6 +199,29 @@ def test_part_units_are_the_ones_the_loader_converts(tmp_path: Path) -> None:
     assert load_config(f).part.units == "Inches"
 
 
+def test_every_part_unit_gives_a_torque_in_newton_metres() -> None:
+    """part.units took foot, yard, mil and others the planner's torque table did not
+    know: a part with a density then failed with 'parameter units = ...'. The table's
+    metres agree with trimesh's conversions, an independent table."""
+    import trimesh
+    from shapely.geometry import box
+
+    import planner
+    from gripwatch.config import PART_UNITS
+    from planner.units import metres_per_unit
+
+    for unit in sorted(PART_UNITS) + [" Feet ", "MM"]:
+        want = trimesh.units.unit_conversion(unit.strip().lower(), "m")
+        assert metres_per_unit(unit) == pytest.approx(want, rel=1e-12), unit
+    # a 4 x 2 plate with its com given outside it: torque = 1 kg * g * delta in metres
+    params = planner.PlanParams(epsilon=0.1)
+    res = planner.plan(box(0, 0, 4, 2), params=params, com=(10.0, 1.0), units="foot",
+                       mass_kg=1.0).to_json()
+    worst = max(res["grips"], key=lambda g: g["delta"])
+    assert worst["delta"] > 0.1
+    assert worst["torque"] == pytest.approx(9.80665 * 0.3048 * worst["delta"], rel=1e-12)
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
