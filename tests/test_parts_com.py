@@ -208,3 +208,17 @@ def test_the_winding_number_is_1_inside_0_outside_and_minus_1_inside_out() -> No
         assert winding_number(np.array(point), v, f) == pytest.approx(expected, abs=1e-12)
         assert winding_number(np.array(point), v, f[:, ::-1]) == pytest.approx(
             -expected, abs=1e-12)
+
+
+def test_a_hollow_cube_beside_an_inside_out_one(tmp_path: Path) -> None:
+    """Both enclose negative volume in one place or another: the cavity of the first
+    stays, the second (alone, inside out) is turned outward. 936 + 1000 mm^3."""
+    flipped = box((10.0, 10.0, 10.0), (20.0, 0.0, 0.0))
+    flipped.invert()
+    both = trimesh.util.concatenate([_hollow((0.0, 0.0, 0.0)), flipped])
+    part = slice_part(write_mesh(both, tmp_path / "both.ply"), settings(density=1e-6))
+    assert part.com_source == "repaired"
+    assert part.mass_kg == pytest.approx(1936e-6, rel=1e-9)
+    assert part.com3 == pytest.approx((20.0 * 1000.0 / 1936.0, 0.0, 0.0), abs=1e-9)
+    assert "turned 1 inside-out body outward" in part.warnings[-1]
+    assert sorted(len(p.interiors) for p in part.polygons) == [0, 1]

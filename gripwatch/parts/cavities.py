@@ -39,6 +39,17 @@ def winding_number(
     return 2.0 * total / (4.0 * np.pi)
 
 
+def _body_boxes(
+    tri: NDArray[np.float64], body: NDArray[np.int64], bodies: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Each body's bounding box, ``(bodies, 3)`` lows and highs."""
+    low = np.full((bodies, 3), np.inf)
+    high = np.full((bodies, 3), -np.inf)
+    np.minimum.at(low, body, tri.min(axis=1))
+    np.maximum.at(high, body, tri.max(axis=1))
+    return low, high
+
+
 def cavity_bodies(
     vertices: NDArray[np.float64],
     faces: NDArray[np.int64],
@@ -50,18 +61,23 @@ def cavity_bodies(
 
     The other bodies' winding number there is about 1 around a cavity (also one in an
     island in another cavity: 1 - 1 + 1) and about 0 around a body that is inside out,
-    alone or in a cavity; 0.5 is the boundary.
+    alone or in a cavity; 0.5 is the boundary. Every body of a closed mesh is closed, so
+    a body whose bounding box does not hold the point adds exactly 0: only the others
+    are summed (a file exported inside out, all its bodies negative, costs nothing).
     """
     out = np.zeros(len(body_volumes), dtype=bool)
     negative = np.flatnonzero(body_volumes < 0)
     if not len(negative):
         return out
     tri = vertices[faces]
+    low, high = _body_boxes(tri, body, len(body_volumes))
     area = np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
     for b in negative.tolist():
-        own = body == b
-        mine = np.flatnonzero(own)
-        largest = mine[int(np.argmax(area[mine]))]
-        point = tri[largest].mean(axis=0)
-        out[b] = winding_number(point, vertices, faces[~own]) > 0.5
+        mine = np.flatnonzero(body == b)
+        point = tri[mine[int(np.argmax(area[mine]))]].mean(axis=0)
+        around = np.all((low <= point) & (point <= high), axis=1)
+        around[b] = False
+        if not around.any():
+            continue
+        out[b] = winding_number(point, vertices, faces[around[body]]) > 0.5
     return out
