@@ -195,3 +195,28 @@ def test_the_bracket_in_expand_mode_passes_on_a_dropped_near_duplicate(
     status, out, _ = check(capsys, bracket, "--mode", "expand", "--max-delta", "0.1",
                            "--max-mu-required", "0.1")
     assert status == 0 and out.startswith("pass ") and "1 grip with" in out
+
+
+def test_a_grip_between_a_pairs_two_extremes_is_found(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A pair reports its least-friction and its least-delta grip only. On this
+    triangle (com given outside it) at mu = 0.5 neither meets mu_required <= 0.2 and
+    delta <= 30.5 together, but a grip between them does: planned with mu = 0.2, the
+    pair's least-delta grip is it."""
+    tri = tmp_path / "tri.geojson"
+    tri.write_text(json.dumps({
+        "type": "Feature", "properties": {"com": [-30, 5]},
+        "geometry": {"type": "Polygon",
+                     "coordinates": [[[0, 0], [100, 0], [0, 17.632698070846498], [0, 0]]]}}))
+    limits = CheckSettings(max_mu_required=0.2, max_delta=30.5, min_grips=1)
+    assert main(["plan", str(tri), "--json"]) == 0
+    assert not evaluate(json.loads(capsys.readouterr().out), limits).passed
+    assert main(["plan", str(tri), "--json", "--mu", "0.2"]) == 0
+    tight = json.loads(capsys.readouterr().out)
+    found = [g for p in tight["pairs"] for g in p["grips"]
+             if g["mu_required"] <= 0.2 and g["delta"] <= 30.5]
+    assert found
+    status, out, _ = check(capsys, str(tri), "--max-mu-required", "0.2", "--max-delta", "30.5")
+    assert status == 0 and out.startswith("pass ")
+    assert out.rstrip().endswith("; planned with mu lowered to 0.2")

@@ -132,7 +132,7 @@ def evaluate(result: dict[str, Any], limits: CheckSettings) -> Verdict:
             f"{len(ok)} grip{'s' if len(ok) != 1 else ''} with {wanted} (best mu_required "
             f"{_fmt(float(best['mu_required']))}, delta "
             f"{_fmt(float(best['delta']), float(best.get('width') or 1.0))} {units}; "
-            f"{len(ranked)} grips ranked)"
+            f"{len(ranked)} grip{'s' if len(ranked) != 1 else ''} ranked)"
         )
         return Verdict(True, len(ok), len(ranked), best_mu, best_delta, reason)
     if best_mu is None or best_delta is None:
@@ -201,10 +201,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_planner_arguments(parser)
 
 
+def _judged(path: Path, config: Any, limits: CheckSettings) -> Verdict:
+    """The part planned with ``config``, and planned again with ``mu`` lowered to
+    ``max_mu_required`` when that finds too few grips: a pair reports only its
+    least-friction and its least-delta grip, and one in between may meet both
+    thresholds. With the lower mu every grip found needs at most ``max_mu_required``, and
+    each pair's least-delta grip is the least delta of all its grips that do, so no grip
+    within both thresholds is missed."""
+    from gripwatch.pipeline import plan_part
+
+    verdict = evaluate(plan_part(path, config).result, limits)
+    if verdict.passed or limits.max_mu_required >= config.planner.mu:
+        return verdict
+    tight = config.with_planner(mu=limits.max_mu_required)
+    again = evaluate(plan_part(path, tight).result, limits)
+    if not (again.passed or again.within > verdict.within):
+        return verdict
+    return replace(again, reason=f"{again.reason}; planned with mu lowered to "
+                   f"{_fmt(limits.max_mu_required)}")
+
+
 def run(args: argparse.Namespace) -> int:
     from gripwatch.commands.plan import configured
     from gripwatch.errors import GripwatchError
-    from gripwatch.pipeline import plan_part
 
     config = configured(args)
     limits = thresholds_from(args, config.check)
@@ -212,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
     report: list[dict[str, Any]] = []
     for path in args.parts:
         try:
-            result = plan_part(path, config).result
+            verdict = _judged(path, config, limits)
         except GripwatchError as exc:
             problem = getattr(exc, "problem", str(exc))
             report.append(
@@ -222,7 +241,6 @@ def run(args: argparse.Namespace) -> int:
                 print(f"ERROR {path}: {problem}", flush=True)
             status = 2
             continue
-        verdict = evaluate(result, limits)
         report.append({"part": str(path), **verdict.to_json()})
         if not args.json:
             print(f"{'pass ' if verdict.passed else 'FAIL '} {path}: {verdict.reason}", flush=True)
