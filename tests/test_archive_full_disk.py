@@ -254,3 +254,50 @@ def test_an_archive_whose_summary_does_not_fit_is_said_and_the_session_ends_as_u
     archive = read_archive([path])
     assert [e.name for e in archive.errors] == ["p0", "p1", "p2"]
     assert any("not closed" in n for n in archive.notes)
+
+
+_SHRINKING_CHILD = r"""
+import json, os, resource, signal, sys
+from pathlib import Path
+from gripwatch.archive import ArchiveWriter
+from gripwatch.watch.outputs import ArchiveOutput
+from gripwatch.watch.records import ErrorRecord
+
+folder = Path(sys.argv[1])
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+def room(limit):
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, resource.RLIM_INFINITY))
+notes, now = [], [0.0]
+room(17000)  # a session message fits, a record does not
+writer = ArchiveWriter(folder, session={"command": "test", "config": {}}, compression="none")
+output = ArchiveOutput(writer, notify=notes.append, clock=lambda: now[0])
+for i in range(6):
+    if i == 3:
+        room(1000)  # not even a session message: the next file cannot be started
+    if i == 5:
+        room(resource.RLIM_INFINITY)  # space again
+    now[0] = i * ArchiveOutput.RESUME_EVERY_S  # a new file is tried for each record
+    output.error(ErrorRecord(
+        key=f"p{i}", name=f"p{i}", path=Path(f"p{i}.stl"), revision=1, saved_at_ns=i,
+        stage="load", message=os.urandom(1500).hex(),
+    ))
+output.close()
+print(json.dumps({"notes": notes, "paths": [str(p) for p in writer.paths]}))
+"""
+
+
+def test_a_disk_that_fills_further_between_tries_does_not_stop_the_watcher(
+    tmp_path: Path,
+) -> None:
+    """A new file held only its session message and was removed; then no new file could
+    be started at all, which left the removed file the current one, and the next try
+    removed it again: ValueError out of the watcher's loop."""
+    proc = run_child(_SHRINKING_CHILD, str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    first, second = (Path(p) for p in out["paths"])
+    assert set(tmp_path.iterdir()) == {first, second}
+    assert second.name == first.stem + "-2.mcap"
+    assert [e.name for e in read_archive([second]).errors] == ["p5"]
+    assert out["notes"][-1] == (
+        f"archiving again in {second}; what happened since the failure is not in the archive")

@@ -204,10 +204,16 @@ class ArchiveWriter:
     def _abandon(self) -> None:
         """Close the failed file as it is; one that holds nothing but its session message
         and is not the session's first is removed, and its name is the next one again: a
-        disk that stays full would otherwise be left one such file per try."""
+        disk that stays full would otherwise be left one such file per try. Safe to call
+        again on a file already removed (a next file that could not be started leaves it
+        the current one)."""
         failed = self._file
         failed.abandon()
-        if failed.synced <= 1 and failed.path != self.paths[0]:
+        if failed.path not in self.paths or failed.path == self.paths[0]:
+            return
+        # what reached the disk past the last sync is what the failure lost (a torn
+        # chunk), as the failure's note says: nothing after the session message is kept
+        if failed.synced <= 1:
             self._files.give_back(failed.path, failed.stream)
             self.paths.remove(failed.path)
 
