@@ -222,3 +222,35 @@ def test_a_hollow_cube_beside_an_inside_out_one(tmp_path: Path) -> None:
     assert part.com3 == pytest.approx((20.0 * 1000.0 / 1936.0, 0.0, 0.0), abs=1e-9)
     assert "turned 1 inside-out body outward" in part.warnings[-1]
     assert sorted(len(p.interiors) for p in part.polygons) == [0, 1]
+
+
+def test_an_inside_out_plate_resting_on_a_block_is_no_cavity(tmp_path: Path) -> None:
+    """The plate's largest face lies on the block's top: the winding number there is 0.5
+    or 1 by rounding, which took the plate for a cavity (com on the wrong side, no
+    warning). Judged just inside the plate, it is 0: the plate is turned outward.
+    Block 10^3 at the origin, plate 6 x 6 x 1 centred at (1, 2, 5.5): 1036 mm^3."""
+    plate = box((6.0, 6.0, 1.0), (1.0, 2.0, 5.5))
+    plate.invert()
+    mesh = trimesh.util.concatenate([box((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)), plate])
+    part = slice_part(write_mesh(mesh, tmp_path / "plate.stl"), settings(density=1e-6))
+    assert part.com_source == "repaired"
+    assert part.mass_kg == pytest.approx(1036e-6, rel=1e-6)
+    assert part.com3 == pytest.approx((36.0 / 1036.0, 72.0 / 1036.0, 198.0 / 1036.0),
+                                      abs=1e-6)
+    assert "turned 1 inside-out body outward" in part.warnings[-1]
+
+
+def test_a_hollow_part_exported_inside_out_is_turned_whole(tmp_path: Path) -> None:
+    """A mirrored export winds the outer wall inward and the cavity's wall outward.
+    Turning only the outer wall gave 1000 + 64 mm^3 and no hole; the whole mesh is
+    turned, and the cavity stays one."""
+    mesh = _hollow((2.0, 0.0, 0.0))
+    mesh.invert()
+    part = slice_part(write_mesh(mesh, tmp_path / "mirrored.stl"), settings(density=1e-6))
+    assert part.com_source == "repaired"
+    assert part.mass_kg == pytest.approx(936e-6, rel=1e-9)
+    assert part.com3 == pytest.approx((-128.0 / 936.0, 0.0, 0.0), abs=1e-9)
+    assert "turned 2 inside-out bodies outward" in part.warnings[-1]
+    (slab,) = part.polygons
+    assert slab.area == pytest.approx(84.0) and len(slab.interiors) == 1
+    assert not any("separate bodies" in w for w in part.warnings)

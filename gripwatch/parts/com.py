@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gripwatch.errors import PartError
-from gripwatch.parts.cavities import cavity_bodies
+from gripwatch.parts.cavities import orientation
 from gripwatch.parts.mass import VolumeIntegrals, surface_centroid, volume_integrals
 from gripwatch.parts.repair import repair_mesh
 from gripwatch.parts.topology import Topology, diagonal, edge_topology
@@ -81,25 +81,26 @@ def _negative(integrals: VolumeIntegrals) -> NDArray[np.bool_]:
     return integrals.body_volumes < -1e-12 * abs(integrals.volume)
 
 
-def _trusted(topo: Topology, integrals: VolumeIntegrals, cavity: NDArray[np.bool_]) -> bool:
+def _trusted(integrals: VolumeIntegrals, turn: NDArray[np.bool_]) -> bool:
     return (
-        topo.closed
-        and integrals.volume > 0
-        and not bool(np.any(_negative(integrals) & ~cavity))
+        integrals.volume > 0
+        and not bool(turn.any())
         and bool(np.all(np.isfinite(integrals.center)))
     )
 
 
-def _cavities(
+def _oriented(
     vertices: NDArray[np.float64], faces: NDArray[np.int64], topo: Topology,
     integrals: VolumeIntegrals,
-) -> NDArray[np.bool_]:
-    """Which bodies are cavities (looked for only when a body encloses negative volume)."""
+) -> tuple[NDArray[np.bool_], int]:
+    """Which bodies must be turned, and how many are cavities (looked for only when a
+    body encloses negative volume)."""
     negative = _negative(integrals)
     if not negative.any():
-        return negative
-    volumes = np.where(negative, integrals.body_volumes, 0.0)
-    return cavity_bodies(vertices, faces, topo.body, volumes)
+        return negative, 0
+    volumes = np.where(negative, integrals.body_volumes, np.abs(integrals.body_volumes))
+    found = orientation(vertices, faces, topo.body, volumes)
+    return found.turn, int(found.cavity.sum())
 
 
 def _openness(topo: Topology) -> str:
@@ -144,11 +145,11 @@ def center_of_mass(
     topo = edge_topology(faces, len(vertices))
     if topo.closed:
         integrals = volume_integrals(vertices, faces, topo.body, topo.bodies)
-        cavity = _cavities(vertices, faces, topo, integrals)
-        if _trusted(topo, integrals, cavity):
+        turn, cavities = _oriented(vertices, faces, topo, integrals)
+        if _trusted(integrals, turn):
             com = integrals.center if override is None else np.asarray(override, np.float64)
             source = "mass_properties" if override is None else "override"
-            solids = topo.bodies - int(cavity.sum())  # a cavity is no body of its own
+            solids = topo.bodies - cavities  # a cavity is no body of its own
             return MassResult(com, source, integrals.volume, vertices, faces, True, solids, ())
     fixed = repair_mesh(vertices, faces)
     what = _openness(topo)

@@ -25,8 +25,8 @@ import trimesh
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
-from gripwatch.parts.cavities import cavity_bodies
-from gripwatch.parts.mass import volume_integrals
+from gripwatch.parts.cavities import orientation
+from gripwatch.parts.mass import VolumeIntegrals, volume_integrals
 from gripwatch.parts.topology import (
     Topology,
     diagonal,
@@ -104,6 +104,23 @@ def _fill(
     return vertices, faces, topo.bodies, at_stake
 
 
+def _turn_outward(
+    v: NDArray[np.float64], f: NDArray[np.int64], topo: Topology
+) -> tuple[NDArray[np.float64], NDArray[np.int64], VolumeIntegrals, int, int]:
+    """Turn the bodies wound inside out, not the cavities
+    (:func:`gripwatch.parts.cavities.orientation`); returns the mesh, its integrals, how
+    many bodies were turned and how many are cavities."""
+    integrals = volume_integrals(v, f, topo.body, topo.bodies)
+    if not (integrals.body_volumes < 0).any():
+        return v, f, integrals, 0, 0
+    found = orientation(v, f, topo.body, integrals.body_volumes)
+    if found.turn.any():
+        f = f.copy()
+        f[found.turn[topo.body]] = f[found.turn[topo.body]][:, ::-1]
+        integrals = volume_integrals(v, f, topo.body, topo.bodies)
+    return v, f, integrals, int(found.turn.sum()), int(found.cavity.sum())
+
+
 def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repair:
     """Try to make a closed, outward-wound volume of a mesh that is not one.
 
@@ -142,20 +159,13 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
     if not topo.closed:
         why = f"{_plural(topo.unbalanced_edges, 'edge')} still open or mis-wound after repair"
         return Repair(v, f, topo, False, tuple(steps), why)
-    integrals = volume_integrals(v, f, topo.body, topo.bodies)
-    negative = integrals.body_volumes < 0
-    cavity = cavity_bodies(v, f, topo.body, integrals.body_volumes) if negative.any() else negative
-    inverted = negative & ~cavity
-    if inverted.any():
-        f = f.copy()
-        f[inverted[topo.body]] = f[inverted[topo.body]][:, ::-1]
-        turned = _plural(int(inverted.sum()), "inside-out body", "inside-out bodies")
-        steps.append(f"turned {turned} outward")
-        integrals = volume_integrals(v, f, topo.body, topo.bodies)
+    v, f, integrals, turned, cavities = _turn_outward(v, f, topo)
+    if turned:
+        steps.append(f"turned {_plural(turned, 'inside-out body', 'inside-out bodies')} outward")
     if not integrals.volume > 0:
         return Repair(v, f, topo, False, tuple(steps), "the repaired mesh encloses no volume")
     if at_stake > MAX_UNCERTAIN_VOLUME * integrals.volume:
         share = 100.0 * at_stake / integrals.volume
         why = f"the filled holes leave {share:.2g} % of the volume uncertain"
         return Repair(v, f, topo, False, tuple(steps), why)
-    return Repair(v, f, topo, True, tuple(steps), "", int(cavity.sum()))
+    return Repair(v, f, topo, True, tuple(steps), "", cavities)
