@@ -264,8 +264,21 @@ class Config:
                 )
         try:
             return replace(self, planner=replace(self.planner, **changes))
+        except OpeningsClashError as exc:
+            raise self._openings_clash(changes, exc.max_opening) from exc
         except InvalidParameterError as exc:
             raise ConfigError("arguments", exc.name, f"{exc.value!r}: {exc.requirement}") from exc
+
+    def _openings_clash(self, changes: dict[str, Any], max_opening: float) -> ConfigError:
+        """min_opening above max_opening where arguments set one or both: named where
+        each came from, since the one to change may be in the config file."""
+        high = "arguments" if "max_opening" in changes else self.planner_origin("max_opening")
+        problem = exceeds_max_opening(shown_number(max_opening), high)
+        low = changes.get("min_opening", self.planner.min_opening)
+        if "min_opening" in changes:
+            return ConfigError("arguments", "min_opening", f"{shown_number(low)}: {problem}")
+        where = self.planner_origin("min_opening")
+        return ConfigError(where, "planner.min_opening", f"{shown_number(low)}: {problem}")
 
     def to_json(self) -> dict[str, Any]:
         """All settings as JSON-ready data (for the archive's session record)."""

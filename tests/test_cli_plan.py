@@ -352,6 +352,29 @@ def test_an_opening_clash_names_where_each_value_came_from(
         assert (captured.out, captured.err) == ("", line)
 
 
+@pytest.mark.parametrize(
+    ("planner", "kwargs", "expected"),
+    [
+        ("min_opening = 20", {"max_opening": 10},
+         "{toml}: planner.min_opening: 20: must not exceed max_opening = 10 (from arguments)"),
+        ("max_opening = 10", {"min_opening": 20},
+         "arguments: min_opening: 20: must not exceed max_opening = 10 (from {toml})"),
+    ],
+)
+def test_plan_file_names_where_each_clashing_opening_came_from(
+    tmp_path: Path, planner: str, kwargs: dict[str, float], expected: str
+) -> None:
+    """plan_file blamed its arguments for the config's value, as the CLI did its flags."""
+    import gripwatch
+    from gripwatch.errors import ConfigError
+
+    toml = tmp_path / "c.toml"
+    toml.write_text(f"[planner]\n{planner}\n")
+    with pytest.raises(ConfigError) as info:
+        gripwatch.plan_file(rect(tmp_path), config=toml, **kwargs)
+    assert str(info.value) == expected.format(toml=toml)
+
+
 def test_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan", str(tmp_path / "nope.geojson")]) == 2
     assert "nope.geojson: file not found" in capsys.readouterr().err
