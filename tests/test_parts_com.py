@@ -254,3 +254,19 @@ def test_a_hollow_part_exported_inside_out_is_turned_whole(tmp_path: Path) -> No
     (slab,) = part.polygons
     assert slab.area == pytest.approx(84.0) and len(slab.interiors) == 1
     assert not any("separate bodies" in w for w in part.warnings)
+
+
+def test_a_hollow_part_whose_repair_is_not_trusted_has_no_extra_body(
+    tmp_path: Path,
+) -> None:
+    """A corner of the outer wall guessed by the repair: the com falls back to the
+    surface centroid, but the cavity is still a cavity, not a second body, and the slice
+    still has its hole."""
+    outer = _without(box((10.0, 10.0, 10.0), (0.0, 0.0, 0.0)), [0, 1, 2, 3])
+    cavity = box((4.0, 4.0, 4.0), (0.0, 0.0, 0.0))
+    cavity.invert()
+    mesh = trimesh.util.concatenate([outer, cavity])
+    part = slice_part(write_mesh(mesh, tmp_path / "guessed.off"), settings())
+    assert part.com_source == "surface_centroid"
+    assert not any("separate bodies" in w for w in part.warnings)
+    assert sorted(len(p.interiors) for p in part.polygons) == [1]

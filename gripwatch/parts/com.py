@@ -157,12 +157,12 @@ def center_of_mass(
     # slice the repaired mesh when it is closed, even if its com is not trusted: its
     # patches close loops that would otherwise be dropped
     mesh_v, mesh_f = (fixed.vertices, fixed.faces) if fixed.topology.closed else (vertices, faces)
-    bodies = fixed.topology.bodies if fixed.topology.closed else topo.bodies
+    # a cavity is no body of its own, in a repair that is not trusted too
+    bodies = fixed.topology.bodies - fixed.cavities if fixed.topology.closed else topo.bodies
     if fixed.trusted:
         repaired = volume_integrals(
             fixed.vertices, fixed.faces, fixed.topology.body, fixed.topology.bodies
         )
-        bodies -= fixed.cavities
         com, source, volume = repaired.center, "repaired", repaired.volume
         note = f"the mesh is not a closed volume ({what}); repaired ({done})"
         note += "; the com is taken from the repaired mesh" if override is None else ""

@@ -163,9 +163,10 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
     if turned:
         steps.append(f"turned {_plural(turned, 'inside-out body', 'inside-out bodies')} outward")
     if not integrals.volume > 0:
-        return Repair(v, f, topo, False, tuple(steps), "the repaired mesh encloses no volume")
+        why = "the repaired mesh encloses no volume"
+        return Repair(v, f, topo, False, tuple(steps), why, cavities)
     if at_stake > MAX_UNCERTAIN_VOLUME * integrals.volume:
         share = 100.0 * at_stake / integrals.volume
         why = f"the filled holes leave {share:.2g} % of the volume uncertain"
-        return Repair(v, f, topo, False, tuple(steps), why)
+        return Repair(v, f, topo, False, tuple(steps), why, cavities)
     return Repair(v, f, topo, True, tuple(steps), "", cavities)
