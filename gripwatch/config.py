@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
@@ -265,20 +266,37 @@ class Config:
         try:
             return replace(self, planner=replace(self.planner, **changes))
         except OpeningsClashError as exc:
-            raise self._openings_clash(changes, exc.max_opening) from exc
+            raise self.openings_clash(changes) from exc
         except InvalidParameterError as exc:
             raise ConfigError("arguments", exc.name, f"{exc.value!r}: {exc.requirement}") from exc
 
-    def _openings_clash(self, changes: dict[str, Any], max_opening: float) -> ConfigError:
-        """min_opening above max_opening where arguments set one or both: named where
-        each came from, since the one to change may be in the config file."""
-        high = "arguments" if "max_opening" in changes else self.planner_origin("max_opening")
-        problem = exceeds_max_opening(shown_number(max_opening), high)
-        low = changes.get("min_opening", self.planner.min_opening)
-        if "min_opening" in changes:
-            return ConfigError("arguments", "min_opening", f"{shown_number(low)}: {problem}")
+    def openings_clash(
+        self,
+        given: dict[str, Any],
+        *,
+        source: str = "arguments",
+        name: Callable[[str], str] = str,
+        origin: Callable[[str], str] = lambda _key: "arguments",
+        shown: Callable[[Any], str] | None = None,
+    ) -> ConfigError:
+        """The error for a min_opening above max_opening where ``given`` (arguments or
+        flags) set one or both: it names where each came from, since the one to change
+        may be in the config file. ``source``, ``name`` and ``origin`` say how the caller
+        names what it was given (``command line``, ``--min-opening``); ``shown`` shows a
+        given value (as typed; by default as a setting's number)."""
+        shown = shown or shown_number
+        if "max_opening" in given:
+            high, high_from = shown(given["max_opening"]), origin("max_opening")
+        else:
+            high = shown_number(self.planner.max_opening)
+            high_from = self.planner_origin("max_opening")
+        problem = exceeds_max_opening(high, high_from)
+        if "min_opening" in given:
+            low = shown(given["min_opening"])
+            return ConfigError(source, name("min_opening"), f"{low}: {problem}")
+        low = shown_number(self.planner.min_opening)
         where = self.planner_origin("min_opening")
-        return ConfigError(where, "planner.min_opening", f"{shown_number(low)}: {problem}")
+        return ConfigError(where, "planner.min_opening", f"{low}: {problem}")
 
     def to_json(self) -> dict[str, Any]:
         """All settings as JSON-ready data (for the archive's session record)."""

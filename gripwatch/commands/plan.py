@@ -88,7 +88,11 @@ def configured(args: argparse.Namespace) -> Any:
         )
     except ConfigError as exc:
         if isinstance(exc.__cause__, OpeningsClashError):
-            raise _openings_clash(config, given) from exc
+            typed = {k: v for k, v in given.items() if v is not None}
+            raise config.openings_clash(
+                typed, source="command line", name=_FLAGS.__getitem__,
+                origin=_FLAGS.__getitem__, shown=as_typed,
+            ) from exc
         if exc.key not in _FLAGS:
             raise
         value = given[exc.key]
@@ -96,25 +100,6 @@ def configured(args: argparse.Namespace) -> Any:
         requirement = getattr(cause, "requirement", None)
         problem = f"{as_typed(value)}: {requirement}" if requirement is not None else exc.problem
         raise ConfigError("command line", _FLAGS[exc.key], problem) from exc
-
-
-def _openings_clash(config: Any, given: dict[str, Any]) -> ConfigError:
-    """min_opening above max_opening, where a flag set one or both: the error names
-    min_opening's source and value, and max_opening's, since the one to change may be
-    in the config file while the other was typed."""
-    from gripwatch.config import exceeds_max_opening, shown_number
-
-    low, high = given["min_opening"], given["max_opening"]
-    if high is not None:
-        problem = exceeds_max_opening(as_typed(high), _FLAGS["max_opening"])
-    else:
-        shown = shown_number(config.planner.max_opening)
-        problem = exceeds_max_opening(shown, config.planner_origin("max_opening"))
-    if low is not None:
-        return ConfigError("command line", _FLAGS["min_opening"], f"{as_typed(low)}: {problem}")
-    where = config.planner_origin("min_opening")
-    shown = shown_number(config.planner.min_opening)
-    return ConfigError(where, "planner.min_opening", f"{shown}: {problem}")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
