@@ -18,6 +18,7 @@ from typing import Any
 from gripwatch.config_file import read_toml_file
 from gripwatch.errors import ConfigError, InvalidParameterError, OpeningsClashError
 from planner.params import PlanParams
+from planner.units import PLURAL_OF
 
 __all__ = [
     "Config",
@@ -41,27 +42,11 @@ _DEFAULT_NAME = "<packaged default.toml>"
 _UP_AXES = ("x", "y", "z")  # the keys of gripwatch.parts.frames.PLANE_AXES
 
 # Length units gripwatch/parts can convert a file's declared units to (trimesh's table,
-# without its symbols and astronomical units); a test keeps each convertible. Kept here,
-# not asked of trimesh, so that loading a config does not import trimesh.
+# without its symbols and astronomical units), named as the planner's torque table names
+# them; a test keeps each convertible. Not asked of trimesh, so that loading a config does
+# not import trimesh.
 _UNIT_ABBREVIATIONS = ("mm", "cm", "m", "in")
-_UNIT_PLURALS = {
-    "angstrom": "angstroms",
-    "nanometer": "nanometers",
-    "micron": "microns",
-    "millimeter": "millimeters",
-    "centimeter": "centimeters",
-    "decimeter": "decimeters",
-    "meter": "meters",
-    "decameter": "decameters",
-    "hectometer": "hectometers",
-    "kilometer": "kilometers",
-    "microinch": "microinches",
-    "mil": "mils",
-    "inch": "inches",
-    "foot": "feet",
-    "yard": "yards",
-    "mile": "miles",
-}
+_UNIT_PLURALS = PLURAL_OF  # the planner's torque knows each of them
 PART_UNITS: frozenset[str] = frozenset(
     [*_UNIT_ABBREVIATIONS, *_UNIT_PLURALS, *_UNIT_PLURALS.values()]
 )

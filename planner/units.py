@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from planner.errors import InvalidParameterError
 
-__all__ = ["METRES_PER_UNIT", "metres_per_unit", "STANDARD_GRAVITY"]
+__all__ = ["METRES_PER_UNIT", "PLURAL_OF", "metres_per_unit", "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = 9.80665  # m/s^2
 
@@ -26,7 +26,9 @@ _SINGULAR: dict[str, float] = {
     "yard": 0.9144,
     "mile": 1609.344,
 }
-_PLURAL = {"inch": "inches", "foot": "feet", "microinch": "microinches"}
+_IRREGULAR = {"inch": "inches", "foot": "feet", "microinch": "microinches"}
+# the named units and their plurals, as gripwatch's ``part.units`` accepts them
+PLURAL_OF: dict[str, str] = {name: _IRREGULAR.get(name, name + "s") for name in _SINGULAR}
 
 # every unit a part's length may be given in (gripwatch's ``part.units``), exactly: a
 # torque in N·m needs the metres of one unit
@@ -38,7 +40,7 @@ METRES_PER_UNIT: dict[str, float] = {
     "in": 0.0254,
     "ft": 0.3048,
     **_SINGULAR,
-    **{_PLURAL.get(name, name + "s"): metres for name, metres in _SINGULAR.items()},
+    **{PLURAL_OF[name]: metres for name, metres in _SINGULAR.items()},
 }
 
 
