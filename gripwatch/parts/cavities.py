@@ -74,6 +74,7 @@ class _Bodies:
         np.minimum.at(self.low, body, tri.min(axis=1))
         np.maximum.at(self.high, body, tri.max(axis=1))
         self.probes = _probes(tri, body, volumes)
+        self._inside: dict[tuple[int, int], bool] = {}  # winding sums already made
 
     def faces_of(self, j: int) -> NDArray[np.int64]:
         return self.faces[self._order[self._starts[j] : self._starts[j + 1]]]
@@ -87,12 +88,18 @@ class _Bodies:
             pts = self.probes[r][:, None]
             boxed = np.all((self.low[cols][None] <= pts) & (pts <= self.high[cols][None]), axis=2)
             for i, k in zip(*np.nonzero(boxed), strict=True):
-                bi, bj = int(r[i]), int(cols[k])
-                if bi != bj and abs(
-                    winding_number(self.probes[bi], self.vertices, self.faces_of(bj))
-                ) > 0.5:
-                    found.add((bi, bj))
+                pair = (int(r[i]), int(cols[k]))
+                if pair[0] != pair[1] and self._holds(*pair):
+                    found.add(pair)
         return found
+
+    def _holds(self, i: int, j: int) -> bool:
+        """Body i's probe is inside body j (asked again for the bodies still wound inward
+        after the turns: computed once)."""
+        if (i, j) not in self._inside:
+            w = winding_number(self.probes[i], self.vertices, self.faces_of(j))
+            self._inside[(i, j)] = abs(w) > 0.5
+        return self._inside[(i, j)]
 
 
 def _probes(
