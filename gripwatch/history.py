@@ -1,9 +1,10 @@
 """A part's grip history: one row per archived revision, with what changed since the last.
 
-Rows come from ``gripwatch.replay.iter_replay`` (so history and replay agree on order),
+Rows come from ``gripwatch.replay.iter_history`` (so history and replay agree on order),
 and "what changed" from ``gripwatch.changes.compare``, as in the live terminal view and
 the rerun summary. A revision that failed to plan is a row too, with its error; the next
-good revision is compared with the last good one before it.
+good revision is compared with the last good one before it. A part file's delete, and a
+move to another name, are rows of their own (a move on both parts), between revisions.
 """
 
 from __future__ import annotations
@@ -11,13 +12,15 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import PurePath
 from typing import Any
 
 from gripwatch.changes import RevisionChange, compare
-from gripwatch.replay import ReplayItem, ReplayPlan, Session
+from gripwatch.replay import ReplayEvent, ReplayItem, ReplayPlan, Session
 from gripwatch.text import one_line
 
 __all__ = [
+    "FileChange",
     "HistoryRow",
     "PartHistory",
     "part_histories",
@@ -30,8 +33,31 @@ HASH_CHARS = 12  # enough to tell revisions apart at a glance; --json has the fu
 
 
 @dataclass(frozen=True, slots=True)
+class FileChange:
+    """A row that is no revision: the part's file was ``deleted``, ``moved_away`` to the
+    part ``other`` (its file ``other_path``), or ``moved_here`` from it."""
+
+    kind: str
+    other: str | None = None
+    other_path: str | None = None
+
+    def text(self) -> str:
+        file = "" if self.other_path is None else f" ({PurePath(self.other_path).name})"
+        if self.kind == "moved_away":
+            return f"moved: renamed to {self.other}{file}"
+        if self.kind == "moved_here":
+            return f"moved here: renamed from {self.other}{file}"
+        return "deleted"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"kind": self.kind, "other": self.other, "other_path": self.other_path}
+
+
+@dataclass(frozen=True, slots=True)
 class HistoryRow:
     """One revision. For a plan, ``error`` is None; for an error, the plan fields are None.
+    For a ``file_change`` row (no revision), both are None; ``saved_at_ns`` is when the
+    change was seen, ``content_hash`` that of the last content read.
 
     ``best_mu_required`` and ``best_delta`` are exactly as computed (for ``--json``); the text
     table shows ``change.after``'s, where rounding noise is 0.
@@ -48,6 +74,7 @@ class HistoryRow:
     change: RevisionChange | None
     error: tuple[str, str] | None  # (stage, message)
     session: Session | None = None  # the watcher session that archived it
+    file_change: FileChange | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -65,6 +92,7 @@ class HistoryRow:
                 None if self.error is None else {"stage": self.error[0], "message": self.error[1]}
             ),
             "session_id": None if self.session is None else self.session.session_id,
+            "file_change": None if self.file_change is None else self.file_change.to_json(),
         }
 
 
@@ -118,12 +146,50 @@ def _row(item: ReplayItem) -> HistoryRow:
     )
 
 
-def part_histories(items: Iterable[ReplayItem]) -> list[PartHistory]:
-    """Group replay items into one history per part, parts sorted by name."""
+def _file_change_rows(event: ReplayEvent) -> list[tuple[str, HistoryRow]]:
+    """(part, row) for each part the event concerns: a move, both names."""
+
+    def row(path: str, change: FileChange) -> HistoryRow:
+        return HistoryRow(
+            revision=None,
+            saved_at_ns=event.time_ns,
+            path=path,
+            content_hash=event.content_hash,
+            grippable=None,
+            grips=None,
+            best_mu_required=None,
+            best_delta=None,
+            change=None,
+            error=None,
+            session=event.session,
+            file_change=change,
+        )
+
+    if event.kind != "moved" or event.dest_name is None or event.dest_path is None:
+        return [(event.name, row(event.path, FileChange("deleted")))]
+    away = (event.name, row(event.path, FileChange("moved_away", event.dest_name, event.dest_path)))
+    if event.dest_name == event.name:  # another extension of the same part
+        return [away]
+    return [
+        away,
+        (event.dest_name, row(event.dest_path, FileChange("moved_here", event.name, event.path))),
+    ]
+
+
+def part_histories(items: Iterable[ReplayItem | ReplayEvent]) -> list[PartHistory]:
+    """Group items into one history per part, parts sorted by name.
+
+    A part with no revision (only deletes or moves: a file that was never planned) has
+    no history.
+    """
     rows: dict[str, list[HistoryRow]] = {}
     paths: dict[str, list[str]] = {}
     units: dict[str, str] = {}
     for item in items:
+        if isinstance(item, ReplayEvent):
+            for name, row in _file_change_rows(item):
+                rows.setdefault(name, []).append(row)
+            continue
         rows.setdefault(item.name, []).append(_row(item))
         seen = paths.setdefault(item.name, [])
         if item.path not in seen:
@@ -133,6 +199,7 @@ def part_histories(items: Iterable[ReplayItem]) -> list[PartHistory]:
     return [
         PartHistory(name=n, paths=paths[n], units=units.get(n, ""), rows=rows[n])
         for n in sorted(rows)
+        if n in paths
     ]
 
 
@@ -143,6 +210,9 @@ def _num(value: float | None) -> str:
 def _cells(row: HistoryRow) -> list[str]:
     rev = "-" if row.revision is None else str(row.revision)
     when = format_time_utc(row.saved_at_ns)
+    if row.file_change is not None:
+        hash_ = (row.content_hash or "")[:HASH_CHARS]
+        return [rev, when, hash_, "", "", "", "", row.file_change.text()]
     if row.error is not None or row.change is None:
         message = "" if row.error is None else f"error at {row.error[0]}: {row.error[1]}"
         return [rev, when, "", "", "", "", "", message]

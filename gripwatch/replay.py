@@ -17,12 +17,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
-from gripwatch.archive import Archive, ArchivedError, ArchivedPlan
+from gripwatch.archive import Archive, ArchivedError, ArchivedEvent, ArchivedPlan
 from gripwatch.summary import saved_at_text
 
 __all__ = [
     "ReplayPlan",
     "ReplayError",
+    "ReplayEvent",
     "Session",
     "ReplayItem",
     "ReplayCounts",
@@ -30,6 +31,7 @@ __all__ = [
     "RevisionTimeline",
     "part_name",
     "iter_replay",
+    "iter_history",
     "log_replay",
 ]
 
@@ -67,6 +69,25 @@ class ReplayError:
     message: str
     revision: int | None
     saved_at_ns: int
+    file: Path
+    session: Session | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayEvent:
+    """A part file deleted, or moved to another name (``dest_name``, ``dest_path``).
+
+    ``content_hash`` is that of the last content read (None when none was); ``time_ns``
+    is when the change was seen.
+    """
+
+    name: str
+    path: str
+    kind: str  # "deleted" or "moved"
+    content_hash: str | None
+    time_ns: int
+    dest_name: str | None
+    dest_path: str | None
     file: Path
     session: Session | None = None
 
@@ -136,12 +157,43 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
     compares with the last good one. Each item names its ``session`` (None for a file
     without a session message).
     """
-    items: list[ArchivedPlan | ArchivedError] = [*archive.plans, *archive.errors]
+    for item in _in_order(archive, part, with_events=False):
+        assert not isinstance(item, ReplayEvent)
+        yield item
+
+
+def iter_history(
+    archive: Archive, *, part: str | None = None
+) -> Iterator[ReplayItem | ReplayEvent]:
+    """As ``iter_replay``, with each part file's deletes and moves (``ReplayEvent``) in
+    their places. Neither changes ``previous``: a part saved again after a delete is
+    compared with its last plan before it, as the watcher compares it."""
+    return _in_order(archive, part, with_events=True)
+
+
+Archived = ArchivedPlan | ArchivedError | ArchivedEvent
+
+
+def _in_order(
+    archive: Archive, part: str | None, *, with_events: bool
+) -> Iterator[ReplayItem | ReplayEvent]:
+    items: list[Archived] = [*archive.plans, *archive.errors]
+    if with_events:
+        items.extend(e for e in archive.events if e.kind in ("deleted", "moved"))
     items.sort(key=lambda i: i.log_time_ns)
     # every file of a session (a rotated one too) starts with its session message
     session_of = {s.file: Session(s.session_id, s.started_at_ns) for s in archive.sessions}
+    # an event archived before events named their parts takes the name of the plans
+    # and errors of its path
+    name_of_path = {i.path: part_name(i.name, i.path) for i in items if i.name is not None}
     previous: dict[str, dict[str, Any]] = {}
     for item in items:
+        session = session_of.get(item.file)
+        if isinstance(item, ArchivedEvent):
+            event = _event(item, name_of_path, session)
+            if part is None or part in (event.name, event.dest_name):
+                yield event
+            continue
         name = part_name(item.name, item.path)
         if part is not None and name != part:
             continue
@@ -155,7 +207,7 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
                 result=item.result,
                 previous=previous.get(name),
                 file=item.file,
-                session=session_of.get(item.file),
+                session=session,
             )
             previous[name] = item.result
         else:
@@ -167,8 +219,30 @@ def iter_replay(archive: Archive, *, part: str | None = None) -> Iterator[Replay
                 revision=item.revision,
                 saved_at_ns=_time_ns(item),
                 file=item.file,
-                session=session_of.get(item.file),
+                session=session,
             )
+
+
+def _event(
+    item: ArchivedEvent, name_of_path: dict[str, str], session: Session | None
+) -> ReplayEvent:
+    def name(archived: str | None, path: str) -> str:
+        if archived is not None:
+            return archived
+        return name_of_path.get(path, Path(path).stem)
+
+    dest = item.dest_path
+    return ReplayEvent(
+        name=name(item.name, item.path),
+        path=item.path,
+        kind=item.kind,
+        content_hash=item.content_hash,
+        time_ns=item.time_ns,
+        dest_name=None if dest is None else name(item.dest_name, dest),
+        dest_path=dest,
+        file=item.file,
+        session=session,
+    )
 
 
 class RevisionTimeline:

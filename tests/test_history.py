@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -303,3 +305,94 @@ def test_the_files_of_one_rotated_session_are_one_session(
     code, out, _ = _run([str(p) for p in w.paths], capsys)
     assert code == 0 and "session" not in out
     assert [line.split()[0] for line in out.splitlines()[2:]] == ["1", "2", "3", "4"]
+
+
+def _change_cell(line: str) -> str:
+    return re.split(r"\s{2,}", line.strip())[-1]
+
+
+def _trap_plan(w: ArchiveWriter, path: str, name: str, revision: int, at_ns: int) -> None:
+    (first, *_rest) = trapezoid_revisions()
+    w.write_plan(first["result"], path=path, name=name, content_hash=HASH_A,
+                 revision=revision, saved_at_ns=at_ns)
+
+
+def test_deletes_and_moves_are_rows_of_the_parts_they_concern(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # an archive of the old shape (events without part names) takes the names of the
+    # plans of their paths, and a folder's part keeps its folder in its name
+    with ArchiveWriter(tmp_path / "m.mcap", session=session()) as w:
+        _trap_plan(w, "/x/left/trap.stl", "left/trap", 1, T0_NS)
+        w.write_event(path="/x/left/trap.stl", content_hash=HASH_A, size=9, kind="moved",
+                      dest_path="/x/left/trap2.stl", time_ns=T0_NS + 10**9)
+        _trap_plan(w, "/x/left/trap2.stl", "left/trap2", 1, T0_NS + 2 * 10**9)
+        w.write_event(path="/x/left/trap2.stl", content_hash=HASH_A, size=9, kind="deleted",
+                      name="left/trap2", time_ns=T0_NS + 3 * 10**9)
+        # a file never planned, deleted: no part to put it on
+        w.write_event(path="/x/junk.stl", content_hash=None, size=None, kind="deleted",
+                      name="junk", time_ns=T0_NS + 4 * 10**9)
+    code, out, err = _run([str(w.paths[0])], capsys)
+    assert (code, err) == (0, "")
+    blocks = out.split("\n\n")
+    assert [b.splitlines()[0].split("  ")[0] for b in blocks] == ["left/trap", "left/trap2"]
+    changes = [[_change_cell(line) for line in b.splitlines()[2:]] for b in blocks]
+    assert changes == [
+        ["first revision", "moved: renamed to left/trap2 (trap2.stl)"],
+        ["moved here: renamed from left/trap (trap.stl)", "first revision", "deleted"],
+    ]
+    # a file change is no revision: no number, the time it was seen, the last content's hash
+    moved_row = blocks[0].splitlines()[3]
+    assert moved_row.startswith("    -  2026-05-03 03:09:38Z  3f2a9c1d0e4b  ")
+
+    code, out, _err = _run([str(w.paths[0]), "--json", "--part", "left/trap2"], capsys)
+    (part,) = json.loads(out)["parts"]
+    assert [r["file_change"] for r in part["rows"]] == [
+        {"kind": "moved_here", "other": "left/trap", "other_path": "/x/left/trap.stl"},
+        None,
+        {"kind": "deleted", "other": None, "other_path": None},
+    ]
+    assert [r["revision"] for r in part["rows"]] == [None, 1, None]
+
+
+def test_the_watcher_archives_moves_and_deletes_that_history_shows(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import io
+
+    from watch_support import Collect, plan_with_delay, running, square, write_atomic
+
+    from gripwatch.config import load_config
+    from gripwatch.watch.outputs import ArchiveOutput
+    from gripwatch.watch.service import WatchService
+
+    folder = tmp_path / "export"
+    (folder / "sub").mkdir(parents=True)
+    out = Collect()
+    with ArchiveWriter(tmp_path / "w.mcap", session=session()) as writer:
+        svc = WatchService(folder, load_config(), outputs=[ArchiveOutput(writer), out],
+                           plan_fn=plan_with_delay, out=io.StringIO())
+        with running(svc):
+            write_atomic(folder / "sub" / "a.geojson", square(3))
+            out.wait_for(lambda o: len(o.plans) >= 1)
+            (folder / "sub" / "a.geojson").rename(folder / "b.geojson")
+            out.wait_for(lambda o: len(o.plans) >= 2)
+            write_atomic(folder / "b.geojson", square(4))
+            out.wait_for(lambda o: len(o.plans) >= 3)
+            (folder / "b.geojson").unlink()
+            out.wait_for(lambda o: any(e.kind == "deleted" for e in o.events))
+    events = read_archive(writer.paths).events
+    assert [(e.kind, e.name, e.dest_name) for e in events] == [
+        ("created", "sub/a", None), ("moved", "sub/a", "b"), ("created", "b", None),
+        ("modified", "b", None), ("deleted", "b", None)]
+    code, text, err = _run([str(p) for p in writer.paths], capsys)
+    assert (code, err) == (0, "")
+    b_block, a_block = text.split("\n\n")  # parts sorted by name
+    assert [_change_cell(line) for line in a_block.splitlines()[2:]] == [
+        "first revision", "moved: renamed to b (b.geojson)"]
+    b_rows = b_block.splitlines()[2:]
+    assert [_change_cell(line) for line in b_rows] == [
+        "moved here: renamed from sub/a (a.geojson)", "first revision",
+        "gained 2 grips; lost 2 grips", "deleted"]  # a square's both grips moved
+    # the delete names the last content read, the 4 mm square's
+    assert b_rows[3].split()[3] == hashlib.sha256(square(4)).hexdigest()[:12]

@@ -116,15 +116,23 @@ def event_message(
     kind: str,
     time_ns: int,
     dest_path: str | None = None,
+    name: str | None = None,
+    dest_name: str | None = None,
 ) -> dict[str, Any]:
-    """The ``/gripwatch/events`` message for one change in the watched folder."""
+    """The ``/gripwatch/events`` message for one change in the watched folder.
+
+    ``name`` and ``dest_name`` (for ``moved``) are the parts the paths belong to; they are
+    optional, so a reader falls back to the paths for archives written without them.
+    """
     where = f"write_event({path!r})"
     if kind not in EVENT_KINDS:
         raise ArchiveError(where, f"kind must be one of {', '.join(EVENT_KINDS)}, got {kind!r}")
     if kind == "moved" and not isinstance(dest_path, str):
         raise ArchiveError(where, "kind 'moved' needs dest_path")
-    if kind != "moved" and dest_path is not None:
-        raise ArchiveError(where, f"dest_path is only for kind 'moved', not {kind!r}")
+    if kind != "moved" and (dest_path is not None or dest_name is not None):
+        raise ArchiveError(
+            where, f"dest_path and dest_name are only for kind 'moved', not {kind!r}"
+        )
     msg: dict[str, Any] = {
         "schema_version": str(SCHEMA_VERSION),
         "path": _str(where, "path", path),
@@ -133,8 +141,12 @@ def event_message(
         "kind": kind,
         "time_ns": _int(where, "time_ns", time_ns),
     }
+    if name is not None:
+        msg["name"] = _str(where, "name", name)
     if dest_path is not None:
         msg["dest_path"] = dest_path
+    if dest_name is not None:
+        msg["dest_name"] = _str(where, "dest_name", dest_name)
     return msg
 
 

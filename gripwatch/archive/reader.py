@@ -236,6 +236,15 @@ def _matches(part: str, name: str | None, path: str) -> bool:
     return name == part if name is not None else Path(path).stem == part
 
 
+def _event_of(part: str, event: ArchivedEvent, part_paths: set[str]) -> bool:
+    """Whether an event concerns ``part``: by its names, else (an archive written before
+    events named their parts) by its path."""
+    if event.name is not None:
+        return part in (event.name, event.dest_name)
+    paths = [event.path] if event.dest_path is None else [event.path, event.dest_path]
+    return any(p in part_paths or Path(p).stem == part for p in paths)
+
+
 def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Archive:
     """Read archive files (or folders of them) into one Archive.
 
@@ -270,7 +279,7 @@ def read_archive(paths: Sequence[str | Path], *, part: str | None = None) -> Arc
         plans = [p for p in plans if p.name == part]
         errors = [e for e in errors if _matches(part, e.name, e.path)]
         part_paths = {p.path for p in plans} | {e.path for e in errors}
-        events = [e for e in events if e.path in part_paths or Path(e.path).stem == part]
+        events = [e for e in events if _event_of(part, e, part_paths)]
     return Archive(
         files=files,
         unread=unread,

@@ -55,6 +55,8 @@ class ArchivedEvent:
     dest_path: str | None
     log_time_ns: int
     file: Path
+    name: str | None = None  # the part; None in archives written before it was recorded
+    dest_name: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,6 +147,8 @@ def _event(msg: dict[str, Any], log_time_ns: int, file: Path) -> ArchivedEvent:
         dest_path=_get(msg, "dest_path", str, optional=True),
         log_time_ns=log_time_ns,
         file=file,
+        name=_get(msg, "name", str, optional=True),
+        dest_name=_get(msg, "dest_name", str, optional=True),
     )
 
 

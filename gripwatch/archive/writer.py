@@ -265,10 +265,13 @@ class ArchiveWriter:
         kind: str,
         time_ns: int | None = None,
         dest_path: str | None = None,
+        name: str | None = None,
+        dest_name: str | None = None,
     ) -> None:
         """Archive one file event (kind: created, modified, unchanged, deleted, moved).
 
-        ``time_ns`` defaults to now; ``dest_path`` is required for ``moved`` only. The
+        ``time_ns`` defaults to now; ``dest_path`` is required for ``moved`` only;
+        ``name`` and ``dest_name`` are the parts of ``path`` and ``dest_path``. The
         event reaches the file within ``flush_interval_s``, or with the next plan.
         """
         msg = event_message(
@@ -278,6 +281,8 @@ class ArchiveWriter:
             kind=kind,
             time_ns=time.time_ns() if time_ns is None else time_ns,
             dest_path=dest_path,
+            name=name,
+            dest_name=dest_name,
         )
         self._write([(TOPIC_EVENTS, encode(f"write_event({path!r})", msg))], durable=False)
 

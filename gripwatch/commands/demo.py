@@ -233,12 +233,12 @@ def run(args: argparse.Namespace) -> int:
 def _report(mcap_paths: list[Path], rrd_path: Path | None, rrd_error: Any = None) -> None:
     from gripwatch.archive import read_archive
     from gripwatch.history import format_history, part_histories
-    from gripwatch.replay import iter_replay
+    from gripwatch.replay import iter_history
     from gripwatch.sinks import display_available, rrd_hint
     from gripwatch.watch.session import archive_files
 
     archive = read_archive(mcap_paths)
-    histories: Any = part_histories(iter_replay(archive))
+    histories: Any = part_histories(iter_history(archive))
     print()
     print(format_history(histories) if histories else "nothing was planned before the stop")
     print()

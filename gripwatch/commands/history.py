@@ -62,12 +62,13 @@ def run(args: argparse.Namespace) -> int:
     could be read."""
     from gripwatch.config import load_config
     from gripwatch.history import format_history, history_json, part_histories
-    from gripwatch.replay import iter_replay
+    from gripwatch.replay import iter_history
 
     config = load_config(args.config)
     files = list(args.files) or [config.archive.recordings]
-    archive = read_inputs(files, args.part)
-    histories = part_histories(iter_replay(archive, part=args.part))
+    # the whole archive: a move names the part it came from, which --part leaves out
+    archive = read_inputs(files, None)
+    histories = part_histories(iter_history(archive, part=args.part))
     if args.json:
         data = history_json(histories, files=[str(f) for f in archive.files], notes=archive.notes)
         print(json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False))

@@ -46,6 +46,8 @@ class ArchiveOutput(Output):
             size=rec.size if rec.content_hash else None,  # never read: no size either
             kind=rec.kind,
             dest_path=str(rec.dest_path) if rec.dest_path else None,
+            name=rec.name,
+            dest_name=rec.dest_name if rec.dest_path else None,
         )
 
     def plan(self, rec: PlanRecord) -> None:
