@@ -39,6 +39,7 @@ import trimesh
 from numpy.typing import NDArray
 
 from gripwatch.errors import PartError
+from gripwatch.parts.gltf_document import check_gltf_document
 from gripwatch.parts.topology import (
     diagonal,
     drop_degenerate_faces,
@@ -173,6 +174,8 @@ def load_mesh(
             raise PartError(path, "contains no triangles", stage="load")
         _check_finite(path, vertices)
         return _merged(path, vertices, faces, set(), 1, units, [])
+    # checked before trimesh reads it: trimesh misreads some valid glTF without a word
+    gltf = check_gltf_document(path, data, fmt) if fmt in ("gltf", "glb") else None
     scene = _scene(path, data, fmt)
     chunks_v: list[NDArray[np.float64]] = []
     chunks_f: list[NDArray[np.int64]] = []
@@ -203,6 +206,8 @@ def load_mesh(
         offset += len(v)
     if ignored:
         notes.append(f"ignored {ignored} geometries that are not triangle meshes (lines, points)")
+    if gltf is not None:
+        notes.extend(gltf.warnings())
     if fmt == "obj":  # trimesh drops an OBJ's line and point elements without a word
         elements = len(_OBJ_LINES_POINTS.findall(data))
         if elements:

@@ -35,6 +35,7 @@ from gripwatch.parts.topology import (
     edge_topology,
     merge_vertices,
 )
+from gripwatch.text import plural
 
 __all__ = ["Repair", "repair_mesh", "MAX_UNCERTAIN_VOLUME", "REPAIR_MERGE_TOLERANCE"]
 
@@ -65,10 +66,6 @@ class Repair:
     steps: tuple[str, ...]
     reason: str
     cavities: int = 0
-
-
-def _plural(n: int, word: str, words: str = "") -> str:
-    return f"{n} {word if n == 1 else (words or word + 's')}"
 
 
 def _hull_volume(points: NDArray[np.float64], flat: float) -> float:
@@ -139,7 +136,7 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
     f = drop_degenerate_faces(f)
     v, f = drop_unreferenced_vertices(v, f)
     if len(v) < len(vertices):
-        merged = _plural(len(vertices) - len(v), "vertex", "vertices")
+        merged = plural(len(vertices) - len(v), "vertex", "vertices")
         steps.append(f"merged {merged} into close neighbours")
     mesh = trimesh.Trimesh(vertices=v, faces=f, process=False)
     at_stake = 0.0
@@ -149,19 +146,19 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
         trimesh.repair.fix_winding(mesh)  # type: ignore[no-untyped-call]
         flipped = int(np.count_nonzero(np.any(np.asarray(mesh.faces) != f, axis=1)))
         if flipped:
-            steps.append(f"re-oriented {_plural(flipped, 'face')} to agree with neighbours")
+            steps.append(f"re-oriented {plural(flipped, 'face')} to agree with neighbours")
         if not edge_topology(np.asarray(mesh.faces, np.int64), len(v)).closed:
             v, f, holes, at_stake = _fill(mesh, diag)
             if holes:
-                steps.append(f"filled {_plural(holes, 'hole')}")
+                steps.append(f"filled {plural(holes, 'hole')}")
     f = np.asarray(mesh.faces, dtype=np.int64)
     topo = edge_topology(f, len(v))
     if not topo.closed:
-        why = f"{_plural(topo.unbalanced_edges, 'edge')} still open or mis-wound after repair"
+        why = f"{plural(topo.unbalanced_edges, 'edge')} still open or mis-wound after repair"
         return Repair(v, f, topo, False, tuple(steps), why)
     v, f, integrals, turned, cavities = _turn_outward(v, f, topo)
     if turned:
-        steps.append(f"turned {_plural(turned, 'inside-out body', 'inside-out bodies')} outward")
+        steps.append(f"turned {plural(turned, 'inside-out body', 'inside-out bodies')} outward")
     if not integrals.volume > 0:
         why = "the repaired mesh encloses no volume"
         return Repair(v, f, topo, False, tuple(steps), why, cavities)
