@@ -55,6 +55,15 @@ def test_merge_joins_copies_and_noise_but_not_features() -> None:
         merge_vertices(soup, np.arange(len(soup)).reshape(-1, 3), cell=1e-12)
 
 
+@pytest.mark.parametrize("noise", [-8.5e-18, 8.5e-18, -1e-12])
+def test_merge_joins_noise_at_the_middle_of_a_centred_part(noise: float) -> None:
+    # a 100 mm part in metres centred on its origin: 0 is the middle of its bounding box,
+    # which an odd number of grid steps put on a cell boundary, splitting 0.0 from -8.5e-18
+    points = np.array([[-0.05, -0.005, -0.005], [0.05, 0.005, 0.005], [0, 0, 0], [noise] * 3])
+    unique, faces = merge_vertices(points, np.array([[0, 1, 2], [0, 1, 3]]))
+    assert len(unique) == 3 and faces[0, 2] == faces[1, 2]
+
+
 def _closed_and_wound(mesh: trimesh.Trimesh) -> tuple[bool, bool, int]:
     faces = drop_degenerate_faces(np.asarray(mesh.faces, dtype=np.int64))
     topo = edge_topology(faces, len(mesh.vertices))

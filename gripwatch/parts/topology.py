@@ -74,7 +74,11 @@ def merge_vertices(
     v = np.asarray(vertices, dtype=np.float64)
     low, high = bounds(v)
     extent = high - low
-    steps = float(2**GRID_BITS - 1)
+    # An even number of steps: with an odd one the middle of the bounding box fell on a
+    # cell boundary, where rounding ties, so a part centred on its origin had 0.0 and a
+    # noisy -8.5e-18 in different cells. Boundaries now lie at odd multiples of
+    # 1/(2 * steps) of the extent, fractions no designed dimension hits.
+    steps = float(2**GRID_BITS - 2)
     finest = extent / steps
     if cell is None:
         spacing = np.where(finest > 0, finest, 1.0)
