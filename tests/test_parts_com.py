@@ -270,3 +270,53 @@ def test_a_hollow_part_whose_repair_is_not_trusted_has_no_extra_body(
     assert part.com_source == "surface_centroid"
     assert not any("separate bodies" in w for w in part.warnings)
     assert sorted(len(p.interiors) for p in part.polygons) == [1]
+
+
+def test_duplicate_faces_reduce_to_their_net_winding() -> None:
+    from gripwatch.parts.topology import drop_duplicate_faces
+
+    faces = np.array([[0, 1, 2], [3, 4, 5], [1, 2, 0], [6, 7, 8], [8, 7, 6], [4, 5, 3],
+                      [5, 4, 3], [9, 10, 11]])
+    # 0-1-2 twice alike: one kept; 6-7-8 once each way: both go; 3-4-5 twice one way and
+    # once the other: one kept, wound as the two
+    assert drop_duplicate_faces(faces).tolist() == [[0, 1, 2], [3, 4, 5], [9, 10, 11]]
+    alone = np.array([[0, 1, 2], [0, 2, 3]])
+    assert drop_duplicate_faces(alone) is alone
+
+
+def test_a_face_written_twice_is_dropped_once_and_the_com_is_exact(tmp_path: Path) -> None:
+    from parts_helpers import L_BRACKET, l_bracket_extruded
+
+    mesh = l_bracket_extruded()
+    twice = trimesh.Trimesh(mesh.vertices, np.vstack([mesh.faces, mesh.faces[:1]]),
+                            process=False)
+    part = slice_part(write_mesh(twice, tmp_path / "twice.stl"), settings(density=1.0))
+    assert part.com_source == "repaired"
+    assert part.com3 == pytest.approx(L_BRACKET["com"], abs=1e-9)
+    assert part.mass_kg == pytest.approx(L_BRACKET["volume"], rel=1e-12)
+    (note,) = part.warnings
+    assert "repaired (dropped 1 duplicate face)" in note
+
+
+def test_a_t_junction_is_split_and_the_com_is_exact(tmp_path: Path) -> None:
+    # a box whose top face has a vertex in the middle of its front edge that the front
+    # face does not share: closed as a surface, open edge to edge
+    mesh = box((4.0, 2.0, 1.0), (1.0, 2.0, 3.0))
+    v = np.asarray(mesh.vertices)
+    top = [i for i, f in enumerate(mesh.faces) if np.allclose(v[f][:, 2], 3.5)]
+    front_top = [(a, b) for i in top for a, b in zip(mesh.faces[i], np.roll(mesh.faces[i], -1),
+                                                      strict=True)
+                 if np.allclose(v[[a, b]][:, 1], 1.0)]
+    ((a, b),) = front_top
+    (i,) = [i for i in top if a in mesh.faces[i] and b in mesh.faces[i]]
+    c = next(int(x) for x in mesh.faces[i] if x not in (a, b))
+    mid = len(v)
+    faces = [f.tolist() for k, f in enumerate(mesh.faces) if k != i]
+    faces += [[a, mid, c], [mid, b, c]]
+    split = trimesh.Trimesh(np.vstack([v, (v[a] + v[b]) / 2]), np.array(faces), process=False)
+    part = slice_part(write_mesh(split, tmp_path / "tee.stl"), settings(density=1.0))
+    assert part.com_source == "repaired"
+    assert part.com3 == pytest.approx((1.0, 2.0, 3.0), abs=1e-12)
+    assert part.mass_kg == pytest.approx(8.0, rel=1e-12)
+    (note,) = part.warnings
+    assert "repaired (split 1 edge at vertices lying on them (T-junctions))" in note

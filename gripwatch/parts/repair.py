@@ -1,10 +1,12 @@
 """Repairing a mesh that is not a closed volume, and deciding whether to trust the result.
 
 The steps, in order: merge vertices closer than 1e-6 of the part's bounding-box diagonal
-(cracks left by exporters), re-orient faces so neighbours agree (trimesh's
-``repair.fix_winding``), fill holes (trimesh's ``repair.fill_holes``), and turn bodies
-that enclose negative volume inside out (not the cavities: bodies wound inward inside
-another body).
+(cracks left by exporters), drop duplicate faces (one of two copies wound alike; both of
+a wall written once each way between two bodies), split edges at the vertices that lie
+on them (T-junctions, :mod:`gripwatch.parts.t_junctions`), re-orient faces so neighbours
+agree (trimesh's ``repair.fix_winding``), fill holes (trimesh's ``repair.fill_holes``),
+and turn bodies that enclose negative volume inside out (not the cavities: bodies wound
+inward inside another body).
 
 A filled hole is a guess: ``fill_holes`` may report a closed mesh whose com is far off
 (a corner of a box filled by a diagonal patch). The repaired com is trusted only when
@@ -27,10 +29,12 @@ from scipy.spatial import ConvexHull, QhullError
 
 from gripwatch.parts.cavities import orientation
 from gripwatch.parts.mass import VolumeIntegrals, volume_integrals
+from gripwatch.parts.t_junctions import split_t_junctions
 from gripwatch.parts.topology import (
     Topology,
     diagonal,
     drop_degenerate_faces,
+    drop_duplicate_faces,
     drop_unreferenced_vertices,
     edge_topology,
     merge_vertices,
@@ -134,10 +138,17 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
     steps: list[str] = []
     v, f = merge_vertices(vertices, faces, cell=REPAIR_MERGE_TOLERANCE * diag)
     f = drop_degenerate_faces(f)
+    n_faces = len(f)
+    f = drop_duplicate_faces(f)
     v, f = drop_unreferenced_vertices(v, f)
     if len(v) < len(vertices):
         merged = plural(len(vertices) - len(v), "vertex", "vertices")
         steps.append(f"merged {merged} into close neighbours")
+    if len(f) < n_faces:
+        steps.append(f"dropped {plural(n_faces - len(f), 'duplicate face')}")
+    f, split = split_t_junctions(v, f, REPAIR_MERGE_TOLERANCE * diag)
+    if split:
+        steps.append(f"split {plural(split, 'edge')} at vertices lying on them (T-junctions)")
     mesh = trimesh.Trimesh(vertices=v, faces=f, process=False)
     at_stake = 0.0
     # trimesh's repairs warn through numpy on odd meshes; the checks below decide

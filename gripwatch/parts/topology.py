@@ -21,6 +21,7 @@ __all__ = [
     "Topology",
     "merge_vertices",
     "drop_degenerate_faces",
+    "drop_duplicate_faces",
     "drop_unreferenced_vertices",
     "edge_topology",
 ]
@@ -111,6 +112,51 @@ def drop_degenerate_faces(faces: NDArray[np.int64]) -> NDArray[np.int64]:
     """
     ok = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
     return faces if ok.all() else faces[ok]
+
+
+def drop_duplicate_faces(faces: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Faces on the same three vertices, reduced to what their windings add up to.
+
+    A face written twice with one winding (an exporter's slip) counts its area twice in
+    every volume integral: one copy is kept. A face written once each way (the wall
+    between two bodies exported as one shell) cancels itself: both go, leaving the
+    union. Faces without a twin are kept as they are.
+
+    Parameters
+    ----------
+    faces : (m, 3) int64, no degenerate faces
+
+    Returns
+    -------
+    (k, 3) int64, k <= m, in the original order
+    """
+    if len(faces) < 2:
+        return faces
+    ordered = np.sort(faces, axis=1)
+    # +1 for an even permutation of the sorted corners (a rotation of them), -1 for odd
+    rotations = (
+        (faces[:, 0] < faces[:, 1]).astype(np.int64)
+        + (faces[:, 1] < faces[:, 2])
+        + (faces[:, 2] < faces[:, 0])
+    )
+    sign = np.where(rotations == 2, 1, -1)
+    n = int(faces.max()) + 1
+    if n < 2**21:  # one exact int64 key per face: a sort, far faster than rows
+        key = (ordered[:, 0] * n + ordered[:, 1]) * n + ordered[:, 2]
+        _, group, count = np.unique(key, return_inverse=True, return_counts=True)
+    else:
+        _, group, count = np.unique(ordered, axis=0, return_inverse=True, return_counts=True)
+    group = group.reshape(-1)
+    if count.max() == 1:
+        return faces
+    net = np.zeros(len(count), np.int64)
+    np.add.at(net, group, sign)
+    # per group, the first face wound as the group's net winding (none when it is 0)
+    candidate = np.flatnonzero(sign == np.sign(net[group]))
+    _, first = np.unique(group[candidate], return_index=True)
+    keep = np.zeros(len(faces), dtype=bool)
+    keep[candidate[first]] = True
+    return faces[keep]
 
 
 def drop_unreferenced_vertices(
