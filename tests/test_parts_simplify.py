@@ -25,8 +25,10 @@ def test_default_tolerance_on_a_tessellated_cylinder(shared_parts: Path) -> None
     assert slice_vertex_count(exact.polygons) == (1, 0, 128)
     assert slice_vertex_count(simple.polygons) == (1, 0, 32)
     assert simple.simplify_tolerance == 0.005 and exact.simplify_tolerance == 0.0
+    # the 128 section points are the 64 facets' corners and a seam point on each facet;
+    # two of the seams lie 6e-18 rad off their facet's line, which is no corner either
     assert simple.warnings == (
-        "slice simplified with tolerance 0.005 (66 -> 32 vertices); contacts lie on the "
+        "slice simplified with tolerance 0.005 (64 -> 32 vertices); contacts lie on the "
         "simplified outline",
     )
     distance = shapely.hausdorff_distance(exact.polygons[0].exterior, simple.polygons[0].exterior)
@@ -77,3 +79,14 @@ def test_a_45_degree_chamfer_in_an_stl_is_a_corner_at_corner_angle_45(
         corners = {tuple(c) for c in np.round(res.model.corners, 9).tolist()}
         for x, y in pts[near_45]:
             assert (round(x, 9), round(y, 9)) in corners, (angle, x, y)
+
+
+def test_seam_points_within_rounding_of_their_line_are_no_simplification(
+    tmp_path: Path,
+) -> None:
+    # 64 facets of a 10 mm cylinder bulge 12 um from their chords: more than the 5 um
+    # tolerance, so simplifying keeps every corner and changes nothing
+    cylinder = trimesh.creation.cylinder(radius=10.0, height=40.0, sections=64)
+    part = slice_part(write_mesh(cylinder, tmp_path / "cyl64.stl"), load_config().part)
+    assert slice_vertex_count(part.polygons) == (1, 0, 64)
+    assert part.warnings == ()

@@ -40,6 +40,7 @@ from gripwatch.parts.topology import diagonal
 __all__ = ["Slice", "slice_mesh", "closed_segments", "SLIVER_AREA"]
 
 SLIVER_AREA = 1e-10  # fraction of the squared bounding-box diagonal
+SEAM_NOISE = 1e-6  # fraction of the diagonal: a point this near its neighbours' line is on it
 
 
 @dataclass(frozen=True, slots=True)
@@ -225,8 +226,11 @@ def slice_mesh(
         why = _no_area(section, slivers)
         raise PartError(path, f"{where} encloses no area ({why})", stage="slice")
     if simplify_tolerance > 0:
-        # collinear points (tessellation seams) carry no shape: dropping them is no change
-        before = _vertex_count([p.simplify(0.0, preserve_topology=True) for p in polygons])
+        # collinear points (tessellation seams) carry no shape: dropping them is no change.
+        # Collinear within rounding (a seam's point in single precision lies some 1e-7 of
+        # the part off the line), so only points off it by more than that are a change.
+        seam = min(simplify_tolerance, SEAM_NOISE * diag)
+        before = _vertex_count([p.simplify(seam, preserve_topology=True) for p in polygons])
         polygons, thin = _simplified(polygons, simplify_tolerance, area_floor)
         if not polygons:
             raise PartError(
