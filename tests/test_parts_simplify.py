@@ -90,3 +90,37 @@ def test_seam_points_within_rounding_of_their_line_are_no_simplification(
     part = slice_part(write_mesh(cylinder, tmp_path / "cyl64.stl"), load_config().part)
     assert slice_vertex_count(part.polygons) == (1, 0, 64)
     assert part.warnings == ()
+
+
+@pytest.mark.parametrize("ext", ["obj", "ply"])
+def test_a_concave_polygon_face_split_into_a_fan_is_not_said_a_hole(
+    tmp_path: Path, ext: str
+) -> None:
+    # an upright L plate (x-z profile, 10 thick in y) whose two L faces are 6-gons: the
+    # fan from the back face's first corner folds outside the L, cancelled by its own
+    # triangles wound the other way; the volume integrals are exact all the same
+    profile = [(0, 0), (40, 0), (40, 10), (10, 10), (10, 40), (0, 40)]
+    n = len(profile)
+    vertices = [(x, 0.0, z) for x, z in profile] + [(x, 10.0, z) for x, z in profile]
+    faces = [list(range(n)), [n + i for i in reversed(range(n))]]
+    faces += [[i, n + i, n + (i + 1) % n, (i + 1) % n] for i in range(n)]
+    path = tmp_path / f"lplate.{ext}"
+    if ext == "obj":
+        path.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in vertices)
+                        + "".join("f " + " ".join(str(i + 1) for i in f) + "\n" for f in faces))
+    else:
+        path.write_text(
+            "ply\nformat ascii 1.0\n"
+            f"element vertex {len(vertices)}\nproperty float x\nproperty float y\n"
+            f"property float z\nelement face {len(faces)}\n"
+            "property list uchar int vertex_indices\nend_header\n"
+            + "".join(f"{x} {y} {z}\n" for x, y, z in vertices)
+            + "".join(f"{len(f)} " + " ".join(map(str, f)) + "\n" for f in faces))
+    part = slice_part(path, settings(density=1.0))
+    # bar 40 x 10 x 10 at z 0..10 and tower 10 x 10 x 30 above its left end: 7000 mm^3
+    assert part.com_source == "mass_properties" and part.mass_kg == pytest.approx(7000.0)
+    assert part.com3 == pytest.approx((95000 / 7000, 5.0, 95000 / 7000), abs=1e-12)
+    assert sum(p.area for p in part.polygons) == pytest.approx(100.0, rel=1e-12)
+    (note,) = part.warnings
+    assert "that bound no material (the same on both sides): faces folded back" in note
+    assert "holes" not in note

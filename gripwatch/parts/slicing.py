@@ -153,11 +153,16 @@ def _material(
     dropped = int(np.count_nonzero(~keep))
     open_xy = xy[segments[~keep]]
     length = float(np.linalg.norm(open_xy[:, 1] - open_xy[:, 0], axis=1).sum())
-    length += regions.open_length  # segments on closed chains that still bound no face
     if length > 0:
         notes.append(
             f"dropped slice segments of total length {length:.4g} that close no loop "
             f"({dropped} open-ended): the mesh has holes where the plane cuts it"
+        )
+    if regions.open_length > 0:  # on closed chains, yet with the same side both ways
+        notes.append(
+            f"dropped slice segments of total length {regions.open_length:.4g} that bound no "
+            "material (the same on both sides): faces folded back over each other, as a "
+            "concave polygon face split into a fan gives, or a sheet of no thickness"
         )
     if regions.overlap:
         notes.append(
