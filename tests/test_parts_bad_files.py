@@ -77,6 +77,22 @@ def test_truncated_step(tmp_path: Path, shared_parts: Path) -> None:
     _refused(path, "load", "cannot be read as STEP: OpenCASCADE could not convert it")
 
 
+@pytest.mark.parametrize("header", ["OFF\n12 8 0\n", "OFF 12 8 0\n"])
+def test_off_faces_of_more_than_four_corners_are_named(tmp_path: Path, header: str) -> None:
+    # a valid OFF: an L plate whose two L faces are 6-gons; trimesh's reader fails on
+    # faces past 4 corners with a numpy message
+    profile = [(0, 0), (40, 0), (40, 10), (10, 10), (10, 40), (0, 40)]
+    corners = [f"{x} {y} {z}" for y in (0, 10) for x, z in profile]
+    faces = ["6 0 1 2 3 4 5", "6 11 10 9 8 7 6"]
+    faces += [f"4 {i} {6 + i} {6 + (i + 1) % 6} {(i + 1) % 6}" for i in range(6)]
+    path = tmp_path / "lplate.off"
+    path.write_text(header + "# a comment\n" + "\n".join(corners + faces) + "\n")
+    error = _refused(path, "load", "cannot be read as OFF")
+    assert error.problem == (
+        "cannot be read as OFF: 2 faces have more than 4 corners, which the OFF reader "
+        "does not split: export triangles")
+
+
 def test_truncated_binary_stl(tmp_path: Path) -> None:
     data = box((1.0, 2.0, 3.0), (0.0, 0.0, 0.0)).export(file_type="stl")
     path = tmp_path / "cut.stl"

@@ -47,6 +47,7 @@ from gripwatch.parts.topology import (
     merge_vertices,
 )
 from gripwatch.parts.units import conversion_note, unit_scale
+from gripwatch.text import plural
 
 __all__ = ["LoadedMesh", "load_mesh"]
 
@@ -132,7 +133,28 @@ def _scene(path: str | Path, data: bytes, fmt: str) -> trimesh.Scene:
                 detail = _native_error(sink)
                 why = "OpenCASCADE could not convert it" + (f" ({detail})" if detail else "")
             problem = f"cannot be read as {fmt.upper()}: {why}"
+            polygons = _off_polygon_faces(data) if fmt == "off" else 0
+            if polygons:  # trimesh's OFF reader fails on them with a numpy message
+                problem = (
+                    f"cannot be read as OFF: {plural(polygons, 'face has', 'faces have')} "
+                    "more than 4 corners, which the OFF reader does not split: export "
+                    "triangles"
+                )
             raise PartError(path, problem, stage="load") from exc
+
+
+def _off_polygon_faces(data: bytes) -> int:
+    """How many faces of an OFF file have more than 4 corners (0 when it cannot tell)."""
+    try:
+        lines = [ln.split(b"#")[0].split() for ln in data.splitlines()]
+        words = [w for w in lines if w]
+        head = 1 if words[0][0].upper().endswith(b"OFF") and len(words[0]) == 1 else 0
+        counts = words[head][1:] if head == 0 else words[head]
+        n_vertices, n_faces = int(counts[0]), int(counts[1])
+        first = head + 1 + n_vertices
+        return sum(int(w[0]) > 4 for w in words[first : first + n_faces])
+    except (IndexError, ValueError):
+        return 0
 
 
 _OBJ_LINES_POINTS = re.compile(rb"^[ \t]*[lp][ \t]", re.MULTILINE)
