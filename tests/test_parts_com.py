@@ -320,3 +320,29 @@ def test_a_t_junction_is_split_and_the_com_is_exact(tmp_path: Path) -> None:
     assert part.mass_kg == pytest.approx(8.0, rel=1e-12)
     (note,) = part.warnings
     assert "repaired (split 1 edge at vertices lying on them (T-junctions))" in note
+
+
+@pytest.mark.parametrize(("sunk", "note"), [(6.0, True), (0.0, False)])
+def test_overlapping_bodies_count_their_union(tmp_path: Path, sunk: float, note: bool) -> None:
+    # a 40 mm cube with a 10 x 10 x 12 boss on its top corner, sunk 6 mm into it (or
+    # standing on it): the solid is the cube plus the boss's 10 x 10 x 6 above the top,
+    # whatever the plane (z = com) cuts
+    cube = trimesh.creation.box(bounds=[[0, 0, 0], [40, 40, 40]])
+    boss = trimesh.creation.box(bounds=[[0, 0, 40 - sunk], [10, 10, 52 - sunk]])
+    path = write_mesh(trimesh.util.concatenate([cube, boss]), tmp_path / "boss.stl")
+    part = slice_part(path, settings(density=1.0))
+    above = 10 * 10 * (12 - sunk)
+    volume = 64000 + above
+    top = 40 + (12 - sunk) / 2
+    want = ((64000 * 20 + above * 5) / volume, (64000 * 20 + above * 5) / volume,
+            (64000 * 20 + above * top) / volume)
+    assert part.com_source == "mass_properties"
+    # the union is computed in single precision about the part's centre
+    assert part.com3 == pytest.approx(want, abs=1e-5)
+    assert part.mass_kg == pytest.approx(volume, rel=1e-6)
+    overlap = [w for w in part.warnings if w.startswith("bodies overlap")]
+    if note:
+        assert overlap == ["bodies overlap, sharing 0.92 % of their volume: the volume, the "
+                           "mass and the com are those of their union"]
+    else:
+        assert overlap == [] and part.com3 == pytest.approx(want, abs=1e-12)

@@ -66,7 +66,9 @@ def test_closed_parts_slice_as_sources_md_says(shared_parts: Path, name: str) ->
             "mass_properties",
             None,
             ["112 separate bodies are planned as one rigid part (com of them all)",
-             "bodies overlap"],
+             "bodies overlap, sharing 1.7 % of their volume: the volume, the mass and the "
+             "com are those of their union",
+             "bodies overlap in the slice: it shows their union, as the com does"],
         ),
     ],
 )

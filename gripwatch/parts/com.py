@@ -15,6 +15,8 @@ In order of preference:
    (a thin-shell model of the part), with a warning: it can be far from the true com.
 
 A volume (and so a mass) is only reported for 2 and 3, or for 1 when the mesh qualifies.
+In 2 and 3, bodies that overlap in space count their union, not their sum
+(:mod:`gripwatch.parts.overlap`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from numpy.typing import NDArray
 from gripwatch.errors import PartError
 from gripwatch.parts.cavities import orientation
 from gripwatch.parts.mass import VolumeIntegrals, surface_centroid, volume_integrals
+from gripwatch.parts.overlap import union_of_bodies
 from gripwatch.parts.repair import repair_mesh
 from gripwatch.parts.topology import Topology, diagonal, edge_topology
 
@@ -51,6 +54,7 @@ class MassResult:
     bodies : that mesh's connected bodies (faces joined through shared edges), counted
         by the topology the com needs anyway, so knowing it costs nothing
     warnings : user-visible notes
+    united : bodies overlap, and the volume and com are those of their union
     """
 
     com3: NDArray[np.float64]
@@ -61,6 +65,7 @@ class MassResult:
     closed: bool
     bodies: int
     warnings: tuple[str, ...]
+    united: bool = False  # the volume and com are the union's of bodies that overlap
 
 
 def _check_not_flat(path: str | Path, vertices: NDArray[np.float64], diag: float) -> None:
@@ -90,7 +95,9 @@ def _trusted(integrals: VolumeIntegrals, turn: NDArray[np.bool_]) -> bool:
 
 
 def _oriented(
-    vertices: NDArray[np.float64], faces: NDArray[np.int64], topo: Topology,
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    topo: Topology,
     integrals: VolumeIntegrals,
 ) -> tuple[NDArray[np.bool_], int]:
     """Which bodies must be turned, and how many are cavities (looked for only when a
@@ -101,6 +108,25 @@ def _oriented(
     volumes = np.where(negative, integrals.body_volumes, np.abs(integrals.body_volumes))
     found = orientation(vertices, faces, topo.body, volumes)
     return found.turn, int(found.cavity.sum())
+
+
+def _united(
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    topo: Topology,
+    integrals: VolumeIntegrals,
+) -> tuple[float, NDArray[np.float64], tuple[str, ...]]:
+    """Volume and com of the solid, the union of the bodies where they overlap (with a
+    note saying so), else the integrals' own."""
+    union = union_of_bodies(vertices, faces, topo.body, integrals.body_volumes)
+    if union is None:
+        return integrals.volume, integrals.center, ()
+    share = 100.0 * union.shared_volume / (union.volume + union.shared_volume)
+    note = (
+        f"bodies overlap, sharing {share:.2g} % of their volume: the volume, the mass "
+        "and the com are those of their union"
+    )
+    return union.volume, union.center, (note,)
 
 
 def _openness(topo: Topology) -> str:
@@ -147,10 +173,13 @@ def center_of_mass(
         integrals = volume_integrals(vertices, faces, topo.body, topo.bodies)
         turn, cavities = _oriented(vertices, faces, topo, integrals)
         if _trusted(integrals, turn):
-            com = integrals.center if override is None else np.asarray(override, np.float64)
+            solid_volume, center, notes = _united(vertices, faces, topo, integrals)
+            com = center if override is None else np.asarray(override, np.float64)
             source = "mass_properties" if override is None else "override"
             solids = topo.bodies - cavities  # a cavity is no body of its own
-            return MassResult(com, source, integrals.volume, vertices, faces, True, solids, ())
+            return MassResult(
+                com, source, solid_volume, vertices, faces, True, solids, notes, bool(notes)
+            )
     fixed = repair_mesh(vertices, faces)
     what = _openness(topo)
     done = "; ".join(fixed.steps) or "nothing could be repaired"
@@ -159,11 +188,13 @@ def center_of_mass(
     mesh_v, mesh_f = (fixed.vertices, fixed.faces) if fixed.topology.closed else (vertices, faces)
     # a cavity is no body of its own, in a repair that is not trusted too
     bodies = fixed.topology.bodies - fixed.cavities if fixed.topology.closed else topo.bodies
+    volume: float | None
     if fixed.trusted:
         repaired = volume_integrals(
             fixed.vertices, fixed.faces, fixed.topology.body, fixed.topology.bodies
         )
-        com, source, volume = repaired.center, "repaired", repaired.volume
+        volume, com, extra = _united(fixed.vertices, fixed.faces, fixed.topology, repaired)
+        source = "repaired"
         note = f"the mesh is not a closed volume ({what}); repaired ({done})"
         note += "; the com is taken from the repaired mesh" if override is None else ""
     else:
@@ -180,6 +211,7 @@ def center_of_mass(
             if override is None
             else ": its volume is unknown"
         )
+        extra = ()
     if override is not None:
         com, source = np.asarray(override, dtype=np.float64), "override"
     return MassResult(
@@ -190,5 +222,6 @@ def center_of_mass(
         faces=mesh_f,
         closed=fixed.topology.closed,
         bodies=bodies,
-        warnings=(note,),
+        warnings=(note, *extra),
+        united=bool(extra),
     )

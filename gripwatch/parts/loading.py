@@ -7,7 +7,8 @@
 * A file with several bodies, objects, meshes or instances is one part: every mesh
   instance of the file's scene is placed by its scene transform and all are
   concatenated into one mesh. Bodies that touch or overlap are kept as they are; the
-  slice unites them (see :mod:`gripwatch.parts.regions`). Bodies that are not connected
+  slice unites them (see :mod:`gripwatch.parts.regions`), and so does the com where
+  they overlap (:mod:`gripwatch.parts.overlap`). Bodies that are not connected
   are planned as one rigid part with a warning (:mod:`gripwatch.parts.part`). Lines and
   point clouds in the file are ignored with a warning.
 * Units: a file that declares its units is converted to ``settings.units``: 3MF (its

@@ -105,6 +105,7 @@ def slice_part(
         up_axis=settings.up_axis,
         closed=mass.closed,
         simplify_tolerance=settings.simplify_tolerance,
+        united=mass.united,
     )
     notes = [*loaded.warnings, *_bodies_note(mass.bodies, mass.source), *mass.warnings]
     notes += cut.warnings

@@ -131,6 +131,7 @@ def _material(
     closed: bool,
     area_floor: float,
     notes: list[str],
+    united: bool = False,
 ) -> tuple[tuple[shapely.Polygon, ...], int]:
     """Bridge gaps, drop open chains, fill by the rule; notes what was done.
 
@@ -164,7 +165,9 @@ def _material(
             "material (the same on both sides): faces folded back over each other, as a "
             "concave polygon face split into a fan gives, or a sheet of no thickness"
         )
-    if regions.overlap:
+    if regions.overlap and united:
+        notes.append("bodies overlap in the slice: it shows their union, as the com does")
+    elif regions.overlap:
         notes.append(
             "bodies overlap in the slice: it shows their union, but the com and the mass "
             "count the shared material once per body"
@@ -194,6 +197,7 @@ def slice_mesh(
     up_axis: str,
     closed: bool,
     simplify_tolerance: float,
+    united: bool = False,
 ) -> Slice:
     """Slice a mesh through ``com3`` normal to ``up_axis``.
 
@@ -206,6 +210,7 @@ def slice_mesh(
     up_axis : "x", "y" or "z"
     closed : the mesh is a closed volume (non-zero winding rule) or not (even-odd rule)
     simplify_tolerance : Douglas-Peucker tolerance in part units, 0 for none
+    united : the com is that of the bodies' union (they overlap), for the overlap note
 
     Returns
     -------
@@ -226,7 +231,9 @@ def slice_mesh(
     notes: list[str] = []
     xy = (section.points - origin) @ axes[:, :2]
     area_floor = SLIVER_AREA * diag * diag
-    polygons, slivers = _material(xy, section, closed=closed, area_floor=area_floor, notes=notes)
+    polygons, slivers = _material(
+        xy, section, closed=closed, area_floor=area_floor, notes=notes, united=united
+    )
     if not polygons:
         why = _no_area(section, slivers)
         raise PartError(path, f"{where} encloses no area ({why})", stage="slice")
