@@ -278,3 +278,43 @@ def test_a_folder_gone_before_it_is_scanned_is_not_said_unreadable(tmp_path: Pat
     status, err = w.finish(signal.SIGTERM)
     assert status == 0, err
     assert [line for line in w.lines if "cannot look" in line] == []
+
+
+def test_two_watchers_started_together_keep_their_own_recordings(tmp_path: Path) -> None:
+    # started in the same second, they used to write one .rrd: one recording was lost
+    rec = tmp_path / "rec"
+    watchers = []
+    for name in ("a", "b"):
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / f"{name}.geojson").write_bytes(square(2))
+        watchers.append(Watcher(folder, rec))
+    for w, name in zip(watchers, ("a", "b"), strict=True):
+        w.wait_line(f"{name} r1:")
+    for w in watchers:
+        status, err = w.finish(signal.SIGTERM)
+        assert status == 0, err
+    rrds = sorted(rec.glob("*.rrd"))
+    assert len(rrds) == 2 and len(sorted(rec.glob("*.mcap"))) == 2
+    from rerun.chunk import RrdReader
+
+    logged = []
+    for rrd in rrds:
+        with pytest.warns(Warning, match="no footer"):
+            reader = RrdReader(rrd)
+        logged.append({str(c.entity_path).split("/")[1] for c in reader.stream()} & {"a", "b"})
+    assert sorted(logged, key=sorted) == [{"a"}, {"b"}]
+    # each recording is named like its session's archive
+    assert {r.stem for r in rrds} == {m.stem for m in rec.glob("*.mcap")}
+
+
+def test_a_default_recording_name_already_taken_is_never_reused(tmp_path: Path) -> None:
+    from gripwatch.watch.session import default_rrd
+
+    first = default_rrd(tmp_path)
+    assert first.name.endswith(f"-{os.getpid()}.rrd") and not first.exists()
+    first.touch()
+    second = default_rrd(tmp_path)
+    assert second != first and not second.exists()
+    # within the same second, the same name with -2
+    assert second.name in (first.name.replace(".rrd", "-2.rrd"), default_rrd(tmp_path).name)

@@ -4,6 +4,7 @@ the terminal view. Used by ``gripwatch watch`` and ``gripwatch demo``."""
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import signal
 import sys
@@ -60,8 +61,17 @@ def _make_folder(recordings: Path) -> None:
         raise ArchiveError(recordings, f"cannot create folder: {exc.strerror}") from exc
 
 
-def _stamp() -> str:
-    return time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+def default_rrd(recordings: Path) -> Path:
+    """``gripwatch-<UTC stamp>-<pid>.rrd`` in ``recordings``, ``-2``, ``-3``... when taken:
+    named like the session's archive, so two watchers started in the same second (a
+    restart loop, a script starting several) never write one recording."""
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    first = recordings / f"gripwatch-{stamp}-{os.getpid()}.rrd"
+    candidate, n = first, 1
+    while candidate.exists():
+        n += 1
+        candidate = first.with_name(f"{first.stem}-{n}.rrd")
+    return candidate
 
 
 @contextmanager
@@ -84,9 +94,9 @@ def open_session(
     """Open the archive and the recording, build the service; close both at the end.
 
     ``args`` holds the rerun sink flags (``--rrd``, ``--spawn``, ``--serve``,
-    ``--connect``); without ``--rrd`` the recording goes to
-    ``<recordings>/gripwatch-<UTC stamp>.rrd``. ``live_tty`` None: a redrawn table on
-    a terminal, plain lines elsewhere; ``live`` False: no terminal view at all.
+    ``--connect``); without ``--rrd`` the recording goes to :func:`default_rrd`.
+    ``live_tty`` None: a redrawn table on a terminal, plain lines elsewhere; ``live``
+    False: no terminal view at all.
     ``rrd_footer``: give the ``.rrd`` its chunk index, which rerun keeps in memory until
     the file is closed (some 0.18 MB per save); only for sessions known to be short.
     ``resumable`` False: the folder goes when the session ends, so a part left unplanned
@@ -100,7 +110,7 @@ def open_session(
     options = SinkOptions.resolve(
         args,
         config.rerun,
-        default_rrd=recordings / f"gripwatch-{_stamp()}.rrd",
+        default_rrd=default_rrd(recordings),
         source=config.source,
     )
     with ExitStack() as stack:
