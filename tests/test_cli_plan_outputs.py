@@ -48,7 +48,9 @@ def test_plan_outputs_agree(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert [(e.message, e.revision) for e in archive.errors] == [(f"{missing}: file not found", 1)]
     assert not archive.notes  # closed, complete file
 
-    root = ET.parse(svg).getroot()
+    # two parts were given: the picture is named by its part, though the other failed
+    assert not svg.exists()
+    root = ET.parse(tmp_path / "p-bracket.svg").getroot()
     ns = {"s": "http://www.w3.org/2000/svg"}
     shown = root.findall(".//s:g[@class='grip']", ns)
     assert 0 < len(shown) <= 5
@@ -179,6 +181,19 @@ def test_every_picture_of_several_parts_is_checked_before_any_planning(
     assert err == (f"gripwatch: {tmp_path}/p-bracket2.svg: cannot write the picture: is a "
                    "folder; give a file name for the picture\n")
     assert sorted(os.listdir(tmp_path)) == ["bracket2.geojson", "p-bracket2.svg"]
+
+
+def test_pictures_of_several_parts_are_named_by_the_parts_given_not_by_those_that_plan(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # "p.svg" is a folder: with two parts it is not written, so it is no problem
+    (tmp_path / "p.svg").mkdir()
+    gone = tmp_path / "gone.geojson"
+    assert main(["plan", str(EXAMPLE), str(gone), "--svg", str(tmp_path / "p.svg")]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"gripwatch: {gone}: file not found\n"
+                   f"wrote {tmp_path}/p-bracket.svg\n")
+    assert sorted(os.listdir(tmp_path)) == ["p-bracket.svg", "p.svg"]
 
 
 def test_a_picture_not_drawn_leaves_no_file_or_folder(

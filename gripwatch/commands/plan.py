@@ -195,7 +195,9 @@ def run(args: argparse.Namespace) -> int:
         indent = 1 if sys.stdout.isatty() else None
         _say(json.dumps(doc, indent=indent, allow_nan=False))
     if args.svg:
-        _write_svgs(args.svg, [p.result for p in planned], top_n=config.rerun.top_n)
+        _write_svgs(
+            args.svg, list(names.values()), [p.result for p in planned], top_n=config.rerun.top_n
+        )
     _log_to_rerun(sinks, config, planned, errors)
     return 2 if errors else 0
 
@@ -267,21 +269,30 @@ def _svg_paths(target: str, names: list[str]) -> list[Path]:
 
 
 def _check_svg_targets(target: str, names: list[str]) -> None:
-    """Refuse, before any planning, a picture that could not be written. Which are
-    written depends on the parts that plan: ``target`` itself when only one does, so it
-    is checked too."""
-    from gripwatch.svg import check_svg_target
+    """Refuse, before any planning, a picture that could not be written: ``target`` for
+    one part, else each part's (``target`` itself is then not written, so it may be
+    anything, but a name ending in "/" still names a folder)."""
+    from gripwatch.svg import SvgWriteError, check_svg_target
 
-    check_svg_target(target)  # as given: a trailing "/" names a folder
-    for path in _svg_paths(target, names)[len(names) == 1 :]:
+    if len(names) == 1:
+        check_svg_target(target)  # as given: a trailing "/" names a folder
+        return
+    if os.path.basename(target) in ("", ".", ".."):
+        raise SvgWriteError(target, "names a folder; give a file name for the picture")
+    for path in _svg_paths(target, names):
         check_svg_target(path)
 
 
-def _write_svgs(target: str, results: list[dict[str, Any]], *, top_n: int) -> None:
+def _write_svgs(
+    target: str, names: list[str], results: list[dict[str, Any]], *, top_n: int
+) -> None:
+    """Each planned part's picture, at the path its place among all the parts given
+    names: which parts fail does not change the names of the others' pictures."""
     from gripwatch.svg import write_svg
 
-    paths = _svg_paths(target, [result["part"]["name"] for result in results])
-    for result, path in zip(results, paths, strict=True):
+    path_of = dict(zip(names, _svg_paths(target, names), strict=True))
+    for result in results:
+        path = path_of[result["part"]["name"]]
         write_svg(result, path, top_n=top_n)
         print(f"wrote {path}", file=sys.stderr)
 
