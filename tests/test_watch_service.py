@@ -310,7 +310,10 @@ def test_a_file_above_max_file_mb_is_refused_without_reading(tmp_path: Path) -> 
         out.wait_for(lambda o: len(o.errors) >= 1 and len(o.plans) >= 1)
     (err,) = out.errors
     assert (err.name, err.stage) == ("huge", "read")
-    assert "part.max_file_mb" in err.message
+    size = (tmp_path / "huge.geojson").stat().st_size
+    # the words of `plan` (docs/parts.md), not words of its own
+    assert err.message == (f"file is {size / 1e6:.4g} MB, over the 0.001 MB limit "
+                           "(part.max_file_mb)")
     assert [e.name for e in out.events] == ["small"]  # the huge one was never read
 
 

@@ -14,7 +14,14 @@ from pathlib import Path
 
 from gripwatch.errors import PartError
 
-__all__ = ["FORMATS", "EXTENSIONS", "format_of", "read_part_file", "check_signature"]
+__all__ = [
+    "FORMATS",
+    "EXTENSIONS",
+    "format_of",
+    "read_part_file",
+    "check_signature",
+    "too_big",
+]
 
 # extension -> format name (the trimesh file type)
 EXTENSIONS: dict[str, str] = {
@@ -80,7 +87,7 @@ def read_part_file(path: str | Path, *, max_file_mb: float, data: bytes | None =
             if not p.is_file():  # a pipe or a device: reading it could wait forever
                 raise PartError(path, "not a regular file", stage="read")
             if size > limit:
-                raise PartError(path, _too_big(size, max_file_mb), stage="read")
+                raise PartError(path, too_big(size, max_file_mb), stage="read")
             data = p.read_bytes()
         except FileNotFoundError as exc:
             raise PartError(path, "file not found", stage="read") from exc
@@ -89,13 +96,14 @@ def read_part_file(path: str | Path, *, max_file_mb: float, data: bytes | None =
         except OSError as exc:
             raise PartError(path, f"cannot read: {exc.strerror or exc}", stage="read") from exc
     if len(data) > limit:
-        raise PartError(path, _too_big(len(data), max_file_mb), stage="read")
+        raise PartError(path, too_big(len(data), max_file_mb), stage="read")
     if len(data) == 0:
         raise PartError(path, "file is empty (0 bytes)", stage="read")
     return data
 
 
-def _too_big(size: int, max_file_mb: float) -> str:
+def too_big(size: int, max_file_mb: float) -> str:
+    """The problem of a file over ``part.max_file_mb``, for ``plan`` and the watcher alike."""
     # enough digits that the size shows as over the limit, however small the limit is
     return f"file is {size / _MB:.4g} MB, over the {max_file_mb:g} MB limit (part.max_file_mb)"
 

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from gripwatch.config import Config
+from gripwatch.parts.files import too_big
 from gripwatch.watch.decisions import (
     Change,
     Decider,
@@ -349,14 +350,8 @@ class WatchService:
                 else:
                     self._send("event", deleted)
             elif isinstance(verdict, TooLarge):
-                mb = verdict.sig.size / 1e6
-                self._error_now(
-                    key,
-                    verdict.sig,
-                    "read",
-                    f"the file is {mb:.1f} MB, above the "
-                    f"limit of {verdict.max_bytes / 1e6:g} MB (part.max_file_mb)",
-                )
+                limit_mb = verdict.max_bytes / 1_000_000
+                self._error_now(key, verdict.sig, "read", too_big(verdict.sig.size, limit_mb))
             elif isinstance(verdict, Ready):
                 self._status(key, "queued")
 
