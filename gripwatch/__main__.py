@@ -1,5 +1,5 @@
 import sys
 
-from gripwatch.cli import main
+from gripwatch.entry import main
 
 sys.exit(main())

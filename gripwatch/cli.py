@@ -72,8 +72,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Known errors print one line, ``gripwatch: <file>: <problem>``, and return 2.
     """
-    parser = build_parser()
-    args = parser.parse_args(list(argv) if argv is not None else None)
+    try:
+        parser = build_parser()
+        args = parser.parse_args(list(argv) if argv is not None else None)
+    except KeyboardInterrupt:  # while the command's modules load: quiet, as during it
+        return 130
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2

@@ -318,3 +318,22 @@ def test_a_default_recording_name_already_taken_is_never_reused(tmp_path: Path) 
     assert second != first and not second.exists()
     # within the same second, the same name with -2
     assert second.name in (first.name.replace(".rrd", "-2.rrd"), default_rrd(tmp_path).name)
+
+
+@pytest.mark.parametrize("after_s", [0.2, 0.4, 0.6, 0.9])
+def test_ctrl_c_while_it_starts_is_quiet(tmp_path: Path, after_s: float) -> None:
+    # a Ctrl-C while Python loads gripwatch printed a traceback of the import it hit
+    folder = tmp_path / "export"
+    folder.mkdir()
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "gripwatch", "watch", str(folder), "--recordings",
+         str(tmp_path / "rec")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=env, cwd=REPO)
+    time.sleep(after_s)
+    proc.send_signal(signal.SIGINT)
+    _out, err = proc.communicate(timeout=60)
+    assert "Traceback" not in err, err
+    # before Python's own handler is in place SIGINT kills (-2); while loading, 130;
+    # once the watcher runs, a clean stop (0)
+    assert proc.returncode in (0, 130, -signal.SIGINT), (proc.returncode, err)
