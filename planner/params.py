@@ -8,13 +8,18 @@ from typing import Any, Literal
 
 from planner.errors import InvalidParameterError, OpeningsClashError
 
-__all__ = ["PlanParams", "RankBy", "Mode", "MAX_ALPHA_RAD"]
+__all__ = ["PlanParams", "RankBy", "Mode", "MAX_ALPHA_RAD", "MU_CAP"]
 
-# The friction half-angle of mu = 1e9. Every finite mu has a cone narrower than pi/2, but
-# atan rounds to pi/2 itself from mu ~ 1e16 on: such a cone holds the edge's own direction,
-# and the planner returned sliding "grips" along two collinear edges (phi 180 degrees),
-# with divisions by zero on the way.
-MAX_ALPHA_RAD = math.atan(1e9)
+# The friction half-angle of mu = 100 (89.43 degrees) caps every cone. A cone within
+# 1e-3 rad of a half-plane (mu >= 1e3) holds axes that run within the touching slack of
+# the contact's own edge, and the planner's slacks, made for positions, then decide them:
+# a pair with no axis in its cones was said blocked or out of the stroke, and from
+# mu ~ 1e6 a box had expand "grips" of width 0 at its corners (delta NaN). atan rounds to
+# pi/2 itself from mu ~ 1e16 on. Up to 100 the planner agrees with the exhaustive
+# search; no contact a gripper holds by friction has a larger mu, and the grips a larger
+# cone adds axes within 0.57 degrees of sliding along a face.
+MU_CAP = 100.0
+MAX_ALPHA_RAD = math.atan(MU_CAP)
 
 RankBy = Literal["friction", "torque"]
 Mode = Literal["squeeze", "expand", "both"]

@@ -17,7 +17,7 @@ from planner.geometry import FloatArray, signed_angle
 from planner.grip_rows import GripRows
 from planner.pair_results import cone_angles, distinct_cones
 from planner.pair_table import PairTable
-from planner.params import PlanParams
+from planner.params import MAX_ALPHA_RAD, MU_CAP, PlanParams
 from planner.plan_chunk import ChunkResult, FrictionPairs, solve_chunk
 from planner.plan_context import PlanContext, plan_context
 from planner.ranking import rank_rows
@@ -186,4 +186,15 @@ def plan(
         pairs=table,
         grips=ranked,
         alpha_rad=ctx.alpha,
+        warnings=_capped(params),
+    )
+
+
+def _capped(params: PlanParams) -> tuple[str, ...]:
+    if params.mu <= MU_CAP:
+        return ()
+    return (
+        f"mu = {params.mu:g} is planned with the friction cone of mu = {MU_CAP:g} "
+        f"({math.degrees(MAX_ALPHA_RAD):.2f} degrees): a grip needing more friction "
+        "slides along the surface",
     )

@@ -60,7 +60,8 @@ class OracleParams:
 
     @property
     def alpha_rad(self) -> float:
-        return math.atan(self.mu)
+        # docs/grip-model.md: cones are capped at the cone of mu = 100
+        return math.atan(min(self.mu, 100.0))
 
     @classmethod
     def of(cls, params: Any) -> OracleParams:

@@ -88,7 +88,9 @@ def cases(draw: st.DrawFn, *, modes: tuple[str, ...] = ("squeeze", "squeeze", "e
     geom = draw(_geometry())
     minx, miny, maxx, maxy = geom.bounds
     diag = math.hypot(maxx - minx, maxy - miny)
-    mu = draw(st.one_of(st.sampled_from([0.0, 0.25, 0.6, 1.0]), st.floats(0.05, 1.6)))
+    # now and then a cone near a half-plane: up to mu = 100, where cones are capped
+    mu = draw(st.one_of(st.sampled_from([0.0, 0.25, 0.6, 1.0]), st.floats(0.05, 1.6),
+                        st.sampled_from([5.0, 100.0, 1e6])))
     eps = draw(st.sampled_from([0.0, 0.005, 0.02, 0.05])) * diag
     max_open = draw(st.sampled_from([10.0, 10.0, 0.8, 0.5])) * diag
     min_open = draw(st.sampled_from([0.0, 0.0, 0.0, 0.15])) * diag

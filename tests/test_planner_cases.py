@@ -10,6 +10,7 @@ two edges' normals. Directions are degrees counter-clockwise from +x.
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 from typing import Any
@@ -498,7 +499,7 @@ def test_bad_parameters_are_refused(kw: dict[str, float], match: str) -> None:
         planner.PlanParams(**kw)
 
 
-def test_a_huge_mu_gives_the_grips_of_mu_1e9_and_no_sliding_grip() -> None:
+def test_a_huge_mu_gives_the_grips_of_mu_100_and_no_sliding_grip() -> None:
     # atan(1e20) rounds to pi/2: the friction cone held the edges' own direction, and a
     # "grip" sliding along two collinear edges (phi 180 degrees) was listed
     notch = Polygon([(0, 0), (60, 0), (60, 12), (38, 12), (38, 30), (26, 30), (26, 12),
@@ -506,6 +507,29 @@ def test_a_huge_mu_gives_the_grips_of_mu_1e9_and_no_sliding_grip() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no division by zero on the way
         huge = planner.plan(notch, params=planner.PlanParams(mu=1e20)).to_json()
-    capped = planner.plan(notch, params=planner.PlanParams(mu=1e9)).to_json()
+    capped = planner.plan(notch, params=planner.PlanParams(mu=100)).to_json()
     assert [(g["p"], g["q"]) for g in huge["grips"]] == [(g["p"], g["q"]) for g in capped["grips"]]
     assert max(g["phi_deg"] for g in huge["grips"]) < 90.0
+    assert capped["warnings"] == []
+    assert huge["warnings"] == ["mu = 1e+20 is planned with the friction cone of mu = 100 "
+                                "(89.43 degrees): a grip needing more friction slides along "
+                                "the surface"]
+    assert huge["params"]["mu"] == 1e20  # as given
+
+
+@pytest.mark.parametrize("mu", [1e3, 1e5, 1e6, 1e9])
+def test_a_cone_next_to_a_half_plane_finds_no_grip_of_no_width(mu: float) -> None:
+    # a box has no expand grip: a chord between two edges at a convex corner runs through
+    # the material. From mu ~ 1e6 each corner was an expand "grip" with p = q, delta NaN,
+    # and the result was not JSON
+    params = planner.PlanParams(mu=mu, epsilon=0.0, mode="expand")
+    doc = planner.plan(box(0, 0, 2, 1), params=params).to_json()
+    assert doc["grips"] == []
+    json.dumps(doc, allow_nan=False)
+    # a U's wall and the slot's floor beside it: p on the wall (x = 4, y >= 1) and q on the
+    # floor (y = 1, x <= 4) make q - p point away from the wall's normal +x, outside its
+    # cone for every mu; the reason is friction, not the stroke or accessibility
+    u = Polygon([(0, 0), (6, 0), (6, 4), (4, 4), (4, 1), (2, 1), (2, 4), (0, 4)])
+    doc = planner.plan(u, params=planner.PlanParams(mu=mu, epsilon=0.2)).to_json()
+    (pair,) = [e for e in doc["pairs"] if e["features"] == ["r0e3", "r0e4"]]
+    assert pair["reason"] == "friction" and pair["grips"] == []
