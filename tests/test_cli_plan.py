@@ -101,6 +101,18 @@ def test_the_bracket_in_inches_plans_in_millimetres(
     assert out[1] == "  warning: the file declares in; converted to mm (x25.4)"
 
 
+def test_a_conversion_keeps_every_digit_and_round_factors_stay_round() -> None:
+    from gripwatch.parts.units import unit_scale
+
+    # cm to in is 1 / 2.54, which 12 digits (0.393700787402) cut 1e-12 short
+    assert unit_scale("x.geojson", "cm", "in") == pytest.approx(1 / 2.54, rel=1e-15, abs=0)
+    assert unit_scale("x.geojson", "mm", "in") == pytest.approx(1 / 25.4, rel=1e-15, abs=0)
+    # and the round ones are exactly round, as their notes print them
+    assert [unit_scale("x", a, b) for a, b in [("m", "mm"), ("in", "mm"), ("cm", "mm"),
+                                                ("mm", "m"), ("micron", "mm")]] == [
+        1000.0, 25.4, 10.0, 0.001, 0.001]
+
+
 def test_units_spelled_otherwise_but_equal_give_no_warning(tmp_path: Path) -> None:
     result = gripwatch.plan_file(rect(tmp_path, units="Millimeters"))
     assert result["units"] == "mm" and result["warnings"] == []

@@ -6,6 +6,7 @@ converted, refused and reported with the same words.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import trimesh
@@ -38,7 +39,14 @@ def unit_scale(path: str | Path, declared: str, units: str, *, where: str = "") 
             f"declares units {declared!r}{where} that cannot be converted to {units!r}",
             stage="load",
         ) from exc
-    return float(f"{factor:.12g}")  # 1000.0, not 999.9999999999999
+    return _tidied(float(factor))
+
+
+def _tidied(factor: float) -> float:
+    """1000.0, not 999.9999999999999: a factor within a few ulps of a 12-digit number is
+    that number; any other (1/2.54 for cm to in) keeps every digit."""
+    nice = float(f"{factor:.12g}")
+    return nice if abs(nice - factor) <= 4 * math.ulp(factor) else factor
 
 
 def conversion_note(declared: str, units: str, factor: float) -> str:
