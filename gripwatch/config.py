@@ -397,6 +397,16 @@ def _build_section(file: str, name: str, defaults: dict[str, Any], user: dict[st
         raise ConfigError(file, f"{name}.{exc.name}", exc.requirement) from exc
 
 
+def _unknown_section(name: str, defaults: dict[str, Any]) -> str:
+    """"unknown section", and where a key of that name belongs when it is one (``mu`` at the
+    top of the file, where it is no section: ``[planner]``)."""
+    homes = [section for section in _SECTIONS if name in defaults.get(section, {})]
+    if not homes:
+        return "unknown section"
+    where = " or ".join(f"[{h}]" for h in homes)
+    return f"unknown section; a key {name!r} belongs under {where}"
+
+
 def load_config(path: str | Path | None = None) -> Config:
     """Resolve settings from the packaged defaults and an optional user file.
 
@@ -421,7 +431,7 @@ def load_config(path: str | Path | None = None) -> Config:
         user = read_toml_file(Path(path), shown)
         for section in user:
             if section not in _SECTIONS:
-                raise ConfigError(file, section, "unknown section")
+                raise ConfigError(file, section, _unknown_section(section, defaults))
             if not isinstance(user[section], dict):
                 raise ConfigError(file, section, "expected a table")
     built = {

@@ -37,7 +37,8 @@ def test_user_file_overrides_one_key(tmp_path: Path) -> None:
     [
         ("[planner]\nmu = -1\n", r"c\.toml: planner\.mu: must be >= 0"),
         ("[planner]\nmuu = 1\n", r"c\.toml: planner\.muu: unknown setting"),
-        ("[nope]\n", r"c\.toml: nope: unknown section"),
+        ("[nope]\n", r"c\.toml: nope: unknown section$"),
+        ("mu = 0.3\n", r"c\.toml: mu: unknown section; a key 'mu' belongs under \[planner\]$"),
         ("[planner]\nmu = 'high'\n", r"c\.toml: planner\.mu: expected a number"),
         (
             "[planner]\nmin_opening = 9\nmax_opening = 5\n",
