@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 from typing import TextIO, cast
 
-from gripwatch import __version__
+from gripwatch import __version__, interrupts
 from gripwatch.errors import GripwatchError
 from gripwatch.stdout_guard import GuardedStdout, stdout_to_null
 
@@ -75,7 +75,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(list(argv) if argv is not None else None)
-    except KeyboardInterrupt:  # while the command's modules load: quiet, as during it
+        interrupts.resume()  # a Ctrl-C that came while the modules loaded: now
+    except KeyboardInterrupt:  # quiet, as during the command
         return 130
     if not getattr(args, "_run", None):
         parser.print_help()

@@ -1,9 +1,5 @@
-"""The ``gripwatch`` command's entry point.
-
-Loading gripwatch (numpy, shapely, the planner) takes about half a second, and a Ctrl-C in
-that time used to print a traceback from whichever import it interrupted. Here it is a
-quiet exit with status 130, as a Ctrl-C during a command is.
-"""
+"""The ``gripwatch`` command's entry point: a Ctrl-C while it loads is kept until the
+command has loaded (:mod:`gripwatch.interrupts`), then it interrupts as usual."""
 
 from __future__ import annotations
 
@@ -11,8 +7,11 @@ __all__ = ["main"]
 
 
 def main() -> int:
+    from gripwatch import interrupts
+
+    interrupts.defer()
     try:
         from gripwatch.cli import main as run
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # another handler was in place, and raised
         return 130
     return run()

@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 
 from gripwatch.errors import SinkError
-from gripwatch.write_probe import probe_writable
+from gripwatch.write_probe import make_folders, probe_writable
 
 __all__ = ["check_rrd_target"]
 
@@ -32,7 +32,7 @@ def check_rrd_target(path: str | Path, *, option: str = "--rrd") -> None:
     if os.path.basename(shown) in ("", ".", ".."):
         raise SinkError(option, shown, "names a folder, expected a file name")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        make_folders(path.parent)
     except OSError as exc:
         raise SinkError(option, shown, f"cannot create its folder: {exc.strerror}") from exc
     try:

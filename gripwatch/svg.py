@@ -24,7 +24,7 @@ import numpy as np
 
 from gripwatch.drawing import HOLE_RGB, GripDrawing, PlanDrawing, plan_drawing
 from gripwatch.errors import GripwatchError
-from gripwatch.write_probe import probe_writable
+from gripwatch.write_probe import make_folders, probe_writable
 
 __all__ = ["SVG_NS", "SvgWriteError", "check_svg_target", "render_svg", "write_svg"]
 
@@ -352,7 +352,7 @@ def write_svg(result: dict[str, Any], path: str | Path, *, top_n: int = 5) -> No
     text = render_svg(result, top_n=top_n)
     target = Path(path)
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
+        make_folders(target.parent)
         target.write_text(text, encoding="utf-8")
     except OSError as exc:
         raise SvgWriteError(target, exc.strerror or str(exc)) from exc
@@ -378,7 +378,7 @@ def check_svg_target(path: str | Path) -> None:
         raise SvgWriteError(path, "names a folder; give a file name for the picture")
     made = _missing_folders(target.parent)
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
+        make_folders(target.parent)
         probe_writable(target)
     except OSError as exc:
         raise SvgWriteError(path, exc.strerror or str(exc)) from exc

@@ -13,7 +13,28 @@ import os
 import stat
 from pathlib import Path
 
-__all__ = ["probe_writable"]
+__all__ = ["probe_writable", "make_folders"]
+
+
+def make_folders(folder: Path) -> None:
+    """``folder`` and its missing parents, as ``mkdir -p``; where a file stands in the
+    way, the error names it (``a.mcap is a file, not a folder``) instead of the system's
+    bare "File exists" or "Not a directory".
+
+    Raises
+    ------
+    OSError
+    """
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError) as exc:
+        blocker = next((p for p in (folder, *folder.parents) if p.exists() and not p.is_dir()),
+                       None)
+        if blocker is None:
+            raise
+        raise NotADirectoryError(
+            errno.ENOTDIR, f"{blocker} is a file, not a folder", str(folder)
+        ) from exc
 
 
 def probe_writable(path: Path) -> None:

@@ -154,6 +154,13 @@ def test_an_archive_folder_names_the_file_it_got(
         (["--rrd", "{tmp}/recs/"], "--rrd '{tmp}/recs/': names a folder, expected a file name"),
         # a full disk opens fine; rerun's first write raised after the plan
         (["--rrd", "/dev/full"], "--rrd '/dev/full': cannot be written: No space left on device"),
+        # a file where a folder must be: the system's words were "File exists"
+        (["--svg", "{tmp}/old.mcap/x.svg"], "{tmp}/old.mcap/x.svg: cannot write the picture: "
+         "{tmp}/old.mcap is a file, not a folder"),
+        (["--rrd", "{tmp}/old.mcap/x.rrd"], "--rrd '{tmp}/old.mcap/x.rrd': cannot create its "
+         "folder: {tmp}/old.mcap is a file, not a folder"),
+        (["--mcap", "{tmp}/old.mcap/x.mcap"], "{tmp}/old.mcap: cannot create folder: "
+         "{tmp}/old.mcap is a file, not a folder"),
     ],
 )
 def test_an_output_that_cannot_work_fails_before_any_planning(

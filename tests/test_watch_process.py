@@ -220,7 +220,7 @@ def test_recordings_that_cannot_be_a_folder_are_a_one_line_error(
     )
     assert done.returncode == 2
     problem = ("is a file, not a folder for recordings" if recordings == "a-file"
-               else "cannot create folder: Not a directory")
+               else f"cannot create folder: {tmp_path / 'a-file'} is a file, not a folder")
     assert done.stderr.strip() == f"gripwatch: {tmp_path / recordings}: {problem}"
     assert (tmp_path / "a-file").read_text() == "not a folder"
 
@@ -320,7 +320,7 @@ def test_a_default_recording_name_already_taken_is_never_reused(tmp_path: Path) 
     assert second.name in (first.name.replace(".rrd", "-2.rrd"), default_rrd(tmp_path).name)
 
 
-@pytest.mark.parametrize("after_s", [0.2, 0.4, 0.6, 0.9])
+@pytest.mark.parametrize("after_s", [0.2, 0.4, 0.6, 0.9, 1.3])
 def test_ctrl_c_while_it_starts_is_quiet(tmp_path: Path, after_s: float) -> None:
     # a Ctrl-C while Python loads gripwatch printed a traceback of the import it hit
     folder = tmp_path / "export"

@@ -17,6 +17,7 @@ from mcap_protobuf.schema import register_schema as register_protobuf_schema
 
 from gripwatch.archive.errors import ArchiveError
 from gripwatch.archive.schemas import JSON_TOPICS, SCHEMA_VERSION, TOPIC_SCENE, schema_bytes
+from gripwatch.write_probe import make_folders
 
 __all__ = ["McapFile", "SessionFiles", "session_file_name", "PROFILE"]
 
@@ -60,7 +61,7 @@ class SessionFiles:
     def create(self) -> tuple[Path, IO[bytes]]:
         """The next name that is free, created and open for writing."""
         try:
-            self.first.parent.mkdir(parents=True, exist_ok=True)
+            make_folders(self.first.parent)
         except OSError as exc:
             raise ArchiveError(self.first.parent, f"cannot create folder: {exc.strerror}") from exc
         while True:

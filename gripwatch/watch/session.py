@@ -23,6 +23,7 @@ from gripwatch.watch.outputs import ArchiveOutput, RerunOutput
 from gripwatch.watch.records import Output
 from gripwatch.watch.service import WatchService
 from gripwatch.watch.workers import PlanFn
+from gripwatch.write_probe import make_folders
 
 __all__ = ["Session", "StopSignals", "open_session", "stop_on_signals", "print_notes"]
 
@@ -56,7 +57,7 @@ def _make_folder(recordings: Path) -> None:
     if recordings.exists() and not recordings.is_dir():
         raise ArchiveError(recordings, "is a file, not a folder for recordings")
     try:
-        recordings.mkdir(parents=True, exist_ok=True)
+        make_folders(recordings)
     except OSError as exc:
         raise ArchiveError(recordings, f"cannot create folder: {exc.strerror}") from exc
 
