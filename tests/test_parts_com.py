@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -346,3 +347,35 @@ def test_overlapping_bodies_count_their_union(tmp_path: Path, sunk: float, note:
                            "mass and the com are those of their union"]
     else:
         assert overlap == [] and part.com3 == pytest.approx(want, abs=1e-12)
+
+
+def _open_at_top(mesh: trimesh.Trimesh, z: float) -> trimesh.Trimesh:
+    """The mesh without the faces whose corners all lie at height ``z`` or above."""
+    keep = ~np.all(np.asarray(mesh.vertices)[mesh.faces][:, :, 2] >= z - 1e-9, axis=1)
+    return trimesh.Trimesh(mesh.vertices, mesh.faces[keep], process=False)
+
+
+def test_a_missing_end_face_of_many_edges_is_filled_flat(tmp_path: Path) -> None:
+    # fill_holes closes holes of 3 and 4 edges: a 64-gon cap stayed open and the com
+    # fell to the surface centroid, 2.2 mm low
+    cylinder = trimesh.creation.cylinder(radius=10.0, height=40.0, sections=64)
+    cylinder.apply_translation([0.0, 0.0, 20.0])  # z 0..40
+    sides = 64
+    volume = 0.5 * sides * 10.0**2 * math.sin(2 * math.pi / sides) * 40.0
+    part = slice_part(write_mesh(_open_at_top(cylinder, 40.0), tmp_path / "cup.stl"),
+                      settings(density=1.0))
+    assert part.com_source == "repaired"
+    assert part.com3 == pytest.approx((0.0, 0.0, 20.0), abs=1e-6)
+    assert part.mass_kg == pytest.approx(volume, rel=1e-6)  # corners in single precision
+    (note,) = part.warnings
+    assert "repaired (filled 1 flat hole in its plane)" in note
+
+
+def test_a_planar_rim_of_a_curved_surface_is_not_filled_flat(tmp_path: Path) -> None:
+    # a ball with its top cap cut off: the rim is a circle, but the missing surface is a
+    # dome, not the disc; filling it flat would drop the dome, so the com stays untrusted
+    ball = trimesh.creation.uv_sphere(radius=10.0, count=[16, 32])
+    top = float(np.sort(np.unique(np.round(ball.vertices[:, 2], 9)))[-3])
+    part = slice_part(write_mesh(_open_at_top(ball, top), tmp_path / "bowl.stl"),
+                      settings(density=1.0))
+    assert part.com_source == "surface_centroid" and part.mass_kg is None

@@ -4,9 +4,10 @@ The steps, in order: merge vertices closer than 1e-6 of the part's bounding-box 
 (cracks left by exporters), drop duplicate faces (one of two copies wound alike; both of
 a wall written once each way between two bodies), split edges at the vertices that lie
 on them (T-junctions, :mod:`gripwatch.parts.t_junctions`), re-orient faces so neighbours
-agree (trimesh's ``repair.fix_winding``), fill holes (trimesh's ``repair.fill_holes``),
-and turn bodies that enclose negative volume inside out (not the cavities: bodies wound
-inward inside another body).
+agree (trimesh's ``repair.fix_winding``), fill holes (trimesh's ``repair.fill_holes``,
+which closes holes of three and four edges; then a hole of any size whose rim lies in a
+plane, :mod:`gripwatch.parts.flat_holes`), and turn bodies that enclose negative volume
+inside out (not the cavities: bodies wound inward inside another body).
 
 A filled hole is a guess: ``fill_holes`` may report a closed mesh whose com is far off
 (a corner of a box filled by a diagonal patch). The repaired com is trusted only when
@@ -28,6 +29,7 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
 from gripwatch.parts.cavities import orientation
+from gripwatch.parts.flat_holes import fill_flat_holes
 from gripwatch.parts.mass import VolumeIntegrals, volume_integrals
 from gripwatch.parts.t_junctions import split_t_junctions
 from gripwatch.parts.topology import (
@@ -164,6 +166,16 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
                 steps.append(f"filled {plural(holes, 'hole')}")
     f = np.asarray(mesh.faces, dtype=np.int64)
     topo = edge_topology(f, len(v))
+    if not topo.closed:  # a hole of five and more edges, which fill_holes leaves
+        f, rims = fill_flat_holes(v, f, REPAIR_MERGE_TOLERANCE * diag)
+        if rims:
+            steps.append(
+                f"filled {plural(len(rims), 'flat hole')} in its plane"
+                if len(rims) == 1
+                else f"filled {len(rims)} flat holes in their planes"
+            )
+            at_stake += sum(_hull_volume(v[rim], 1e-9 * diag) for rim in rims)
+            topo = edge_topology(f, len(v))
     if not topo.closed:
         why = f"{plural(topo.unbalanced_edges, 'edge')} still open or mis-wound after repair"
         return Repair(v, f, topo, False, tuple(steps), why)
