@@ -111,8 +111,9 @@ def test_replay_command_relogs_the_archive_into_an_rrd(
     replay_command.add_arguments(parser)
     rrd = tmp_path / "replay.rrd"
     assert replay_command.run(parser.parse_args([str(w.paths[0]), "--rrd", str(rrd)])) == 0
-    out, _err = capsys.readouterr()
+    out, err = capsys.readouterr()
     assert out == "replayed 3 plans and 1 error of 1 part from 1 file\n"
+    assert err.startswith(f"wrote {rrd}; open it with: rerun {rrd}")
 
     grips: dict[int, dict[str, Any]] = {}
     saved_at: dict[int, int] = {}
@@ -196,7 +197,7 @@ def test_replay_counts_only_the_files_it_read(
     assert out == (
         "replayed 3 plans and 0 errors of 1 part from 3 files (2 others not read, see the notes)\n"
     )
-    assert len(err.splitlines()) == 2  # the two notes
+    assert len(err.splitlines()) == 3  # the two notes, and where the recording went
 
 
 def test_revision_timeline_puts_each_session_after_the_last_by_hand() -> None:

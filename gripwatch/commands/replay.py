@@ -69,6 +69,10 @@ def run(args: argparse.Namespace) -> int:
             _serve_until_interrupted(recording.viewer_url)
     if recording.file_error is not None:  # a full disk: the archive itself is untouched
         raise recording.file_error
+    if options.rrd:  # where it went, as plan says it
+        from gripwatch.sinks import rrd_hint
+
+        print(f"wrote {options.rrd}; {rrd_hint(options.rrd)}", file=sys.stderr)
     return 0
 
 
