@@ -314,7 +314,9 @@ def test_a_file_above_max_file_mb_is_refused_without_reading(tmp_path: Path) -> 
     # the words of `plan` (docs/parts.md), not words of its own
     assert err.message == (f"file is {size / 1e6:.4g} MB, over the 0.001 MB limit "
                            "(part.max_file_mb)")
-    assert [e.name for e in out.events] == ["small"]  # the huge one was never read
+    # the huge one was never read: its event has no content
+    assert sorted((e.name, e.kind, e.content_hash) for e in out.events) == [
+        ("huge", "created", ""), ("small", "created", sha(square(3)))]
 
 
 def test_the_polling_observer_plans_a_save_once(tmp_path: Path) -> None:

@@ -130,6 +130,7 @@ class TooLarge:
     key: str
     sig: FileSig
     max_bytes: int
+    kind: str = "created"  # the event it is: "created", or "modified" for a known file
 
 
 @dataclass(frozen=True, slots=True)
@@ -276,7 +277,8 @@ class Decider:
             return None
         if sig.size > self.timing.max_bytes:
             e.rejected, e.changed = sig, False
-            return TooLarge(key, sig, self.timing.max_bytes)
+            kind = "created" if e.known is None else "modified"
+            return TooLarge(key, sig, self.timing.max_bytes, kind)
         self._ready[key] = sig
         return Ready(key, sig)
 

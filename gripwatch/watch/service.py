@@ -351,6 +351,9 @@ class WatchService:
                     self._send("event", deleted)
             elif isinstance(verdict, TooLarge):
                 limit_mb = verdict.max_bytes / 1_000_000
+                # the change is seen, though its content is never read: no hash, no size
+                path = self.rules.path_of(key)
+                self._send("event", EventRecord(key, part_name(key), path, verdict.kind, "", 0))
                 self._error_now(key, verdict.sig, "read", too_big(verdict.sig.size, limit_mb))
             elif isinstance(verdict, Ready):
                 self._status(key, "queued")
