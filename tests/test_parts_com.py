@@ -379,3 +379,15 @@ def test_a_planar_rim_of_a_curved_surface_is_not_filled_flat(tmp_path: Path) -> 
     part = slice_part(write_mesh(_open_at_top(ball, top), tmp_path / "bowl.stl"),
                       settings(density=1.0))
     assert part.com_source == "surface_centroid" and part.mass_kg is None
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_box_sweep_finds_exactly_the_overlapping_boxes(seed: int) -> None:
+    from gripwatch.parts.overlap import _in_overlapping_boxes
+
+    rng = np.random.default_rng(seed)
+    low = np.round(rng.uniform(0, 10, (300, 3)), 1)  # rounded: ties in x, touching faces
+    high = low + np.round(rng.uniform(0, 2, (300, 3)), 1)
+    want = [any(np.all(np.minimum(high[i], high[j]) - np.maximum(low[i], low[j]) > 1e-6)
+                for j in range(300) if j != i) for i in range(300)]
+    assert _in_overlapping_boxes(low, high, 1e-6).tolist() == want

@@ -22,6 +22,7 @@ from gripwatch.parts.topology import bounds
 __all__ = ["Union", "MIN_SHARE", "union_of_bodies"]
 
 MIN_SHARE = 1e-4  # of the bodies' summed volume: below it, overlap is rounding or contact
+_MAX_PAIRS = 20_000_000  # box pairs compared at most (some 1 GB of temporaries beyond)
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,13 +40,25 @@ def _in_overlapping_boxes(
 ) -> NDArray[np.bool_]:
     """The bodies whose bounding box overlaps another's by more than ``slack`` along
     every axis: only those can share material (boxes that only touch hold bodies that
-    only touch)."""
-    apart = np.minimum(high[:, None, :], high[None, :, :]) - np.maximum(
-        low[:, None, :], low[None, :, :]
-    )
-    meet = np.all(apart > slack, axis=2)
-    np.fill_diagonal(meet, False)
-    return np.asarray(meet.any(axis=1), dtype=np.bool_)
+    only touch). Sweep and prune along x: only boxes whose x ranges overlap are paired."""
+    n = len(low)
+    order = np.argsort(low[:, 0], kind="stable")
+    lo, hi = low[order], high[order]
+    # after box k in x order, the boxes starting before it ends (by more than the slack)
+    ends = np.searchsorted(lo[:, 0], hi[:, 0] - slack, side="left")
+    counts = np.maximum(ends - np.arange(n) - 1, 0)
+    total = int(counts.sum())
+    if total > _MAX_PAIRS:  # boxes piled on each other: every body may overlap
+        return np.ones(n, dtype=np.bool_)
+    first = np.repeat(np.arange(n), counts)
+    offsets = np.repeat(np.cumsum(counts) - counts, counts)
+    second = first + 1 + (np.arange(total) - offsets)
+    apart = np.minimum(hi[first], hi[second]) - np.maximum(lo[first], lo[second])
+    meet = np.all(apart > slack, axis=1)
+    out = np.zeros(n, dtype=np.bool_)
+    out[order[first[meet]]] = True
+    out[order[second[meet]]] = True
+    return out
 
 
 def union_of_bodies(
@@ -58,7 +71,7 @@ def union_of_bodies(
     volume, else None. None too when it cannot be told: a body wound inward (a cavity),
     or one that is not a 2-manifold, which manifold3d refuses."""
     bodies = len(body_volumes)
-    if bodies < 2 or not bool(np.all(body_volumes > 0)) or bodies > 10_000:
+    if bodies < 2 or not bool(np.all(body_volumes > 0)):
         return None
     tri = vertices[faces]
     low = np.full((bodies, 3), np.inf)
