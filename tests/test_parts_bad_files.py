@@ -212,3 +212,18 @@ def test_vertices_too_far_out_for_the_mass_properties(tmp_path: Path) -> None:
     path.write_text("".join(f"v {x:g} {y:g} {z:g}\n" for x, y, z in corners)
                     + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
     _refused(path, "load", "8 of 8 vertices have coordinates beyond ±1e\\+30")
+
+
+def test_faces_that_each_have_a_twin_wound_the_other_way_are_refused_cleanly(
+    tmp_path: Path,
+) -> None:
+    # two triangles, each written once each way: closed, no volume; the repair drops them
+    # all, and its next step met an empty mesh with a traceback
+    tri = np.array([[0.0, 0.0, 0.0], [10, 0, 0], [0, 10, 0]])
+    other = tri + [0.0, 0.0, 5.0]
+    other[2, 2] += 3.0  # not parallel to the first
+    faces = np.array([[0, 1, 2], [0, 2, 1], [3, 4, 5], [3, 5, 4]])
+    mesh = trimesh.Trimesh(np.vstack([tri, other]), faces, process=False)
+    path = tmp_path / "pillows.stl"
+    mesh.export(path)
+    _refused(path, "slice", "the slice through the com")

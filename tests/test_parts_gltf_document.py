@@ -140,3 +140,41 @@ def test_instancing_used_but_not_required_is_read_once_with_a_warning(tmp_path: 
     assert result["slice"]["area"] == pytest.approx(400.0, rel=1e-6)
     assert ("uses EXT_mesh_gpu_instancing without requiring it: each instanced mesh is read "
             "once, at its node, not at its instances") in result["warnings"]
+
+
+def test_sparse_positions_are_refused_not_read_without_their_sparse_values(
+    tmp_path: Path,
+) -> None:
+    # the sparse values lift the top four corners to z = 0.03: trimesh read the dense
+    # base only, a box half as tall, without a word
+    doc = _box_gltf()
+    box = trimesh.creation.box(extents=(SIDE_M,) * 3)
+    top = np.flatnonzero(np.isclose(box.vertices[:, 2], SIDE_M / 2)).astype(np.uint32)
+    lifted = np.asarray(box.vertices[top], np.float32)
+    lifted[:, 2] = 0.03
+    blob = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
+    extra = top.tobytes() + lifted.tobytes()
+    doc["bufferViews"] += [
+        {"buffer": 0, "byteOffset": len(blob), "byteLength": len(top) * 4},
+        {"buffer": 0, "byteOffset": len(blob) + len(top) * 4, "byteLength": lifted.nbytes}]
+    blob += extra
+    doc["buffers"][0] = {"byteLength": len(blob), "uri": "data:application/octet-stream;"
+                         "base64," + base64.b64encode(blob).decode()}
+    views = len(doc["bufferViews"])
+    doc["accessors"][0]["sparse"] = {
+        "count": len(top), "indices": {"bufferView": views - 2, "componentType": 5125},
+        "values": {"bufferView": views - 1}}
+    doc["accessors"][0]["max"][2] = 0.03
+    with pytest.raises(PartError) as err:
+        plan_file(_write(tmp_path, doc))
+    assert err.value.problem == ("1 position or index accessor is sparse, which cannot be "
+                                 "read here: export them dense")
+
+
+def test_two_primitives_of_fans_are_said_in_the_plural(tmp_path: Path) -> None:
+    doc = _box_gltf(cap_mode=6)
+    doc["meshes"][0]["primitives"].append(dict(doc["meshes"][0]["primitives"][1]))
+    with pytest.raises(PartError) as err:
+        plan_file(_write(tmp_path, doc))
+    assert err.value.problem == ("2 glTF primitives are drawn as triangle fans (mode 6), "
+                                 "which cannot be read here: export triangles")

@@ -4,7 +4,8 @@ trimesh reads some valid glTF geometry wrongly and without a word: positions qua
 as normalized integers (``KHR_mesh_quantization``) come back unscaled, 32767 times too
 large for shorts; triangle fans (mode 6) and line loops and strips (modes 2, 3) are
 skipped; instanced meshes (``EXT_mesh_gpu_instancing``) are placed once; compressed
-meshes it cannot decode come back as zeros. The glTF specification says a reader must
+meshes it cannot decode come back as zeros; sparse accessors (core glTF) come back
+without their sparse values. The glTF specification says a reader must
 refuse a file that requires an extension it does not support, so this module refuses
 every required extension except those that change no geometry, refuses geometry trimesh
 would misread, and counts the line primitives it skips.
@@ -12,6 +13,7 @@ would misread, and counts the line primitives it skips.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import struct
 from collections import Counter
@@ -24,10 +26,19 @@ from gripwatch.text import plural
 
 __all__ = ["GltfNotes", "check_gltf_document"]
 
-# Required extensions a mesh reader may ignore: they change materials, textures, lights
-# or variants, never positions, indices or the node tree. KHR_mesh_quantization is read
-# right except for normalized positions, refused below.
-_HARMLESS_PREFIXES = ("KHR_materials_", "KHR_texture_", "EXT_texture_", "KHR_lights_")
+# Required extensions a mesh reader may ignore: they change materials, textures, lights,
+# variants or metadata, never positions, indices or the node tree. KHR_mesh_quantization
+# is read right except for normalized positions, refused below; Draco meshes are decoded
+# when DracoPy is installed.
+_HARMLESS_PREFIXES = (
+    "KHR_materials_",
+    "KHR_texture_",
+    "EXT_texture_",
+    "MSFT_texture_",
+    "KHR_lights_",
+    "EXT_lights_",
+    "KHR_xmp",
+)
 _READ = {"KHR_mesh_quantization"}
 
 _FAN, _LINE_LOOP, _LINE_STRIP = 6, 2, 3
@@ -77,11 +88,17 @@ def _document(data: bytes, fmt: str) -> dict[str, Any] | None:
     return doc if isinstance(doc, dict) else None
 
 
+def _decodes_draco() -> bool:
+    """Whether DracoPy, which trimesh decodes Draco meshes with, is installed."""
+    return importlib.util.find_spec("DracoPy") is not None
+
+
 def _unsupported(required: list[Any]) -> list[str]:
+    read = _READ | ({"KHR_draco_mesh_compression"} if _decodes_draco() else set())
     return sorted(
         str(name)
         for name in required
-        if not (str(name) in _READ or str(name).startswith(_HARMLESS_PREFIXES))
+        if not (str(name) in read or str(name).startswith(_HARMLESS_PREFIXES))
     )
 
 
@@ -91,6 +108,22 @@ def _primitives(doc: dict[str, Any]) -> list[dict[str, Any]]:
     for mesh in meshes if isinstance(meshes, list) else []:
         prims = mesh.get("primitives") if isinstance(mesh, dict) else None
         out.extend(p for p in (prims if isinstance(prims, list) else []) if isinstance(p, dict))
+    return out
+
+
+def _geometry_accessors(doc: dict[str, Any], prims: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The accessors of the primitives' positions and indices."""
+    accessors = doc.get("accessors")
+    if not isinstance(accessors, list):
+        return []
+    out: list[dict[str, Any]] = []
+    for p in prims:
+        attributes = p.get("attributes")
+        wanted = [attributes.get("POSITION") if isinstance(attributes, dict) else None]
+        wanted.append(p.get("indices"))
+        for index in wanted:
+            if isinstance(index, int) and 0 <= index < len(accessors):
+                out.extend(a for a in accessors[index : index + 1] if isinstance(a, dict))
     return out
 
 
@@ -134,16 +167,26 @@ def check_gltf_document(path: str | Path, data: bytes, fmt: str) -> GltfNotes:
     if normalized:
         raise PartError(
             path,
-            f"{plural(normalized, 'glTF primitive')} stores positions as normalized integers "
-            "(KHR_mesh_quantization), which cannot be read here: export them as floats",
+            f"{plural(normalized, 'glTF primitive stores', 'glTF primitives store')} positions "
+            "as normalized integers (KHR_mesh_quantization), which cannot be read here: "
+            "export them as floats",
+            stage="load",
+        )
+    # sparse accessors are core glTF, and trimesh reads them without their sparse values
+    sparse = sum("sparse" in a for a in _geometry_accessors(doc, prims))
+    if sparse:
+        raise PartError(
+            path,
+            f"{plural(sparse, 'position or index accessor is', 'position or index accessors are')}"
+            " sparse, which cannot be read here: export them dense",
             stage="load",
         )
     modes = Counter(p.get("mode", 4) for p in prims)
     if modes[_FAN]:
         raise PartError(
             path,
-            f"{plural(modes[_FAN], 'glTF primitive')} is drawn as triangle fans (mode 6), "
-            "which cannot be read here: export triangles",
+            f"{plural(modes[_FAN], 'glTF primitive is', 'glTF primitives are')} drawn as "
+            "triangle fans (mode 6), which cannot be read here: export triangles",
             stage="load",
         )
     used = doc.get("extensionsUsed")

@@ -148,6 +148,9 @@ def repair_mesh(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Repa
         steps.append(f"merged {merged} into close neighbours")
     if len(f) < n_faces:
         steps.append(f"dropped {plural(n_faces - len(f), 'duplicate face')}")
+    if len(f) == 0:  # each face had a twin wound the other way: sheets of no volume
+        topo = edge_topology(f, len(v))
+        return Repair(v, f, topo, False, tuple(steps), "no face is left: the mesh encloses nothing")
     f, split = split_t_junctions(v, f, REPAIR_MERGE_TOLERANCE * diag)
     if split:
         steps.append(f"split {plural(split, 'edge')} at vertices lying on them (T-junctions)")

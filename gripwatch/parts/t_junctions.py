@@ -115,6 +115,8 @@ def split_t_junctions(
     edges : how many edges were split
     """
     total = 0
+    if len(faces) == 0:
+        return faces, 0
     for _ in range(_PASSES):
         faces, split = _split_once(vertices, faces, tol)
         total += split
