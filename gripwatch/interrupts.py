@@ -6,7 +6,8 @@ module's import, numpy even prints the interrupt itself and the import fails as 
 ``ImportError`` that no ``except KeyboardInterrupt`` sees. So the entry point defers
 SIGINT while it loads (:func:`defer`), and the command line raises it once the command's
 modules are in (:func:`resume`): the command then ends with status 130, as on a Ctrl-C
-during it.
+during it. A second Ctrl-C while loading interrupts at once, so a load that hangs can
+still be stopped.
 """
 
 from __future__ import annotations
@@ -21,6 +22,10 @@ _deferring: list[bool] = []
 
 
 def _note(signum: int, frame: FrameType | None) -> None:
+    if _pending:  # pressed again: a load that hangs must still be stoppable
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        _deferring.clear()
+        raise KeyboardInterrupt
     _pending.append(signum)
 
 

@@ -89,8 +89,8 @@ def test_off_faces_of_more_than_four_corners_are_named(tmp_path: Path, header: s
     path.write_text(header + "# a comment\n" + "\n".join(corners + faces) + "\n")
     error = _refused(path, "load", "cannot be read as OFF")
     assert error.problem == (
-        "cannot be read as OFF: 2 faces have more than 4 corners, which the OFF reader "
-        "does not split: export triangles")
+        "cannot be read as OFF: 2 faces have more than 4 corners among faces of other "
+        "sizes, which the OFF reader does not split: export triangles")
 
 
 def test_truncated_binary_stl(tmp_path: Path) -> None:

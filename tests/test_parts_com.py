@@ -391,3 +391,15 @@ def test_the_box_sweep_finds_exactly_the_overlapping_boxes(seed: int) -> None:
     want = [any(np.all(np.minimum(high[i], high[j]) - np.maximum(low[i], low[j]) > 1e-6)
                 for j in range(300) if j != i) for i in range(300)]
     assert _in_overlapping_boxes(low, high, 1e-6).tolist() == want
+
+
+def test_an_override_keeps_its_com_and_the_overlap_note_says_so(tmp_path: Path) -> None:
+    from gripwatch.parts.part import slice_part as slice_with
+
+    cube = trimesh.creation.box(bounds=[[0, 0, 0], [40, 40, 40]])
+    boss = trimesh.creation.box(bounds=[[0, 0, 34], [10, 10, 46]])
+    path = write_mesh(trimesh.util.concatenate([cube, boss]), tmp_path / "boss.stl")
+    part = slice_with(path, settings(density=1.0, com_override={"boss.stl": (1.0, 2.0, 3.0)}))
+    assert part.com3 == (1.0, 2.0, 3.0) and part.mass_kg == pytest.approx(64600, rel=1e-6)
+    assert ("bodies overlap, sharing 0.92 % of their volume: the volume and the mass are "
+            "those of their union") in part.warnings

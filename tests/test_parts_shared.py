@@ -65,7 +65,8 @@ def test_closed_parts_slice_as_sources_md_says(shared_parts: Path, name: str) ->
             "cycloidal.ply",
             "mass_properties",
             None,
-            ["112 separate bodies are planned as one rigid part (com of them all)",
+            ["112 bodies, some of them overlapping, are planned as one rigid part (com of "
+             "them all)",
              "bodies overlap, sharing 1.7 % of their volume: the volume, the mass and the "
              "com are those of their union",
              "bodies overlap in the slice: it shows their union, as the com does"],

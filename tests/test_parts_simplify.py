@@ -124,3 +124,25 @@ def test_a_concave_polygon_face_split_into_a_fan_is_not_said_a_hole(
     (note,) = part.warnings
     assert "that bound no material (the same on both sides): faces folded back" in note
     assert "holes" not in note
+
+
+def test_rounding_where_the_plane_meets_vertices_drops_nothing_worth_a_warning(
+    tmp_path: Path,
+) -> None:
+    # a dodecahedron of pentagons, which trimesh splits into fans: the com plane z = 0
+    # passes through four vertices, and segments of 1e-16 that bound no material were
+    # reported as faces folded back over each other
+    g = (1 + 5**0.5) / 2
+    corners = [(x, y, z) for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]
+    corners += [(0, s / g, t * g) for s in (-1, 1) for t in (-1, 1)]
+    corners += [(s / g, t * g, 0) for s in (-1, 1) for t in (-1, 1)]
+    corners += [(s * g, 0, t / g) for s in (-1, 1) for t in (-1, 1)]
+    faces = ["0 12 1 17 16", "13 2 16 17 3", "9 1 12 14 5", "0 8 4 14 12", "4 8 10 6 18",
+             "8 0 16 2 10", "14 4 18 19 5", "10 2 13 15 6", "6 15 7 19 18", "1 9 11 3 17",
+             "9 5 19 7 11", "3 11 7 15 13"]
+    path = tmp_path / "dodeca.off"
+    path.write_text("OFF\n20 12 0\n" + "".join(f"{x!r} {y!r} {z!r}\n" for x, y, z in
+                                             (map(float, c) for c in corners))
+                    + "".join(f"5 {f}\n" for f in faces))
+    part = slice_part(path, settings())
+    assert part.com_source == "mass_properties" and part.warnings == ()

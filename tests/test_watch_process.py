@@ -311,13 +311,12 @@ def test_two_watchers_started_together_keep_their_own_recordings(tmp_path: Path)
 def test_a_default_recording_name_already_taken_is_never_reused(tmp_path: Path) -> None:
     from gripwatch.watch.session import default_rrd
 
-    first = default_rrd(tmp_path)
-    assert first.name.endswith(f"-{os.getpid()}.rrd") and not first.exists()
+    now = time.time_ns()
+    first = default_rrd(tmp_path, now)
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime(now // 10**9))
+    assert first.name == f"gripwatch-{stamp}-{os.getpid()}.rrd" and not first.exists()
     first.touch()
-    second = default_rrd(tmp_path)
-    assert second != first and not second.exists()
-    # within the same second, the same name with -2
-    assert second.name in (first.name.replace(".rrd", "-2.rrd"), default_rrd(tmp_path).name)
+    assert default_rrd(tmp_path, now).name == f"gripwatch-{stamp}-{os.getpid()}-2.rrd"
 
 
 @pytest.mark.parametrize("after_s", [0.2, 0.4, 0.6, 0.9, 1.3])

@@ -68,6 +68,7 @@ class ArchiveWriter:
         ``file_index``, ``started_at_ns``, ``pid`` and library ``versions``.
     rotate_mb : a file that has grown past this many MB (10^6 bytes) is finished and the
         session goes on in a new one, which starts with the session message again.
+    started_at_ns : when the session started (default: now); it names the first file
     chunk_kb : KiB: the open chunk is written once it passes this size.
     compression : ``"zstd"``, ``"lz4"`` or ``"none"``.
     flush_interval_s : s: the longest a written event waits in memory.
@@ -88,6 +89,7 @@ class ArchiveWriter:
         chunk_kb: int = 64,
         compression: str = "zstd",
         flush_interval_s: float = 0.25,
+        started_at_ns: int | None = None,
     ) -> None:
         if compression not in COMPRESSIONS:
             raise ArchiveError(
@@ -102,7 +104,7 @@ class ArchiveWriter:
         self._rotate_bytes = int(rotate_mb * _MB)
         self._chunk_bytes = chunk_kb * 1024
         self._compression = COMPRESSIONS[compression]
-        self._started_at_ns = time.time_ns()
+        self._started_at_ns = time.time_ns() if started_at_ns is None else started_at_ns
         self._pid = os.getpid()
         self._session_id = uuid.uuid4().hex
         # checked and encoded now, so a bad session fails here and not at a rotation

@@ -115,16 +115,17 @@ def _united(
     faces: NDArray[np.int64],
     topo: Topology,
     integrals: VolumeIntegrals,
+    override: tuple[float, float, float] | None,
 ) -> tuple[float, NDArray[np.float64], tuple[str, ...]]:
     """Volume and com of the solid, the union of the bodies where they overlap (with a
     note saying so), else the integrals' own."""
     union = union_of_bodies(vertices, faces, topo.body, integrals.body_volumes)
     if union is None:
         return integrals.volume, integrals.center, ()
-    share = 100.0 * union.shared_volume / (union.volume + union.shared_volume)
+    what = "the volume and the mass are" if override else "the volume, the mass and the com are"
     note = (
-        f"bodies overlap, sharing {share:.2g} % of their volume: the volume, the mass "
-        "and the com are those of their union"
+        f"bodies overlap, sharing {100.0 * union.share:.2g} % of their volume: {what} "
+        "those of their union"
     )
     return union.volume, union.center, (note,)
 
@@ -173,7 +174,7 @@ def center_of_mass(
         integrals = volume_integrals(vertices, faces, topo.body, topo.bodies)
         turn, cavities = _oriented(vertices, faces, topo, integrals)
         if _trusted(integrals, turn):
-            solid_volume, center, notes = _united(vertices, faces, topo, integrals)
+            solid_volume, center, notes = _united(vertices, faces, topo, integrals, override)
             com = center if override is None else np.asarray(override, np.float64)
             source = "mass_properties" if override is None else "override"
             solids = topo.bodies - cavities  # a cavity is no body of its own
@@ -193,7 +194,9 @@ def center_of_mass(
         repaired = volume_integrals(
             fixed.vertices, fixed.faces, fixed.topology.body, fixed.topology.bodies
         )
-        volume, com, extra = _united(fixed.vertices, fixed.faces, fixed.topology, repaired)
+        volume, com, extra = _united(
+            fixed.vertices, fixed.faces, fixed.topology, repaired, override
+        )
         source = "repaired"
         note = f"the mesh is not a closed volume ({what}); repaired ({done})"
         note += "; the com is taken from the repaired mesh" if override is None else ""

@@ -134,12 +134,14 @@ def _scene(path: str | Path, data: bytes, fmt: str) -> trimesh.Scene:
                 detail = _native_error(sink)
                 why = "OpenCASCADE could not convert it" + (f" ({detail})" if detail else "")
             problem = f"cannot be read as {fmt.upper()}: {why}"
-            polygons = _off_polygon_faces(data) if fmt == "off" else 0
-            if polygons:  # trimesh's OFF reader fails on them with a numpy message
+            # trimesh's OFF reader splits faces of more than 4 corners only when every face
+            # has as many; mixed with others, it fails with a numpy message about a ufunc
+            polygons = _off_polygon_faces(data) if fmt == "off" and "ufunc" in why else 0
+            if polygons:
                 problem = (
                     f"cannot be read as OFF: {plural(polygons, 'face has', 'faces have')} "
-                    "more than 4 corners, which the OFF reader does not split: export "
-                    "triangles"
+                    "more than 4 corners among faces of other sizes, which the OFF reader "
+                    "does not split: export triangles"
                 )
             raise PartError(path, problem, stage="load") from exc
 

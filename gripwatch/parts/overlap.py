@@ -27,10 +27,12 @@ _MAX_PAIRS = 20_000_000  # box pairs compared at most (some 1 GB of temporaries 
 
 @dataclass(frozen=True, slots=True)
 class Union:
-    """Bodies that overlap: the volume they share (counted twice by the summed integrals)
-    and the volume and com of their union."""
+    """Bodies that overlap: the volume they share (counted twice by the summed integrals),
+    its share of the overlapping bodies' summed volume, and the volume and com of the
+    union of all bodies."""
 
     shared_volume: float
+    share: float
     volume: float
     center: NDArray[np.float64]
 
@@ -110,8 +112,9 @@ def union_of_bodies(
     # the bodies not involved add as they are, in double precision
     alone = ~involved[body]
     rest = volume_integrals(vertices, faces[alone]) if alone.any() else None
+    share = shared / summed
     if rest is None:
-        return Union(shared, joined.volume, joined.center + origin)
+        return Union(shared, share, joined.volume, joined.center + origin)
     volume = joined.volume + rest.volume
     center = (joined.volume * (joined.center + origin) + rest.volume * rest.center) / volume
-    return Union(shared, volume, center)
+    return Union(shared, share, volume, center)

@@ -58,14 +58,16 @@ class SlicedPart:
     warnings: tuple[str, ...]
 
 
-def _bodies_note(bodies: int, com_source: str) -> list[str]:
+def _bodies_note(bodies: int, com_source: str, united: bool) -> list[str]:
     """A file is one part however many bodies it holds (docs/parts.md); a user must know
     when they are not connected, since a grip may then hold two of them across empty
-    space, and the com is that of them all."""
+    space, and the com is that of them all. Bodies that overlap are not separate: their
+    own note says so."""
     if bodies < 2:
         return []
     com = "" if com_source == "override" else " (com of them all)"
-    return [f"{bodies} separate bodies are planned as one rigid part{com}"]
+    kind = "bodies, some of them overlapping," if united else "separate bodies"
+    return [f"{bodies} {kind} are planned as one rigid part{com}"]
 
 
 def slice_part(
@@ -107,7 +109,7 @@ def slice_part(
         simplify_tolerance=settings.simplify_tolerance,
         united=mass.united,
     )
-    notes = [*loaded.warnings, *_bodies_note(mass.bodies, mass.source), *mass.warnings]
+    notes = [*loaded.warnings, *_bodies_note(mass.bodies, mass.source, mass.united), *mass.warnings]
     notes += cut.warnings
     mass_kg = None
     if settings.density > 0:

@@ -40,7 +40,9 @@ from gripwatch.parts.topology import diagonal
 __all__ = ["Slice", "slice_mesh", "closed_segments", "SLIVER_AREA"]
 
 SLIVER_AREA = 1e-10  # fraction of the squared bounding-box diagonal
-SEAM_NOISE = 1e-6  # fraction of the diagonal: a point this near its neighbours' line is on it
+# of the part's size or its distance from the origin, whichever is more: rounding (a seam
+# point this near its neighbours' line is on it; slice segments this short in all are noise)
+SEAM_NOISE = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,6 +134,7 @@ def _material(
     area_floor: float,
     notes: list[str],
     united: bool = False,
+    noise: float = 0.0,
 ) -> tuple[tuple[shapely.Polygon, ...], int]:
     """Bridge gaps, drop open chains, fill by the rule; notes what was done.
 
@@ -154,12 +157,12 @@ def _material(
     dropped = int(np.count_nonzero(~keep))
     open_xy = xy[segments[~keep]]
     length = float(np.linalg.norm(open_xy[:, 1] - open_xy[:, 0], axis=1).sum())
-    if length > 0:
+    if length > noise:  # below it, rounding where the plane passes through vertices
         notes.append(
             f"dropped slice segments of total length {length:.4g} that close no loop "
             f"({dropped} open-ended): the mesh has holes where the plane cuts it"
         )
-    if regions.open_length > 0:  # on closed chains, yet with the same side both ways
+    if regions.open_length > noise:  # on closed chains, yet with the same side both ways
         notes.append(
             f"dropped slice segments of total length {regions.open_length:.4g} that bound no "
             "material (the same on both sides): faces folded back over each other, as a "
@@ -224,6 +227,7 @@ def slice_mesh(
     transform = part_from_plane(up_axis, com3)
     axes, origin = transform[:3, :3], transform[:3, 3]
     diag = diagonal(vertices)
+    scale = max(diag, float(np.abs(vertices).max()))  # what rounding is relative to
     where = f"the slice through the com normal to {up_axis}"
     section = section_segments(vertices, faces, plane_origin=com3, plane_normal=axes[:, 2])
     if len(section.segments) == 0:
@@ -232,7 +236,13 @@ def slice_mesh(
     xy = (section.points - origin) @ axes[:, :2]
     area_floor = SLIVER_AREA * diag * diag
     polygons, slivers = _material(
-        xy, section, closed=closed, area_floor=area_floor, notes=notes, united=united
+        xy,
+        section,
+        closed=closed,
+        area_floor=area_floor,
+        notes=notes,
+        united=united,
+        noise=SEAM_NOISE * scale,
     )
     if not polygons:
         why = _no_area(section, slivers)
@@ -240,8 +250,8 @@ def slice_mesh(
     if simplify_tolerance > 0:
         # collinear points (tessellation seams) carry no shape: dropping them is no change.
         # Collinear within rounding (a seam's point in single precision lies some 1e-7 of
-        # the part off the line), so only points off it by more than that are a change.
-        seam = min(simplify_tolerance, SEAM_NOISE * diag)
+        # its coordinates off the line), so only points off it by more than that change it.
+        seam = min(simplify_tolerance, SEAM_NOISE * scale)
         before = _vertex_count([p.simplify(seam, preserve_topology=True) for p in polygons])
         polygons, thin = _simplified(polygons, simplify_tolerance, area_floor)
         if not polygons:

@@ -62,12 +62,13 @@ def _make_folder(recordings: Path) -> None:
         raise ArchiveError(recordings, f"cannot create folder: {exc.strerror}") from exc
 
 
-def default_rrd(recordings: Path) -> Path:
+def default_rrd(recordings: Path, started_at_ns: int) -> Path:
     """``gripwatch-<UTC stamp>-<pid>.rrd`` in ``recordings``, ``-2``, ``-3``... when taken:
-    named like the session's archive, so two watchers started in the same second (a
-    restart loop, a script starting several) never write one recording."""
-    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
-    first = recordings / f"gripwatch-{stamp}-{os.getpid()}.rrd"
+    named as the session's archive files are, so two watchers started in the same second
+    (a restart loop, a script starting several) never write one recording."""
+    from gripwatch.archive.session_files import session_file_name
+
+    first = (recordings / session_file_name(started_at_ns, os.getpid())).with_suffix(".rrd")
     candidate, n = first, 1
     while candidate.exists():
         n += 1
@@ -108,10 +109,11 @@ def open_session(
     from gripwatch.sinks import Recording, SinkOptions
 
     _make_folder(recordings)
+    started_at_ns = time.time_ns()
     options = SinkOptions.resolve(
         args,
         config.rerun,
-        default_rrd=default_rrd(recordings),
+        default_rrd=default_rrd(recordings, started_at_ns),
         source=config.source,
     )
     with ExitStack() as stack:
@@ -126,6 +128,7 @@ def open_session(
                 rotate_mb=config.archive.rotate_mb,
                 chunk_kb=config.archive.chunk_kb,
                 compression=config.archive.compression,
+                started_at_ns=started_at_ns,  # the stamp the recording's name has too
             )
         )
         recording = stack.enter_context(
