@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from gripwatch.parts.topology import body_bounds
+
 __all__ = ["Orientation", "orientation", "winding_number"]
 
 _FACES_PER_STEP = 262_144  # bounds the temporary arrays to some 50 MB
@@ -69,10 +71,7 @@ class _Bodies:
         self._order = order
         self._starts = np.searchsorted(body[order], np.arange(n + 1))
         tri = vertices[faces]
-        self.low = np.full((n, 3), np.inf)
-        self.high = np.full((n, 3), -np.inf)
-        np.minimum.at(self.low, body, tri.min(axis=1))
-        np.maximum.at(self.high, body, tri.max(axis=1))
+        self.low, self.high = body_bounds(tri, body, n)
         self.probes = _probes(tri, body, volumes)
         self._inside: dict[tuple[int, int], bool] = {}  # winding sums already made
 

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gripwatch.parts.mass import volume_integrals
-from gripwatch.parts.topology import bounds
+from gripwatch.parts.topology import body_bounds, bounds
 
 __all__ = ["Union", "MIN_SHARE", "union_of_bodies"]
 
@@ -76,10 +76,7 @@ def union_of_bodies(
     if bodies < 2 or not bool(np.all(body_volumes > 0)):
         return None
     tri = vertices[faces]
-    low = np.full((bodies, 3), np.inf)
-    high = np.full((bodies, 3), -np.inf)
-    np.minimum.at(low, body, tri.min(axis=1))
-    np.maximum.at(high, body, tri.max(axis=1))
+    low, high = body_bounds(tri, body, bodies)
     lo, hi = bounds(vertices)
     involved = _in_overlapping_boxes(low, high, 1e-6 * float(np.linalg.norm(hi - lo)))
     if not involved.any():  # bodies apart or touching: the common case, and free

@@ -17,6 +17,7 @@ from scipy.sparse.csgraph import connected_components
 
 __all__ = [
     "bounds",
+    "body_bounds",
     "diagonal",
     "Topology",
     "merge_vertices",
@@ -33,6 +34,18 @@ def bounds(vertices: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[
     """Lowest and highest coordinate per axis, (3,) each (column by column: 3x faster)."""
     columns = [np.ascontiguousarray(vertices[:, k]) for k in range(3)]
     return np.array([c.min() for c in columns]), np.array([c.max() for c in columns])
+
+
+def body_bounds(
+    tri: NDArray[np.float64], body: NDArray[np.int64], bodies: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per body, the low and high corners of the bounding box of its triangles ``tri``
+    (m, 3, 3), each (bodies, 3)."""
+    low = np.full((bodies, 3), np.inf)
+    high = np.full((bodies, 3), -np.inf)
+    np.minimum.at(low, body, tri.min(axis=1))
+    np.maximum.at(high, body, tri.max(axis=1))
+    return low, high
 
 
 def diagonal(vertices: NDArray[np.float64]) -> float:
