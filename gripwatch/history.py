@@ -212,7 +212,10 @@ def _cells(row: HistoryRow) -> list[str]:
     when = format_time_utc(row.saved_at_ns)
     if row.file_change is not None:
         hash_ = (row.content_hash or "")[:HASH_CHARS]
-        return [rev, when, hash_, "", "", "", "", row.file_change.text()]
+        text = row.file_change.text()
+        if row.file_change.kind == "deleted":  # which file: a part may have two
+            text += f" ({PurePath(row.path).name})"
+        return [rev, when, hash_, "", "", "", "", text]
     if row.error is not None or row.change is None:
         message = "" if row.error is None else f"error at {row.error[0]}: {row.error[1]}"
         return [rev, when, "", "", "", "", "", message]

@@ -339,7 +339,8 @@ def test_deletes_and_moves_are_rows_of_the_parts_they_concern(
     changes = [[_change_cell(line) for line in b.splitlines()[2:]] for b in blocks]
     assert changes == [
         ["first revision", "moved: renamed to left/trap2 (trap2.stl)"],
-        ["moved here: renamed from left/trap (trap.stl)", "first revision", "deleted"],
+        ["moved here: renamed from left/trap (trap.stl)", "first revision",
+         "deleted (trap2.stl)"],
     ]
     # a file change is no revision: no number, the time it was seen, the last content's hash
     moved_row = blocks[0].splitlines()[3]
@@ -393,6 +394,6 @@ def test_the_watcher_archives_moves_and_deletes_that_history_shows(
     b_rows = b_block.splitlines()[2:]
     assert [_change_cell(line) for line in b_rows] == [
         "moved here: renamed from sub/a (a.geojson)", "first revision",
-        "gained 2 grips; lost 2 grips", "deleted"]  # a square's both grips moved
+        "gained 2 grips; lost 2 grips", "deleted (b.geojson)"]  # a square's both grips moved
     # the delete names the last content read, the 4 mm square's
     assert b_rows[3].split()[3] == hashlib.sha256(square(4)).hexdigest()[:12]

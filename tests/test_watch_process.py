@@ -336,3 +336,23 @@ def test_ctrl_c_while_it_starts_is_quiet(tmp_path: Path, after_s: float) -> None
     # before Python's own handler is in place SIGINT kills (-2); while loading, 130;
     # once the watcher runs, a clean stop (0)
     assert proc.returncode in (0, 130, -signal.SIGINT), (proc.returncode, err)
+
+
+def test_saves_right_after_the_ready_line_are_each_planned(tmp_path: Path) -> None:
+    # "watching" came before the planning processes had loaded (some 3 s): the first
+    # save waited in the queue, and the next save of the part superseded it
+    folder, rec = tmp_path / "export", tmp_path / "rec"
+    folder.mkdir()
+    w = Watcher(folder, rec)
+    w.wait_line("watching ")
+    demo = resources.files("gripwatch").joinpath("demo_parts")
+    contents = [demo.joinpath(f"bracket_r{k}.stl").read_bytes() for k in (1, 2, 3)]
+    for data in contents:
+        write_atomic(folder / "x.stl", data)
+        time.sleep(0.9)  # past the stability wait, well before a process loads
+    w.wait_line("x r3:")
+    status, err = w.finish(signal.SIGTERM)
+    assert status == 0, err
+    plans = read_archive(sorted(rec.glob("*.mcap"))).plans
+    assert [(p.revision, p.content_hash) for p in plans] == [
+        (k + 1, hashlib.sha256(data).hexdigest()) for k, data in enumerate(contents)]

@@ -56,6 +56,7 @@ from gripwatch.watch.workers import Done, Failed, PlanFn, WorkerPool
 __all__ = ["WatchService", "default_plan_fn", "import_mesh_code"]
 
 _TICK_S = 0.5  # the longest sleep: outputs get a tick at least this often
+WORKERS_READY_S = 60.0  # the longest wait for the planning processes before "watching"
 
 
 def default_plan_fn() -> PlanFn:
@@ -196,6 +197,7 @@ class WatchService:
                 observer, NoticeHandler(self.rules, self._emit), str(self.rules.root)
             )
             observer.start()
+            self._await_workers(pool)
             print(f"watching {self.rules.root}", file=self._out, flush=True)
             self.ready.set()
             if watch.scan_at_start:
@@ -433,6 +435,15 @@ class WatchService:
             deleted = self._deleted_after.pop(job.key, None)
             if deleted is not None:
                 self._send("event", deleted)
+
+    def _await_workers(self, pool: WorkerPool) -> None:
+        """Wait (up to WORKERS_READY_S) until the planning processes have loaded: saves
+        queued before then were superseded by the next save of the same part, so a save
+        made right after "watching" could go unplanned. Changes seen meanwhile wait."""
+        end = time.monotonic() + WORKERS_READY_S
+        while not self._stop and not pool.all_ready() and time.monotonic() < end:
+            pool.wait(0.1)
+            pool.collect()  # no job yet: only readiness, and a start that fails raises
 
     def _error_now(self, key: str, sig: FileSig, stage: str, message: str) -> None:
         self.reporter.error(

@@ -271,6 +271,10 @@ class WorkerPool:
 
     # -- jobs -------------------------------------------------------------------------
 
+    def all_ready(self) -> bool:
+        """Every process has started and imported the planner."""
+        return len(self._workers) == self._size and all(w.ready for w in self._workers)
+
     def idle(self) -> int:
         """Workers ready for a job."""
         return sum(1 for w in self._workers if w.ready and w.job_id is None)
