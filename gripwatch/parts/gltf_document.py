@@ -111,8 +111,10 @@ def _primitives(doc: dict[str, Any]) -> list[dict[str, Any]]:
     return out
 
 
-def _geometry_accessors(doc: dict[str, Any], prims: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The accessors of the primitives' positions and indices."""
+def _accessors(
+    doc: dict[str, Any], prims: list[dict[str, Any]], *, indices: bool
+) -> list[dict[str, Any]]:
+    """The accessors of the primitives' positions, and of their indices too."""
     accessors = doc.get("accessors")
     if not isinstance(accessors, list):
         return []
@@ -120,25 +122,12 @@ def _geometry_accessors(doc: dict[str, Any], prims: list[dict[str, Any]]) -> lis
     for p in prims:
         attributes = p.get("attributes")
         wanted = [attributes.get("POSITION") if isinstance(attributes, dict) else None]
-        wanted.append(p.get("indices"))
+        if indices:
+            wanted.append(p.get("indices"))
         for index in wanted:
             if isinstance(index, int) and 0 <= index < len(accessors):
                 out.extend(a for a in accessors[index : index + 1] if isinstance(a, dict))
     return out
-
-
-def _normalized_positions(doc: dict[str, Any], prims: list[dict[str, Any]]) -> int:
-    accessors = doc.get("accessors")
-    if not isinstance(accessors, list):
-        return 0
-    count = 0
-    for p in prims:
-        attributes = p.get("attributes")
-        index = attributes.get("POSITION") if isinstance(attributes, dict) else None
-        if isinstance(index, int) and 0 <= index < len(accessors):
-            accessor = accessors[index]
-            count += isinstance(accessor, dict) and accessor.get("normalized") is True
-    return count
 
 
 def check_gltf_document(path: str | Path, data: bytes, fmt: str) -> GltfNotes:
@@ -163,7 +152,7 @@ def check_gltf_document(path: str | Path, data: bytes, fmt: str) -> GltfNotes:
             stage="load",
         )
     prims = _primitives(doc)
-    normalized = _normalized_positions(doc, prims)
+    normalized = sum(a.get("normalized") is True for a in _accessors(doc, prims, indices=False))
     if normalized:
         raise PartError(
             path,
@@ -173,7 +162,7 @@ def check_gltf_document(path: str | Path, data: bytes, fmt: str) -> GltfNotes:
             stage="load",
         )
     # sparse accessors are core glTF, and trimesh reads them without their sparse values
-    sparse = sum("sparse" in a for a in _geometry_accessors(doc, prims))
+    sparse = sum("sparse" in a for a in _accessors(doc, prims, indices=True))
     if sparse:
         raise PartError(
             path,
