@@ -22,21 +22,12 @@ import numpy as np
 import shapely
 from numpy.typing import NDArray
 
+from gripwatch.parts.topology import open_half_edges
+
 __all__ = ["fill_flat_holes"]
 
 MAX_RIM_EDGES = 200_000  # beyond it a mesh is too open to be closed this way
 SQUARE_DEG = 1.0  # how far a bordering face may turn from the rim's plane, or from square
-
-
-def _rim_edges(faces: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The directed half-edges (tail, head) whose edge has one face, and that face."""
-    tail = faces.reshape(-1)
-    head = faces[:, [1, 2, 0]].reshape(-1)
-    n = np.int64(faces.max()) + 1
-    key = np.minimum(tail, head) * n + np.maximum(tail, head)
-    _, inverse, count = np.unique(key, return_inverse=True, return_counts=True)
-    open_ = np.flatnonzero(count[inverse] == 1)
-    return np.stack([tail[open_], head[open_]], axis=1), open_ // 3
 
 
 def _loops(rim: NDArray[np.int64]) -> Iterator[list[int]]:
@@ -117,7 +108,8 @@ def fill_flat_holes(
     """
     if len(faces) == 0:
         return faces, []
-    rim, rim_face = _rim_edges(faces)
+    open_, ends = open_half_edges(faces)
+    rim, rim_face = ends[open_], open_ // 3
     if len(rim) == 0 or len(rim) > MAX_RIM_EDGES:
         return faces, []
     tri = vertices[faces[rim_face]]

@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from gripwatch.parts.topology import open_half_edges
+
 __all__ = ["split_t_junctions"]
 
 # rim half-edges x rim vertices compared at once; beyond it a mesh is too open to be
@@ -20,17 +22,6 @@ __all__ = ["split_t_junctions"]
 MAX_PAIRS = 20_000_000
 _CHUNK_PAIRS = 1_000_000
 _PASSES = 3  # a face is split along one of its edges per pass
-
-
-def _open_half_edges(faces: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The half-edges (face * 3 + k, from corner k to k + 1) whose edge has one face, and
-    the head and tail vertex of every half-edge."""
-    tail = faces.reshape(-1)
-    head = faces[:, [1, 2, 0]].reshape(-1)
-    n = np.int64(faces.max()) + 1
-    undirected = np.minimum(tail, head) * n + np.maximum(tail, head)
-    _, inverse, count = np.unique(undirected, return_inverse=True, return_counts=True)
-    return np.flatnonzero(count[inverse] == 1), np.stack([tail, head], axis=1)
 
 
 def _hits(
@@ -62,7 +53,7 @@ def _hits(
 def _split_once(
     vertices: NDArray[np.float64], faces: NDArray[np.int64], tol: float
 ) -> tuple[NDArray[np.int64], int]:
-    open_he, ends = _open_half_edges(faces)
+    open_he, ends = open_half_edges(faces)
     if len(open_he) == 0:
         return faces, 0
     rim = np.unique(ends[open_he])

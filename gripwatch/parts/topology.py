@@ -24,6 +24,7 @@ __all__ = [
     "drop_degenerate_faces",
     "drop_duplicate_faces",
     "drop_unreferenced_vertices",
+    "open_half_edges",
     "edge_topology",
 ]
 
@@ -193,6 +194,23 @@ def drop_unreferenced_vertices(
         return vertices, faces
     new_index = np.cumsum(used) - 1
     return vertices[used], new_index[faces]
+
+
+def open_half_edges(faces: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The half-edges whose edge has one face (the rims of holes), and every half-edge's
+    ends.
+
+    Returns
+    -------
+    open : (k,) int64, half-edge indices ``face * 3 + corner``, from corner to the next
+    ends : (3m, 2) int64, (tail, head) of every half-edge
+    """
+    tail = faces.reshape(-1)
+    head = faces[:, [1, 2, 0]].reshape(-1)
+    n = np.int64(faces.max()) + 1
+    undirected = np.minimum(tail, head) * n + np.maximum(tail, head)
+    _, inverse, count = np.unique(undirected, return_inverse=True, return_counts=True)
+    return np.flatnonzero(count[inverse.reshape(-1)] == 1), np.stack([tail, head], axis=1)
 
 
 @dataclass(frozen=True, slots=True)
